@@ -1,0 +1,82 @@
+//! Tension bounds \[f_min, f_max\] (Sec. II-A).
+
+use crate::BoundsError;
+
+/// Lower and upper tension bounds in newtons, with 0 ≤ f_min < f_max, both finite.
+///
+/// Whether f_max is high enough for a given finger (eq. 9) is checked when the bounds are
+/// paired with a map, in [`crate::TensionDistributor::new`] or
+/// [`TendonMap::check_bounds`](crate::TendonMap::check_bounds).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TensionBounds {
+    f_min: f64,
+    f_max: f64,
+}
+
+impl TensionBounds {
+    /// Validates `0 ≤ f_min < f_max` (newtons), both finite.
+    pub fn new(f_min: f64, f_max: f64) -> Result<Self, BoundsError> {
+        if !f_min.is_finite() {
+            return Err(BoundsError::NonFinite {
+                which: "f_min",
+                value: f_min,
+            });
+        }
+        if !f_max.is_finite() {
+            return Err(BoundsError::NonFinite {
+                which: "f_max",
+                value: f_max,
+            });
+        }
+        if f_min < 0.0 {
+            return Err(BoundsError::NegativeMin { f_min });
+        }
+        if f_max <= f_min {
+            return Err(BoundsError::MaxNotAboveMin { f_min, f_max });
+        }
+        Ok(Self { f_min, f_max })
+    }
+
+    /// Lower bound, N.
+    pub fn f_min(&self) -> f64 {
+        self.f_min
+    }
+
+    /// Upper bound, N.
+    pub fn f_max(&self) -> f64 {
+        self.f_max
+    }
+
+    /// Whether `f` lies in \[f_min − tol, f_max + tol\].
+    pub fn contains(&self, f: f64, tol: f64) -> bool {
+        f >= self.f_min - tol && f <= self.f_max + tol
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_bad_bounds() {
+        assert!(matches!(
+            TensionBounds::new(-1.0, 2.0),
+            Err(BoundsError::NegativeMin { .. })
+        ));
+        assert!(matches!(
+            TensionBounds::new(2.0, 2.0),
+            Err(BoundsError::MaxNotAboveMin { .. })
+        ));
+        assert!(matches!(
+            TensionBounds::new(f64::NAN, 2.0),
+            Err(BoundsError::NonFinite { which: "f_min", .. })
+        ));
+        assert!(matches!(
+            TensionBounds::new(0.0, f64::INFINITY),
+            Err(BoundsError::NonFinite { which: "f_max", .. })
+        ));
+        let b = TensionBounds::new(0.0, 1.0).unwrap();
+        assert_eq!((b.f_min(), b.f_max()), (0.0, 1.0));
+        assert!(b.contains(1.0, 0.0) && !b.contains(1.1, 0.05));
+    }
+}

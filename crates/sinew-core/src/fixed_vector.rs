@@ -1,0 +1,95 @@
+//! A vector of at most [`MAX_TENDONS`] values stored inline: no heap, `Copy`.
+
+use core::fmt;
+use core::ops::{Deref, DerefMut};
+
+use crate::MAX_TENDONS;
+
+/// Up to [`MAX_TENDONS`] `f64` values stored inline (no heap). Dereferences to `[f64]`.
+///
+/// Used for tensions, null vectors and singular values in results and errors, so that neither
+/// needs an allocator.
+#[derive(Clone, Copy, PartialEq)]
+pub struct FixedVector {
+    data: [f64; MAX_TENDONS],
+    len: u8,
+}
+
+impl FixedVector {
+    /// A vector of `len` zeros. `len` is clamped to [`MAX_TENDONS`].
+    pub const fn zeros(len: usize) -> Self {
+        let len = if len > MAX_TENDONS { MAX_TENDONS } else { len };
+        Self {
+            data: [0.0; MAX_TENDONS],
+            len: len as u8,
+        }
+    }
+
+    /// Copies up to [`MAX_TENDONS`] values from `values` (the rest are dropped).
+    pub fn from_slice(values: &[f64]) -> Self {
+        let mut v = Self::zeros(values.len());
+        let len = v.len();
+        v.data[..len].copy_from_slice(&values[..len]);
+        v
+    }
+}
+
+impl Default for FixedVector {
+    fn default() -> Self {
+        Self::zeros(0)
+    }
+}
+
+impl Deref for FixedVector {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.data[..self.len as usize]
+    }
+}
+
+impl DerefMut for FixedVector {
+    fn deref_mut(&mut self) -> &mut [f64] {
+        &mut self.data[..self.len as usize]
+    }
+}
+
+impl fmt::Debug for FixedVector {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+fn write_list(
+    v: &FixedVector,
+    f: &mut fmt::Formatter<'_>,
+    one: fn(f64, &mut fmt::Formatter<'_>) -> fmt::Result,
+) -> fmt::Result {
+    f.write_str("[")?;
+    for (i, &x) in v.iter().enumerate() {
+        if i > 0 {
+            f.write_str(", ")?;
+        }
+        one(x, f)?;
+    }
+    f.write_str("]")
+}
+
+/// Formats as `[1, 2.5, -3]`; a precision applies to each value (`{:.3}`).
+impl fmt::Display for FixedVector {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write_list(self, f, |x, f| match f.precision() {
+            Some(p) => write!(f, "{x:.p$}"),
+            None => write!(f, "{x}"),
+        })
+    }
+}
+
+/// Formats as `[1e0, 2.5e0]`; a precision applies to each value (`{:.3e}`).
+impl fmt::LowerExp for FixedVector {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write_list(self, f, |x, f| match f.precision() {
+            Some(p) => write!(f, "{x:.p$e}"),
+            None => write!(f, "{x:e}"),
+        })
+    }
+}

@@ -1,0 +1,166 @@
+//! Property tests of the distribution over random tendon-controllable maps (n = 1..=6).
+
+use crate::support::{
+    MapSpec, cases, initial_solution, lp_reference, map_spec, torque_component, torques_of,
+};
+use proptest::prelude::*;
+use sinew_core::{Distribution, Method, TendonMap, TensionBounds, TensionDistributor};
+
+/// A random finger with bounds that satisfy eq. 9 and a torque vector.
+#[derive(Debug, Clone)]
+struct Case {
+    spec: MapSpec,
+    f_min: f64,
+    /// f_max = f_min · ratio · (1 + margin), or `f_max_zero_min` when f_min = 0.
+    margin: f64,
+    f_max_zero_min: f64,
+    tau: Vec<f64>,
+}
+
+impl Case {
+    fn setup(&self, method: Method) -> Option<(TendonMap, TensionDistributor)> {
+        let map = self.spec.build()?;
+        let f_max = self.f_max_for(&map);
+        let bounds = TensionBounds::new(self.f_min, f_max).ok()?;
+        let d = TensionDistributor::new(&map, bounds, method).ok()?;
+        Some((map, d))
+    }
+    fn f_max_for(&self, map: &TendonMap) -> f64 {
+        if self.f_min == 0.0 {
+            self.f_max_zero_min
+        } else {
+            map.required_f_max(self.f_min) * (1.0 + self.margin)
+        }
+    }
+}
+
+fn case(balanced: bool, zero_min: bool) -> impl Strategy<Value = Case> {
+    (1usize..=6).prop_flat_map(move |n| {
+        let f_min = if zero_min {
+            Just(0.0).boxed()
+        } else {
+            prop_oneof![1 => Just(0.0), 4 => 0.1f64..50.0].boxed()
+        };
+        (
+            map_spec(n, balanced),
+            f_min,
+            prop_oneof![1 => 1e-6f64..1e-3, 3 => 0.01f64..20.0],
+            1.0f64..500.0,
+            proptest::collection::vec(torque_component(), n),
+        )
+            .prop_map(|(spec, f_min, margin, f_max_zero_min, tau)| Case {
+                spec,
+                f_min,
+                margin,
+                f_max_zero_min,
+                tau,
+            })
+    })
+}
+
+fn assert_in_bounds(out: &Distribution, b: TensionBounds) -> Result<(), TestCaseError> {
+    let tol = 1e-9 * b.f_max();
+    for &f in out.tensions() {
+        prop_assert!(
+            f >= b.f_min() - tol && f <= b.f_max() + tol,
+            "tension {f} outside [{}, {}]",
+            b.f_min(),
+            b.f_max()
+        );
+    }
+    Ok(())
+}
+
+fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases(384)))]
+
+    #[test]
+    fn exact_is_in_bounds_optimal_and_matches_an_lp(c in case(false, false)) {
+        let Some((map, d)) = c.setup(Method::Exact) else { return Ok(()) };
+        let b = d.bounds();
+        let out = d.distribute(&c.tau).unwrap();
+        assert_in_bounds(&out, b)?;
+        prop_assert!(out.alpha > 0.0 && out.alpha <= 1.0, "α = {}", out.alpha);
+        // R f = α τ.
+        let produced = torques_of(&map, out.tensions());
+        let rmax = (0..map.joints()).flat_map(|i| map.radii(i).to_vec()).fold(0.0f64, |m, x| m.max(x.abs()));
+        for (p, t) in produced.iter().zip(&c.tau) {
+            let tol = 1e-9 * (b.f_max() * rmax * map.tendons() as f64 + (out.alpha * t).abs());
+            prop_assert!((p - out.alpha * t).abs() <= tol, "R f = {p}, α τ = {}", out.alpha * t);
+        }
+        // The lowest tension is f_min.
+        let lowest = out.tensions().iter().cloned().fold(f64::INFINITY, f64::min);
+        prop_assert!((lowest - b.f_min()).abs() <= 1e-9 * b.f_max());
+        // α = 1 exactly when the initial solution fits.
+        let init = initial_solution(&map, &c.tau, b.f_min());
+        let init_max = init.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        if init_max.is_finite() && init_max <= b.f_max() * (1.0 - 1e-9) {
+            prop_assert_eq!(out.alpha, 1.0);
+            prop_assert!(close(out.tensions(), &init, 1e-9 * b.f_max()));
+        } else if !(init_max <= b.f_max() * (1.0 + 1e-9)) {
+            prop_assert!(out.alpha < 1.0);
+        }
+        // The same LP solved by microlp.
+        if let Some((alpha, t)) = lp_reference(&map, &c.tau, b.f_min(), b.f_max()) {
+            prop_assert!((alpha - out.alpha).abs() <= 1e-6 * alpha.abs().max(1e-300).max(out.alpha) || (alpha - out.alpha).abs() <= 1e-6,
+                "α: LP {alpha} vs exact {}", out.alpha);
+            prop_assert!((t - out.internal).abs() <= 1e-6 * t.abs().max(1.0), "t: LP {t} vs exact {}", out.internal);
+        } else {
+            prop_assert!(false, "microlp found no solution, but eq. 9 holds");
+        }
+    }
+
+    #[test]
+    fn paper_equals_exact_when_f_min_is_zero(c in case(false, true)) {
+        let Some((_, exact)) = c.setup(Method::Exact) else { return Ok(()) };
+        let Some((_, paper)) = c.setup(Method::PAPER) else { return Ok(()) };
+        let e = exact.distribute(&c.tau).unwrap();
+        let p = paper.distribute(&c.tau).unwrap();
+        assert_in_bounds(&p, paper.bounds())?;
+        prop_assert!(close(p.tensions(), e.tensions(), 1e-9 * paper.bounds().f_max()), "paper {p:?} exact {e:?}");
+        prop_assert!(p.scaled_solutions <= 1, "f_min = 0 needs no iteration");
+    }
+
+    #[test]
+    fn paper_equals_exact_for_balanced_fingers(c in case(true, false)) {
+        let Some((_, exact)) = c.setup(Method::Exact) else { return Ok(()) };
+        let Some((_, paper)) = c.setup(Method::PAPER) else { return Ok(()) };
+        let e = exact.distribute(&c.tau).unwrap();
+        let p = paper.distribute(&c.tau).unwrap();
+        assert_in_bounds(&p, paper.bounds())?;
+        prop_assert!(close(p.tensions(), e.tensions(), 1e-9 * paper.bounds().f_max()), "paper {p:?} exact {e:?}");
+        prop_assert!(p.scaled_solutions <= 1, "a balanced finger needs no iteration");
+    }
+
+    #[test]
+    fn paper_initial_solution_equals_exact_when_unscaled(c in case(false, false)) {
+        let Some((_, exact)) = c.setup(Method::Exact) else { return Ok(()) };
+        let Some((_, paper)) = c.setup(Method::Paper { iterations: 0 }) else { return Ok(()) };
+        let e = exact.distribute(&c.tau).unwrap();
+        let p = paper.distribute(&c.tau).unwrap();
+        if !e.scaled() {
+            prop_assert_eq!(p.scaled_solutions, 0);
+            prop_assert!(close(p.tensions(), e.tensions(), 1e-12 * paper.bounds().f_max()));
+        }
+        prop_assert!(p.tensions().iter().all(|f| f.is_finite()));
+    }
+
+    #[test]
+    fn scaling_w_leaves_tensions_unchanged(c in case(false, false), k in prop_oneof![1e-3f64..1.0, 1.0f64..1e3]) {
+        let Some(map) = c.spec.build() else { return Ok(()) };
+        let w: Vec<f64> = map.internal_row().iter().map(|x| k * x).collect();
+        let Ok(scaled) = TendonMap::new(&c.spec.radii, Some(&w)) else { return Ok(()) };
+        let bounds = TensionBounds::new(c.f_min, c.f_max_for(&map)).unwrap();
+        for method in [Method::Exact, Method::PAPER] {
+            let f1 = TensionDistributor::new(&map, bounds, method).unwrap().distribute(&c.tau).unwrap();
+            let Ok(d2) = TensionDistributor::new(&scaled, bounds, method) else { continue };
+            let f2 = d2.distribute(&c.tau).unwrap();
+            prop_assert!(close(f1.tensions(), f2.tensions(), 1e-9 * bounds.f_max()), "{method:?}: {f1:?} vs {f2:?}");
+            prop_assert!((f2.internal - k * f1.internal).abs() <= 1e-9 * (k * f1.internal).abs().max(1.0));
+        }
+    }
+}

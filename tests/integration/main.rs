@@ -1,0 +1,9 @@
+//! The workspace's one integration-test binary. Each module covers one crate or concept.
+//!
+//! Heavier property-test runs: `SINEW_PROPTEST_CASES=10000 cargo test --release -p sinew-tests`.
+
+mod alloc_counter;
+mod core_distribution;
+mod core_model;
+mod core_properties;
+mod support;

@@ -1,0 +1,1 @@
+//! Support crate for the integration-test binary `integration` (see `integration/`).
