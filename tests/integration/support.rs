@@ -90,8 +90,8 @@ pub fn lp_reference(map: &TendonMap, tau: &[f64], f_min: f64, f_max: f64) -> Opt
         };
         for k in 0..m {
             let a = map.a()[k];
-            p.add_constraint(&[(alpha, b[k]), (t, a)], ComparisonOp::Ge, f_min);
-            p.add_constraint(&[(alpha, b[k]), (t, a)], ComparisonOp::Le, f_max);
+            p.add_constraint([(alpha, b[k]), (t, a)], ComparisonOp::Ge, f_min);
+            p.add_constraint([(alpha, b[k]), (t, a)], ComparisonOp::Le, f_max);
         }
         let sol = p.solve().ok()?;
         Some((*sol.var_value(alpha), *sol.var_value(t)))

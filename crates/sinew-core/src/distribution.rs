@@ -107,6 +107,8 @@ pub struct TensionDistributor {
     a: [f64; MAX_TENDONS],
     lo: [f64; MAX_TENDONS],
     hi: [f64; MAX_TENDONS],
+    /// gap[l][h] = hi_h − lo_l: the numerators of the pair limits on α.
+    gap: [[f64; MAX_TENDONS]; MAX_TENDONS],
     bounds: TensionBounds,
     ratio: f64,
     method: Method,
@@ -138,6 +140,7 @@ impl TensionDistributor {
             a,
             lo: [0.0; MAX_TENDONS],
             hi: [0.0; MAX_TENDONS],
+            gap: [[0.0; MAX_TENDONS]; MAX_TENDONS],
             bounds,
             ratio: map.imbalance(),
             method,
@@ -150,6 +153,11 @@ impl TensionDistributor {
         for k in 0..=self.n {
             self.lo[k] = bounds.f_min() / self.a[k];
             self.hi[k] = bounds.f_max() / self.a[k];
+        }
+        for l in 0..=self.n {
+            for h in 0..=self.n {
+                self.gap[l][h] = self.hi[h] - self.lo[l];
+            }
         }
         self.bounds = bounds;
     }
@@ -199,13 +207,58 @@ impl TensionDistributor {
     /// # Errors
     /// Wrong torque count or a non-finite torque.
     pub fn distribute(&self, tau: &[f64]) -> Result<Distribution, DistributionError> {
-        let n = self.n;
-        if tau.len() != n {
+        let mut out = Distribution::zeroed(self.n + 1);
+        self.distribute_into(tau, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`distribute`](Self::distribute) into a caller-owned result, which avoids moving the
+    /// result on return; the form for tight loops. On error `out` is left unchanged.
+    ///
+    /// # Errors
+    /// Wrong torque count or a non-finite torque.
+    pub fn distribute_into(
+        &self,
+        tau: &[f64],
+        out: &mut Distribution,
+    ) -> Result<(), DistributionError> {
+        if tau.len() != self.n {
             return Err(DistributionError::WrongTorqueCount {
-                expected: n,
+                expected: self.n,
                 got: tau.len(),
             });
         }
+        // One monomorphised kernel per size: constant loop bounds, unrolled, no bounds checks.
+        match self.n {
+            1 => self.run::<1, 2>(tau, out),
+            2 => self.run::<2, 3>(tau, out),
+            3 => self.run::<3, 4>(tau, out),
+            4 => self.run::<4, 5>(tau, out),
+            5 => self.run::<5, 6>(tau, out),
+            6 => self.run::<6, 7>(tau, out),
+            7 => self.run::<7, 8>(tau, out),
+            _ => self.run::<8, 9>(tau, out),
+        }
+    }
+
+    /// The kernel for n = N joints and M = N + 1 tendons.
+    #[inline(always)]
+    fn run<const N: usize, const M: usize>(
+        &self,
+        tau: &[f64],
+        out: &mut Distribution,
+    ) -> Result<(), DistributionError> {
+        let (Some(tau), Some(lo), Some(hi), Some(a)) = (
+            tau.first_chunk::<N>(),
+            self.lo.first_chunk::<M>(),
+            self.hi.first_chunk::<M>(),
+            self.a.first_chunk::<M>(),
+        ) else {
+            return Err(DistributionError::WrongTorqueCount {
+                expected: self.n,
+                got: tau.len(),
+            });
+        };
         let mut largest = 0.0_f64;
         for (joint, &value) in tau.iter().enumerate() {
             if !value.is_finite() {
@@ -213,163 +266,194 @@ impl TensionDistributor {
             }
             largest = largest.max(abs(value));
         }
-        // Normalise huge torques so that Â τ cannot overflow: c' = Â (τ / s), α' = α s ≤ cap = s.
-        let m = n + 1;
-        let mut c = [0.0; MAX_TENDONS];
+        // c = Â τ. Huge torques are normalised first so that it cannot overflow:
+        // c' = Â (τ / s) and α' = α s ≤ cap = s.
+        let mut unit = *tau;
         let cap = if largest > HUGE_TORQUE {
-            let mut unit = [0.0; MAX_JOINTS];
-            for (u, &t) in unit.iter_mut().zip(tau) {
-                *u = t / largest;
-            }
-            self.normalised_torques(&unit[..n], &mut c[..m]);
+            unit.iter_mut().for_each(|t| *t /= largest);
             largest
         } else {
-            self.normalised_torques(tau, &mut c[..m]);
             1.0
         };
-        Ok(match self.method {
-            Method::Exact => self.exact(&c, cap),
-            Method::Paper { iterations } => self.paper(&c, cap, iterations),
-        })
-    }
-
-    /// c = Â τ, i.e. c_i = (A τ)_i / a_i.
-    #[inline(always)]
-    fn normalised_torques(&self, tau: &[f64], c: &mut [f64]) {
+        let mut c = [0.0; M];
         for (ck, row) in c.iter_mut().zip(&self.a_hat) {
-            *ck = row[..tau.len()]
-                .iter()
-                .zip(tau)
-                .map(|(a, t)| a * t)
-                .sum::<f64>();
+            let mut acc = 0.0;
+            for j in 0..N {
+                acc += row[j] * unit[j];
+            }
+            *ck = acc;
         }
-    }
-
-    /// t = max_i (lo_i − α c_i): the least internal tension that keeps every f_i ≥ f_min
-    /// (eq. 5 in normalised form).
-    #[inline(always)]
-    fn least_internal(&self, c: &[f64; MAX_TENDONS], alpha: f64) -> f64 {
-        let m = self.n + 1;
-        self.lo[..m]
-            .iter()
-            .zip(&c[..m])
-            .map(|(lo, c)| lo - alpha * c)
-            .fold(f64::NEG_INFINITY, f64::max)
-    }
-
-    #[inline(always)]
-    fn assemble(
-        &self,
-        c: &[f64; MAX_TENDONS],
-        alpha_prime: f64,
-        t: f64,
-        cap: f64,
-        clamp: bool,
-    ) -> Distribution {
-        let m = self.n + 1;
-        let mut tensions = FixedVector::zeros(m);
         let (f_min, f_max) = (self.bounds.f_min(), self.bounds.f_max());
-        for ((f, a), c) in tensions.iter_mut().zip(&self.a[..m]).zip(&c[..m]) {
-            let v = a * (alpha_prime * c + t);
-            *f = if clamp { v.clamp(f_min, f_max) } else { v };
+        let (alpha_prime, t, solutions, fallback, clamp) = match self.method {
+            Method::Exact => {
+                let (alpha_prime, t) = exact_kernel(&c, lo, hi, &self.gap, cap);
+                (alpha_prime, t, u8::from(alpha_prime < cap), false, true)
+            }
+            Method::Paper { iterations } => {
+                let p = paper_kernel(&c, lo, hi, a, &self.gap, cap, f_min, f_max, iterations);
+                (
+                    p.alpha_prime,
+                    p.internal,
+                    p.solutions,
+                    p.fallback,
+                    p.fallback,
+                )
+            }
+        };
+        let mut f = [0.0; M];
+        for k in 0..M {
+            let v = a[k] * (alpha_prime * c[k] + t);
+            f[k] = if clamp { v.clamp(f_min, f_max) } else { v };
         }
-        Distribution {
-            tensions,
-            alpha: alpha_prime / cap,
-            internal: t,
-            method: self.method,
-            scaled_solutions: 0,
+        out.tensions.set(&f);
+        out.alpha = if cap == 1.0 {
+            alpha_prime
+        } else {
+            alpha_prime / cap
+        };
+        out.internal = t;
+        out.method = self.method;
+        out.scaled_solutions = solutions;
+        out.fallback = fallback;
+        Ok(())
+    }
+}
+
+/// t = max_i (lo_i − α c_i): the least internal tension that keeps every f_i ≥ f_min
+/// (eq. 5 in normalised form).
+#[inline(always)]
+fn least_internal<const M: usize>(c: &[f64; M], lo: &[f64; M], alpha: f64) -> f64 {
+    let mut t = f64::NEG_INFINITY;
+    for k in 0..M {
+        t = t.max(lo[k] - alpha * c[k]);
+    }
+    t
+}
+
+/// The exact optimum (α*, t): α* = min(cap, min over pairs (l, h) with c_h > c_l of
+/// (hi_h − lo_l) / (c_h − c_l)) and t = max_i (lo_i − α* c_i).
+///
+/// `gap[l][h] = hi_h − lo_l` is precomputed with the bounds (≥ 0 by eq. 9). Each unordered
+/// pair {i, j} gives one limit, for whichever of its two orderings has c_h > c_l; with
+/// q = 1 / (c_j − c_i) that limit is max(gap_ij q, −gap_ji q), because the other ordering's
+/// ratio is ≤ 0. So the loop has no data-dependent branch: (n + 1) n / 2 reciprocals and
+/// min/max operations.
+#[inline(always)]
+fn exact_kernel<const M: usize>(
+    c: &[f64; M],
+    lo: &[f64; M],
+    hi: &[f64; M],
+    gap: &[[f64; MAX_TENDONS]; MAX_TENDONS],
+    cap: f64,
+) -> (f64, f64) {
+    // Does the initial solution (α' = cap) fit?
+    let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
+    for k in 0..M {
+        let ac = cap * c[k];
+        low = low.max(lo[k] - ac);
+        high = high.min(hi[k] - ac);
+    }
+    if low <= high {
+        return (cap, low);
+    }
+    let mut best = cap;
+    for i in 0..M {
+        for j in i + 1..M {
+            let dc = c[j] - c[i];
+            let q = 1.0 / dc;
+            let limit = (gap[i][j] * q).max(-gap[j][i] * q);
+            // dc = 0 constrains nothing (and would give 0 · ∞ when a gap is 0).
+            best = if dc != 0.0 { best.min(limit) } else { best };
+        }
+    }
+    let alpha = best.max(0.0);
+    (alpha, least_internal(c, lo, alpha))
+}
+
+/// What the paper's algorithm settled on.
+struct PaperOutcome {
+    alpha_prime: f64,
+    internal: f64,
+    solutions: u8,
+    fallback: bool,
+}
+
+/// Sec. II-B, steps 1–5, in the normalised form of eq. 8:
+/// α = (hi_h − lo_l) / (c_h − c_l), t = lo_l − α c_l, identical to eq. 8 divided through by
+/// a_l a_h (d = a_l a_h (c_l − c_h)). Extremes are chosen by tension, as in the paper.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn paper_kernel<const M: usize>(
+    c: &[f64; M],
+    lo: &[f64; M],
+    hi: &[f64; M],
+    a: &[f64; M],
+    gap: &[[f64; MAX_TENDONS]; MAX_TENDONS],
+    cap: f64,
+    f_min: f64,
+    f_max: f64,
+    iterations: u8,
+) -> PaperOutcome {
+    // Exit tests allow rounding (1e-12 f_max), so an exactly-solved bound does not count as
+    // exceeded.
+    let slack = EXIT_TOLERANCE * f_max;
+    // Step 1: the initial solution (eqs. 5–6) at α' = cap, evaluated as f⁰ / cap so that it
+    // stays finite for normalised huge torques (for cap = 1 it is f⁰ itself).
+    let mut u = f64::NEG_INFINITY;
+    for k in 0..M {
+        u = u.max(lo[k] / cap - c[k]);
+    }
+    let mut f = [0.0; M];
+    for k in 0..M {
+        f[k] = a[k] * (c[k] + u);
+    }
+    // Step 2: extremes. Step 3: exit if the highest tension fits.
+    let (mut l, mut h) = extremes(&f);
+    if f[h] <= (f_max + slack) / cap {
+        return PaperOutcome {
+            alpha_prime: cap,
+            internal: cap * u,
+            solutions: 0,
             fallback: false,
-        }
+        };
     }
-
-    /// The exact optimum: α' = min(cap, min over pairs with c_h > c_l of
-    /// (hi_h − lo_l) / (c_h − c_l)), then t = max_i (lo_i − α' c_i).
-    fn exact(&self, c: &[f64; MAX_TENDONS], cap: f64) -> Distribution {
-        let m = self.n + 1;
-        if cap == 1.0 {
-            // Fast path: does the initial solution (α = 1) fit?
-            let mut low = f64::NEG_INFINITY;
-            let mut high = f64::INFINITY;
-            for k in 0..m {
-                low = low.max(self.lo[k] - c[k]);
-                high = high.min(self.hi[k] - c[k]);
-            }
-            if low <= high {
-                return self.assemble(c, 1.0, low, 1.0, true);
-            }
+    let mut solutions = 0u8;
+    loop {
+        // Eq. 8 (normalised). Guard: d = a_l a_h (c_l − c_h) must be negative and α' in
+        // (0, cap]; eq. 9 guarantees both, so only rounding can trip this.
+        let dc = c[h] - c[l];
+        let alpha_prime = (hi[h] - lo[l]) / dc;
+        if !(dc > 0.0 && alpha_prime > 0.0 && alpha_prime <= cap) {
+            let (alpha_prime, internal) = exact_kernel(c, lo, hi, gap, cap);
+            return PaperOutcome {
+                alpha_prime,
+                internal,
+                solutions: solutions + 1,
+                fallback: true,
+            };
         }
-        // Smallest ratio num / den over the pairs, compared by cross-multiplication.
-        let (mut num, mut den) = (cap, 1.0);
-        for l in 0..m {
-            for h in 0..m {
-                let dc = c[h] - c[l];
-                if dc > 0.0 {
-                    let gap = self.hi[h] - self.lo[l];
-                    if gap * den < num * dc {
-                        num = gap;
-                        den = dc;
-                    }
-                }
-            }
+        let t = lo[l] - alpha_prime * c[l];
+        solutions += 1;
+        if solutions > iterations {
+            return PaperOutcome {
+                alpha_prime,
+                internal: t,
+                solutions,
+                fallback: false,
+            };
         }
-        let alpha_prime = num / den;
-        let t = self.least_internal(c, alpha_prime);
-        let mut out = self.assemble(c, alpha_prime, t, cap, true);
-        out.scaled_solutions = u8::from(out.alpha < 1.0);
-        out
-    }
-
-    /// Sec. II-B, steps 1–5, in the normalised form of eq. 8:
-    /// α = (hi_h − lo_l) / (c_h − c_l), t = lo_l − α c_l, identical to eq. 8 divided through
-    /// by a_l a_h (d = a_l a_h (c_l − c_h)).
-    fn paper(&self, c: &[f64; MAX_TENDONS], cap: f64, iterations: u8) -> Distribution {
-        let m = self.n + 1;
-        let (f_min, f_max) = (self.bounds.f_min(), self.bounds.f_max());
-        // Exit tests allow rounding (1e-12 f_max), so an exactly-solved bound does not count
-        // as exceeded.
-        let slack = EXIT_TOLERANCE * f_max;
-        // Step 1: the initial solution (eqs. 5–6) at α' = cap, evaluated as f⁰ / cap so that
-        // it stays finite for normalised huge torques (for cap = 1 it is f⁰ itself).
-        let u = self.lo[..m]
-            .iter()
-            .zip(&c[..m])
-            .map(|(lo, c)| lo / cap - c)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let mut keys = [0.0; MAX_TENDONS];
-        for ((k, a), c) in keys[..m].iter_mut().zip(&self.a[..m]).zip(&c[..m]) {
-            *k = a * (c + u);
+        // Step 4: re-assign the extremes. Step 5: exit if both fit.
+        for k in 0..M {
+            f[k] = a[k] * (alpha_prime * c[k] + t);
         }
-        // Step 2: extremes. Step 3: exit if the highest tension fits.
-        let (mut l, mut h) = extremes(&keys[..m]);
-        if keys[h] <= (f_max + slack) / cap {
-            return self.assemble(c, cap, cap * u, cap, false);
-        }
-        let mut solutions = 0u8;
-        loop {
-            // Eq. 8 (normalised). Guard: d = a_l a_h (c_l − c_h) must be negative and α' in
-            // (0, cap]; eq. 9 guarantees both, so only rounding can trip this.
-            let dc = c[h] - c[l];
-            let alpha_prime = (self.hi[h] - self.lo[l]) / dc;
-            if !(dc > 0.0 && alpha_prime > 0.0 && alpha_prime <= cap) {
-                let mut exact = self.exact(c, cap);
-                exact.method = self.method;
-                exact.fallback = true;
-                exact.scaled_solutions = solutions + 1;
-                return exact;
-            }
-            let t = self.lo[l] - alpha_prime * c[l];
-            let mut f = self.assemble(c, alpha_prime, t, cap, false);
-            solutions += 1;
-            f.scaled_solutions = solutions;
-            if solutions > iterations {
-                return f;
-            }
-            // Step 4: re-assign the extremes. Step 5: exit if both fit.
-            (l, h) = extremes(&f.tensions[..m]);
-            if f.tensions[h] <= f_max + slack && f.tensions[l] >= f_min - slack {
-                return f;
-            }
+        (l, h) = extremes(&f);
+        if f[h] <= f_max + slack && f[l] >= f_min - slack {
+            return PaperOutcome {
+                alpha_prime,
+                internal: t,
+                solutions,
+                fallback: false,
+            };
         }
     }
 }

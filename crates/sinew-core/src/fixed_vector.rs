@@ -34,6 +34,16 @@ impl FixedVector {
     }
 }
 
+impl FixedVector {
+    /// Replaces the contents with `values` (at most [`MAX_TENDONS`]; the rest are dropped).
+    #[inline(always)]
+    pub fn set(&mut self, values: &[f64]) {
+        let len = values.len().min(MAX_TENDONS);
+        self.data[..len].copy_from_slice(&values[..len]);
+        self.len = len as u8;
+    }
+}
+
 impl Default for FixedVector {
     fn default() -> Self {
         Self::zeros(0)

@@ -1,0 +1,148 @@
+//! `sinew-bench`: measures the real-time paths in one process and prints a report.
+//!
+//! `sinew-bench --json` prints one JSON object with the median nanoseconds per call of each
+//! case; without `--json` it prints a table. Each case runs several passes over the same
+//! inputs; the median over passes is reported.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use serde_json::{Value, json};
+use sinew_benches::{MatVec, lp_distribute, paper_grid_sample, r2_distributor};
+use sinew_core::fixtures::r2_index;
+use sinew_core::units::lbf_to_newtons;
+use sinew_core::{Distribution, MAX_TENDONS, Method};
+
+/// Runs every case's pass in turn, `passes` rounds (after one warm-up round), so that slow
+/// phases of a noisy machine hit all cases alike; returns each case's median ns per call.
+fn interleaved_medians(passes: usize, calls: usize, cases: &mut [&mut dyn FnMut()]) -> Vec<f64> {
+    for case in cases.iter_mut() {
+        case();
+    }
+    let mut samples = vec![Vec::with_capacity(passes); cases.len()];
+    for _ in 0..passes {
+        for (case, out) in cases.iter_mut().zip(&mut samples) {
+            let t = Instant::now();
+            case();
+            out.push(t.elapsed().as_nanos() as f64 / calls as f64);
+        }
+    }
+    samples
+        .into_iter()
+        .map(|mut v| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        })
+        .collect()
+}
+
+/// Median of per-pass ns/call over `passes` passes of `calls` calls each.
+fn median_ns(passes: usize, calls: usize, mut pass: impl FnMut()) -> f64 {
+    interleaved_medians(passes, calls, &mut [&mut pass])[0]
+}
+
+fn main() {
+    let json_out = std::env::args().skip(1).any(|a| a == "--json");
+    if let Some(bad) = std::env::args().skip(1).find(|a| a != "--json") {
+        eprintln!("sinew-bench: unknown argument `{bad}` (the only option is --json)");
+        std::process::exit(2);
+    }
+    let started = Instant::now();
+    let grid = paper_grid_sample(20_000);
+    let map = r2_index();
+
+    let matvec = MatVec::new(&map);
+    let mut out = [0.0; MAX_TENDONS];
+    let exact = r2_distributor(Method::Exact);
+    let paper = r2_distributor(Method::PAPER);
+    let (mut result_exact, mut result_paper) = (Distribution::zeroed(4), Distribution::zeroed(4));
+    let (mut scaled_exact, mut scaled_paper) = (0usize, 0usize);
+    let medians = interleaved_medians(
+        51,
+        grid.len(),
+        &mut [
+            &mut || {
+                for tau in &grid {
+                    matvec.apply(black_box(tau), &mut out);
+                    black_box(&out);
+                }
+            },
+            &mut || {
+                scaled_exact = 0;
+                for tau in &grid {
+                    if exact
+                        .distribute_into(black_box(tau), &mut result_exact)
+                        .is_ok()
+                    {
+                        scaled_exact += usize::from(black_box(&result_exact).scaled());
+                    }
+                }
+            },
+            &mut || {
+                scaled_paper = 0;
+                for tau in &grid {
+                    if paper
+                        .distribute_into(black_box(tau), &mut result_paper)
+                        .is_ok()
+                    {
+                        scaled_paper += usize::from(black_box(&result_paper).scaled());
+                    }
+                }
+            },
+        ],
+    );
+    let baseline = medians[0];
+    let mut results = serde_json::Map::new();
+    results.insert("matvec_baseline".into(), json!({ "ns_per_call": baseline }));
+    for (key, ns, scaled) in [
+        ("distribute_exact", medians[1], scaled_exact),
+        ("distribute_paper", medians[2], scaled_paper),
+    ] {
+        results.insert(
+            key.into(),
+            json!({ "ns_per_call": ns, "x_matvec": ns / baseline, "scaled_fraction": scaled as f64 / grid.len() as f64 }),
+        );
+    }
+    let lp_points = &grid[..10_000];
+    let (f_min, f_max) = (lbf_to_newtons(2.0), lbf_to_newtons(40.0));
+    let lp = median_ns(3, lp_points.len(), || {
+        for tau in lp_points {
+            black_box(lp_distribute(&map, black_box(tau), f_min, f_max));
+        }
+    });
+    let exact = results["distribute_exact"]["ns_per_call"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    results.insert(
+        "lp_microlp".into(),
+        json!({ "ns_per_call": lp, "x_exact": lp / exact }),
+    );
+
+    let report = json!({
+        "finger": "robonaut2 index (eq. 12), bounds [2, 40] lb",
+        "points": grid.len(),
+        "unit": "median ns per call",
+        "cases": Value::Object(results.clone()),
+        "elapsed_s": started.elapsed().as_secs_f64(),
+    });
+    let mut flat = results;
+    for (k, v) in report.as_object().into_iter().flatten() {
+        if k != "cases" {
+            flat.insert(k.clone(), v.clone());
+        }
+    }
+    if json_out {
+        println!("{}", Value::Object(flat));
+    } else {
+        println!(
+            "sinew-bench: {} points of the paper's grid, median ns per call",
+            grid.len()
+        );
+        for (k, v) in &flat {
+            if let Some(ns) = v.get("ns_per_call").and_then(Value::as_f64) {
+                println!("  {k:<20} {ns:>12.1} ns");
+            }
+        }
+        println!("  elapsed {:.1} s", started.elapsed().as_secs_f64());
+    }
+}

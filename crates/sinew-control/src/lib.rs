@@ -1,0 +1,1 @@
+//! Finger controllers (Sec. III). Work in progress.

@@ -1,0 +1,1 @@
+//! Multi-finger simulation (Sec. IV). Work in progress.

@@ -1,0 +1,1 @@
+//! Hand description files (URDF + `urn:sinew:tendon:1` annotations). Work in progress.
