@@ -1,0 +1,143 @@
+//! Step-response and saturation figures computed from a recorded time series.
+//!
+//! These are the figures Sec. IV reports (settling time, coupling) and the ones the scenario
+//! summary prints: per setpoint change, for each joint, settling time (2 % band of the step),
+//! overshoot, 10–90 % rise time, steady-state error, and, for joints whose setpoint did not
+//! change, the peak deviation (the transient-coupling figure of Fig. 3).
+
+/// Band for the settling time, as a fraction of the step size.
+pub const SETTLING_BAND: f64 = 0.02;
+
+/// The figures of one joint over one step segment. `None` where a figure does not apply
+/// (a joint whose setpoint did not change has no settling time; a moving joint no peak
+/// deviation) or was not reached within the segment.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointStepMetrics {
+    /// Time from the setpoint change until the joint stays within 2 % of the step of its new
+    /// setpoint, s. `None` if it never settles within the segment.
+    pub settling_time_s: Option<f64>,
+    /// Largest excursion beyond the new setpoint, as a fraction of the step (0 if none).
+    pub overshoot: Option<f64>,
+    /// Time from 10 % to 90 % of the step, s.
+    pub rise_time_s: Option<f64>,
+    /// |q_d − q| averaged over the last 10 % of the segment, rad.
+    pub steady_state_error_rad: Option<f64>,
+    /// For a joint whose setpoint did not change: the largest |q(t) − q(t_start)|, rad.
+    pub peak_deviation_rad: Option<f64>,
+}
+
+/// Figures of one joint over samples `t[i]`, `q[i]` (one segment), where the setpoint moved
+/// from `from` to `to` at `t[0]`. A step smaller than `min_step` counts as "did not change".
+pub fn joint_step_metrics(t: &[f64], q: &[f64], from: f64, to: f64, min_step: f64) -> JointStepMetrics {
+    let n = t.len().min(q.len());
+    if n == 0 {
+        return JointStepMetrics::default();
+    }
+    let (t, q) = (&t[..n], &q[..n]);
+    let step = to - from;
+    let tail_start = n - (n / 10).max(1);
+    let tail = &q[tail_start..];
+    let steady = tail.iter().map(|x| (to - x).abs()).sum::<f64>() / tail.len() as f64;
+    if step.abs() < min_step {
+        let q0 = q[0];
+        let peak = q.iter().map(|x| (x - q0).abs()).fold(0.0, f64::max);
+        return JointStepMetrics {
+            steady_state_error_rad: Some(steady),
+            peak_deviation_rad: Some(peak),
+            ..Default::default()
+        };
+    }
+    let band = SETTLING_BAND * step.abs();
+    let t0 = t[0];
+    // Settling: the first sample after the last one outside the band.
+    let settling_time_s = match q.iter().rposition(|x| (x - to).abs() > band) {
+        None => Some(0.0),
+        Some(i) if i + 1 < n => Some(t[i + 1] - t0),
+        Some(_) => None,
+    };
+    // Progress towards the new setpoint, 0 at `from`, 1 at `to`.
+    let progress = |x: f64| (x - from) / step;
+    let overshoot = Some(q.iter().map(|&x| progress(x) - 1.0).fold(0.0, f64::max));
+    let first_at = |level: f64| q.iter().position(|&x| progress(x) >= level).map(|i| t[i]);
+    let rise_time_s = match (first_at(0.1), first_at(0.9)) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
+    JointStepMetrics {
+        settling_time_s,
+        overshoot,
+        rise_time_s,
+        steady_state_error_rad: Some(steady),
+        peak_deviation_rad: None,
+    }
+}
+
+/// Indices where any component of the setpoint changes by more than `min_step` from the
+/// previous sample: the starts of the step segments (index 0 is always a start).
+pub fn step_starts(setpoints: &[Vec<f64>], min_step: f64) -> Vec<usize> {
+    let mut starts = vec![0];
+    for i in 1..setpoints.len() {
+        let changed = setpoints[i].iter().zip(&setpoints[i - 1]).any(|(a, b)| (a - b).abs() > min_step);
+        if changed {
+            starts.push(i);
+        }
+    }
+    starts
+}
+
+/// The first sample at which α < 1 (scaling began), with the torque reference component of
+/// largest magnitude at that sample: `(time, reference torque)`.
+pub fn scaling_onset(t: &[f64], alpha: &[f64], torque_reference: &[Vec<f64>]) -> Option<(f64, f64)> {
+    let i = alpha.iter().position(|&a| a < 1.0)?;
+    let tau = torque_reference.get(i)?;
+    let largest = tau.iter().copied().fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
+    Some((*t.get(i)?, largest))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A first-order response x(t) = 1 − e^{−t/τ}: 2 % settling at τ ln 50, 10–90 % rise τ ln 9.
+    #[test]
+    fn first_order_step_figures() {
+        let tau = 0.1;
+        let t: Vec<f64> = (0..20_000).map(|i| i as f64 * 1e-4).collect();
+        let q: Vec<f64> = t.iter().map(|t| 1.0 - (-t / tau).exp()).collect();
+        let m = joint_step_metrics(&t, &q, 0.0, 1.0, 1e-9);
+        assert!((m.settling_time_s.unwrap() - tau * 50f64.ln()).abs() < 2e-4);
+        assert!((m.rise_time_s.unwrap() - tau * 9f64.ln()).abs() < 2e-4);
+        assert_eq!(m.overshoot, Some(0.0));
+        assert!(m.steady_state_error_rad.unwrap() < 1e-6);
+        assert_eq!(m.peak_deviation_rad, None);
+    }
+
+    #[test]
+    fn overshoot_negative_steps_and_coupling() {
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 * 1e-3).collect();
+        // Downward step from 1 to 0 with 20 % overshoot (to −0.2), then settles.
+        let q: Vec<f64> = t.iter().map(|&t| if t < 0.1 { 1.0 - 12.0 * t } else { -0.2 * (-(t - 0.1) / 0.05).exp() }).collect();
+        let m = joint_step_metrics(&t, &q, 1.0, 0.0, 1e-9);
+        assert!((m.overshoot.unwrap() - 0.2).abs() < 0.01);
+        assert!(m.settling_time_s.unwrap() > 0.1);
+        // A joint whose setpoint stayed: peak deviation only.
+        let still: Vec<f64> = t.iter().map(|&t| 0.5 + 0.03 * (t * 20.0).sin()).collect();
+        let m = joint_step_metrics(&t, &still, 0.5, 0.5, 1e-9);
+        assert!((m.peak_deviation_rad.unwrap() - 0.03).abs() < 1e-3);
+        assert_eq!(m.settling_time_s, None);
+        // Never settles: None.
+        let q: Vec<f64> = t.iter().map(|&t| t * 0.5).collect();
+        assert_eq!(joint_step_metrics(&t, &q, 0.0, 1.0, 1e-9).settling_time_s, None);
+    }
+
+    #[test]
+    fn segments_and_onset() {
+        let sp = vec![vec![0.0, 0.0], vec![0.0, 0.0], vec![1.0, 0.0], vec![1.0, 0.0], vec![1.0, -1.0]];
+        assert_eq!(step_starts(&sp, 1e-9), vec![0, 2, 4]);
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let alpha = [1.0, 1.0, 0.9, 0.8];
+        let refs = vec![vec![0.0, 0.1], vec![0.0, 0.2], vec![0.05, -0.3], vec![0.0, 0.4]];
+        assert_eq!(scaling_onset(&t, &alpha, &refs), Some((2.0, -0.3)));
+        assert_eq!(scaling_onset(&t, &[1.0; 4], &refs), None);
+    }
+}
