@@ -1,1 +1,65 @@
-//! Finger controllers (Sec. III). Work in progress.
+//! # sinew-control
+//!
+//! Finger controllers of Abdallah et al., *Applied Joint-Space Torque and Stiffness Control
+//! of Tendon-Driven Fingers*, Sec. III, built on the tendon model and tension distribution of
+//! [`sinew_core`]. Every law produces commanded actuator positions x_d for an inner,
+//! high-gain actuator position loop.
+//!
+//! * Torque laws ([`TorqueLaw`]): the stiffness law τ_d = K (q_d − q) (eq. 13), its impedance
+//!   extension, and torque mode (τ_d commanded directly, Sec. IV-C).
+//! * Tension laws ([`TensionLaw`]): the tendon-space law x_d = x − k_d ẋ + k_p (f_d − f)
+//!   (eqs. 14–18), the joint-space law x_d = x − k_d ẋ + Pᵀ K_p (τ̄_d − τ̄) (eqs. 19–22) with an
+//!   optional limited-range integrator, and the tendon- and joint-space PI baselines.
+//! * [`FingerController`]: one finger, built once and validated, then
+//!   [`tick`](FingerController::tick)ed without allocation; bad readings become a [`Fault`]
+//!   and a holding command.
+//! * [`HandController`]: one controller per finger, ticked together.
+//! * [`table_i`]: the paper's Table I gains and their conversion to SI.
+//!
+//! All quantities are SI (m, N, N·m, rad, s). See `docs/controllers.md`.
+//!
+//! ```
+//! use sinew_control::{table_i, ControllerConfig, FingerController, Measurement, Setpoint, TensionLaw};
+//! use sinew_core::{fixtures::r2_index, units::lbf_to_newtons, TensionBounds};
+//!
+//! let map = r2_index();
+//! let bounds = TensionBounds::new(lbf_to_newtons(1.0), lbf_to_newtons(8.0))?;
+//! let config = ControllerConfig::new(
+//!     table_i::stiffness_law(),
+//!     TensionLaw::JointSpace(table_i::joint_space_gains()),
+//!     bounds,
+//! );
+//! let mut ctrl = FingerController::new(&map, &config)?;
+//! let mut m = Measurement::zeroed(3);
+//! m.f[..4].fill(10.0); // sensed tensions, N
+//! let s = Setpoint::position(&[0.0, 0.5, 1.0])?; // q_d, rad
+//! let cmd = ctrl.tick(&m, &s);
+//! assert!(cmd.fault().is_none());
+//! assert!(cmd.x_d().iter().all(|x| x.is_finite()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod command;
+mod config;
+mod error;
+mod fault;
+mod finger;
+mod gains;
+mod hand;
+mod signals;
+pub mod table_i;
+
+pub use command::Command;
+pub use config::{
+    ControllerConfig, DEFAULT_ABSURD_FACTOR, DEFAULT_NEGATIVE_ALLOWANCE, DEFAULT_PERIOD,
+    SensorLimits,
+};
+pub use error::ControlError;
+pub use fault::{Fault, Signal};
+pub use finger::FingerController;
+pub use gains::{
+    JointPiGains, JointSpaceGains, LimitedIntegrator, TendonPiGains, TendonSpaceGains, TensionLaw,
+    TorqueLaw,
+};
+pub use hand::HandController;
+pub use signals::{Measurement, Setpoint};

@@ -1,0 +1,105 @@
+//! Everything a [`crate::FingerController`] is built from, besides the tendon map.
+
+use sinew_core::{Method, TensionBounds};
+
+use crate::{ControlError, TensionLaw, TorqueLaw};
+
+/// Default control period, s. **Assumption** (the paper gives no rate): 1 kHz. Only the
+/// integrators (PI baselines, limited-range integrator) use it.
+pub const DEFAULT_PERIOD: f64 = 1e-3;
+
+/// Default lowest plausible tension reading, as a fraction of f_max below zero.
+/// **Assumption**: a strain-gauge zero offset of up to 2 % of f_max is noise, not a fault.
+pub const DEFAULT_NEGATIVE_ALLOWANCE: f64 = 0.02;
+
+/// Default highest plausible tension reading, as a multiple of f_max. **Assumption**: a
+/// reading above twice the upper bound is a sensor failure, not a tension.
+pub const DEFAULT_ABSURD_FACTOR: f64 = 2.0;
+
+/// Plausibility limits on tension readings (N). A reading outside them (or a non-finite one)
+/// puts the controller in a fault state; see [`crate::Fault`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorLimits {
+    /// Lowest plausible reading, N (≤ f_min).
+    pub min_tension: f64,
+    /// Highest plausible reading, N (≥ f_max).
+    pub max_tension: f64,
+}
+
+impl SensorLimits {
+    /// The defaults for `bounds`: [−0.02 f_max, 2 f_max] (see [`DEFAULT_NEGATIVE_ALLOWANCE`]
+    /// and [`DEFAULT_ABSURD_FACTOR`]).
+    pub fn for_bounds(bounds: TensionBounds) -> Self {
+        Self {
+            min_tension: -DEFAULT_NEGATIVE_ALLOWANCE * bounds.f_max(),
+            max_tension: DEFAULT_ABSURD_FACTOR * bounds.f_max(),
+        }
+    }
+
+    /// Checks that the limits are finite and contain `bounds`.
+    pub fn validate(&self, bounds: TensionBounds) -> Result<(), ControlError> {
+        let ok = self.min_tension.is_finite()
+            && self.max_tension.is_finite()
+            && self.min_tension <= bounds.f_min()
+            && self.max_tension >= bounds.f_max();
+        if ok {
+            Ok(())
+        } else {
+            Err(ControlError::InvalidSensorLimits {
+                min_tension: self.min_tension,
+                max_tension: self.max_tension,
+                f_min: bounds.f_min(),
+                f_max: bounds.f_max(),
+            })
+        }
+    }
+}
+
+/// The configuration of one finger controller: laws, gains, distribution settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerConfig {
+    /// Where τ_d comes from (stiffness, impedance or torque mode).
+    pub torque: TorqueLaw,
+    /// How τ_d becomes x_d (tendon-space, joint-space or a PI baseline).
+    pub law: TensionLaw,
+    /// Tension bounds for the distribution; checked against eq. 9 at construction.
+    pub bounds: TensionBounds,
+    /// Distribution method (default [`Method::Exact`]).
+    pub method: Method,
+    /// Tension plausibility limits; `None` means [`SensorLimits::for_bounds`].
+    pub sensor_limits: Option<SensorLimits>,
+    /// Control period Δt, s (default [`DEFAULT_PERIOD`]).
+    pub period: f64,
+}
+
+impl ControllerConfig {
+    /// A configuration with the exact distribution, default sensor limits and period.
+    pub fn new(torque: TorqueLaw, law: TensionLaw, bounds: TensionBounds) -> Self {
+        Self {
+            torque,
+            law,
+            bounds,
+            method: Method::Exact,
+            sensor_limits: None,
+            period: DEFAULT_PERIOD,
+        }
+    }
+
+    /// Replaces the distribution method.
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Replaces the sensor plausibility limits.
+    pub fn with_sensor_limits(mut self, limits: SensorLimits) -> Self {
+        self.sensor_limits = Some(limits);
+        self
+    }
+
+    /// Replaces the control period, s.
+    pub fn with_period(mut self, period: f64) -> Self {
+        self.period = period;
+        self
+    }
+}

@@ -1,0 +1,102 @@
+//! Typed errors for building and re-configuring controllers.
+
+use sinew_core::BoundsError;
+
+/// Why a controller configuration, a gain update or an input buffer was rejected.
+///
+/// Returned by construction and by the setters; the tick itself never fails (bad sensor data
+/// becomes a [`crate::Fault`] in the command).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A gain vector has the wrong number of entries.
+    #[error("gain `{gain}` has {len} entries, but this finger needs {expected} (one per joint)")]
+    WrongGainCount {
+        /// Name of the gain (e.g. `"stiffness"`).
+        gain: &'static str,
+        /// Entries given.
+        len: usize,
+        /// Entries required.
+        expected: usize,
+    },
+    /// A gain is NaN or infinite.
+    #[error(
+        "gain `{gain}`[{index}] = {value} is not a finite number; gains must be finite SI values"
+    )]
+    NonFiniteGain {
+        /// Name of the gain.
+        gain: &'static str,
+        /// Entry index (0 for scalars).
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// A gain is negative.
+    #[error("gain `{gain}`[{index}] = {value} is negative; gains must be ≥ 0")]
+    NegativeGain {
+        /// Name of the gain.
+        gain: &'static str,
+        /// Entry index (0 for scalars).
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// The control period is not a positive finite number of seconds.
+    #[error("control period {value} s is not valid; it must be a finite number of seconds > 0")]
+    InvalidPeriod {
+        /// The value found.
+        value: f64,
+    },
+    /// The tension bounds are invalid for this finger (including eq. 9).
+    #[error("tension bounds rejected: {0}")]
+    Bounds(#[from] BoundsError),
+    /// The sensor plausibility limits do not contain the tension bounds or are not finite.
+    #[error(
+        "sensor limits [{min_tension}, {max_tension}] N are not valid: they must be finite and \
+         contain the tension bounds [{f_min}, {f_max}] N (min_tension ≤ f_min, max_tension ≥ f_max)"
+    )]
+    InvalidSensorLimits {
+        /// Lowest plausible tension reading given.
+        min_tension: f64,
+        /// Highest plausible tension reading given.
+        max_tension: f64,
+        /// Lower tension bound.
+        f_min: f64,
+        /// Upper tension bound.
+        f_max: f64,
+    },
+    /// A setter was called for a gain the controller's law does not have.
+    #[error("gain `{gain}` does not exist for the {law} law; it has {expected}")]
+    GainNotInLaw {
+        /// The gain the caller tried to set.
+        gain: &'static str,
+        /// The controller's law.
+        law: &'static str,
+        /// What the law does have.
+        expected: &'static str,
+    },
+    /// An input slice (q, x, f, …) has the wrong length.
+    #[error("`{signal}` has {len} entries, but {expected} are needed")]
+    WrongSignalLength {
+        /// Name of the signal.
+        signal: &'static str,
+        /// Entries given.
+        len: usize,
+        /// Entries required.
+        expected: usize,
+    },
+    /// More joints than [`sinew_core::MAX_JOINTS`].
+    #[error("{joints} joints requested; at most {max} are supported")]
+    TooManyJoints {
+        /// Joints requested.
+        joints: usize,
+        /// The supported maximum.
+        max: usize,
+    },
+    /// Two fingers of a hand share a name.
+    #[error("finger name `{name}` is used twice; finger names must be unique within a hand")]
+    DuplicateFinger {
+        /// The repeated name.
+        name: String,
+    },
+}

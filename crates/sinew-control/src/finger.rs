@@ -1,0 +1,728 @@
+//! One finger's controller: a validated model built once, then ticked in real time.
+
+use sinew_core::{
+    Distribution, MAX_JOINTS, MAX_TENDONS, Method, TendonMap, TensionBounds, TensionDistributor,
+};
+
+use crate::Measurement;
+use crate::{
+    Command, ControlError, ControllerConfig, Fault, SensorLimits, Setpoint, Signal, TensionLaw,
+    TorqueLaw,
+};
+
+/// The torque law, stored without its gains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TorqueMode {
+    Stiffness,
+    Impedance,
+    Torque,
+}
+
+/// The tension law, stored without its gains.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LawKind {
+    TendonSpace,
+    JointSpace,
+    TendonPi,
+    JointPi,
+}
+
+impl LawKind {
+    fn name(self) -> &'static str {
+        match self {
+            LawKind::TendonSpace => "tendon-space",
+            LawKind::JointSpace => "joint-space",
+            LawKind::TendonPi => "tendon-pi",
+            LawKind::JointPi => "joint-pi",
+        }
+    }
+    /// Whether the law acts on τ̄ through Pᵀ (else on f directly).
+    fn joint_space(self) -> bool {
+        matches!(self, LawKind::JointSpace | LawKind::JointPi)
+    }
+    /// Whether the law is a PI baseline (base x_ref instead of x).
+    fn pi(self) -> bool {
+        matches!(self, LawKind::TendonPi | LawKind::JointPi)
+    }
+}
+
+/// Per-entry gains of the tension law, in the form the tick uses:
+/// v = k_p ⊙ e + ip ⊙ i, with i = clamp(i + k_i ⊙ e Δt, ±windup).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LawGains {
+    kind: LawKind,
+    k_d: f64,
+    k_p: [f64; MAX_TENDONS],
+    k_i: [f64; MAX_TENDONS],
+    windup: [f64; MAX_TENDONS],
+    /// true: the integrator is in error units and scaled by k_p (limited-range integrator).
+    scaled_integrator: bool,
+    integrating: bool,
+}
+
+fn check_scalar(gain: &'static str, value: f64) -> Result<f64, ControlError> {
+    if !value.is_finite() {
+        return Err(ControlError::NonFiniteGain {
+            gain,
+            index: 0,
+            value,
+        });
+    }
+    if value < 0.0 {
+        return Err(ControlError::NegativeGain {
+            gain,
+            index: 0,
+            value,
+        });
+    }
+    Ok(value)
+}
+
+fn check_vec(
+    gain: &'static str,
+    values: &[f64],
+    expected: usize,
+) -> Result<[f64; MAX_TENDONS], ControlError> {
+    if values.len() != expected {
+        return Err(ControlError::WrongGainCount {
+            gain,
+            len: values.len(),
+            expected,
+        });
+    }
+    let mut out = [0.0; MAX_TENDONS];
+    for (index, &value) in values.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(ControlError::NonFiniteGain { gain, index, value });
+        }
+        if value < 0.0 {
+            return Err(ControlError::NegativeGain { gain, index, value });
+        }
+        out[index] = value;
+    }
+    Ok(out)
+}
+
+impl LawGains {
+    fn from_law(law: &TensionLaw, n: usize) -> Result<Self, ControlError> {
+        let mut g = LawGains {
+            kind: LawKind::TendonSpace,
+            k_d: 0.0,
+            k_p: [0.0; MAX_TENDONS],
+            k_i: [0.0; MAX_TENDONS],
+            windup: [0.0; MAX_TENDONS],
+            scaled_integrator: false,
+            integrating: false,
+        };
+        let m = n + 1;
+        match law {
+            TensionLaw::TendonSpace(t) => {
+                let k_p = check_scalar("k_p", t.k_p)?;
+                g.k_d = check_scalar("k_d", t.k_d)?;
+                g.k_p[..m].fill(k_p);
+            }
+            TensionLaw::JointSpace(j) => {
+                g.kind = LawKind::JointSpace;
+                g.k_p = check_vec("k_p", &j.k_p, n)?;
+                g.k_p[n] = check_scalar("k_p_internal", j.k_p_internal)?;
+                g.k_d = check_scalar("k_d", j.k_d)?;
+                if let Some(int) = j.integrator {
+                    let k_i = check_scalar("integrator.k_i", int.k_i)?;
+                    let limit = check_scalar("integrator.limit", int.limit)?;
+                    g.k_i[..n].fill(k_i);
+                    g.windup[..n].fill(limit);
+                    g.scaled_integrator = true;
+                    g.integrating = true;
+                }
+            }
+            TensionLaw::TendonPi(t) => {
+                g.kind = LawKind::TendonPi;
+                let k_p = check_scalar("k_p", t.k_p)?;
+                let k_i = check_scalar("k_i", t.k_i)?;
+                let windup = check_scalar("windup", t.windup)?;
+                g.k_d = check_scalar("k_d", t.k_d)?;
+                g.k_p[..m].fill(k_p);
+                g.k_i[..m].fill(k_i);
+                g.windup[..m].fill(windup);
+                g.integrating = true;
+            }
+            TensionLaw::JointPi(j) => {
+                g.kind = LawKind::JointPi;
+                g.k_p = check_vec("k_p", &j.k_p, n)?;
+                g.k_p[n] = check_scalar("k_p_internal", j.k_p_internal)?;
+                g.k_i = check_vec("k_i", &j.k_i, n)?;
+                g.k_i[n] = check_scalar("k_i_internal", j.k_i_internal)?;
+                g.k_d = check_scalar("k_d", j.k_d)?;
+                let wj = check_scalar("windup_joint", j.windup_joint)?;
+                g.windup[..n].fill(wj);
+                g.windup[n] = check_scalar("windup_internal", j.windup_internal)?;
+                g.integrating = true;
+            }
+        }
+        Ok(g)
+    }
+}
+
+/// The torque-law gains: diag(K) and diag(D).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TorqueGains {
+    mode: TorqueMode,
+    stiffness: [f64; MAX_JOINTS],
+    damping: [f64; MAX_JOINTS],
+}
+
+impl TorqueGains {
+    fn from_law(law: &TorqueLaw, n: usize) -> Result<Self, ControlError> {
+        let mut g = TorqueGains {
+            mode: TorqueMode::Torque,
+            stiffness: [0.0; MAX_JOINTS],
+            damping: [0.0; MAX_JOINTS],
+        };
+        match law {
+            TorqueLaw::Stiffness { stiffness } => {
+                g.mode = TorqueMode::Stiffness;
+                g.stiffness
+                    .copy_from_slice(&check_vec("stiffness", stiffness, n)?[..MAX_JOINTS]);
+            }
+            TorqueLaw::Impedance { stiffness, damping } => {
+                g.mode = TorqueMode::Impedance;
+                g.stiffness
+                    .copy_from_slice(&check_vec("stiffness", stiffness, n)?[..MAX_JOINTS]);
+                g.damping
+                    .copy_from_slice(&check_vec("damping", damping, n)?[..MAX_JOINTS]);
+            }
+            TorqueLaw::Torque => {}
+        }
+        Ok(g)
+    }
+}
+
+/// The controller of one finger (Sec. III): a torque law (stiffness eq. 13, impedance or
+/// torque mode), the tension distribution of Sec. II, and a tension law (tendon-space eq. 18,
+/// joint-space eq. 22, or a PI baseline), producing actuator position commands x_d.
+///
+/// Built once with [`FingerController::new`]; [`tick`](Self::tick) is the real-time call:
+/// it never allocates and never panics, and bad readings give a fault and a holding command.
+/// All setters validate, never allocate, and leave the controller unchanged on error.
+#[derive(Debug, Clone)]
+pub struct FingerController {
+    n: usize,
+    /// P = [R; W]: rows 0..n are R, row n is W.
+    p: [[f64; MAX_TENDONS]; MAX_TENDONS],
+    /// a_t[j][k] = A_kj: q̇ = Aᵀ ẋ (eq. 20 inverted).
+    a_t: [[f64; MAX_TENDONS]; MAX_JOINTS],
+    distributor: TensionDistributor,
+    limits: SensorLimits,
+    limits_explicit: bool,
+    period: f64,
+    torque: TorqueGains,
+    law: LawGains,
+    /// Integrator state i (see [`LawGains`]).
+    integral: [f64; MAX_TENDONS],
+    /// PI baselines: actuator positions at engagement.
+    x_ref: [f64; MAX_TENDONS],
+    engaged: bool,
+    /// Last finite actuator positions seen, held in a fault.
+    last_x: [f64; MAX_TENDONS],
+    scratch: Distribution,
+    cmd: Command,
+    fault_events: u64,
+}
+
+impl FingerController {
+    /// Builds the controller of the finger `map` from `config`.
+    ///
+    /// # Errors
+    /// * [`ControlError::WrongGainCount`], [`ControlError::NonFiniteGain`],
+    ///   [`ControlError::NegativeGain`] for a bad gain;
+    /// * [`ControlError::Bounds`] when the bounds fail eq. 9 for this finger;
+    /// * [`ControlError::InvalidSensorLimits`], [`ControlError::InvalidPeriod`].
+    pub fn new(map: &TendonMap, config: &ControllerConfig) -> Result<Self, ControlError> {
+        let n = map.joints();
+        let m = n + 1;
+        let torque = TorqueGains::from_law(&config.torque, n)?;
+        let law = LawGains::from_law(&config.law, n)?;
+        let distributor = TensionDistributor::new(map, config.bounds, config.method)?;
+        let limits = config
+            .sensor_limits
+            .unwrap_or_else(|| SensorLimits::for_bounds(config.bounds));
+        limits.validate(config.bounds)?;
+        let period = check_period(config.period)?;
+        let mut p = [[0.0; MAX_TENDONS]; MAX_TENDONS];
+        for i in 0..n {
+            p[i][..m].copy_from_slice(map.radii(i));
+        }
+        p[n][..m].copy_from_slice(map.internal_row());
+        let mut a_t = [[0.0; MAX_TENDONS]; MAX_JOINTS];
+        for k in 0..m {
+            for (j, &v) in map.a_row(k).iter().enumerate() {
+                a_t[j][k] = v;
+            }
+        }
+        Ok(Self {
+            n,
+            p,
+            a_t,
+            distributor,
+            limits,
+            limits_explicit: config.sensor_limits.is_some(),
+            period,
+            torque,
+            law,
+            integral: [0.0; MAX_TENDONS],
+            x_ref: [0.0; MAX_TENDONS],
+            engaged: false,
+            last_x: [0.0; MAX_TENDONS],
+            scratch: Distribution::zeroed(m),
+            cmd: Command::zeroed(n),
+            fault_events: 0,
+        })
+    }
+
+    /// Number of joints n.
+    pub fn joints(&self) -> usize {
+        self.n
+    }
+
+    /// Number of tendons n + 1.
+    pub fn tendons(&self) -> usize {
+        self.n + 1
+    }
+
+    /// The tension law's name (`"tendon-space"`, `"joint-space"`, `"tendon-pi"`, `"joint-pi"`).
+    pub fn law_name(&self) -> &'static str {
+        self.law.kind.name()
+    }
+
+    /// The torque law's name (`"stiffness"`, `"impedance"`, `"torque"`).
+    pub fn torque_law_name(&self) -> &'static str {
+        match self.torque.mode {
+            TorqueMode::Stiffness => "stiffness",
+            TorqueMode::Impedance => "impedance",
+            TorqueMode::Torque => "torque",
+        }
+    }
+
+    /// The distributor (bounds and method in force).
+    pub fn distributor(&self) -> &TensionDistributor {
+        &self.distributor
+    }
+
+    /// The sensor plausibility limits in force.
+    pub fn sensor_limits(&self) -> SensorLimits {
+        self.limits
+    }
+
+    /// The control period Δt, s.
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// The command of the last tick (a zero command before the first).
+    pub fn last_command(&self) -> &Command {
+        &self.cmd
+    }
+
+    /// The integrator state (n + 1 entries; all zero for laws without an integrator): N·m
+    /// (joints) for the limited-range integrator, m for the tendon-space PI, rad / m for the
+    /// joint-space PI.
+    pub fn integrator_state(&self) -> &[f64] {
+        &self.integral[..self.n + 1]
+    }
+
+    /// Transitions from normal operation into a fault since construction.
+    pub fn fault_events(&self) -> u64 {
+        self.fault_events
+    }
+
+    /// Ticks spent in a fault since construction.
+    pub fn fault_ticks(&self) -> u64 {
+        self.cmd.fault_ticks
+    }
+
+    /// Clears the integrators and re-engages the PI baselines (x_ref is taken again on the
+    /// next valid tick). Fault counters are kept.
+    pub fn reset(&mut self) {
+        self.integral = [0.0; MAX_TENDONS];
+        self.engaged = false;
+    }
+
+    /// Replaces the torque law and its gains (no allocation: the vectors are copied).
+    ///
+    /// # Errors
+    /// A bad gain; the controller is left unchanged.
+    pub fn set_torque_law(&mut self, law: &TorqueLaw) -> Result<(), ControlError> {
+        self.torque = TorqueGains::from_law(law, self.n)?;
+        Ok(())
+    }
+
+    /// Replaces diag(K) of the stiffness or impedance law (N·m/rad, n entries).
+    ///
+    /// # Errors
+    /// [`ControlError::GainNotInLaw`] in torque mode, or a bad gain.
+    pub fn set_stiffness(&mut self, stiffness: &[f64]) -> Result<(), ControlError> {
+        if self.torque.mode == TorqueMode::Torque {
+            return Err(ControlError::GainNotInLaw {
+                gain: "stiffness",
+                law: "torque",
+                expected: "no gains (τ_d is the setpoint torque)",
+            });
+        }
+        let k = check_vec("stiffness", stiffness, self.n)?;
+        self.torque.stiffness.copy_from_slice(&k[..MAX_JOINTS]);
+        Ok(())
+    }
+
+    /// Replaces the tension law and its gains (no allocation). If the kind of law changes,
+    /// the integrators are reset.
+    ///
+    /// # Errors
+    /// A bad gain; the controller is left unchanged.
+    pub fn set_law(&mut self, law: &TensionLaw) -> Result<(), ControlError> {
+        let g = LawGains::from_law(law, self.n)?;
+        if g.kind != self.law.kind || g.scaled_integrator != self.law.scaled_integrator {
+            self.reset();
+        }
+        self.law = g;
+        // The state must stay inside the (possibly narrower) new range.
+        for k in 0..=self.n {
+            self.integral[k] = clamp_sym(self.integral[k], self.law.windup[k]);
+        }
+        Ok(())
+    }
+
+    /// Replaces the damping gain k_d, s (every law has one).
+    ///
+    /// # Errors
+    /// A negative or non-finite value.
+    pub fn set_k_d(&mut self, k_d: f64) -> Result<(), ControlError> {
+        self.law.k_d = check_scalar("k_d", k_d)?;
+        Ok(())
+    }
+
+    /// Replaces the tension bounds (checked against eq. 9). Default sensor limits follow the
+    /// new bounds; explicit ones must still contain them.
+    ///
+    /// # Errors
+    /// [`ControlError::Bounds`] or [`ControlError::InvalidSensorLimits`]; nothing changes.
+    pub fn set_bounds(&mut self, bounds: TensionBounds) -> Result<(), ControlError> {
+        let limits = if self.limits_explicit {
+            self.limits
+        } else {
+            SensorLimits::for_bounds(bounds)
+        };
+        limits.validate(bounds)?;
+        self.distributor.set_bounds(bounds)?;
+        self.limits = limits;
+        Ok(())
+    }
+
+    /// Replaces the distribution method.
+    pub fn set_method(&mut self, method: Method) {
+        self.distributor.set_method(method);
+    }
+
+    /// Replaces the sensor plausibility limits.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSensorLimits`] if they do not contain the bounds.
+    pub fn set_sensor_limits(&mut self, limits: SensorLimits) -> Result<(), ControlError> {
+        limits.validate(self.distributor.bounds())?;
+        self.limits = limits;
+        self.limits_explicit = true;
+        Ok(())
+    }
+
+    /// Replaces the control period Δt, s.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidPeriod`] unless finite and > 0.
+    pub fn set_period(&mut self, period: f64) -> Result<(), ControlError> {
+        self.period = check_period(period)?;
+        Ok(())
+    }
+
+    /// One control tick: reads `measurement` and `setpoint`, returns the command.
+    ///
+    /// Never allocates, never panics, never returns a non-finite x_d. On bad input (wrong
+    /// size, non-finite value, implausible tension, overflow) the command carries a
+    /// [`Fault`] and holds the actuator positions.
+    pub fn tick(&mut self, measurement: &Measurement, setpoint: &Setpoint) -> &Command {
+        match self.n {
+            1 => self.run::<1, 2>(measurement, setpoint),
+            2 => self.run::<2, 3>(measurement, setpoint),
+            3 => self.run::<3, 4>(measurement, setpoint),
+            4 => self.run::<4, 5>(measurement, setpoint),
+            5 => self.run::<5, 6>(measurement, setpoint),
+            6 => self.run::<6, 7>(measurement, setpoint),
+            7 => self.run::<7, 8>(measurement, setpoint),
+            _ => self.run::<8, 9>(measurement, setpoint),
+        }
+        &self.cmd
+    }
+
+    /// The tick for n = N joints, M = N + 1 tendons.
+    #[inline(always)]
+    fn run<const N: usize, const M: usize>(&mut self, ms: &Measurement, sp: &Setpoint) {
+        // 1. Validate every input (one pass, no early exits; diagnosis is off the fast path).
+        let (lo, hi) = (self.limits.min_tension, self.limits.max_tension);
+        let mut ok = ms.joints == N && sp.joints == N;
+        for i in 0..N {
+            ok &= ms.q[i].is_finite()
+                & sp.q_d[i].is_finite()
+                & sp.q_dot_d[i].is_finite()
+                & sp.tau[i].is_finite();
+        }
+        if let Some(q_dot) = &ms.q_dot {
+            for v in &q_dot[..N] {
+                ok &= v.is_finite();
+            }
+        }
+        for k in 0..M {
+            ok &= ms.x[k].is_finite() & ms.x_dot[k].is_finite() & (ms.f[k] >= lo) & (ms.f[k] <= hi);
+        }
+        if !ok {
+            let fault = self.diagnose(ms, sp);
+            self.hold(fault, ms);
+            return;
+        }
+
+        // 2. Desired joint torques (eq. 13 and its extensions).
+        let mut tau = [0.0; N];
+        match self.torque.mode {
+            TorqueMode::Torque => tau.copy_from_slice(&sp.tau[..N]),
+            TorqueMode::Stiffness => {
+                for i in 0..N {
+                    tau[i] = self.torque.stiffness[i] * (sp.q_d[i] - ms.q[i]) + sp.tau[i];
+                }
+            }
+            TorqueMode::Impedance => {
+                let mut q_dot = [0.0; N];
+                match &ms.q_dot {
+                    Some(v) => q_dot.copy_from_slice(&v[..N]),
+                    None => {
+                        for j in 0..N {
+                            let mut acc = 0.0;
+                            for k in 0..M {
+                                acc += self.a_t[j][k] * ms.x_dot[k];
+                            }
+                            q_dot[j] = acc;
+                        }
+                    }
+                }
+                for i in 0..N {
+                    tau[i] = self.torque.stiffness[i] * (sp.q_d[i] - ms.q[i])
+                        + self.torque.damping[i] * (sp.q_dot_d[i] - q_dot[i])
+                        + sp.tau[i];
+                }
+            }
+        }
+
+        // 3. Tension distribution (eq. 14 with t_d from Sec. II).
+        if self
+            .distributor
+            .distribute_into(&tau, &mut self.scratch)
+            .is_err()
+        {
+            self.hold(Fault::Overflow, ms);
+            return;
+        }
+        let alpha = self.scratch.alpha;
+        let t_d = self.scratch.internal;
+        let mut f_d = [0.0; M];
+        f_d.copy_from_slice(&self.scratch.tensions()[..M]);
+
+        // 4. The error the law acts on: f_d − f, or τ̄_d − τ̄ with τ̄ = P f (eq. 1).
+        let law = &self.law;
+        let mut e = [0.0; M];
+        if law.kind.joint_space() {
+            for i in 0..M {
+                let mut acc = 0.0;
+                for k in 0..M {
+                    acc += self.p[i][k] * ms.f[k];
+                }
+                let target = if i < N { alpha * tau[i] } else { t_d };
+                e[i] = target - acc;
+            }
+        } else {
+            for k in 0..M {
+                e[k] = f_d[k] - ms.f[k];
+            }
+        }
+
+        // 5. Integrators (clamped: anti-windup / limited range), then v = k_p e + ip i.
+        let mut v = [0.0; M];
+        if law.integrating {
+            let dt = self.period;
+            for k in 0..M {
+                self.integral[k] =
+                    clamp_sym(self.integral[k] + law.k_i[k] * e[k] * dt, law.windup[k]);
+            }
+            for k in 0..M {
+                let ip = if law.scaled_integrator {
+                    law.k_p[k]
+                } else {
+                    1.0
+                };
+                v[k] = law.k_p[k] * e[k] + ip * self.integral[k];
+            }
+        } else {
+            for k in 0..M {
+                v[k] = law.k_p[k] * e[k];
+            }
+        }
+
+        // 6. Δx: v itself (eq. 18) or Pᵀ v (eq. 22).
+        let mut dx = [0.0; M];
+        if law.kind.joint_space() {
+            for k in 0..M {
+                let mut acc = 0.0;
+                for i in 0..M {
+                    acc += self.p[i][k] * v[i];
+                }
+                dx[k] = acc;
+            }
+        } else {
+            dx = v;
+        }
+
+        // 7. x_d = base − k_d ẋ + Δx, with the over-tension guard.
+        if law.kind.pi() && !self.engaged {
+            self.x_ref[..M].copy_from_slice(&ms.x[..M]);
+            self.engaged = true;
+        }
+        let base = if law.kind.pi() { &self.x_ref } else { &ms.x };
+        let f_max = self.distributor.bounds().f_max();
+        let mut x_d = [0.0; M];
+        let mut guarded = 0u16;
+        let mut finite = true;
+        for k in 0..M {
+            let mut xd = base[k] - law.k_d * ms.x_dot[k] + dx[k];
+            if ms.f[k] > f_max && xd > ms.x[k] {
+                xd = ms.x[k];
+                guarded |= 1 << k;
+            }
+            finite &= xd.is_finite();
+            x_d[k] = xd;
+        }
+        if !finite {
+            self.hold(Fault::Overflow, ms);
+            return;
+        }
+
+        let cmd = &mut self.cmd;
+        cmd.joints = N;
+        cmd.x_d[..M].copy_from_slice(&x_d);
+        cmd.correction[..M].copy_from_slice(&dx);
+        cmd.error[..M].copy_from_slice(&e);
+        cmd.f_d[..M].copy_from_slice(&f_d);
+        cmd.tau_d[..N].copy_from_slice(&tau);
+        cmd.alpha = alpha;
+        cmd.t_d = t_d;
+        cmd.fault = None;
+        cmd.guarded = guarded;
+        self.last_x[..M].copy_from_slice(&ms.x[..M]);
+    }
+
+    /// The first bad input (cold path; only called when validation failed).
+    #[cold]
+    #[inline(never)]
+    fn diagnose(&self, ms: &Measurement, sp: &Setpoint) -> Fault {
+        let n = self.n;
+        if ms.joints != n {
+            return Fault::WrongSize {
+                what: "measurement",
+                expected: n,
+                got: ms.joints,
+            };
+        }
+        if sp.joints != n {
+            return Fault::WrongSize {
+                what: "setpoint",
+                expected: n,
+                got: sp.joints,
+            };
+        }
+        let q_dot = ms.q_dot.unwrap_or([0.0; MAX_JOINTS]);
+        let checks: [(Signal, &[f64]); 7] = [
+            (Signal::JointPosition, &ms.q[..n]),
+            (Signal::JointVelocity, &q_dot[..n]),
+            (Signal::ActuatorPosition, &ms.x[..n + 1]),
+            (Signal::ActuatorVelocity, &ms.x_dot[..n + 1]),
+            (Signal::Tension, &ms.f[..n + 1]),
+            (Signal::DesiredPosition, &sp.q_d[..n]),
+            (Signal::DesiredVelocity, &sp.q_dot_d[..n]),
+        ];
+        for (signal, values) in checks {
+            if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Fault::NonFinite {
+                    signal,
+                    index,
+                    value,
+                };
+            }
+        }
+        if let Some((index, &value)) = sp.tau[..n].iter().enumerate().find(|(_, v)| !v.is_finite())
+        {
+            return Fault::NonFinite {
+                signal: Signal::SetpointTorque,
+                index,
+                value,
+            };
+        }
+        let (min, max) = (self.limits.min_tension, self.limits.max_tension);
+        match ms.f[..n + 1]
+            .iter()
+            .enumerate()
+            .find(|(_, f)| !(**f >= min && **f <= max))
+        {
+            Some((tendon, &value)) => Fault::TensionOutOfRange {
+                tendon,
+                value,
+                min,
+                max,
+            },
+            // Unreachable when called after a failed validation; report something safe.
+            None => Fault::Overflow,
+        }
+    }
+
+    /// The safe command: hold the actuator positions (x where finite and the size matches,
+    /// else the last finite x), zero correction, integrators frozen, fault counted.
+    #[cold]
+    #[inline(never)]
+    fn hold(&mut self, fault: Fault, ms: &Measurement) {
+        let m = self.n + 1;
+        let size_ok = ms.joints == self.n;
+        for k in 0..m {
+            if size_ok && ms.x[k].is_finite() {
+                self.last_x[k] = ms.x[k];
+            }
+        }
+        let cmd = &mut self.cmd;
+        if cmd.fault.is_none() {
+            self.fault_events += 1;
+        }
+        cmd.joints = self.n;
+        cmd.x_d[..m].copy_from_slice(&self.last_x[..m]);
+        cmd.correction = [0.0; MAX_TENDONS];
+        cmd.error = [0.0; MAX_TENDONS];
+        cmd.fault = Some(fault);
+        cmd.fault_ticks += 1;
+        cmd.guarded = 0;
+    }
+}
+
+/// clamp(v, −w, w) without panicking (w ≥ 0 by validation; NaN v becomes −w).
+#[inline(always)]
+fn clamp_sym(v: f64, w: f64) -> f64 {
+    v.max(-w).min(w)
+}
+
+fn check_period(period: f64) -> Result<f64, ControlError> {
+    if period.is_finite() && period > 0.0 {
+        Ok(period)
+    } else {
+        Err(ControlError::InvalidPeriod { value: period })
+    }
+}
