@@ -1,1 +1,84 @@
-//! Hand description files (URDF + `urn:sinew:tendon:1` annotations). Work in progress.
+//! # sinew-urdf
+//!
+//! Hand description files: an ordinary URDF file whose `<robot>` carries tendon annotations
+//! in the namespace `urn:sinew:tendon:1`, loaded into a [`Hand`]: the kinematic model
+//! (parsed by urdf-rs) plus one validated [`Finger`] per `<sinew:finger>`, each with its
+//! [`TendonMap`](sinew_core::TendonMap) (R, W, P⁻¹ = [A a], eqs. 1–3 of Abdallah et al.) and
+//! default [`TensionBounds`](sinew_core::TensionBounds) (checked against eq. 9).
+//!
+//! ```
+//! let text = r#"<robot name="demo" xmlns:sinew="urn:sinew:tendon:1">
+//!   <link name="base"/> <link name="l1"/> <link name="l2"/>
+//!   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+//!     <axis xyz="0 1 0"/><limit lower="0" upper="1.5" effort="2" velocity="3"/></joint>
+//!   <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+//!     <axis xyz="0 1 0"/><limit lower="0" upper="1.5" effort="2" velocity="3"/></joint>
+//!   <sinew:finger name="f" joints="j1 j2">
+//!     <sinew:tension min="5" max="100"/>
+//!     <sinew:tendon name="t1"><sinew:route joint="j1" radius="0.010"/>
+//!                             <sinew:route joint="j2" radius="0.008"/></sinew:tendon>
+//!     <sinew:tendon name="t2"><sinew:route joint="j1" radius="-0.010"/>
+//!                             <sinew:route joint="j2" radius="0.008"/></sinew:tendon>
+//!     <sinew:tendon name="t3"><sinew:route joint="j2" radius="-0.012"/></sinew:tendon>
+//!   </sinew:finger>
+//! </robot>"#;
+//! let hand = sinew_urdf::Hand::from_str(text, "demo.urdf")?;
+//! let finger = hand.finger("f").unwrap();
+//! assert_eq!(finger.joints(), ["j1", "j2"]);
+//! assert_eq!(finger.map().radii(1), [0.008, 0.008, -0.012]);
+//! assert_eq!(finger.bounds().f_max(), 100.0);
+//! # Ok::<(), sinew_urdf::HandError>(())
+//! ```
+//!
+//! The format is documented in `docs/hand-format.md`. Every problem is reported with the
+//! file, line and column of the offending element or attribute ([`LoadError`]), and all
+//! problems of a file are reported at once ([`HandError`], which displays one
+//! `PATH:LINE:COL: error: …` line per problem). No input makes the loader panic.
+//!
+//! ## What is checked
+//! * well-formed XML, root element `<robot>`, and whatever urdf-rs itself checks;
+//! * link and joint names unique, parent/child links and `<mimic>` targets defined;
+//! * per finger: name unique, joints defined, revolute or continuous, not mimic, listed once
+//!   and in one finger only; n + 1 tendons with hand-unique names; routes over the finger's
+//!   own joints, once per joint, with finite radii; every joint routed; finite tension
+//!   bounds with 0 ≤ f_min < f_max and f_max at least the eq. 9 bound; R of full rank with a
+//!   strictly positive null space (tendon-controllable); W (if given) of length n + 1 with a
+//!   non-singular P and a positive a;
+//! * optional tendon parameters (`stiffness`, `damping`, `conduit_friction`, `wrap_angle`)
+//!   finite and ≥ 0; no unknown attributes or misplaced elements in the sinew namespace.
+//!
+//! ## Limitations
+//! * Joint radii are constant: R does not depend on the joint angles (as in the paper);
+//!   routes are given as signed radii, not as pulley or sheath geometry.
+//! * Of the URDF, only what urdf-rs parses is kept ([`Hand::robot`]); transmissions,
+//!   `<gazebo>` and other extension elements are ignored, and so is everything in other
+//!   namespaces. Xacro is not expanded: give a plain URDF.
+//! * The loader does not check that the links form a tree (single root, no cycles, one
+//!   parent per link), that inertias are physically valid (positive definite, triangle
+//!   inequality), that masses are positive, that joint axes are non-zero, or that joint
+//!   limits contain the working range; nor that mimic joints form no loops. Mesh files
+//!   referenced by `<visual>`/`<collision>` are neither opened nor checked.
+//! * A joint's axis sign matters for the sign of the radii (positive radius = positive torque
+//!   about the URDF axis) but is not cross-checked against the routing.
+//! * Prismatic, planar, floating and fixed joints cannot be finger joints; a mimic joint is
+//!   passive as far as the tendon model is concerned.
+//! * The optional tendon parameters are only range-checked; the tension distribution does
+//!   not use them.
+//! * Positions are reported for the element or attribute at fault; problems found by
+//!   urdf-rs carry no position of their own and are reported at `<robot>`.
+//! * Files must be UTF-8; a DTD (`<!DOCTYPE …>`) is rejected as malformed.
+
+mod annotations;
+mod error;
+mod finger;
+mod hand;
+mod kinematics;
+mod source;
+
+pub use error::{HandError, LoadError, Location, Problem};
+pub use finger::{Finger, Tendon};
+pub use hand::Hand;
+pub use source::SINEW_NS;
+
+/// Re-export of urdf-rs, whose [`Robot`](urdf_rs::Robot) [`Hand::robot`] returns.
+pub use urdf_rs;

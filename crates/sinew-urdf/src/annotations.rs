@@ -1,0 +1,664 @@
+//! Reading and validating the `urn:sinew:tendon:1` annotations: fingers, tendons, routes,
+//! tension bounds and internal weights, into validated [`Finger`]s.
+
+use std::collections::HashMap;
+
+use roxmltree::{Attribute, Node};
+use sinew_core::{MAX_JOINTS, ModelError, TendonMap, TensionBounds};
+
+use crate::kinematics::JointTable;
+use crate::source::{Source, display_name, is_sinew};
+use crate::{Finger, Problem, Tendon};
+
+const FINGER_ATTRS: &str = "name, joints";
+const TENSION_ATTRS: &str = "min, max";
+const TENDON_ATTRS: &str = "name, stiffness, damping, conduit_friction, wrap_angle";
+const ROUTE_ATTRS: &str = "joint, radius";
+const INTERNAL_ATTRS: &str = "weights";
+const FINGER_CHILDREN: &str = "<sinew:tension>, <sinew:tendon>, <sinew:internal>";
+
+/// Names already taken in the hand: fingers, tendons and joints, with where they were first
+/// used.
+#[derive(Default)]
+struct Taken {
+    fingers: HashMap<String, u32>,
+    tendons: HashMap<String, u32>,
+    joints: HashMap<String, String>,
+}
+
+/// Reads every `<sinew:finger>` under `robot`. Problems go to `src`; only fingers without
+/// problems are returned.
+pub(crate) fn read_fingers(
+    src: &mut Source<'_, '_>,
+    robot: Node<'_, '_>,
+    joints: &JointTable,
+) -> Vec<Finger> {
+    check_placement(src, robot);
+    let mut taken = Taken::default();
+    let mut fingers = Vec::new();
+    let mut any = false;
+    for node in robot.children().filter(|n| is_sinew(*n)) {
+        if node.tag_name().name() != "finger" {
+            continue; // reported by check_placement
+        }
+        any = true;
+        let before = src.problems.len();
+        let finger = read_finger(src, node, joints, &mut taken);
+        if src.problems.len() == before {
+            fingers.extend(finger);
+        }
+    }
+    if !any {
+        let stray = robot
+            .children()
+            .find(|n| n.is_element() && n.tag_name().name() == "finger");
+        let hint = match stray.and_then(|n| n.tag_name().namespace()) {
+            Some(ns) => format!(" (a <finger> in namespace \"{ns}\" was found and ignored)"),
+            None if stray.is_some() => {
+                " (a <finger> without namespace was found and ignored)".into()
+            }
+            None => String::new(),
+        };
+        src.report(src.node(robot), Problem::NoFingers { hint });
+    }
+    fingers
+}
+
+/// Reports sinew elements where the format has no place for them.
+fn check_placement(src: &mut Source<'_, '_>, robot: Node<'_, '_>) {
+    for node in robot.descendants().filter(|n| is_sinew(*n)) {
+        let Some(parent) = node.parent_element() else {
+            continue;
+        };
+        let (ok, allowed) = if parent == robot {
+            (node.tag_name().name() == "finger", "<sinew:finger>")
+        } else if is_sinew(parent) {
+            // Children of sinew elements are checked where those are read.
+            continue;
+        } else {
+            (
+                false,
+                "nothing from the sinew namespace (annotations go under <robot>)",
+            )
+        };
+        if !ok {
+            src.report(
+                src.node(node),
+                Problem::UnexpectedElement {
+                    element: display_name(node),
+                    parent: display_name(parent),
+                    allowed,
+                },
+            );
+        }
+    }
+}
+
+/// Reports attributes of `node` not in `allowed`.
+fn check_attributes(src: &mut Source<'_, '_>, node: Node<'_, '_>, allowed: &'static str) {
+    for attr in node.attributes() {
+        if !allowed.split(", ").any(|a| a == attr.name()) {
+            src.report(
+                src.attr(&attr),
+                Problem::UnknownAttribute {
+                    element: display_name(node),
+                    attribute: attr.name().to_owned(),
+                    allowed,
+                },
+            );
+        }
+    }
+}
+
+/// Reports element children of a leaf element (route, tension, internal).
+fn check_leaf(src: &mut Source<'_, '_>, node: Node<'_, '_>) {
+    for child in node.children().filter(Node::is_element) {
+        src.report(
+            src.node(child),
+            Problem::UnexpectedElement {
+                element: display_name(child),
+                parent: display_name(node),
+                allowed: "no child elements",
+            },
+        );
+    }
+}
+
+fn find_attr<'a, 'input>(node: Node<'a, 'input>, name: &str) -> Option<Attribute<'a, 'input>> {
+    node.attributes().find(|a| a.name() == name)
+}
+
+/// A required attribute; reports it when missing.
+fn required<'a, 'input>(
+    src: &mut Source<'_, '_>,
+    node: Node<'a, 'input>,
+    attribute: &'static str,
+    expected: &'static str,
+) -> Option<Attribute<'a, 'input>> {
+    let found = find_attr(node, attribute);
+    if found.is_none() {
+        src.report(
+            src.node(node),
+            Problem::MissingAttribute {
+                element: display_name(node),
+                attribute,
+                expected,
+            },
+        );
+    }
+    found
+}
+
+/// Parses one finite number; reports it otherwise.
+fn number(
+    src: &mut Source<'_, '_>,
+    node: Node<'_, '_>,
+    attr: &Attribute<'_, '_>,
+    expected: &'static str,
+) -> Option<f64> {
+    match attr.value().trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Some(v),
+        _ => {
+            src.report(
+                src.attr(attr),
+                Problem::InvalidNumber {
+                    element: display_name(node),
+                    attribute: attr.name().to_owned(),
+                    value: attr.value().to_owned(),
+                    expected,
+                },
+            );
+            None
+        }
+    }
+}
+
+/// A required finite-number attribute.
+fn required_number(
+    src: &mut Source<'_, '_>,
+    node: Node<'_, '_>,
+    attribute: &'static str,
+    expected: &'static str,
+) -> Option<f64> {
+    let attr = required(src, node, attribute, expected)?;
+    number(src, node, &attr, expected)
+}
+
+/// A tendon as read, before the model is built.
+struct RawTendon {
+    tendon: Tendon,
+    /// (row index in the finger's joints, radius).
+    routes: Vec<(usize, f64)>,
+}
+
+fn read_finger(
+    src: &mut Source<'_, '_>,
+    node: Node<'_, '_>,
+    joints: &JointTable,
+    taken: &mut Taken,
+) -> Option<Finger> {
+    check_attributes(src, node, FINGER_ATTRS);
+    let location = src.node(node);
+    let name = required(src, node, "name", "a unique finger name")
+        .map(|a| a.value().to_owned())
+        .unwrap_or_else(|| "<unnamed>".to_owned());
+    let line = location.line;
+    if let Some(&first_line) = taken.fingers.get(&name) {
+        src.report(
+            location.clone(),
+            Problem::DuplicateFinger {
+                name: name.clone(),
+                first_line,
+            },
+        );
+    } else {
+        taken.fingers.insert(name.clone(), line);
+    }
+
+    let joint_names = read_joint_list(src, node, &name, joints, taken);
+
+    let mut tension: Option<(Node<'_, '_>, Option<(f64, f64)>)> = None;
+    let mut internal: Option<(Node<'_, '_>, Option<Vec<f64>>)> = None;
+    let mut tendons: Vec<(Node<'_, '_>, RawTendon)> = Vec::new();
+    for child in node.children().filter(Node::is_element) {
+        let kind = if is_sinew(child) {
+            child.tag_name().name()
+        } else {
+            ""
+        };
+        match kind {
+            "tension" => {
+                if let Some((first, _)) = tension {
+                    repeated(src, child, &name, first);
+                    continue;
+                }
+                tension = Some((child, read_tension(src, child)));
+            }
+            "internal" => {
+                if let Some((first, _)) = internal {
+                    repeated(src, child, &name, first);
+                    continue;
+                }
+                internal = Some((child, read_internal(src, child)));
+            }
+            "tendon" => {
+                if let Some(t) = read_tendon(src, child, &name, &joint_names, taken) {
+                    tendons.push((child, t));
+                }
+            }
+            _ => src.report(
+                src.node(child),
+                Problem::UnexpectedElement {
+                    element: display_name(child),
+                    parent: display_name(node),
+                    allowed: FINGER_CHILDREN,
+                },
+            ),
+        }
+    }
+    let joint_names = joint_names?;
+    let n = joint_names.len();
+    let tendon_count = node
+        .children()
+        .filter(|c| is_sinew(*c) && c.tag_name().name() == "tendon")
+        .count();
+    if tendon_count != n + 1 {
+        src.report(
+            location.clone(),
+            Problem::TendonCount {
+                finger: name.clone(),
+                joints: n,
+                tendons: tendon_count,
+                expected: n + 1,
+            },
+        );
+    }
+    let Some((tension_node, tension_values)) = tension else {
+        src.report(
+            location.clone(),
+            Problem::MissingTension {
+                finger: name.clone(),
+            },
+        );
+        return None;
+    };
+    let bounds = match tension_values.map(|(lo, hi)| TensionBounds::new(lo, hi)) {
+        Some(Ok(b)) => Some(b),
+        Some(Err(source)) => {
+            src.report(
+                src.node(tension_node),
+                Problem::Bounds {
+                    finger: name.clone(),
+                    source,
+                },
+            );
+            None
+        }
+        None => None,
+    };
+    if let Some((inode, Some(w))) = &internal
+        && w.len() != n + 1
+    {
+        src.report(
+            src.node(*inode),
+            Problem::InternalLength {
+                finger: name.clone(),
+                len: w.len(),
+                expected: n + 1,
+            },
+        );
+        return None;
+    }
+    if tendons.len() != tendon_count || tendon_count != n + 1 {
+        return None;
+    }
+    // R: rows = joints, columns = tendons in document order.
+    let mut rows = vec![vec![0.0; n + 1]; n];
+    for (k, (_, t)) in tendons.iter().enumerate() {
+        for &(i, r) in &t.routes {
+            rows[i][k] = r;
+        }
+    }
+    for (i, row) in rows.iter().enumerate() {
+        if row.iter().all(|&r| r == 0.0) {
+            src.report(
+                location.clone(),
+                Problem::UnroutedJoint {
+                    finger: name.clone(),
+                    joint: joint_names[i].clone(),
+                },
+            );
+        }
+    }
+    let internal_node = internal.as_ref().map(|(inode, _)| *inode);
+    let w = match internal {
+        Some((_, None)) => return None,
+        Some((_, Some(w))) => Some(w),
+        None => None,
+    };
+    if rows.iter().any(|row| row.iter().all(|&r| r == 0.0)) {
+        return None;
+    }
+    let map = match TendonMap::new(&rows, w.as_deref()) {
+        Ok(map) => map,
+        Err(source) => {
+            let at = match &source {
+                ModelError::NotTendonControllable { tendon, .. } => tendons
+                    .get(*tendon)
+                    .map(|(tn, _)| src.node(*tn))
+                    .unwrap_or_else(|| location.clone()),
+                ModelError::WrongInternalLength { .. }
+                | ModelError::NonFiniteInternal { .. }
+                | ModelError::SingularP { .. }
+                | ModelError::NonPositiveInternal { .. } => internal_node
+                    .map(|inode| src.node(inode))
+                    .unwrap_or_else(|| location.clone()),
+                _ => location.clone(),
+            };
+            src.report(
+                at,
+                Problem::Model {
+                    finger: name.clone(),
+                    source,
+                },
+            );
+            return None;
+        }
+    };
+    let bounds = bounds?;
+    if let Err(source) = map.check_bounds(&bounds) {
+        src.report(
+            src.node(tension_node),
+            Problem::Bounds {
+                finger: name.clone(),
+                source,
+            },
+        );
+        return None;
+    }
+    Some(Finger {
+        name,
+        joints: joint_names,
+        tendons: tendons.into_iter().map(|(_, t)| t.tendon).collect(),
+        map,
+        bounds,
+        location,
+    })
+}
+
+fn repeated(src: &mut Source<'_, '_>, node: Node<'_, '_>, finger: &str, first: Node<'_, '_>) {
+    src.report(
+        src.node(node),
+        Problem::RepeatedElement {
+            element: display_name(node),
+            finger: finger.to_owned(),
+            first_line: src.line(first),
+        },
+    );
+}
+
+/// The `joints` attribute: each name defined, revolute/continuous, not mimic, listed once and
+/// in no other finger. `None` when anything is wrong.
+fn read_joint_list(
+    src: &mut Source<'_, '_>,
+    node: Node<'_, '_>,
+    finger: &str,
+    joints: &JointTable,
+    taken: &mut Taken,
+) -> Option<Vec<String>> {
+    let attr = required(
+        src,
+        node,
+        "joints",
+        "the finger's actuated joints, space-separated",
+    )?;
+    let at = src.attr(&attr);
+    let names: Vec<String> = attr.value().split_whitespace().map(str::to_owned).collect();
+    let mut ok = true;
+    let mut bad = |src: &mut Source<'_, '_>, problem: Problem| {
+        src.report(at.clone(), problem);
+        ok = false;
+    };
+    if names.is_empty() {
+        bad(
+            src,
+            Problem::NoJoints {
+                finger: finger.to_owned(),
+            },
+        );
+    }
+    if names.len() > MAX_JOINTS {
+        bad(
+            src,
+            Problem::TooManyJoints {
+                finger: finger.to_owned(),
+                joints: names.len(),
+                max: MAX_JOINTS,
+            },
+        );
+    }
+    for (i, joint) in names.iter().enumerate() {
+        if names[..i].contains(joint) {
+            bad(
+                src,
+                Problem::JointListedTwice {
+                    finger: finger.to_owned(),
+                    joint: joint.clone(),
+                },
+            );
+            continue;
+        }
+        let Some(info) = joints.joints.get(joint) else {
+            bad(
+                src,
+                Problem::UnknownFingerJoint {
+                    finger: finger.to_owned(),
+                    joint: joint.clone(),
+                    candidates: joints.candidates(),
+                },
+            );
+            continue;
+        };
+        if !matches!(info.joint_type.as_str(), "revolute" | "continuous") {
+            bad(
+                src,
+                Problem::WrongJointType {
+                    finger: finger.to_owned(),
+                    joint: joint.clone(),
+                    joint_type: info.joint_type.clone(),
+                },
+            );
+        }
+        if let Some(mimicked) = &info.mimic {
+            bad(
+                src,
+                Problem::MimicJoint {
+                    finger: finger.to_owned(),
+                    joint: joint.clone(),
+                    mimicked: mimicked.clone(),
+                },
+            );
+        }
+        match taken.joints.get(joint) {
+            Some(other) if other != finger => bad(
+                src,
+                Problem::JointInTwoFingers {
+                    finger: finger.to_owned(),
+                    joint: joint.clone(),
+                    other: other.clone(),
+                },
+            ),
+            Some(_) => {}
+            None => {
+                taken.joints.insert(joint.clone(), finger.to_owned());
+            }
+        }
+    }
+    ok.then_some(names)
+}
+
+fn read_tension(src: &mut Source<'_, '_>, node: Node<'_, '_>) -> Option<(f64, f64)> {
+    check_attributes(src, node, TENSION_ATTRS);
+    check_leaf(src, node);
+    let lo = required_number(src, node, "min", "the lower tension bound f_min in newtons");
+    let hi = required_number(src, node, "max", "the upper tension bound f_max in newtons");
+    Some((lo?, hi?))
+}
+
+fn read_internal(src: &mut Source<'_, '_>, node: Node<'_, '_>) -> Option<Vec<f64>> {
+    check_attributes(src, node, INTERNAL_ATTRS);
+    check_leaf(src, node);
+    let attr = required(
+        src,
+        node,
+        "weights",
+        "one weight per tendon, space-separated",
+    )?;
+    let mut out = Vec::new();
+    let mut ok = true;
+    for word in attr.value().split_whitespace() {
+        match word.parse::<f64>() {
+            Ok(v) if v.is_finite() => out.push(v),
+            _ => {
+                src.report(
+                    src.attr(&attr),
+                    Problem::InvalidNumber {
+                        element: display_name(node),
+                        attribute: "weights".into(),
+                        value: word.to_owned(),
+                        expected: "finite numbers, one weight per tendon",
+                    },
+                );
+                ok = false;
+            }
+        }
+    }
+    ok.then_some(out)
+}
+
+/// An optional non-negative finite number.
+fn optional_parameter(
+    src: &mut Source<'_, '_>,
+    node: Node<'_, '_>,
+    tendon: &str,
+    attribute: &'static str,
+    unit: &'static str,
+) -> Option<f64> {
+    let attr = find_attr(node, attribute)?;
+    let v = number(src, node, &attr, "a finite number ≥ 0")?;
+    if v < 0.0 {
+        src.report(
+            src.attr(&attr),
+            Problem::NegativeValue {
+                tendon: tendon.to_owned(),
+                attribute,
+                value: v,
+                unit,
+            },
+        );
+        return None;
+    }
+    Some(v)
+}
+
+fn read_tendon(
+    src: &mut Source<'_, '_>,
+    node: Node<'_, '_>,
+    finger: &str,
+    joints: &Option<Vec<String>>,
+    taken: &mut Taken,
+) -> Option<RawTendon> {
+    check_attributes(src, node, TENDON_ATTRS);
+    let before = src.problems.len();
+    let location = src.node(node);
+    let name = required(src, node, "name", "a unique tendon name")
+        .map(|a| a.value().to_owned())
+        .unwrap_or_else(|| "<unnamed>".to_owned());
+    if let Some(&first_line) = taken.tendons.get(&name) {
+        src.report(
+            location.clone(),
+            Problem::DuplicateTendon {
+                name: name.clone(),
+                first_line,
+            },
+        );
+    } else {
+        taken.tendons.insert(name.clone(), location.line);
+    }
+    let stiffness = optional_parameter(src, node, &name, "stiffness", "N/m");
+    let damping = optional_parameter(src, node, &name, "damping", "N·s/m");
+    let conduit_friction = optional_parameter(
+        src,
+        node,
+        &name,
+        "conduit_friction",
+        "capstan coefficient, dimensionless",
+    );
+    let wrap_angle = optional_parameter(src, node, &name, "wrap_angle", "rad");
+    let mut routes = Vec::new();
+    let mut seen: HashMap<String, u32> = HashMap::new();
+    for child in node.children().filter(Node::is_element) {
+        if !(is_sinew(child) && child.tag_name().name() == "route") {
+            src.report(
+                src.node(child),
+                Problem::UnexpectedElement {
+                    element: display_name(child),
+                    parent: display_name(node),
+                    allowed: "<sinew:route>",
+                },
+            );
+            continue;
+        }
+        check_attributes(src, child, ROUTE_ATTRS);
+        check_leaf(src, child);
+        let joint = required(src, child, "joint", "one of the finger's joints");
+        let radius = required_number(
+            src,
+            child,
+            "radius",
+            "the signed joint radius in metres, e.g. 0.006",
+        );
+        let Some(joint) = joint else { continue };
+        let jname = joint.value();
+        if let Some(&first_line) = seen.get(jname) {
+            src.report(
+                src.attr(&joint),
+                Problem::DuplicateRoute {
+                    tendon: name.clone(),
+                    joint: jname.to_owned(),
+                    first_line,
+                },
+            );
+            continue;
+        }
+        seen.insert(jname.to_owned(), src.line(child));
+        let Some(list) = joints else { continue };
+        match list.iter().position(|j| j == jname) {
+            Some(i) => {
+                if let Some(r) = radius {
+                    routes.push((i, r));
+                }
+            }
+            None => src.report(
+                src.attr(&joint),
+                Problem::UnknownRouteJoint {
+                    tendon: name.clone(),
+                    joint: jname.to_owned(),
+                    finger: finger.to_owned(),
+                    joints: list.join(" "),
+                },
+            ),
+        }
+    }
+    (src.problems.len() == before).then_some(RawTendon {
+        tendon: Tendon {
+            name,
+            stiffness,
+            damping,
+            conduit_friction,
+            wrap_angle,
+            location,
+        },
+        routes,
+    })
+}

@@ -1,0 +1,391 @@
+//! Located load errors: where in the file ([`Location`]), what is wrong ([`Problem`]), and the
+//! error of a whole load ([`HandError`]), which lists every problem found.
+
+use std::fmt;
+
+use sinew_core::{BoundsError, ModelError};
+
+/// A position in a hand file: the file name as given, 1-based line and column.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Location {
+    /// The file path or source name given to the loader.
+    pub file: String,
+    /// 1-based line.
+    pub line: u32,
+    /// 1-based column (in characters).
+    pub column: u32,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.column)
+    }
+}
+
+/// What is wrong with one element or attribute of a hand file.
+///
+/// Each message says what was found and what would be right. The element or attribute it
+/// refers to is given by the [`LoadError::location`] it comes with.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Problem {
+    /// The text is not well-formed XML (or uses an undeclared namespace prefix).
+    #[error("malformed XML: {message}; the file must be a well-formed XML document")]
+    MalformedXml {
+        /// The XML parser's description.
+        message: String,
+    },
+    /// The root element is not `<robot>`.
+    #[error("the root element is <{found}>; a hand file is a URDF whose root element is <robot>")]
+    NotARobot {
+        /// The root element's name.
+        found: String,
+    },
+    /// urdf-rs refused the kinematic description.
+    #[error("the URDF part was rejected by urdf-rs: {message}")]
+    Urdf {
+        /// urdf-rs's description.
+        message: String,
+    },
+    /// Two `<link>` elements share a name.
+    #[error(
+        "duplicate link name `{name}` (first defined on line {first_line}); link names must be unique"
+    )]
+    DuplicateLink {
+        /// The repeated name.
+        name: String,
+        /// Line of the first definition.
+        first_line: u32,
+    },
+    /// Two `<joint>` elements share a name.
+    #[error(
+        "duplicate joint name `{name}` (first defined on line {first_line}); joint names must be unique"
+    )]
+    DuplicateJoint {
+        /// The repeated name.
+        name: String,
+        /// Line of the first definition.
+        first_line: u32,
+    },
+    /// A joint's `<parent>` or `<child>` names a link that does not exist.
+    #[error(
+        "joint `{joint}` has {role} link `{link}`, which is not defined; define <link name=\"{link}\"> or name one of the links in the file"
+    )]
+    DanglingLink {
+        /// The joint.
+        joint: String,
+        /// `"parent"` or `"child"`.
+        role: &'static str,
+        /// The missing link.
+        link: String,
+    },
+    /// A `<mimic joint="…">` names a joint that does not exist.
+    #[error(
+        "joint `{joint}` mimics joint `{target}`, which is not defined; name an existing joint"
+    )]
+    DanglingMimic {
+        /// The mimicking joint.
+        joint: String,
+        /// The missing joint.
+        target: String,
+    },
+    /// A required attribute is missing.
+    #[error("<{element}> has no `{attribute}` attribute; add {attribute}=\"{expected}\"")]
+    MissingAttribute {
+        /// Element name as written.
+        element: String,
+        /// The attribute.
+        attribute: &'static str,
+        /// What the value should be.
+        expected: &'static str,
+    },
+    /// An attribute the format does not define (often a typo).
+    #[error("<{element}> has unknown attribute `{attribute}`; allowed: {allowed}")]
+    UnknownAttribute {
+        /// Element name as written.
+        element: String,
+        /// The attribute found.
+        attribute: String,
+        /// The allowed attributes, comma-separated.
+        allowed: &'static str,
+    },
+    /// An element in the sinew namespace where the format does not allow it.
+    #[error("unexpected element <{element}> inside <{parent}>; allowed here: {allowed}")]
+    UnexpectedElement {
+        /// Element name as written.
+        element: String,
+        /// The enclosing element.
+        parent: String,
+        /// The allowed elements.
+        allowed: &'static str,
+    },
+    /// An element that may appear at most once appears again.
+    #[error(
+        "<{element}> appears more than once in finger `{finger}` (first on line {first_line}); give it once"
+    )]
+    RepeatedElement {
+        /// Element name as written.
+        element: String,
+        /// The finger.
+        finger: String,
+        /// Line of the first one.
+        first_line: u32,
+    },
+    /// A number attribute that does not parse to a finite value.
+    #[error("{attribute}=\"{value}\" on <{element}> is not a finite number; give {expected}")]
+    InvalidNumber {
+        /// Element name as written.
+        element: String,
+        /// The attribute.
+        attribute: String,
+        /// The text found.
+        value: String,
+        /// What it should be.
+        expected: &'static str,
+    },
+    /// An optional physical tendon parameter that is negative.
+    #[error("{attribute}={value} on tendon `{tendon}` is negative; it must be ≥ 0 ({unit})")]
+    NegativeValue {
+        /// The tendon.
+        tendon: String,
+        /// The attribute.
+        attribute: &'static str,
+        /// The value found.
+        value: f64,
+        /// Its unit.
+        unit: &'static str,
+    },
+    /// The hand has no `<sinew:finger>`.
+    #[error(
+        "no <sinew:finger> element found{hint}; declare xmlns:sinew=\"urn:sinew:tendon:1\" on <robot> and describe at least one finger"
+    )]
+    NoFingers {
+        /// Extra advice (e.g. a wrong namespace URI was found), may be empty.
+        hint: String,
+    },
+    /// Two fingers share a name.
+    #[error(
+        "duplicate finger name `{name}` (first defined on line {first_line}); finger names must be unique"
+    )]
+    DuplicateFinger {
+        /// The repeated name.
+        name: String,
+        /// Line of the first definition.
+        first_line: u32,
+    },
+    /// Two tendons of the hand share a name.
+    #[error(
+        "duplicate tendon name `{name}` (first defined on line {first_line}); tendon names must be unique in the hand"
+    )]
+    DuplicateTendon {
+        /// The repeated name.
+        name: String,
+        /// Line of the first definition.
+        first_line: u32,
+    },
+    /// A finger's `joints` list is empty.
+    #[error(
+        "finger `{finger}` lists no joints; give joints=\"j1 j2 …\" with its n actuated joints in order"
+    )]
+    NoJoints {
+        /// The finger.
+        finger: String,
+    },
+    /// More finger joints than the core supports.
+    #[error("finger `{finger}` lists {joints} joints; at most {max} are supported")]
+    TooManyJoints {
+        /// The finger.
+        finger: String,
+        /// Joints listed.
+        joints: usize,
+        /// The supported maximum.
+        max: usize,
+    },
+    /// A finger's joint is not defined in the URDF.
+    #[error(
+        "finger `{finger}` lists joint `{joint}`, which is not defined in the URDF; defined revolute/continuous joints: {candidates}"
+    )]
+    UnknownFingerJoint {
+        /// The finger.
+        finger: String,
+        /// The missing joint.
+        joint: String,
+        /// Joints that could be used, comma-separated.
+        candidates: String,
+    },
+    /// A joint appears twice in a finger's `joints` list.
+    #[error("finger `{finger}` lists joint `{joint}` twice; list each actuated joint once")]
+    JointListedTwice {
+        /// The finger.
+        finger: String,
+        /// The joint.
+        joint: String,
+    },
+    /// A joint belongs to two fingers.
+    #[error(
+        "joint `{joint}` is listed by finger `{finger}` and already by finger `{other}`; a joint belongs to one finger"
+    )]
+    JointInTwoFingers {
+        /// The finger listing it again.
+        finger: String,
+        /// The joint.
+        joint: String,
+        /// The finger listing it first.
+        other: String,
+    },
+    /// A finger's joint has a type other than revolute or continuous.
+    #[error(
+        "finger `{finger}` lists joint `{joint}` of type `{joint_type}`; finger joints must be revolute or continuous"
+    )]
+    WrongJointType {
+        /// The finger.
+        finger: String,
+        /// The joint.
+        joint: String,
+        /// Its URDF type.
+        joint_type: String,
+    },
+    /// A finger's joint is a `<mimic>` of another joint, so no tendon drives it independently.
+    #[error(
+        "finger `{finger}` lists joint `{joint}`, which mimics `{mimicked}`; a mimic joint is not actuated, remove it from the finger's joints"
+    )]
+    MimicJoint {
+        /// The finger.
+        finger: String,
+        /// The joint.
+        joint: String,
+        /// The joint it follows.
+        mimicked: String,
+    },
+    /// A route names a joint that is not one of its finger's joints.
+    #[error(
+        "tendon `{tendon}` routes over joint `{joint}`, which is not one of finger `{finger}`'s joints ({joints}); route over one of those"
+    )]
+    UnknownRouteJoint {
+        /// The tendon.
+        tendon: String,
+        /// The joint named.
+        joint: String,
+        /// The finger.
+        finger: String,
+        /// The finger's joints, space-separated.
+        joints: String,
+    },
+    /// A tendon routes over the same joint twice.
+    #[error(
+        "tendon `{tendon}` routes over joint `{joint}` twice (first on line {first_line}); give one signed radius per joint"
+    )]
+    DuplicateRoute {
+        /// The tendon.
+        tendon: String,
+        /// The joint.
+        joint: String,
+        /// Line of the first route.
+        first_line: u32,
+    },
+    /// A finger joint that no tendon routes over (a zero row of R).
+    #[error(
+        "no tendon of finger `{finger}` routes over joint `{joint}`, so no torque can be produced on it; add a <sinew:route joint=\"{joint}\" radius=\"…\"/> to its tendons"
+    )]
+    UnroutedJoint {
+        /// The finger.
+        finger: String,
+        /// The joint.
+        joint: String,
+    },
+    /// The finger does not have n + 1 tendons.
+    #[error(
+        "finger `{finger}` has {tendons} tendons for {joints} joints; an n-joint finger needs exactly n + 1 = {expected} tendons"
+    )]
+    TendonCount {
+        /// The finger.
+        finger: String,
+        /// Joints n.
+        joints: usize,
+        /// Tendons found.
+        tendons: usize,
+        /// n + 1.
+        expected: usize,
+    },
+    /// `<sinew:internal weights>` does not have n + 1 entries.
+    #[error("finger `{finger}` has {len} internal weights; give one per tendon ({expected})")]
+    InternalLength {
+        /// The finger.
+        finger: String,
+        /// Weights given.
+        len: usize,
+        /// Tendons n + 1.
+        expected: usize,
+    },
+    /// The finger has no `<sinew:tension>`.
+    #[error(
+        "finger `{finger}` has no <sinew:tension min=\"…\" max=\"…\"/>; give its default tension bounds in newtons"
+    )]
+    MissingTension {
+        /// The finger.
+        finger: String,
+    },
+    /// The core rejected the finger's tendon map (rank, controllability, W).
+    #[error("finger `{finger}`: {source}")]
+    Model {
+        /// The finger.
+        finger: String,
+        /// The core's reason.
+        source: ModelError,
+    },
+    /// The core rejected the finger's default tension bounds (sign, order, eq. 9).
+    #[error("finger `{finger}`: {source}")]
+    Bounds {
+        /// The finger.
+        finger: String,
+        /// The core's reason.
+        source: BoundsError,
+    },
+}
+
+/// One located problem of a hand file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{location}: error: {problem}")]
+pub struct LoadError {
+    /// Where the offending element or attribute starts.
+    pub location: Location,
+    /// What is wrong there.
+    pub problem: Problem,
+}
+
+/// Why a hand could not be loaded.
+///
+/// Displays as one `PATH:LINE:COL: error: …` line per problem (no trailing newline).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum HandError {
+    /// The file could not be read (missing, unreadable, not UTF-8).
+    #[error("{path}: error: cannot read the hand file: {source}")]
+    Io {
+        /// The path given.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file was read but has problems; all of them are listed, in file order.
+    #[error("{}", list(problems))]
+    Invalid {
+        /// Every problem found (at least one).
+        problems: Vec<LoadError>,
+    },
+}
+
+impl HandError {
+    /// The located problems (empty for [`HandError::Io`]).
+    pub fn problems(&self) -> &[LoadError] {
+        match self {
+            HandError::Io { .. } => &[],
+            HandError::Invalid { problems } => problems,
+        }
+    }
+}
+
+fn list(problems: &[LoadError]) -> String {
+    let lines: Vec<String> = problems.iter().map(ToString::to_string).collect();
+    lines.join("\n")
+}

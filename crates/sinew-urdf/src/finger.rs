@@ -1,0 +1,84 @@
+//! One finger of a hand: its joints, tendons, validated tendon map and default bounds.
+
+use sinew_core::{TendonMap, TensionBounds};
+
+use crate::Location;
+
+/// One tendon of a finger (a column of R), with its optional physical parameters.
+///
+/// The optional parameters are not used by the tension distribution; they are for
+/// simulation (tendon elasticity and conduit friction). Each is `None` when absent, and
+/// finite and ≥ 0 when present.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Tendon {
+    /// The tendon's name (unique in the hand).
+    pub name: String,
+    /// Axial stiffness of the tendon, N/m (`stiffness` attribute).
+    pub stiffness: Option<f64>,
+    /// Axial damping of the tendon, N·s/m (`damping` attribute).
+    pub damping: Option<f64>,
+    /// Capstan friction coefficient μ of its conduit, dimensionless (`conduit_friction`).
+    pub conduit_friction: Option<f64>,
+    /// Total wrap angle Θ of its conduit, rad (`wrap_angle`); the capstan ratio is e^{μΘ}.
+    pub wrap_angle: Option<f64>,
+    /// Where its `<sinew:tendon>` element starts.
+    pub location: Location,
+}
+
+impl Tendon {
+    /// The tendon's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+/// One finger: n actuated joints (rows of R), n + 1 tendons (columns), the validated
+/// [`TendonMap`] (R, W, P⁻¹ = [A a], eqs. 1–3) and the default [`TensionBounds`] (already
+/// checked against eq. 9).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finger {
+    pub(crate) name: String,
+    pub(crate) joints: Vec<String>,
+    pub(crate) tendons: Vec<Tendon>,
+    pub(crate) map: TendonMap,
+    pub(crate) bounds: TensionBounds,
+    pub(crate) location: Location,
+}
+
+impl Finger {
+    /// The finger's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The finger's actuated joints, in the order of the rows of R.
+    pub fn joints(&self) -> &[String] {
+        &self.joints
+    }
+
+    /// Index of joint `name` in [`joints`](Self::joints) (its row of R).
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j == name)
+    }
+
+    /// The finger's tendons, in the order of the columns of R (document order).
+    pub fn tendons(&self) -> &[Tendon] {
+        &self.tendons
+    }
+
+    /// The validated tendon map.
+    pub fn map(&self) -> &TendonMap {
+        &self.map
+    }
+
+    /// The default tension bounds from `<sinew:tension>`, newtons (eq. 9 holds).
+    pub fn bounds(&self) -> TensionBounds {
+        self.bounds
+    }
+
+    /// Where the `<sinew:finger>` element starts.
+    pub fn location(&self) -> &Location {
+        &self.location
+    }
+}

@@ -1,0 +1,157 @@
+//! Checks of the plain-URDF part that urdf-rs does not make: unique link and joint names,
+//! parent/child links and mimic targets that exist. Also collects the joint table that the
+//! finger checks use, with positions.
+
+use std::collections::HashMap;
+
+use roxmltree::Node;
+
+use crate::Problem;
+use crate::source::Source;
+
+/// What the finger checks need to know about one URDF joint.
+#[derive(Debug, Clone)]
+pub(crate) struct JointInfo {
+    /// The `type` attribute as written (empty when missing).
+    pub(crate) joint_type: String,
+    /// The joint named by `<mimic joint="…">`, if any.
+    pub(crate) mimic: Option<String>,
+}
+
+/// The URDF joints by name (first definition wins), in document order of names.
+#[derive(Debug, Default)]
+pub(crate) struct JointTable {
+    pub(crate) joints: HashMap<String, JointInfo>,
+    pub(crate) order: Vec<String>,
+}
+
+impl JointTable {
+    /// Joints usable in a finger (revolute or continuous, not mimic), comma-separated.
+    pub(crate) fn candidates(&self) -> String {
+        let names: Vec<&str> = self
+            .order
+            .iter()
+            .filter(|n| {
+                self.joints.get(*n).is_some_and(|j| {
+                    j.mimic.is_none() && matches!(j.joint_type.as_str(), "revolute" | "continuous")
+                })
+            })
+            .map(String::as_str)
+            .collect();
+        if names.is_empty() {
+            "none".to_owned()
+        } else {
+            names.join(", ")
+        }
+    }
+}
+
+/// Whether `node` is a plain URDF element called `name` (urdf-rs ignores namespaces, and so
+/// do we for URDF elements, except our own).
+fn is_urdf(node: Node<'_, '_>, name: &str) -> bool {
+    node.is_element()
+        && node.tag_name().name() == name
+        && node.tag_name().namespace() != Some(crate::source::SINEW_NS)
+}
+
+/// Checks links and joints under `robot`; returns the joint table.
+pub(crate) fn check(src: &mut Source<'_, '_>, robot: Node<'_, '_>) -> JointTable {
+    let mut links: HashMap<String, u32> = HashMap::new();
+    for link in robot.children().filter(|n| is_urdf(*n, "link")) {
+        let Some(name) = link.attribute("name") else {
+            src.report(
+                src.node(link),
+                Problem::MissingAttribute {
+                    element: "link".into(),
+                    attribute: "name",
+                    expected: "a unique link name",
+                },
+            );
+            continue;
+        };
+        let line = src.line(link);
+        if let Some(&first_line) = links.get(name) {
+            src.report(
+                src.node(link),
+                Problem::DuplicateLink {
+                    name: name.into(),
+                    first_line,
+                },
+            );
+        } else {
+            links.insert(name.to_owned(), line);
+        }
+    }
+
+    let mut table = JointTable::default();
+    let mut first_lines: HashMap<String, u32> = HashMap::new();
+    let mut mimics: Vec<(Node<'_, '_>, String, String)> = Vec::new();
+    for joint in robot.children().filter(|n| is_urdf(*n, "joint")) {
+        let Some(name) = joint.attribute("name") else {
+            src.report(
+                src.node(joint),
+                Problem::MissingAttribute {
+                    element: "joint".into(),
+                    attribute: "name",
+                    expected: "a unique joint name",
+                },
+            );
+            continue;
+        };
+        if let Some(&first_line) = first_lines.get(name) {
+            src.report(
+                src.node(joint),
+                Problem::DuplicateJoint {
+                    name: name.into(),
+                    first_line,
+                },
+            );
+            continue;
+        }
+        first_lines.insert(name.to_owned(), src.line(joint));
+        for role in ["parent", "child"] {
+            for end in joint.children().filter(|n| is_urdf(*n, role)) {
+                match end.attribute("link") {
+                    Some(link) if links.contains_key(link) => {}
+                    Some(link) => src.report(
+                        src.node(end),
+                        Problem::DanglingLink {
+                            joint: name.into(),
+                            role: if role == "parent" { "parent" } else { "child" },
+                            link: link.into(),
+                        },
+                    ),
+                    None => src.report(
+                        src.node(end),
+                        Problem::MissingAttribute {
+                            element: role.into(),
+                            attribute: "link",
+                            expected: "the name of a defined link",
+                        },
+                    ),
+                }
+            }
+        }
+        let mimic = joint
+            .children()
+            .find(|n| is_urdf(*n, "mimic"))
+            .map(|m| (m, m.attribute("joint").unwrap_or("").to_owned()));
+        if let Some((node, target)) = &mimic {
+            mimics.push((*node, name.to_owned(), target.clone()));
+        }
+        table.order.push(name.to_owned());
+        table.joints.insert(
+            name.to_owned(),
+            JointInfo {
+                joint_type: joint.attribute("type").unwrap_or("").to_owned(),
+                mimic: mimic.map(|(_, t)| t),
+            },
+        );
+    }
+    for (node, joint, target) in mimics {
+        if !table.joints.contains_key(&target) {
+            src.report(src.node(node), Problem::DanglingMimic { joint, target });
+        }
+    }
+    table
+}
