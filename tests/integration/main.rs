@@ -3,6 +3,7 @@
 //! Heavier property-test runs: `SINEW_PROPTEST_CASES=10000 cargo test --release -p sinew-tests`.
 
 mod alloc_counter;
+mod control;
 mod core_distribution;
 mod core_model;
 mod core_properties;
