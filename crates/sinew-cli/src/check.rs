@@ -1,0 +1,173 @@
+//! `sinew check HAND`: validate a hand file and print each finger's tendon model: n, tendon
+//! names, R, W, A, a, balance (eq. 11), condition number, the eq. 9 bound, default bounds.
+
+use std::io::Write;
+
+use serde_json::{Value, json};
+use sinew_urdf::{Finger, Hand};
+
+use crate::{Context, Subcommand, Units, load_hand};
+
+/// Arguments of `sinew check`.
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// The hand file (URDF with sinew tendon annotations).
+    pub hand: String,
+}
+
+impl Subcommand for CheckArgs {
+    fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
+        let hand = load_hand(&self.hand)?;
+        if ctx.json {
+            let v = report_json(&hand, ctx.units);
+            writeln!(ctx.out, "{}", serde_json::to_string_pretty(&v)?)?;
+        } else {
+            write_text(&mut *ctx.out, &hand, &self.hand, ctx.units)?;
+        }
+        Ok(())
+    }
+}
+
+/// The figures `check` reports for one finger, in display units.
+struct FingerFigures {
+    r: Vec<Vec<f64>>,
+    w: Vec<f64>,
+    a_mat: Vec<Vec<f64>>,
+    a: Vec<f64>,
+    balanced: bool,
+    imbalance: f64,
+    condition_number: f64,
+    f_min: f64,
+    f_max: f64,
+    f_max_required: f64,
+}
+
+fn figures(finger: &Finger, units: Units) -> FingerFigures {
+    let map = finger.map();
+    let n = map.joints();
+    let report = map.report();
+    let bounds = finger.bounds();
+    FingerFigures {
+        r: (0..n)
+            .map(|i| {
+                map.radii(i)
+                    .iter()
+                    .map(|&x| units.length_from_si(x))
+                    .collect()
+            })
+            .collect(),
+        w: map.internal_row().to_vec(),
+        a_mat: (0..=n)
+            .map(|k| {
+                map.a_row(k)
+                    .iter()
+                    .map(|&x| units.inverse_length_from_si(x))
+                    .collect()
+            })
+            .collect(),
+        a: map.a().to_vec(),
+        balanced: report.balanced,
+        imbalance: report.imbalance,
+        condition_number: report.condition_number,
+        f_min: units.force_from_si(bounds.f_min()),
+        f_max: units.force_from_si(bounds.f_max()),
+        f_max_required: units.force_from_si(map.required_f_max(bounds.f_min())),
+    }
+}
+
+/// The JSON report: `{"hand", "units", "fingers": [{"name", "joints", "tendons", "R", "W",
+/// "A", "a", "balanced", "imbalance", "f_min", "f_max", "f_max_required",
+/// "condition_number"}]}`, matrices as row lists.
+pub fn report_json(hand: &Hand, units: Units) -> Value {
+    let fingers: Vec<Value> = hand
+        .fingers()
+        .iter()
+        .map(|f| {
+            let fig = figures(f, units);
+            let tendons: Vec<&str> = f.tendons().iter().map(|t| t.name()).collect();
+            json!({
+                "name": f.name(),
+                "joints": f.joints(),
+                "tendons": tendons,
+                "R": fig.r,
+                "W": fig.w,
+                "A": fig.a_mat,
+                "a": fig.a,
+                "balanced": fig.balanced,
+                "imbalance": fig.imbalance,
+                "f_min": fig.f_min,
+                "f_max": fig.f_max,
+                "f_max_required": fig.f_max_required,
+                "condition_number": fig.condition_number,
+            })
+        })
+        .collect();
+    json!({ "hand": hand.name(), "units": units.name(), "fingers": fingers })
+}
+
+fn write_matrix(out: &mut dyn Write, rows: &[Vec<f64>], labels: &[String]) -> std::io::Result<()> {
+    let width = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    for (row, label) in rows.iter().zip(labels) {
+        write!(out, "    {label:<width$} [")?;
+        for x in row {
+            write!(out, " {x:>11.6}")?;
+        }
+        writeln!(out, " ]")?;
+    }
+    Ok(())
+}
+
+fn write_text(out: &mut dyn Write, hand: &Hand, path: &str, units: Units) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "{path}: hand `{}` is valid: {} finger(s); units {}",
+        hand.name(),
+        hand.fingers().len(),
+        units.name()
+    )?;
+    let f_unit = units.force_unit();
+    let l_unit = units.length_unit();
+    for finger in hand.fingers() {
+        let fig = figures(finger, units);
+        let n = finger.joints().len();
+        let tendons: Vec<String> = finger.tendons().iter().map(|t| t.name.clone()).collect();
+        writeln!(out)?;
+        writeln!(
+            out,
+            "finger `{}`: n = {n} joints, {} tendons",
+            finger.name(),
+            n + 1
+        )?;
+        writeln!(out, "  joints:  {}", finger.joints().join(", "))?;
+        writeln!(out, "  tendons: {}", tendons.join(", "))?;
+        writeln!(
+            out,
+            "  R ({l_unit}; rows = joints, columns = tendons; τ = R f):"
+        )?;
+        write_matrix(out, &fig.r, finger.joints())?;
+        writeln!(out, "  W (internal-tension row, t = W f):")?;
+        write_matrix(out, std::slice::from_ref(&fig.w), &["W".to_owned()])?;
+        writeln!(out, "  A (1/{l_unit}; rows = tendons; f = A τ + a t):")?;
+        write_matrix(out, &fig.a_mat, &tendons)?;
+        writeln!(out, "  a:")?;
+        write_matrix(out, std::slice::from_ref(&fig.a), &["a".to_owned()])?;
+        writeln!(
+            out,
+            "  balanced (eq. 11): {} (imbalance max a / min a = {:.6})",
+            if fig.balanced { "yes" } else { "no" },
+            fig.imbalance
+        )?;
+        writeln!(out, "  condition number of R: {:.6}", fig.condition_number)?;
+        writeln!(
+            out,
+            "  eq. 9: f_max ≥ f_min · {:.6} = {:.6} {f_unit}",
+            fig.imbalance, fig.f_max_required
+        )?;
+        writeln!(
+            out,
+            "  default bounds: f_min = {:.6} {f_unit}, f_max = {:.6} {f_unit}",
+            fig.f_min, fig.f_max
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,376 @@
+//! `sinew sweep`: the computational study of Sec. II-D — every torque combination of a
+//! K^n grid spanning [LO, HI] on each joint, distributed by the paper's algorithm stopped
+//! after the first scaled solution (`paper_first`), the paper's algorithm with its cap of one
+//! iteration (`paper_capped`) and the exact method (`exact`); reports the extreme tensions,
+//! how often a tension left [f_min, f_max] (beyond 1e-9 · f_max), how often the torques were
+//! scaled, and the speed.
+//!
+//! The grid is walked in parallel with rayon: each task takes whole rows of K points along
+//! the first joint, with a per-thread [`Distribution`] buffer filled by
+//! [`TensionDistributor::distribute_into`], so the walk allocates nothing per point.
+
+use std::ops::Range;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::{Value, json};
+use sinew_core::{Distribution, MAX_JOINTS, Method, TensionDistributor};
+
+use crate::{Context, Subcommand, Units, find_finger, load_hand, num, resolve_bounds};
+
+/// Largest grid the sweep accepts (points).
+pub const MAX_POINTS: u64 = 10_000_000_000;
+
+/// Relative tolerance (× f_max) beyond which a tension counts as out of bounds.
+pub const OUT_OF_BOUNDS_TOLERANCE: f64 = 1e-9;
+
+/// Arguments of `sinew sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// The hand file.
+    pub hand: String,
+    /// The finger.
+    #[arg(long)]
+    pub finger: String,
+    /// Torque range LO,HI applied to every joint (N·m, or in·lbf with --units imperial).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true,
+        num_args = 1
+    )]
+    pub torque_range: Vec<f64>,
+    /// Grid points K per joint (K ≥ 2, LO and HI included); the grid has K^n points.
+    #[arg(long)]
+    pub points: u32,
+    /// Lower tension bound (default: the finger's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub f_min: Option<f64>,
+    /// Upper tension bound (default: the finger's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub f_max: Option<f64>,
+}
+
+/// A K^n grid of joint torques: the same K values (N·m) on every joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    values: Vec<f64>,
+    joints: usize,
+}
+
+impl Grid {
+    /// K evenly spaced torques from `lo` to `hi` (N·m, both included) on each of `joints`
+    /// joints.
+    ///
+    /// # Errors
+    /// Non-finite or unordered range, K < 2, no joints or more than `MAX_JOINTS`, or more
+    /// than [`MAX_POINTS`] points.
+    pub fn new(lo: f64, hi: f64, k: u32, joints: usize) -> anyhow::Result<Grid> {
+        if !(lo.is_finite() && hi.is_finite()) {
+            anyhow::bail!("the torque range {lo},{hi} is not two finite numbers");
+        }
+        if !(lo < hi) {
+            anyhow::bail!("the torque range must have LO < HI; got LO = {lo}, HI = {hi}");
+        }
+        if k < 2 {
+            anyhow::bail!("--points must be at least 2 (LO and HI are both grid points); got {k}");
+        }
+        if joints == 0 || joints > MAX_JOINTS {
+            anyhow::bail!("a grid needs 1 to {MAX_JOINTS} joints; got {joints}");
+        }
+        let points = u64::from(k)
+            .checked_pow(joints as u32)
+            .filter(|&p| p <= MAX_POINTS)
+            .with_context(|| {
+                format!(
+                    "{k}^{joints} grid points exceed the limit of {MAX_POINTS}; use fewer --points"
+                )
+            })?;
+        debug_assert!(points >= 2);
+        let step = (hi - lo) / f64::from(k - 1);
+        let values = (0..k)
+            .map(|i| {
+                if i == k - 1 {
+                    hi
+                } else {
+                    lo + step * f64::from(i)
+                }
+            })
+            .collect();
+        Ok(Grid { values, joints })
+    }
+
+    /// The K torques per joint, N·m.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Joints n.
+    pub fn joints(&self) -> usize {
+        self.joints
+    }
+
+    /// K^n.
+    pub fn points(&self) -> u64 {
+        (self.values.len() as u64).pow(self.joints as u32)
+    }
+
+    /// Rows of K points along the first joint: K^(n−1).
+    pub fn rows(&self) -> u64 {
+        (self.values.len() as u64).pow(self.joints as u32 - 1)
+    }
+}
+
+/// What a sweep found, in SI.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tally {
+    /// Points distributed.
+    pub points: u64,
+    /// Largest tension seen, N.
+    pub max_tension: f64,
+    /// Smallest tension seen, N.
+    pub min_tension: f64,
+    /// Points with a tension beyond [f_min, f_max] by more than 1e-9 · f_max.
+    pub out_of_bounds: u64,
+    /// Points whose torques were scaled (α < 1).
+    pub scaled: u64,
+    /// Points the distributor refused (never happens on a valid grid).
+    pub errors: u64,
+}
+
+impl Default for Tally {
+    fn default() -> Self {
+        Self {
+            points: 0,
+            max_tension: f64::NEG_INFINITY,
+            min_tension: f64::INFINITY,
+            out_of_bounds: 0,
+            scaled: 0,
+            errors: 0,
+        }
+    }
+}
+
+impl Tally {
+    /// Combines two tallies.
+    pub fn merge(self, o: Tally) -> Tally {
+        Tally {
+            points: self.points + o.points,
+            max_tension: self.max_tension.max(o.max_tension),
+            min_tension: self.min_tension.min(o.min_tension),
+            out_of_bounds: self.out_of_bounds + o.out_of_bounds,
+            scaled: self.scaled + o.scaled,
+            errors: self.errors + o.errors,
+        }
+    }
+}
+
+/// Distributes the grid rows `rows` sequentially into `tally`, using `buf` as the result
+/// buffer. Allocates nothing.
+pub fn sweep_rows(
+    dist: &TensionDistributor,
+    grid: &Grid,
+    rows: Range<u64>,
+    tally: &mut Tally,
+    buf: &mut Distribution,
+) {
+    let n = grid.joints;
+    let k = grid.values.len() as u64;
+    let bounds = dist.bounds();
+    let tol = OUT_OF_BOUNDS_TOLERANCE * bounds.f_max();
+    let (lo, hi) = (bounds.f_min() - tol, bounds.f_max() + tol);
+    let mut tau = [0.0; MAX_JOINTS];
+    for row in rows {
+        let mut r = row;
+        for t in tau[1..n].iter_mut() {
+            *t = grid.values[(r % k) as usize];
+            r /= k;
+        }
+        for &t0 in &grid.values {
+            tau[0] = t0;
+            if dist.distribute_into(&tau[..n], buf).is_err() {
+                tally.errors += 1;
+                continue;
+            }
+            let (mut f_lo, mut f_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for &f in buf.tensions() {
+                f_lo = f_lo.min(f);
+                f_hi = f_hi.max(f);
+            }
+            tally.max_tension = tally.max_tension.max(f_hi);
+            tally.min_tension = tally.min_tension.min(f_lo);
+            tally.out_of_bounds += u64::from(f_hi > hi || f_lo < lo);
+            tally.scaled += u64::from(buf.scaled());
+        }
+        tally.points += k;
+    }
+}
+
+/// Distributes every point of `grid` in parallel (rayon); ticks `progress` once per row.
+pub fn sweep(dist: &TensionDistributor, grid: &Grid, progress: Option<&ProgressBar>) -> Tally {
+    let m = dist.joints() + 1;
+    // Rows fit in usize: Grid::new caps the points at MAX_POINTS.
+    let rows = usize::try_from(grid.rows()).unwrap_or(usize::MAX);
+    (0..rows)
+        .into_par_iter()
+        .with_min_len(8)
+        .fold(
+            || (Tally::default(), Distribution::zeroed(m)),
+            |(mut tally, mut buf), row| {
+                let row = row as u64;
+                sweep_rows(dist, grid, row..row + 1, &mut tally, &mut buf);
+                if let Some(pb) = progress {
+                    pb.inc(1);
+                }
+                (tally, buf)
+            },
+        )
+        .map(|(tally, _)| tally)
+        .reduce(Tally::default, Tally::merge)
+}
+
+/// The three methods of the study, by report name.
+pub const METHODS: [(&str, Method); 3] = [
+    ("paper_first", Method::Paper { iterations: 0 }),
+    ("paper_capped", Method::PAPER),
+    ("exact", Method::Exact),
+];
+
+/// One method's result with its wall time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MethodResult {
+    /// What the sweep found.
+    pub tally: Tally,
+    /// Wall time of the sweep, s.
+    pub elapsed_s: f64,
+}
+
+impl MethodResult {
+    /// Points per second of wall time.
+    pub fn points_per_second(&self) -> f64 {
+        self.tally.points as f64 / self.elapsed_s
+    }
+
+    fn json(&self, units: Units) -> Value {
+        let p = self.tally.points as f64;
+        json!({
+            "max_tension": units.force_from_si(self.tally.max_tension),
+            "min_tension": units.force_from_si(self.tally.min_tension),
+            "out_of_bounds_fraction": self.tally.out_of_bounds as f64 / p,
+            "scaled_fraction": self.tally.scaled as f64 / p,
+            "elapsed_s": self.elapsed_s,
+            "points_per_second": self.points_per_second(),
+            "out_of_bounds": self.tally.out_of_bounds,
+            "scaled": self.tally.scaled,
+        })
+    }
+}
+
+fn progress_bar(rows: u64, name: &str) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::stderr());
+    if let Ok(style) =
+        ProgressStyle::with_template("{prefix:>12} [{bar:40}] {percent:>3}% {elapsed_precise}")
+    {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb.set_prefix(name.to_owned());
+    pb
+}
+
+impl Subcommand for SweepArgs {
+    fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
+        let units = ctx.units;
+        let hand = load_hand(&self.hand)?;
+        let finger = find_finger(&hand, &self.finger)?;
+        let [lo, hi] = self.torque_range[..] else {
+            anyhow::bail!(
+                "--torque-range takes two comma-separated values LO,HI; got {}",
+                self.torque_range.len()
+            );
+        };
+        let bounds = resolve_bounds(finger, self.f_min, self.f_max, units)?;
+        let grid = Grid::new(
+            units.torque_to_si(lo),
+            units.torque_to_si(hi),
+            self.points,
+            finger.joints().len(),
+        )?;
+        let mut results = Vec::with_capacity(METHODS.len());
+        for (name, method) in METHODS {
+            let dist = TensionDistributor::new(finger.map(), bounds, method)?;
+            let pb = ctx.progress.then(|| progress_bar(grid.rows(), name));
+            let start = Instant::now();
+            let tally = sweep(&dist, &grid, pb.as_ref());
+            let elapsed_s = start.elapsed().as_secs_f64();
+            if let Some(pb) = pb {
+                pb.finish_and_clear();
+            }
+            if tally.errors > 0 {
+                anyhow::bail!(
+                    "{} grid points were refused by the distributor",
+                    tally.errors
+                );
+            }
+            results.push((name, MethodResult { tally, elapsed_s }));
+        }
+        let fu = units.force_unit();
+        let tu = units.torque_unit();
+        if ctx.json {
+            let methods: serde_json::Map<String, Value> = results
+                .iter()
+                .map(|(name, r)| ((*name).to_owned(), r.json(units)))
+                .collect();
+            let v = json!({
+                "points": grid.points(),
+                "methods": methods,
+                "finger": finger.name(),
+                "units": units.name(),
+                "torque_range": [lo, hi],
+                "points_per_joint": self.points,
+                "f_min": units.force_from_si(bounds.f_min()),
+                "f_max": units.force_from_si(bounds.f_max()),
+            });
+            writeln!(ctx.out, "{}", serde_json::to_string_pretty(&v)?)?;
+            return Ok(());
+        }
+        writeln!(
+            ctx.out,
+            "sweep of finger `{}`: {}^{} = {} torque points on [{lo}, {hi}] {tu} per joint, bounds [{}, {}] {fu}",
+            finger.name(),
+            self.points,
+            grid.joints(),
+            grid.points(),
+            num(units.force_from_si(bounds.f_min())),
+            num(units.force_from_si(bounds.f_max())),
+        )?;
+        writeln!(
+            ctx.out,
+            "{:<13} {:>12} {:>12} {:>14} {:>10} {:>10} {:>14}",
+            "method",
+            format!("max f ({fu})"),
+            format!("min f ({fu})"),
+            "out of bounds",
+            "scaled",
+            "time (s)",
+            "points/s"
+        )?;
+        for (name, r) in &results {
+            let p = r.tally.points as f64;
+            writeln!(
+                ctx.out,
+                "{:<13} {:>12.4} {:>12.4} {:>13.4}% {:>9.3}% {:>10.4} {:>14.4e}",
+                name,
+                units.force_from_si(r.tally.max_tension),
+                units.force_from_si(r.tally.min_tension),
+                100.0 * r.tally.out_of_bounds as f64 / p,
+                100.0 * r.tally.scaled as f64 / p,
+                r.elapsed_s,
+                r.points_per_second()
+            )?;
+        }
+        Ok(())
+    }
+}
