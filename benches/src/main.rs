@@ -9,9 +9,48 @@ use std::time::Instant;
 
 use serde_json::{Value, json};
 use sinew_benches::{MatVec, lp_distribute, paper_grid_sample, r2_distributor};
+use sinew_control::{
+    ControllerConfig, FingerController, HandController, Measurement, Setpoint, TensionLaw,
+    TorqueLaw, table_i,
+};
 use sinew_core::fixtures::r2_index;
 use sinew_core::units::lbf_to_newtons;
-use sinew_core::{Distribution, MAX_TENDONS, Method};
+use sinew_core::{Distribution, MAX_TENDONS, Method, TendonMap, TensionBounds};
+
+/// The reference hand, compiled in so that the report does not depend on the working
+/// directory.
+const REFERENCE_HAND: &str = include_str!("../../hands/robonaut2/hand.urdf");
+
+/// A stiffness controller (Table I's K) with `law` for `map` within `bounds`.
+fn stiffness_controller(
+    map: &TendonMap,
+    bounds: TensionBounds,
+    law: TensionLaw,
+) -> FingerController {
+    let config = ControllerConfig::new(table_i::stiffness_law(), law, bounds);
+    FingerController::new(map, &config).expect("Table I gains are valid")
+}
+
+/// Joint positions q (q_d = 0) for which Table I's stiffness law commands each grid torque,
+/// τ_d = K (0 − q) = τ: the controller ticks distribute the same torques as
+/// `distribute_exact`.
+fn grid_positions(grid: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let TorqueLaw::Stiffness { stiffness } = table_i::stiffness_law() else {
+        unreachable!("table_i::stiffness_law is a stiffness law")
+    };
+    grid.iter()
+        .map(|tau| [0, 1, 2].map(|j| -tau[j] / stiffness[j]))
+        .collect()
+}
+
+/// A plausible resting measurement of an R2-like finger (tensions 20–40 N, SI).
+fn resting_measurement() -> Measurement {
+    let mut m = Measurement::zeroed(3);
+    m.f[..4].copy_from_slice(&[20.0, 30.0, 25.0, 40.0]);
+    m.x[..4].copy_from_slice(&[0.010, 0.011, 0.012, 0.013]);
+    m.x_dot[..4].copy_from_slice(&[1e-3, -1e-3, 2e-3, 0.0]);
+    m
+}
 
 /// Runs every case's pass in turn, `passes` rounds (after one warm-up round), so that slow
 /// phases of a noisy machine hit all cases alike; returns each case's median ns per call.
@@ -57,6 +96,47 @@ fn main() {
     let paper = r2_distributor(Method::PAPER);
     let (mut result_exact, mut result_paper) = (Distribution::zeroed(4), Distribution::zeroed(4));
     let (mut scaled_exact, mut scaled_paper) = (0usize, 0usize);
+
+    // Controller ticks on one R2 index finger (Table I gains, the study's bounds), driven over
+    // the same grid torques as the distribution through the stiffness law.
+    let study_bounds = exact.bounds();
+    let positions = grid_positions(&grid);
+    let mut joint_ctrl = stiffness_controller(
+        &map,
+        study_bounds,
+        TensionLaw::JointSpace(table_i::joint_space_gains()),
+    );
+    let mut tendon_ctrl = stiffness_controller(
+        &map,
+        study_bounds,
+        TensionLaw::TendonSpace(table_i::tendon_space_gains()),
+    );
+    let setpoint = Setpoint::zeroed(3);
+    let (mut m_joint, mut m_tendon) = (resting_measurement(), resting_measurement());
+    let (mut faults_joint, mut faults_tendon, mut faults_hand) = (0usize, 0usize, 0usize);
+
+    // All fingers of the reference hand (hands/robonaut2/hand.urdf), joint-space law, each
+    // with the bounds from the file.
+    let reference = sinew_urdf::Hand::from_str(REFERENCE_HAND, "hands/robonaut2/hand.urdf")
+        .expect("the reference hand loads");
+    let mut hand = HandController::new(
+        reference
+            .fingers()
+            .iter()
+            .map(|f| {
+                let ctrl = stiffness_controller(
+                    f.map(),
+                    f.bounds(),
+                    TensionLaw::JointSpace(table_i::joint_space_gains()),
+                );
+                (f.name().to_owned(), ctrl)
+            })
+            .collect(),
+    )
+    .expect("finger names are unique");
+    let mut hand_measurements: Vec<Measurement> = vec![resting_measurement(); hand.len()];
+    let hand_setpoints = hand.setpoint_buffer();
+
     let medians = interleaved_medians(
         51,
         grid.len(),
@@ -89,7 +169,35 @@ fn main() {
                     }
                 }
             },
+            &mut || {
+                for q in &positions {
+                    m_joint.q[..3].copy_from_slice(black_box(q));
+                    let cmd = joint_ctrl.tick(&m_joint, &setpoint);
+                    faults_joint += usize::from(black_box(cmd).fault().is_some());
+                }
+            },
+            &mut || {
+                for q in &positions {
+                    m_tendon.q[..3].copy_from_slice(black_box(q));
+                    let cmd = tendon_ctrl.tick(&m_tendon, &setpoint);
+                    faults_tendon += usize::from(black_box(cmd).fault().is_some());
+                }
+            },
+            &mut || {
+                for q in &positions {
+                    for m in &mut hand_measurements {
+                        m.q[..3].copy_from_slice(black_box(q));
+                    }
+                    let cmds = hand.tick(&hand_measurements, &hand_setpoints);
+                    faults_hand += usize::from(black_box(cmds)[0].fault().is_some());
+                }
+            },
         ],
+    );
+    assert_eq!(
+        faults_joint + faults_tendon + faults_hand,
+        0,
+        "the benchmark inputs are valid measurements"
     );
     let baseline = medians[0];
     let mut results = serde_json::Map::new();
@@ -103,6 +211,19 @@ fn main() {
             json!({ "ns_per_call": ns, "x_matvec": ns / baseline, "scaled_fraction": scaled as f64 / grid.len() as f64 }),
         );
     }
+    for (key, ns) in [
+        ("tick_joint_space", medians[3]),
+        ("tick_tendon_space", medians[4]),
+    ] {
+        results.insert(
+            key.into(),
+            json!({ "ns_per_call": ns, "x_distribute_exact": ns / medians[1] }),
+        );
+    }
+    results.insert(
+        "hand_tick".into(),
+        json!({ "ns_per_call": medians[5], "fingers": hand.len() }),
+    );
     let lp_points = &grid[..10_000];
     let (f_min, f_max) = (lbf_to_newtons(2.0), lbf_to_newtons(40.0));
     let lp = median_ns(3, lp_points.len(), || {
