@@ -57,7 +57,7 @@ pub enum Fault {
         got: usize,
     },
     /// A reading or setpoint value is NaN or infinite.
-    #[error("{} [{index}] = {value} is not finite", signal.name())]
+    #[error("{}[{index}] = {value} is not finite", signal.name())]
     NonFinite {
         /// The input.
         signal: Signal,

@@ -15,9 +15,13 @@
 //! | k_d (eqs. 18, 22) | s | s |
 //!
 //! The joint entries are radians (not degrees) per in·lbf because Pᵀ maps (q, θ) to actuator
-//! travel by arc length, x = Pᵀ (q, θ) (eq. 21), which needs q in radians. A check that
-//! supports this reading: with it, the joint-space gain 0.05 matches the tendon-space law's
-//! equivalent joint gain k_p (R Rᵀ)⁻¹ ≈ 0.01 / 0.22 in⁻² ≈ 0.05 on the pitch joints.
+//! travel by arc length, x = Pᵀ (q, θ) (eq. 21), which needs q in radians. Checks that
+//! support this reading: the tendon-space law's equivalent joint gain k_p / (P Pᵀ)_ii is
+//! (0.11, 0.046, 0.13) rad/(in·lbf) for eq. 12, the same order as Table I's 0.05 (in degrees
+//! per in·lbf the joint-space law would be 50–150× weaker, yet the paper finds it faster); and
+//! K in in·lbf/deg turns the 45° and 90° steps of Sec. IV-B into 9–18 in·lbf, the finger's
+//! torque range (26 in·lbf max, Sec. II-D), where in·lbf/rad would give 0.16–0.31 in·lbf.
+//! k_p = 0.01 in/lbf is 1/k_s for a tendon stiffness of 100 lbf/in (17.5 kN/m), eq. 17.
 
 use sinew_core::units::{
     METRES_PER_INCH, NEWTON_METRES_PER_INCH_LBF, NEWTONS_PER_LBF, RADIANS_PER_DEGREE,
