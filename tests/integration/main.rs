@@ -7,4 +7,5 @@ mod control;
 mod core_distribution;
 mod core_model;
 mod core_properties;
+mod sim_physics;
 mod support;

@@ -1,1 +1,70 @@
-//! Multi-finger simulation (Sec. IV). Work in progress.
+//! # sinew-sim
+//!
+//! The physics of a simulated tendon-driven hand (issue 5; the experiment of Sec. IV of
+//! Abdallah et al.): per finger, the rigid-body dynamics of its serial chain from the URDF,
+//! pull-only tendon springs (τ = R f, eq. 1; excursion Rᵀ q, eq. 21), capstan conduit friction
+//! with a LuGre state, ball-screw drives behind a critically damped PD position loop, joint
+//! limits and rigid obstacles as stiff stops, and sensors with seeded noise. Fixed-step
+//! integration with a step bound derived from the model.
+//!
+//! * [`FingerChain`] (`chain`) — the chain from a `urdf_rs::Robot` or plain data.
+//! * [`Kinematics`] (`dynamics`) — M(q) by CRBA, h(q, q̇) by RNEA, energies.
+//! * [`TendonParams`], [`ConduitParams`], [`ActuatorParams`], [`StopParams`] / [`HardStop`].
+//! * [`FingerModel`] + [`FingerSim`] (`finger_sim`) — one finger; [`HandSim`] — several.
+//! * [`Sensors`] — readings with noise, bias and quantisation from a seeded [`Rng`].
+//!
+//! All quantities are SI. Every value the paper does not give is an assumption with a
+//! documented default (`docs/simulation.md`). The model equations are in that document and
+//! in each module's docs.
+//!
+//! ```
+//! use sinew_sim::{BodySpec, Coupling, FingerChain, FingerModel, FingerParams, FingerSim};
+//!
+//! // A one-joint finger with two tendons of 10 mm radius, the joint axis along z.
+//! let chain = FingerChain::new(vec![BodySpec::simple(
+//!     "j", Coupling::Actuated(0), [0.0; 3], [0.0, 0.0, 1.0], 0.02, [0.02, 0.0, 0.0],
+//!     [1e-6, 1e-6, 1e-6],
+//! )])?;
+//! let map = sinew_core::TendonMap::new(&[[0.01, -0.01]], None)?;
+//! let model = FingerModel::new(chain, map, &FingerParams::defaults(2))?;
+//! let mut sim = FingerSim::new(model, &[0.0], 5.0)?;
+//! let hold = [sim.state().x[0], sim.state().x[1]];
+//! for _ in 0..100 {
+//!     sim.step(1e-4, &hold)?;
+//! }
+//! assert!(sim.outputs().tension_actuator[0] > 0.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+/// The nalgebra version of the public API (gravity vectors, poses, inertia tensors).
+pub use nalgebra;
+/// The urdf-rs version that [`FingerChain::from_urdf`] reads.
+pub use urdf_rs;
+
+pub mod actuator;
+pub mod chain;
+pub mod conduit;
+pub mod contact;
+pub mod dynamics;
+mod error;
+pub mod finger_sim;
+pub mod hand_sim;
+pub mod rng;
+pub mod sensors;
+pub mod step_bound;
+pub mod tendon;
+
+pub use actuator::ActuatorParams;
+pub use chain::{BodySpec, Coupling, FingerChain, MAX_ACTUATED, MAX_BODIES};
+pub use conduit::ConduitParams;
+pub use contact::{HardStop, StopParams, StopSide};
+pub use dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
+pub use error::SimError;
+pub use finger_sim::{
+    FingerModel, FingerOutputs, FingerParams, FingerSim, FingerState, TendonVector,
+};
+pub use hand_sim::{HandError, HandSim};
+pub use rng::Rng;
+pub use sensors::{ChannelNoise, SensorParams, SensorReadings, Sensors};
+pub use step_bound::StepBound;
+pub use tendon::TendonParams;

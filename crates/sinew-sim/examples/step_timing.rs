@@ -1,0 +1,100 @@
+//! Times one physics step of one Robonaut-2-like index finger (3 actuated joints, a mimic
+//! distal joint, 4 tendons of eq. 12 with conduit friction, joint limits, one hard stop).
+//! A quick measurement for the report, not a benchmark: `cargo run --release -p sinew-sim
+//! --example step_timing`.
+
+use std::time::Instant;
+
+use sinew_sim::{
+    BodySpec, Coupling, FingerChain, FingerModel, FingerParams, FingerSim, HardStop, StopParams,
+    StopSide,
+};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut bodies = vec![
+        BodySpec::simple(
+            "yaw",
+            Coupling::Actuated(0),
+            [0.09, 0.02, 0.0],
+            [0.0, 0.0, 1.0],
+            0.005,
+            [0.0; 3],
+            [1.6e-7, 1.2e-7, 1.2e-7],
+        ),
+        BodySpec::simple(
+            "proximal",
+            Coupling::Actuated(1),
+            [0.0; 3],
+            [0.0, 1.0, 0.0],
+            0.020,
+            [0.0225, 0.0, 0.0],
+            [8.1e-7, 3.78e-6, 3.78e-6],
+        ),
+        BodySpec::simple(
+            "medial",
+            Coupling::Actuated(2),
+            [0.045, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            0.010,
+            [0.0125, 0.0, 0.0],
+            [3.2e-7, 6.8e-7, 6.8e-7],
+        ),
+        BodySpec::simple(
+            "distal",
+            Coupling::Mimic {
+                master: 2,
+                multiplier: 1.0,
+                offset: 0.0,
+            },
+            [0.025, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            0.006,
+            [0.010, 0.0, 0.0],
+            [1.47e-7, 2.7e-7, 2.7e-7],
+        ),
+    ];
+    let limits = [(-0.35, 0.35), (-0.1, 1.6), (0.0, 1.6), (0.0, 1.6)];
+    for (b, l) in bodies.iter_mut().zip(limits) {
+        b.limits = Some(l);
+        b.damping = 0.002;
+        b.friction = 0.001;
+    }
+    let chain = FingerChain::new(bodies)?;
+    let mut params = FingerParams::defaults(4);
+    params.hard_stops = vec![HardStop {
+        body: 1,
+        position: 0.8,
+        side: StopSide::Upper,
+        params: StopParams::default(),
+    }];
+    let model = FingerModel::new(chain, sinew_core::fixtures::r2_index(), &params)?;
+    let bound = *model.step_bound();
+    let mut sim = FingerSim::new(model, &[0.0, 0.3, 0.5], 10.0)?;
+    let x0 = sim.state().x;
+    let dt = 1e-4;
+    let steps = 1_000_000;
+    let start = Instant::now();
+    for s in 0..steps {
+        // A slow triangle on tendon 1 so that the conduits slide and the stop engages.
+        let phase = ((s % 20_000) as f64 / 10_000.0 - 1.0).abs();
+        let cmd = [x0[0] + 0.004 * (1.0 - phase), x0[1], x0[2], x0[3]];
+        sim.step(dt, &cmd)?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let per_step = wall / steps as f64;
+    println!(
+        "step bound: {:.3e} s (ω_max {:.0} rad/s, limited by the {})",
+        bound.max_step, bound.omega_max, bound.limited_by
+    );
+    println!(
+        "{steps} steps in {wall:.3} s: {:.3} µs per step",
+        per_step * 1e6
+    );
+    println!(
+        "one finger at 10 kHz: {:.0}× real time; five such fingers: {:.0}×",
+        1.0 / (per_step * 1e4),
+        1.0 / (5.0 * per_step * 1e4)
+    );
+    println!("final q = {:?}", &sim.state().q[..3]);
+    Ok(())
+}

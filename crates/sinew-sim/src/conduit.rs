@@ -1,0 +1,173 @@
+//! Conduit (sheath) friction between the actuator and the finger: capstan friction with a
+//! smooth LuGre-type state, giving hysteresis and stick-slip at fixed time steps.
+//!
+//! A tendon sliding through a conduit that wraps a total angle Θ sees the capstan relation
+//! f_a = f_f · e^{μΘ} when it slides toward the actuator (pulled in) and f_a = f_f · e^{−μΘ}
+//! when it slides toward the finger. Here the friction coefficient in use, μ_eff, comes from
+//! a LuGre state z (m, a bristle deflection; σ₁ = σ₂ = 0, i.e. a Dahl model with a Stribeck
+//! curve):
+//!
+//! ż = v − |v| z / z_ss(v),  z_ss(v) = s₀ · g(v) / μ_c,  g(v) = μ_c + (μ_s − μ_c) e^{−(v/v_s)²},
+//! μ_eff = μ_c z / s₀,  f_a = f_f · e^{μ_eff Θ},
+//!
+//! where v is the tendon's sliding speed in the conduit (positive toward the actuator), s₀ the
+//! presliding distance, μ_c / μ_s the sliding / static coefficients and v_s the Stribeck speed.
+//! While sliding steadily μ_eff → ±g(v) (the capstan ratio e^{±μΘ}); when the motion stops z
+//! stays where it was (stiction: the ratio holds anywhere in [e^{−μ_sΘ}, e^{μ_sΘ}]), and a
+//! reversal must first travel ≈ 2 s₀ before the ratio flips (hysteresis). μ_s > μ_c makes the
+//! friction drop once sliding starts, which gives stick-slip with a compliant drive.
+//!
+//! The state is advanced with the decay term implicit, z⁺ = (z + h v) / (1 + h |v| / z_ss),
+//! which is stable for every step and keeps |z| ≤ max(|z|, z_ss). μ_c = μ_s = 0 switches the
+//! conduit off: f_a = f_f exactly.
+
+use crate::SimError;
+
+/// Assumed sliding friction coefficient of tendon on conduit (not in the paper).
+pub const DEFAULT_COULOMB: f64 = 0.08;
+/// Assumed static friction coefficient (not in the paper).
+pub const DEFAULT_STATIC: f64 = 0.10;
+/// Assumed total wrap angle of a conduit, rad (not in the paper).
+pub const DEFAULT_WRAP_ANGLE: f64 = std::f64::consts::FRAC_PI_2;
+/// Assumed Stribeck speed, m/s.
+pub const DEFAULT_STRIBECK_SPEED: f64 = 0.001;
+/// Assumed presliding distance, m.
+pub const DEFAULT_PRESLIDING: f64 = 1e-4;
+
+/// Parameters of one conduit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConduitParams {
+    /// Sliding (Coulomb) friction coefficient μ_c (≥ 0).
+    pub coulomb: f64,
+    /// Static friction coefficient μ_s (≥ μ_c).
+    pub static_friction: f64,
+    /// Total wrap angle Θ of the conduit, rad (≥ 0).
+    pub wrap_angle: f64,
+    /// Stribeck speed v_s, m/s (> 0).
+    pub stribeck_speed: f64,
+    /// Presliding distance s₀, m (> 0).
+    pub presliding: f64,
+}
+
+impl Default for ConduitParams {
+    fn default() -> Self {
+        Self {
+            coulomb: DEFAULT_COULOMB,
+            static_friction: DEFAULT_STATIC,
+            wrap_angle: DEFAULT_WRAP_ANGLE,
+            stribeck_speed: DEFAULT_STRIBECK_SPEED,
+            presliding: DEFAULT_PRESLIDING,
+        }
+    }
+}
+
+impl ConduitParams {
+    /// A frictionless conduit (the friction switched off).
+    pub fn frictionless() -> Self {
+        Self {
+            coulomb: 0.0,
+            static_friction: 0.0,
+            ..Self::default()
+        }
+    }
+
+    /// A conduit with sliding and static coefficient `mu` over wrap angle `theta` (no
+    /// Stribeck drop), other parameters default. This is how the hand file's per-tendon
+    /// `conduit_friction` and `wrap_angle` map onto the model.
+    pub fn capstan(mu: f64, theta: f64) -> Self {
+        Self {
+            coulomb: mu,
+            static_friction: mu,
+            wrap_angle: theta,
+            ..Self::default()
+        }
+    }
+
+    /// Whether the conduit has any friction.
+    #[inline]
+    pub fn is_active(&self) -> bool {
+        self.static_friction > 0.0 && self.wrap_angle > 0.0
+    }
+
+    /// Checks the parameters; `k` is the tendon index for messages.
+    pub fn validate(&self, k: usize) -> Result<(), SimError> {
+        let checks: [(&str, f64, bool, &'static str); 5] = [
+            (
+                "coulomb",
+                self.coulomb,
+                self.coulomb >= 0.0,
+                "finite and ≥ 0",
+            ),
+            (
+                "static_friction",
+                self.static_friction,
+                self.static_friction >= self.coulomb,
+                "finite and ≥ the sliding coefficient",
+            ),
+            (
+                "wrap_angle (rad)",
+                self.wrap_angle,
+                self.wrap_angle >= 0.0,
+                "finite and ≥ 0 rad",
+            ),
+            (
+                "stribeck_speed (m/s)",
+                self.stribeck_speed,
+                self.stribeck_speed > 0.0,
+                "finite and > 0 m/s",
+            ),
+            (
+                "presliding (m)",
+                self.presliding,
+                self.presliding > 0.0,
+                "finite and > 0 m",
+            ),
+        ];
+        for (name, v, ok, expected) in checks {
+            if !ok || !v.is_finite() {
+                return Err(SimError::BadParameter {
+                    what: format!("conduit {name} of tendon {k}"),
+                    value: v,
+                    expected,
+                });
+            }
+        }
+        if self.static_friction * self.wrap_angle > 20.0 {
+            return Err(SimError::BadParameter {
+                what: format!("conduit static_friction × wrap_angle of tendon {k}"),
+                value: self.static_friction * self.wrap_angle,
+                expected: "at most 20 (a tension ratio of e^20 is not a conduit)",
+            });
+        }
+        Ok(())
+    }
+
+    /// Largest tension ratio f_a / f_f the conduit can hold, e^{μ_s Θ}.
+    #[inline]
+    pub fn max_ratio(&self) -> f64 {
+        (self.static_friction * self.wrap_angle).exp()
+    }
+
+    /// Advances the friction state `z` (m) by `dt` with sliding speed `v` (m/s, toward the
+    /// actuator positive) and returns the tension ratio f_a / f_f = e^{μ_eff Θ}.
+    #[inline]
+    pub fn step(&self, z: &mut f64, v: f64, dt: f64) -> f64 {
+        if !self.is_active() {
+            *z = 0.0;
+            return 1.0;
+        }
+        let mu_c = if self.coulomb > 0.0 {
+            self.coulomb
+        } else {
+            // μ_c = 0 < μ_s: scale the state by μ_s instead (pure stiction, no sliding friction).
+            self.static_friction
+        };
+        let r = v / self.stribeck_speed;
+        let g = self.coulomb + (self.static_friction - self.coulomb) * (-r * r).exp();
+        let z_ss = self.presliding * g / mu_c;
+        let decay = if z_ss > 0.0 { v.abs() / z_ss } else { 0.0 };
+        *z = (*z + dt * v) / (1.0 + dt * decay);
+        let mu_eff = mu_c * *z / self.presliding;
+        (mu_eff * self.wrap_angle).exp()
+    }
+}

@@ -1,0 +1,276 @@
+//! Rigid-body dynamics of a finger chain: forward kinematics, the joint-space mass matrix
+//! M(q) by the composite-rigid-body algorithm (CRBA) and the bias forces h(q, q̇) = C(q, q̇) q̇ +
+//! g(q) by the recursive Newton–Euler algorithm (RNEA), so that M q̈ + h = τ.
+//!
+//! Both run over all moving bodies (actuated and mimic joints) in the base frame and project
+//! to the actuated joints with the constant coupling G (q_full = G q + o): M = Gᵀ M_full G,
+//! h = Gᵀ h_full. Storage is inline ([`MAX_BODIES`] bodies, [`MAX_ACTUATED`] joints); nothing
+//! here allocates.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::SimError;
+use crate::chain::{FingerChain, MAX_ACTUATED, MAX_BODIES};
+
+/// An n × n joint-space matrix, inline (only the leading n × n block is used).
+pub type JointMatrix = [[f64; MAX_ACTUATED]; MAX_ACTUATED];
+/// A joint-space vector, inline (only the first n entries are used).
+pub type JointVector = [f64; MAX_ACTUATED];
+
+/// Kinematic state of every body for one (q, q̇), in the base frame, and the scratch of the
+/// dynamics algorithms. Create once with [`Kinematics::new`], refresh with
+/// [`Kinematics::update`] (no allocation).
+#[derive(Debug, Clone)]
+pub struct Kinematics {
+    nb: usize,
+    q_full: [f64; MAX_BODIES],
+    qd_full: [f64; MAX_BODIES],
+    /// Orientation of each body frame.
+    rot: [Matrix3<f64>; MAX_BODIES],
+    /// Joint point (body frame origin).
+    pos: [Vector3<f64>; MAX_BODIES],
+    /// Joint axis, unit.
+    axis: [Vector3<f64>; MAX_BODIES],
+    /// Centre of mass.
+    com: [Vector3<f64>; MAX_BODIES],
+    /// Inertia about the centre of mass, base axes.
+    inertia: [Matrix3<f64>; MAX_BODIES],
+}
+
+impl Default for Kinematics {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Kinematics {
+    /// Zeroed workspace.
+    pub fn new() -> Self {
+        Self {
+            nb: 0,
+            q_full: [0.0; MAX_BODIES],
+            qd_full: [0.0; MAX_BODIES],
+            rot: [Matrix3::identity(); MAX_BODIES],
+            pos: [Vector3::zeros(); MAX_BODIES],
+            axis: [Vector3::zeros(); MAX_BODIES],
+            com: [Vector3::zeros(); MAX_BODIES],
+            inertia: [Matrix3::zeros(); MAX_BODIES],
+        }
+    }
+
+    /// Forward kinematics for actuated positions `q` and velocities `qd` (n entries each).
+    pub fn update(&mut self, chain: &FingerChain, q: &[f64], qd: &[f64]) {
+        let nb = chain.bodies();
+        self.nb = nb;
+        chain.expand(q, true, &mut self.q_full);
+        chain.expand(qd, false, &mut self.qd_full);
+        let mut r_prev = Matrix3::identity();
+        let mut p_prev = Vector3::zeros();
+        for (i, b) in chain.body_specs().iter().enumerate() {
+            let r_joint = r_prev * b.origin.rotation.to_rotation_matrix().matrix();
+            let p = p_prev + r_prev * b.origin.translation.vector;
+            let z = r_joint * b.axis.into_inner();
+            let r = r_joint * axis_angle(&b.axis.into_inner(), self.q_full[i]);
+            self.rot[i] = r;
+            self.pos[i] = p;
+            self.axis[i] = z;
+            self.com[i] = p + r * b.com;
+            self.inertia[i] = r * b.inertia * r.transpose();
+            r_prev = r;
+            p_prev = p;
+        }
+    }
+
+    /// Joint angles of all bodies, q_full = G q + o.
+    pub fn q_full(&self) -> &[f64] {
+        &self.q_full[..self.nb]
+    }
+
+    /// Orientation of body `i` in the base frame.
+    pub fn rotation(&self, i: usize) -> &Matrix3<f64> {
+        &self.rot[i]
+    }
+
+    /// Joint point (frame origin) of body `i` in the base frame, m.
+    pub fn position(&self, i: usize) -> &Vector3<f64> {
+        &self.pos[i]
+    }
+
+    /// Centre of mass of body `i` in the base frame, m.
+    pub fn com(&self, i: usize) -> &Vector3<f64> {
+        &self.com[i]
+    }
+
+    /// The joint-space mass matrix M(q) = Gᵀ M_full G (CRBA), leading n × n block of `m`.
+    pub fn mass_matrix(&self, chain: &FingerChain, m: &mut JointMatrix) {
+        let nb = self.nb;
+        let mut full = [[0.0; MAX_BODIES]; MAX_BODIES];
+        // Composite bodies i..nb: mass, first moment, inertia about the base origin.
+        let mut mc = 0.0;
+        let mut first = Vector3::zeros();
+        let mut inertia_o = Matrix3::zeros();
+        for i in (0..nb).rev() {
+            let b = &chain.body_specs()[i];
+            let c = self.com[i];
+            mc += b.mass;
+            first += b.mass * c;
+            inertia_o += self.inertia[i] + b.mass * parallel(&c);
+            let (cc, ic) = if mc > 0.0 {
+                let cc = first / mc;
+                (cc, inertia_o - mc * parallel(&cc))
+            } else {
+                (Vector3::zeros(), inertia_o)
+            };
+            let zi = self.axis[i];
+            let force = mc * zi.cross(&(cc - self.pos[i]));
+            let moment_c = ic * zi;
+            for j in 0..=i {
+                let mom = moment_c + (cc - self.pos[j]).cross(&force);
+                let v = self.axis[j].dot(&mom);
+                full[j][i] = v;
+                full[i][j] = v;
+            }
+        }
+        let n = chain.joints();
+        for row in m.iter_mut().take(n) {
+            row[..n].fill(0.0);
+        }
+        for a in 0..nb {
+            let (ma, ga) = chain.master_of(a);
+            for b in 0..nb {
+                let (mb, gb) = chain.master_of(b);
+                m[ma][mb] += ga * full[a][b] * gb;
+            }
+        }
+    }
+
+    /// The bias forces h(q, q̇) = C q̇ + g(q) (RNEA with q̈ = 0), projected: h = Gᵀ h_full.
+    /// `gravity` is the gravity acceleration in the base frame, m/s².
+    pub fn bias(&self, chain: &FingerChain, gravity: &Vector3<f64>, h: &mut JointVector) {
+        let mut tau = [0.0; MAX_BODIES];
+        self.rnea(chain, gravity, &mut tau);
+        chain.project(&tau, h);
+    }
+
+    /// RNEA over all bodies with q̈_full = 0; torques per body joint.
+    fn rnea(&self, chain: &FingerChain, gravity: &Vector3<f64>, tau: &mut [f64; MAX_BODIES]) {
+        let nb = self.nb;
+        let mut force = [Vector3::zeros(); MAX_BODIES];
+        let mut moment = [Vector3::zeros(); MAX_BODIES];
+        let mut w_prev = Vector3::zeros();
+        let mut al_prev = Vector3::zeros();
+        let mut a_prev = -gravity;
+        let mut p_prev = Vector3::zeros();
+        for i in 0..nb {
+            let b = &chain.body_specs()[i];
+            let p = self.pos[i];
+            let d = p - p_prev;
+            let a_p = a_prev + al_prev.cross(&d) + w_prev.cross(&w_prev.cross(&d));
+            let wz = self.axis[i] * self.qd_full[i];
+            let w = w_prev + wz;
+            let al = al_prev + w_prev.cross(&wz);
+            let rc = self.com[i] - p;
+            let a_c = a_p + al.cross(&rc) + w.cross(&w.cross(&rc));
+            force[i] = b.mass * a_c;
+            moment[i] = self.inertia[i] * al + w.cross(&(self.inertia[i] * w));
+            w_prev = w;
+            al_prev = al;
+            a_prev = a_p;
+            p_prev = p;
+        }
+        let mut f_next = Vector3::zeros();
+        let mut n_next = Vector3::zeros();
+        let mut p_next = Vector3::zeros();
+        for i in (0..nb).rev() {
+            let p = self.pos[i];
+            let n = moment[i]
+                + (self.com[i] - p).cross(&force[i])
+                + n_next
+                + (p_next - p).cross(&f_next);
+            let f = force[i] + f_next;
+            tau[i] = self.axis[i].dot(&n);
+            f_next = f;
+            n_next = n;
+            p_next = p;
+        }
+    }
+
+    /// Kinetic energy Σ ½ m |v_c|² + ½ ωᵀ I ω, J (from the body velocities, independent of M).
+    pub fn kinetic_energy(&self, chain: &FingerChain) -> f64 {
+        let mut w_prev = Vector3::zeros();
+        let mut v_prev = Vector3::zeros();
+        let mut p_prev = Vector3::zeros();
+        let mut e = 0.0;
+        for i in 0..self.nb {
+            let b = &chain.body_specs()[i];
+            let p = self.pos[i];
+            let v_p = v_prev + w_prev.cross(&(p - p_prev));
+            let w = w_prev + self.axis[i] * self.qd_full[i];
+            let v_c = v_p + w.cross(&(self.com[i] - p));
+            e += 0.5 * b.mass * v_c.norm_squared() + 0.5 * w.dot(&(self.inertia[i] * w));
+            w_prev = w;
+            v_prev = v_p;
+            p_prev = p;
+        }
+        e
+    }
+
+    /// Gravitational potential energy −Σ m g·c, J (zero at the base origin).
+    pub fn potential_energy(&self, chain: &FingerChain, gravity: &Vector3<f64>) -> f64 {
+        (0..self.nb)
+            .map(|i| -chain.body_specs()[i].mass * gravity.dot(&self.com[i]))
+            .sum()
+    }
+}
+
+/// m·(|c|² E − c cᵀ) without the mass: the parallel-axis term.
+#[inline]
+fn parallel(c: &Vector3<f64>) -> Matrix3<f64> {
+    c.norm_squared() * Matrix3::identity() - c * c.transpose()
+}
+
+/// Rotation matrix about the unit axis `k` by `angle` (Rodrigues).
+#[inline]
+fn axis_angle(k: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = angle.sin_cos();
+    let kx = Matrix3::new(0.0, -k.z, k.y, k.z, 0.0, -k.x, -k.y, k.x, 0.0);
+    Matrix3::identity() + s * kx + (1.0 - c) * (kx * kx)
+}
+
+/// Solves A x = b in place for the leading n × n block of a symmetric positive-definite `a`
+/// (Cholesky, A = L Lᵀ, L overwrites the lower triangle; `b` becomes x). No allocation.
+pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Result<(), SimError> {
+    for j in 0..n {
+        let mut d = a[j][j];
+        for k in 0..j {
+            d -= a[j][k] * a[j][k];
+        }
+        if !(d > 0.0) {
+            return Err(SimError::SingularMass { pivot: j, value: d });
+        }
+        let l = d.sqrt();
+        a[j][j] = l;
+        for i in (j + 1)..n {
+            let mut s = a[i][j];
+            for k in 0..j {
+                s -= a[i][k] * a[j][k];
+            }
+            a[i][j] = s / l;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i][k] * b[k];
+        }
+        b[i] = s / a[i][i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= a[k][i] * b[k];
+        }
+        b[i] = s / a[i][i];
+    }
+    Ok(())
+}

@@ -1,0 +1,603 @@
+//! One simulated finger: the model (chain, tendon map, tendons, conduits, drives, stops), its
+//! state and the fixed-step integrator.
+//!
+//! ## Integrator
+//! Semi-implicit (symplectic) Euler at the physics rate: velocities first, then positions
+//! from the new velocities. It is chosen over RK4 because it is one force evaluation per step
+//! (the CRBA/RNEA pass dominates the cost), it does not drift in energy for the stiff,
+//! lightly damped tendon springs (it is symplectic for the conservative part), and the
+//! pull-only tendons, one-sided stops and saturations are non-smooth, where RK4's order is
+//! lost anyway. Damping terms that can be very stiff are linearly implicit in each
+//! subsystem's own velocity — joint viscous damping, smooth Coulomb joint friction and stop
+//! damping in (M + h D) q̈ = τ − h(q, q̇), the PD loop's k_d in the drive's update, the
+//! conduit state in its own update — so they never limit the step. The remaining explicit
+//! terms give the step bound of [`crate::step_bound`].
+//!
+//! ## Per step (dt, commanded x_d held from the controller)
+//! 1. Kinematics, excursions e = Rᵀ q, ė = Rᵀ q̇; stretches δ = x − e.
+//! 2. Conduit state with the sliding speed v = (ẋ + ė)/2, ratio ρ_k = f_a/f_f.
+//! 3. Tensions: finger side f_f = tendon law (pull-only), actuator side f_a = ρ f_f.
+//! 4. Joint torques τ_t = R f_f (eq. 1), stops and limits, joint damping and friction.
+//! 5. Joints: (M + h D) q̈ = τ_t + τ_stop + τ_friction − h; q̇ += h q̈; q += h q̇.
+//! 6. Drives: m_a ẍ = F(x_d, x, ẋ) − f_a − b_a ẋ (k_d implicit); ẋ += h ẍ; x += h ẋ.
+//!
+//! The reported outputs (tensions, torques, contact torques, motor forces) are those that
+//! acted during the step, evaluated at the start-of-step state.
+
+use nalgebra::Vector3;
+use sinew_core::{MAX_TENDONS, TendonMap};
+
+use crate::SimError;
+use crate::actuator::ActuatorParams;
+use crate::chain::{FingerChain, MAX_ACTUATED, MAX_BODIES};
+use crate::conduit::ConduitParams;
+use crate::contact::{HardStop, StopParams, StopSide};
+use crate::dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
+use crate::step_bound::{self, BoundInputs, StepBound};
+use crate::tendon::TendonParams;
+
+/// Largest number of hard stops (obstacles) per finger.
+pub const MAX_HARD_STOPS: usize = 8;
+/// Assumed speed scale of the smooth joint Coulomb friction τ = −F tanh(q̇ / ω_f), rad/s.
+pub const DEFAULT_FRICTION_SPEED: f64 = 0.01;
+/// Standard gravity, m/s².
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// A per-tendon or per-finger vector, inline.
+pub type TendonVector = [f64; MAX_TENDONS];
+
+/// Everything about one finger that is not the chain or the tendon map. Per-tendon vectors
+/// have one entry per tendon (n + 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FingerParams {
+    /// Tendon stiffness and damping.
+    pub tendons: Vec<TendonParams>,
+    /// Conduit friction.
+    pub conduits: Vec<ConduitParams>,
+    /// Drives and their position loops.
+    pub actuators: Vec<ActuatorParams>,
+    /// Stiffness and damping of the URDF joint-limit stops.
+    pub limit_stops: StopParams,
+    /// Rigid obstacles (at most [`MAX_HARD_STOPS`]).
+    pub hard_stops: Vec<HardStop>,
+    /// Speed scale ω_f of the smooth Coulomb joint friction, rad/s (> 0).
+    pub friction_speed: f64,
+}
+
+impl FingerParams {
+    /// The documented default (assumed) parameters for a finger with `tendons` tendons.
+    pub fn defaults(tendons: usize) -> Self {
+        Self {
+            tendons: vec![TendonParams::default(); tendons],
+            conduits: vec![ConduitParams::default(); tendons],
+            actuators: vec![ActuatorParams::default(); tendons],
+            limit_stops: StopParams::default(),
+            hard_stops: Vec::new(),
+            friction_speed: DEFAULT_FRICTION_SPEED,
+        }
+    }
+
+    /// The same with every conduit frictionless.
+    pub fn without_conduit_friction(mut self) -> Self {
+        for c in &mut self.conduits {
+            *c = ConduitParams::frictionless();
+        }
+        self
+    }
+}
+
+/// The immutable, validated model of one finger.
+#[derive(Debug, Clone)]
+pub struct FingerModel {
+    chain: FingerChain,
+    map: TendonMap,
+    n: usize,
+    m: usize,
+    radii: [[f64; MAX_TENDONS]; MAX_ACTUATED],
+    tendons: [TendonParams; MAX_TENDONS],
+    conduits: [ConduitParams; MAX_TENDONS],
+    actuators: [ActuatorParams; MAX_TENDONS],
+    limit_stops: StopParams,
+    friction_speed: f64,
+    hard_stops: [HardStop; MAX_HARD_STOPS],
+    hard_stop_count: usize,
+    bound: StepBound,
+}
+
+impl FingerModel {
+    /// Validates the parts and derives the step bound.
+    pub fn new(
+        chain: FingerChain,
+        map: TendonMap,
+        params: &FingerParams,
+    ) -> Result<Self, SimError> {
+        let n = chain.joints();
+        if map.joints() != n {
+            return Err(SimError::MapMismatch {
+                map_joints: map.joints(),
+                chain_joints: n,
+            });
+        }
+        let m = map.tendons();
+        for (what, len) in [
+            ("tendon parameters", params.tendons.len()),
+            ("conduit parameters", params.conduits.len()),
+            ("actuator parameters", params.actuators.len()),
+        ] {
+            if len != m {
+                return Err(SimError::WrongLength {
+                    what,
+                    len,
+                    expected: m,
+                });
+            }
+        }
+        if params.hard_stops.len() > MAX_HARD_STOPS {
+            return Err(SimError::TooLarge {
+                what: "hard stops",
+                count: params.hard_stops.len(),
+                max: MAX_HARD_STOPS,
+            });
+        }
+        let mut radii = [[0.0; MAX_TENDONS]; MAX_ACTUATED];
+        for (i, row) in radii.iter_mut().enumerate().take(n) {
+            row[..m].copy_from_slice(map.radii(i));
+        }
+        let mut tendons = [TendonParams::default(); MAX_TENDONS];
+        let mut conduits = [ConduitParams::frictionless(); MAX_TENDONS];
+        let mut actuators = [ActuatorParams::default(); MAX_TENDONS];
+        for k in 0..m {
+            params.tendons[k].validate(k)?;
+            params.conduits[k].validate(k)?;
+            params.actuators[k].validate(k)?;
+            tendons[k] = params.tendons[k];
+            conduits[k] = params.conduits[k];
+            actuators[k] = params.actuators[k];
+        }
+        params.limit_stops.validate("joint-limit stop")?;
+        let placeholder = HardStop {
+            body: 0,
+            position: 0.0,
+            side: StopSide::Upper,
+            params: StopParams::default(),
+        };
+        let mut hard_stops = [placeholder; MAX_HARD_STOPS];
+        for (i, s) in params.hard_stops.iter().enumerate() {
+            if s.body >= chain.bodies() {
+                return Err(SimError::BadParameter {
+                    what: format!("body index of hard stop {i}"),
+                    value: s.body as f64,
+                    expected: "a body of the chain (FingerChain::body_index)",
+                });
+            }
+            if !s.position.is_finite() {
+                return Err(SimError::BadParameter {
+                    what: format!("position of hard stop {i} (rad)"),
+                    value: s.position,
+                    expected: "finite",
+                });
+            }
+            s.params.validate("hard stop")?;
+            hard_stops[i] = *s;
+        }
+        if !(params.friction_speed > 0.0) || !params.friction_speed.is_finite() {
+            return Err(SimError::BadParameter {
+                what: "friction_speed (rad/s)".to_string(),
+                value: params.friction_speed,
+                expected: "finite and > 0",
+            });
+        }
+        let bound = step_bound::derive(&BoundInputs {
+            chain: &chain,
+            radii: &radii,
+            tendons: &tendons[..m],
+            conduits: &conduits[..m],
+            actuators: &actuators[..m],
+            limit_stops: &params.limit_stops,
+            hard_stops: &params.hard_stops,
+        })?;
+        Ok(Self {
+            chain,
+            map,
+            n,
+            m,
+            radii,
+            tendons,
+            conduits,
+            actuators,
+            limit_stops: params.limit_stops,
+            friction_speed: params.friction_speed,
+            hard_stops,
+            hard_stop_count: params.hard_stops.len(),
+            bound,
+        })
+    }
+
+    /// The chain.
+    pub fn chain(&self) -> &FingerChain {
+        &self.chain
+    }
+
+    /// The tendon map.
+    pub fn map(&self) -> &TendonMap {
+        &self.map
+    }
+
+    /// Actuated joints n.
+    pub fn joints(&self) -> usize {
+        self.n
+    }
+
+    /// Tendons n + 1.
+    pub fn tendons(&self) -> usize {
+        self.m
+    }
+
+    /// The derived step bound.
+    pub fn step_bound(&self) -> &StepBound {
+        &self.bound
+    }
+
+    /// Tendon parameters of tendon `k`.
+    pub fn tendon(&self, k: usize) -> &TendonParams {
+        &self.tendons[k]
+    }
+
+    /// Conduit parameters of tendon `k`.
+    pub fn conduit(&self, k: usize) -> &ConduitParams {
+        &self.conduits[k]
+    }
+
+    /// Actuator parameters of tendon `k`.
+    pub fn actuator(&self, k: usize) -> &ActuatorParams {
+        &self.actuators[k]
+    }
+
+    /// Checks a physics step against the bound: `Ok` or [`SimError::StepTooLarge`] /
+    /// [`SimError::BadStep`].
+    pub fn check_step(&self, dt: f64) -> Result<(), SimError> {
+        if !(dt > 0.0) || !dt.is_finite() {
+            return Err(SimError::BadStep { dt });
+        }
+        if dt > self.bound.max_step {
+            return Err(SimError::StepTooLarge {
+                dt,
+                max_stable: self.bound.max_step,
+                limited_by: self.bound.limited_by,
+            });
+        }
+        Ok(())
+    }
+
+    /// Excursions e = Rᵀ q (tendon taken in by the finger's motion, m).
+    pub fn excursions(&self, q: &[f64], out: &mut TendonVector) {
+        for k in 0..self.m {
+            out[k] = (0..self.n).map(|i| self.radii[i][k] * q[i]).sum();
+        }
+    }
+}
+
+/// The dynamic state of one finger.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FingerState {
+    /// Actuated joint angles q, rad.
+    pub q: JointVector,
+    /// Joint rates q̇, rad/s.
+    pub qd: JointVector,
+    /// Actuator positions x (tendon pulled in, m; zero stretch at x = Rᵀ q).
+    pub x: TendonVector,
+    /// Actuator velocities ẋ, m/s.
+    pub xd: TendonVector,
+    /// Conduit friction states z, m.
+    pub z: TendonVector,
+}
+
+/// What acted during the last step (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FingerOutputs {
+    /// Tensions at the finger end of each conduit f_f, N.
+    pub tension_finger: TendonVector,
+    /// Tensions at the actuator end f_a (where the strain gauge sits), N.
+    pub tension_actuator: TendonVector,
+    /// Joint torques from the tendons, τ = R f_f (eq. 1), N·m.
+    pub joint_torque: JointVector,
+    /// Internal tension t = W f_f (eq. 2), N.
+    pub internal_tension: f64,
+    /// Torques of hard stops (obstacles) on each body's joint, N·m.
+    pub contact_torque: [f64; MAX_BODIES],
+    /// Torques of joint-limit stops on each body's joint, N·m.
+    pub limit_torque: [f64; MAX_BODIES],
+    /// Motor forces F, N.
+    pub motor_force: TendonVector,
+    /// The commanded actuator positions x_d used, m.
+    pub command: TendonVector,
+}
+
+impl FingerOutputs {
+    fn zeroed() -> Self {
+        Self {
+            tension_finger: [0.0; MAX_TENDONS],
+            tension_actuator: [0.0; MAX_TENDONS],
+            joint_torque: [0.0; MAX_ACTUATED],
+            internal_tension: 0.0,
+            contact_torque: [0.0; MAX_BODIES],
+            limit_torque: [0.0; MAX_BODIES],
+            motor_force: [0.0; MAX_TENDONS],
+            command: [0.0; MAX_TENDONS],
+        }
+    }
+}
+
+/// A simulated finger: model, state, last outputs and scratch.
+#[derive(Debug, Clone)]
+pub struct FingerSim {
+    model: FingerModel,
+    state: FingerState,
+    out: FingerOutputs,
+    kin: Kinematics,
+    gravity: Vector3<f64>,
+    time: f64,
+}
+
+impl FingerSim {
+    /// A finger at rest at joint angles `q0` with every tendon pre-tensioned to `pretension`
+    /// newtons (actuators at x = Rᵀ q0 + f/k_s, holding there with x_d = x). Gravity defaults
+    /// to −9.80665 m/s² along the base frame's z axis.
+    pub fn new(model: FingerModel, q0: &[f64], pretension: f64) -> Result<Self, SimError> {
+        let n = model.n;
+        if q0.len() != n {
+            return Err(SimError::WrongLength {
+                what: "initial joint angles",
+                len: q0.len(),
+                expected: n,
+            });
+        }
+        if let Some(&v) = q0.iter().find(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                what: "initial joint angle",
+                value: v,
+            });
+        }
+        if !(pretension >= 0.0) || !pretension.is_finite() {
+            return Err(SimError::BadParameter {
+                what: "pretension (N)".to_string(),
+                value: pretension,
+                expected: "finite and ≥ 0",
+            });
+        }
+        let mut state = FingerState {
+            q: [0.0; MAX_ACTUATED],
+            qd: [0.0; MAX_ACTUATED],
+            x: [0.0; MAX_TENDONS],
+            xd: [0.0; MAX_TENDONS],
+            z: [0.0; MAX_TENDONS],
+        };
+        state.q[..n].copy_from_slice(q0);
+        let mut e = [0.0; MAX_TENDONS];
+        model.excursions(q0, &mut e);
+        for k in 0..model.m {
+            state.x[k] = e[k] + pretension / model.tendons[k].stiffness;
+        }
+        let mut out = FingerOutputs::zeroed();
+        out.command = state.x;
+        Ok(Self {
+            model,
+            state,
+            out,
+            kin: Kinematics::new(),
+            gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
+            time: 0.0,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &FingerModel {
+        &self.model
+    }
+
+    /// The state.
+    pub fn state(&self) -> &FingerState {
+        &self.state
+    }
+
+    /// Replaces the state (e.g. to start a scenario elsewhere); rejects non-finite values.
+    pub fn set_state(&mut self, state: FingerState) -> Result<(), SimError> {
+        check_finite(&state)?;
+        self.state = state;
+        Ok(())
+    }
+
+    /// Outputs of the last step.
+    pub fn outputs(&self) -> &FingerOutputs {
+        &self.out
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Gravity in the finger's base frame, m/s².
+    pub fn gravity(&self) -> &Vector3<f64> {
+        &self.gravity
+    }
+
+    /// Sets gravity in the finger's base frame (hand orientation), m/s². No allocation.
+    pub fn set_gravity(&mut self, g: Vector3<f64>) -> Result<(), SimError> {
+        if let Some(&v) = g.iter().find(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                what: "gravity",
+                value: v,
+            });
+        }
+        self.gravity = g;
+        Ok(())
+    }
+
+    /// Moves hard stop `i` to angle `position` (rad). No allocation.
+    pub fn set_hard_stop_position(&mut self, i: usize, position: f64) -> Result<(), SimError> {
+        if i >= self.model.hard_stop_count {
+            return Err(SimError::WrongLength {
+                what: "hard stop index (stops configured)",
+                len: i,
+                expected: self.model.hard_stop_count,
+            });
+        }
+        if !position.is_finite() {
+            return Err(SimError::NonFinite {
+                what: "hard stop position",
+                value: position,
+            });
+        }
+        self.model.hard_stops[i].position = position;
+        Ok(())
+    }
+
+    /// Kinetic plus gravitational energy of the finger links (J), for diagnostics.
+    pub fn link_energy(&mut self) -> f64 {
+        let n = self.model.n;
+        self.kin
+            .update(&self.model.chain, &self.state.q[..n], &self.state.qd[..n]);
+        self.kin.kinetic_energy(&self.model.chain)
+            + self.kin.potential_energy(&self.model.chain, &self.gravity)
+    }
+
+    /// Advances the finger by `dt` seconds with the drives commanded to `x_d` (one entry per
+    /// tendon, m). Never allocates and never panics; on a non-finite command or state it returns
+    /// [`SimError::NonFinite`] and leaves the state as it was.
+    pub fn step(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
+        let md = &self.model;
+        md.check_step(dt)?;
+        let (n, m) = (md.n, md.m);
+        if x_d.len() != m {
+            return Err(SimError::WrongLength {
+                what: "commanded actuator positions",
+                len: x_d.len(),
+                expected: m,
+            });
+        }
+        if let Some(&v) = x_d.iter().find(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                what: "commanded actuator position",
+                value: v,
+            });
+        }
+        let s = self.state;
+        let chain = &md.chain;
+        self.kin.update(chain, &s.q[..n], &s.qd[..n]);
+
+        // Tendons and conduits.
+        let mut next = s;
+        let mut out = FingerOutputs::zeroed();
+        for k in 0..m {
+            let mut e = 0.0;
+            let mut ed = 0.0;
+            for i in 0..n {
+                e += md.radii[i][k] * s.q[i];
+                ed += md.radii[i][k] * s.qd[i];
+            }
+            let ratio = md.conduits[k].step(&mut next.z[k], 0.5 * (s.xd[k] + ed), dt);
+            let ff = md.tendons[k].tension(s.x[k] - e, s.xd[k] - ed);
+            out.tension_finger[k] = ff;
+            out.tension_actuator[k] = ratio * ff;
+            out.command[k] = x_d[k];
+        }
+        let w = md.map.internal_row();
+        out.internal_tension = (0..m).map(|k| w[k] * out.tension_finger[k]).sum();
+        let mut rhs: JointVector = [0.0; MAX_ACTUATED];
+        for i in 0..n {
+            let t: f64 = (0..m).map(|k| md.radii[i][k] * out.tension_finger[k]).sum();
+            out.joint_torque[i] = t;
+            rhs[i] = t;
+        }
+
+        // Joint-level torques per body and their implicit damping slopes.
+        let mut tau_body = [0.0; MAX_BODIES];
+        let mut slope = [0.0; MAX_BODIES];
+        let qf = self.kin.q_full();
+        for (j, b) in chain.body_specs().iter().enumerate() {
+            let (master, g) = chain.master_of(j);
+            let qdj = g * s.qd[master];
+            let q = qf[j];
+            let mut t = 0.0;
+            let mut c = 0.0;
+            if let Some((lo, hi)) = b.limits {
+                let (t1, c1) = md.limit_stops.torque(StopSide::Lower, lo, q, qdj);
+                let (t2, c2) = md.limit_stops.torque(StopSide::Upper, hi, q, qdj);
+                out.limit_torque[j] = t1 + t2;
+                t += t1 + t2;
+                c += c1 + c2;
+            }
+            for hs in &md.hard_stops[..md.hard_stop_count] {
+                if hs.body == j {
+                    let (t1, c1) = hs.params.torque(hs.side, hs.position, q, qdj);
+                    out.contact_torque[j] += t1;
+                    t += t1;
+                    c += c1;
+                }
+            }
+            t -= b.damping * qdj;
+            c += b.damping;
+            if b.friction > 0.0 {
+                let th = (qdj / md.friction_speed).tanh();
+                t -= b.friction * th;
+                c += b.friction / md.friction_speed * (1.0 - th * th);
+            }
+            tau_body[j] = t;
+            slope[j] = c;
+        }
+        let mut tau_extra: JointVector = [0.0; MAX_ACTUATED];
+        chain.project(&tau_body, &mut tau_extra);
+
+        // Joint dynamics: (M + dt D) q̈ = τ − h.
+        let mut a: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
+        self.kin.mass_matrix(chain, &mut a);
+        let mut h: JointVector = [0.0; MAX_ACTUATED];
+        self.kin.bias(chain, &self.gravity, &mut h);
+        for j in 0..chain.bodies() {
+            let (mj, gj) = chain.master_of(j);
+            a[mj][mj] += dt * gj * gj * slope[j];
+        }
+        for i in 0..n {
+            rhs[i] += tau_extra[i] - h[i];
+        }
+        cholesky_solve(&mut a, n, &mut rhs)?;
+        for i in 0..n {
+            next.qd[i] = s.qd[i] + dt * rhs[i];
+            next.q[i] = s.q[i] + dt * next.qd[i];
+        }
+
+        // Drives.
+        for k in 0..m {
+            let p = &md.actuators[k];
+            let (f, dfdv) = p.motor_force(x_d[k], s.x[k], s.xd[k]);
+            out.motor_force[k] = f;
+            let acc = (f - out.tension_actuator[k] - p.viscous * s.xd[k])
+                / (p.mass + dt * (p.viscous - dfdv));
+            next.xd[k] = s.xd[k] + dt * acc;
+            next.x[k] = s.x[k] + dt * next.xd[k];
+        }
+
+        check_finite(&next)?;
+        self.state = next;
+        self.out = out;
+        self.time += dt;
+        Ok(())
+    }
+}
+
+fn check_finite(s: &FingerState) -> Result<(), SimError> {
+    let groups: [(&'static str, &[f64]); 5] = [
+        ("joint angle", &s.q),
+        ("joint rate", &s.qd),
+        ("actuator position", &s.x),
+        ("actuator velocity", &s.xd),
+        ("conduit friction state", &s.z),
+    ];
+    for (what, vals) in groups {
+        if let Some(&v) = vals.iter().find(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite { what, value: v });
+        }
+    }
+    Ok(())
+}

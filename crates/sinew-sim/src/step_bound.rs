@@ -1,0 +1,208 @@
+//! The largest stable physics step of a finger model, derived from its stiffnesses and
+//! inertias (see `docs/simulation.md`, "Step bound").
+//!
+//! The integrator (`finger_sim`) is semi-implicit Euler with the joint damping, joint
+//! friction, stop damping, actuator loop damping and conduit state treated implicitly. What
+//! stays explicit is the stiffness of the tendons, of the actuator position loops and of the
+//! stops, and the tendon damping. Linearised about a configuration q, the coupled finger and
+//! drives are M_s ÿ + C_s ẏ + K_s y = 0 over y = (q, x), with
+//!
+//! M_s = diag(M(q), m_a),  K_s = [[R K̃ Rᵀ + Gᵀ K_stop G, −R K̃], [−K̃ Rᵀ, K̃ + K_p]],
+//!
+//! K̃ = diag(k_s,k · e^{μ_s,k Θ_k}) (the conduit can raise the actuator-side force by at most that
+//! ratio) and C_s of the same shape with c_s in place of k_s. For a mode with ω² = λ_max(M_s⁻¹K_s)
+//! and explicit damping rate λ_c = λ_max(M_s⁻¹C_s), semi-implicit Euler on ÿ = −ω² y − λ_c ẏ
+//! is stable for h < 2 / (λ_c/2 + √(ω² + λ_c²/4)) (for λ_c = 0 the classic ω h < 2). M depends on q, so the bound is the minimum over sampled configurations (the
+//! corners and centre of the joint ranges), times the safety factor [`STEP_SAFETY`].
+
+use nalgebra::{DMatrix, SymmetricEigen};
+
+use crate::SimError;
+use crate::actuator::ActuatorParams;
+use crate::chain::{FingerChain, MAX_ACTUATED};
+use crate::conduit::ConduitParams;
+use crate::contact::{HardStop, StopParams};
+use crate::dynamics::{JointMatrix, Kinematics};
+use crate::tendon::TendonParams;
+
+/// Fraction of the derived stability limit that is accepted as the largest step (margin for
+/// configurations between the samples and for the nonlinear terms).
+pub const STEP_SAFETY: f64 = 0.8;
+
+/// The largest stable step and what limits it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepBound {
+    /// Largest accepted physics step, s (already multiplied by [`STEP_SAFETY`]).
+    pub max_step: f64,
+    /// Highest natural frequency ω_max found, rad/s.
+    pub omega_max: f64,
+    /// The stiffness that dominates ω_max.
+    pub limited_by: &'static str,
+}
+
+/// Inputs of the bound (borrowed from the finger model being built).
+pub(crate) struct BoundInputs<'a> {
+    pub chain: &'a FingerChain,
+    pub radii: &'a [[f64; sinew_core::MAX_TENDONS]; MAX_ACTUATED],
+    pub tendons: &'a [TendonParams],
+    pub conduits: &'a [ConduitParams],
+    pub actuators: &'a [ActuatorParams],
+    pub limit_stops: &'a StopParams,
+    pub hard_stops: &'a [HardStop],
+}
+
+const KIND_TENDON: &str = "tendon stiffness reflected through R into joint space";
+const KIND_ACTUATOR: &str = "actuator position loop (k_p against the drive mass)";
+const KIND_STOP: &str = "joint-limit and contact stop stiffness";
+
+/// Derives the bound. Allocates (construction time only).
+pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
+    let chain = inp.chain;
+    let n = chain.joints();
+    let m = inp.tendons.len();
+    let dof = n + m;
+    // Joint stop stiffness per body (limits and hard stops; worst case: all engaged).
+    let mut k_body = [0.0; crate::chain::MAX_BODIES];
+    for (j, b) in chain.body_specs().iter().enumerate() {
+        if b.limits.is_some() {
+            k_body[j] += inp.limit_stops.stiffness;
+        }
+    }
+    for s in inp.hard_stops {
+        k_body[s.body] += s.params.stiffness;
+    }
+    let g = chain.coupling_matrix();
+    let mut k_tendon = DMatrix::<f64>::zeros(dof, dof);
+    let mut c_tendon = DMatrix::<f64>::zeros(dof, dof);
+    let mut k_act = DMatrix::<f64>::zeros(dof, dof);
+    let mut k_stop = DMatrix::<f64>::zeros(dof, dof);
+    for k in 0..m {
+        let ratio = inp.conduits[k].max_ratio();
+        let ks = inp.tendons[k].stiffness * ratio;
+        let cs = inp.tendons[k].damping * ratio;
+        for (mat, s) in [(&mut k_tendon, ks), (&mut c_tendon, cs)] {
+            for i in 0..n {
+                for l in 0..n {
+                    mat[(i, l)] += s * inp.radii[i][k] * inp.radii[l][k];
+                }
+                mat[(i, n + k)] -= s * inp.radii[i][k];
+                mat[(n + k, i)] -= s * inp.radii[i][k];
+            }
+            mat[(n + k, n + k)] += s;
+        }
+        k_act[(n + k, n + k)] = inp.actuators[k].kp();
+    }
+    for j in 0..chain.bodies() {
+        for a in 0..n {
+            for b in 0..n {
+                k_stop[(a, b)] += g[j][a] * k_body[j] * g[j][b];
+            }
+        }
+    }
+    let k_all = &k_tendon + &k_act + &k_stop;
+
+    // Sample configurations.
+    let mut values = [[0.0; 3]; MAX_ACTUATED];
+    for a in 0..n {
+        let lim = chain
+            .body_specs()
+            .iter()
+            .find(|b| b.coupling == crate::chain::Coupling::Actuated(a))
+            .and_then(|b| b.limits);
+        values[a] = match lim {
+            Some((lo, hi)) => [lo, 0.5 * (lo + hi), hi],
+            None => [
+                -std::f64::consts::FRAC_PI_2,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+            ],
+        };
+    }
+    let grid = n <= 6;
+    let count = if grid {
+        3usize.pow(n as u32)
+    } else {
+        1 + 2 * n
+    };
+    let mut kin = Kinematics::new();
+    let mut mm: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
+    let zero = [0.0; MAX_ACTUATED];
+    let mut best = StepBound {
+        max_step: f64::INFINITY,
+        omega_max: 0.0,
+        limited_by: KIND_TENDON,
+    };
+    for s in 0..count {
+        let mut q = [0.0; MAX_ACTUATED];
+        if grid {
+            let mut idx = s;
+            for a in 0..n {
+                q[a] = values[a][idx % 3];
+                idx /= 3;
+            }
+        } else {
+            for a in 0..n {
+                q[a] = values[a][1];
+            }
+            if s > 0 {
+                let a = (s - 1) / 2;
+                q[a] = values[a][if (s - 1) % 2 == 0 { 0 } else { 2 }];
+            }
+        }
+        kin.update(chain, &q[..n], &zero[..n]);
+        kin.mass_matrix(chain, &mut mm);
+        let mut ms = DMatrix::<f64>::zeros(dof, dof);
+        for i in 0..n {
+            for l in 0..n {
+                ms[(i, l)] = mm[i][l];
+            }
+        }
+        for k in 0..m {
+            ms[(n + k, n + k)] = inp.actuators[k].mass;
+        }
+        let chol = nalgebra::Cholesky::new(ms).ok_or(SimError::SingularMass {
+            pivot: 0,
+            value: 0.0,
+        })?;
+        let linv = chol.l().try_inverse().ok_or(SimError::SingularMass {
+            pivot: 0,
+            value: 0.0,
+        })?;
+        let lam = |mat: &DMatrix<f64>| -> f64 {
+            let s = &linv * mat * linv.transpose();
+            let s = 0.5 * (&s + s.transpose());
+            SymmetricEigen::new(s).eigenvalues.max().max(0.0)
+        };
+        let lk = lam(&k_all);
+        let lc = lam(&c_tendon);
+        let h = 2.0 / (0.5 * lc + (lk + 0.25 * lc * lc).sqrt());
+        if h < best.max_step {
+            let parts = [
+                (lam(&k_tendon), KIND_TENDON),
+                (lam(&k_act), KIND_ACTUATOR),
+                (lam(&k_stop), KIND_STOP),
+            ];
+            let mut limited_by = KIND_TENDON;
+            let mut top = -1.0;
+            for (v, kind) in parts {
+                if v > top {
+                    top = v;
+                    limited_by = kind;
+                }
+            }
+            best = StepBound {
+                max_step: h,
+                omega_max: lk.sqrt(),
+                limited_by,
+            };
+        }
+    }
+    best.max_step *= STEP_SAFETY;
+    if !best.max_step.is_finite() || !(best.max_step > 0.0) {
+        return Err(SimError::NonFinite {
+            what: "derived maximum stable step",
+            value: best.max_step,
+        });
+    }
+    Ok(best)
+}

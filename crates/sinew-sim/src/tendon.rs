@@ -1,0 +1,70 @@
+//! Linear, pull-only tendon springs (the plant behind eq. 15, f = k_s (x − x_o)).
+//!
+//! Sign convention (derived in `docs/simulation.md`): the tension f_k of tendon k applies the
+//! joint torques τ = R f (eq. 1). By virtual work, the power the tendons deliver to the finger,
+//! τᵀ q̇ = fᵀ Rᵀ q̇, must equal the power fᵀ ė drawn through the tendons, so the *excursion*
+//! (tendon pulled in at the finger's end) is e(q) = Rᵀ q, as in eq. 21 (x = Pᵀ q̄). The
+//! actuator position x_k is measured the same way: pulled in is positive. The stretch is
+//! δ_k = x_k − e_k(q), and
+//!
+//! f_k = 0 if δ_k ≤ 0 (slack), else max(0, k_s δ_k + c_s δ̇_k),
+//!
+//! so an actuator that pulls in stretches the tendon, the tension is positive and the torque
+//! R f turns the joints the way that takes the tendon in (which relaxes the stretch: the
+//! spring is restoring). Tension is never negative and damping cannot make it negative.
+
+use crate::SimError;
+
+/// Assumed tendon stiffness when the hand file gives none, N/m (not in the paper).
+pub const DEFAULT_STIFFNESS: f64 = 20_000.0;
+/// Assumed tendon damping when the hand file gives none, N·s/m (not in the paper).
+pub const DEFAULT_DAMPING: f64 = 5.0;
+
+/// Parameters of one tendon.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TendonParams {
+    /// Axial stiffness k_s of the whole tendon, N/m (> 0).
+    pub stiffness: f64,
+    /// Axial damping c_s, N·s/m (≥ 0).
+    pub damping: f64,
+}
+
+impl Default for TendonParams {
+    fn default() -> Self {
+        Self {
+            stiffness: DEFAULT_STIFFNESS,
+            damping: DEFAULT_DAMPING,
+        }
+    }
+}
+
+impl TendonParams {
+    /// Checks the parameters; `k` is the tendon index for messages.
+    pub fn validate(&self, k: usize) -> Result<(), SimError> {
+        if !(self.stiffness > 0.0) || !self.stiffness.is_finite() {
+            return Err(SimError::BadParameter {
+                what: format!("stiffness of tendon {k} (N/m)"),
+                value: self.stiffness,
+                expected: "finite and > 0",
+            });
+        }
+        if !(self.damping >= 0.0) || !self.damping.is_finite() {
+            return Err(SimError::BadParameter {
+                what: format!("damping of tendon {k} (N·s/m)"),
+                value: self.damping,
+                expected: "finite and ≥ 0",
+            });
+        }
+        Ok(())
+    }
+
+    /// Tension for stretch δ (m) and stretch rate δ̇ (m/s): zero when slack, never negative.
+    #[inline]
+    pub fn tension(&self, stretch: f64, stretch_rate: f64) -> f64 {
+        if !(stretch > 0.0) {
+            return 0.0;
+        }
+        let f = self.stiffness * stretch + self.damping * stretch_rate;
+        if f > 0.0 { f } else { 0.0 }
+    }
+}
