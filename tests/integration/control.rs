@@ -884,6 +884,26 @@ fn measurement(f_max: f64) -> impl Strategy<Value = Measurement> {
         .prop_map(|(q, x, xd, f)| Measurement::from_slices(&q, &x, &xd, &f).unwrap())
 }
 
+/// Any valid R2 measurement: wide positions and velocities, tensions anywhere within the
+/// default plausibility limits [−0.02 f_max, 2 f_max] (so the over-tension guard is active
+/// for some).
+fn wide_measurement(f_max: f64) -> impl Strategy<Value = Measurement> {
+    (
+        proptest::collection::vec(-100.0f64..100.0, 3),
+        proptest::collection::vec(-10.0f64..10.0, 4),
+        proptest::collection::vec(-10.0f64..10.0, 4),
+        proptest::collection::vec(-0.02 * f_max..=2.0 * f_max, 4),
+        proptest::option::of(proptest::collection::vec(-100.0f64..100.0, 3)),
+    )
+        .prop_map(|(q, x, xd, f, q_dot)| {
+            let m = Measurement::from_slices(&q, &x, &xd, &f).unwrap();
+            match q_dot {
+                Some(v) => m.with_q_dot(&v).unwrap(),
+                None => m,
+            }
+        })
+}
+
 fn setpoint() -> impl Strategy<Value = Setpoint> {
     (
         proptest::collection::vec(-2.0f64..2.0, 3),
@@ -891,6 +911,20 @@ fn setpoint() -> impl Strategy<Value = Setpoint> {
     )
         .prop_map(|(q_d, tau)| {
             let mut s = Setpoint::position(&q_d).unwrap();
+            s.tau[..3].copy_from_slice(&tau);
+            s
+        })
+}
+
+fn wide_setpoint() -> impl Strategy<Value = Setpoint> {
+    (
+        proptest::collection::vec(-100.0f64..100.0, 3),
+        proptest::collection::vec(-100.0f64..100.0, 3),
+        proptest::collection::vec(-100.0f64..100.0, 3),
+    )
+        .prop_map(|(q_d, q_dot_d, tau)| {
+            let mut s = Setpoint::position(&q_d).unwrap();
+            s.q_dot_d[..3].copy_from_slice(&q_dot_d);
             s.tau[..3].copy_from_slice(&tau);
             s
         })
@@ -919,8 +953,8 @@ proptest! {
     fn commands_are_finite_and_f_d_is_in_bounds(
         law in any_law(),
         torque in 0usize..3,
-        ms in proptest::collection::vec(measurement(lbf(8.0)), 1..20),
-        s in setpoint(),
+        ms in proptest::collection::vec(wide_measurement(lbf(8.0)), 1..20),
+        s in wide_setpoint(),
         paper in any::<bool>(),
     ) {
         let torque_law = [
@@ -946,6 +980,11 @@ proptest! {
                 prop_assert!(b.contains(f, tol * b.f_max()), "f_d {:?}", cmd.f_d());
             }
             prop_assert!(cmd.alpha() > 0.0 && cmd.alpha() <= 1.0);
+            for k in 0..4 {
+                if m.f[k] > b.f_max() {
+                    prop_assert!(cmd.x_d()[k] <= m.x[k], "over-tensioned tendon {} pulled", k);
+                }
+            }
         }
     }
 
