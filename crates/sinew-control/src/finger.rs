@@ -726,3 +726,74 @@ fn check_period(period: f64) -> Result<f64, ControlError> {
         Err(ControlError::InvalidPeriod { value: period })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{JointPiGains, TendonSpaceGains, table_i};
+    use sinew_core::fixtures::r2_index;
+
+    fn controller(law: TensionLaw) -> FingerController {
+        let bounds = TensionBounds::new(5.0, 150.0).unwrap();
+        FingerController::new(
+            &r2_index(),
+            &ControllerConfig::new(TorqueLaw::Torque, law, bounds),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn clamp_sym_bounds_and_absorbs_nan() {
+        assert_eq!(clamp_sym(3.0, 1.0), 1.0);
+        assert_eq!(clamp_sym(-3.0, 1.0), -1.0);
+        assert_eq!(clamp_sym(0.5, 1.0), 0.5);
+        assert_eq!(clamp_sym(0.5, 0.0), 0.0);
+        assert_eq!(clamp_sym(f64::NAN, 1.0), -1.0);
+    }
+
+    #[test]
+    fn gains_are_stored_per_entry() {
+        let g =
+            LawGains::from_law(&TensionLaw::JointSpace(table_i::joint_space_gains()), 3).unwrap();
+        assert!(g.kind.joint_space() && !g.kind.pi() && !g.integrating);
+        assert_eq!(g.k_p[0], g.k_p[2]);
+        assert!(g.k_p[3] < g.k_p[0]);
+        assert_eq!(&g.k_p[4..], &[0.0; MAX_TENDONS - 4]);
+        let t = LawGains::from_law(
+            &TensionLaw::TendonSpace(TendonSpaceGains { k_p: 2.0, k_d: 0.0 }),
+            3,
+        )
+        .unwrap();
+        assert_eq!(&t.k_p[..4], &[2.0; 4]);
+        assert_eq!(t.k_p[4], 0.0);
+    }
+
+    #[test]
+    fn narrowing_the_windup_clamps_the_state() {
+        let pi = |windup_joint: f64| {
+            TensionLaw::JointPi(JointPiGains {
+                k_p: vec![0.1; 3],
+                k_p_internal: 1e-5,
+                k_i: vec![10.0; 3],
+                k_i_internal: 1e-3,
+                k_d: 0.0,
+                windup_joint,
+                windup_internal: 1e-3,
+            })
+        };
+        let mut c = controller(pi(1.0));
+        let mut m = Measurement::zeroed(3);
+        m.f[..4].copy_from_slice(&[10.0, 10.0, 10.0, 10.0]);
+        let s = Setpoint::torque(&[0.0, 1.0, 0.0]).unwrap();
+        for _ in 0..5000 {
+            c.tick(&m, &s);
+        }
+        assert!(c.integrator_state()[1].abs() > 0.1);
+        c.set_law(&pi(0.1)).unwrap();
+        assert!(c.integrator_state()[..3].iter().all(|v| v.abs() <= 0.1));
+        // Changing the kind of law resets the integrators.
+        c.set_law(&TensionLaw::TendonSpace(table_i::tendon_space_gains()))
+            .unwrap();
+        assert!(c.integrator_state().iter().all(|v| *v == 0.0));
+    }
+}
