@@ -3,9 +3,11 @@
 //! Heavier property-test runs: `SINEW_PROPTEST_CASES=10000 cargo test --release -p sinew-tests`.
 
 mod alloc_counter;
+mod cli;
 mod control;
 mod core_distribution;
 mod core_model;
 mod core_properties;
 mod sim_physics;
 mod support;
+mod urdf_hands;

@@ -1,0 +1,545 @@
+//! The `sinew` CLI (through its library entry point `sinew_cli::run`, plus the real binary
+//! when it has been built): check, distribute and sweep, units, JSON shapes, one-line errors,
+//! and the sweep against an independent loop over the same grid.
+
+use std::path::PathBuf;
+
+use serde_json::Value;
+use sinew_cli::sweep::{Grid, Tally, sweep_rows};
+use sinew_core::units::{inch_lbf_to_newton_metres, lbf_to_newtons, newtons_to_lbf};
+use sinew_core::{Distribution, Method, TensionBounds, TensionDistributor};
+use sinew_urdf::Hand;
+
+use crate::alloc_counter;
+use crate::urdf_hands::{hand_files, hands_dir};
+
+struct Output {
+    code: u8,
+    stdout: String,
+    stderr: String,
+}
+
+fn sinew(args: &[&str]) -> Output {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let argv = std::iter::once("sinew").chain(args.iter().copied());
+    let code = sinew_cli::run(argv, &mut out, &mut err, false);
+    Output {
+        code,
+        stdout: String::from_utf8(out).unwrap(),
+        stderr: String::from_utf8(err).unwrap(),
+    }
+}
+
+/// Element-wise equality up to JSON's last-digit rounding.
+fn assert_close(got: &[f64], want: &[f64]) {
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(want) {
+        assert!(
+            (g - w).abs() <= 1e-12 * w.abs().max(1e-3),
+            "{got:?} vs {want:?}"
+        );
+    }
+}
+
+fn json(o: &Output) -> Value {
+    assert_eq!(o.code, 0, "stderr: {}", o.stderr);
+    serde_json::from_str(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", o.stdout))
+}
+
+fn r2() -> String {
+    hands_dir()
+        .join("robonaut2/hand.urdf")
+        .display()
+        .to_string()
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn check_accepts_every_hand_and_reports_the_model() {
+    for path in hand_files() {
+        let p = path.display().to_string();
+        let text = sinew(&["check", &p]);
+        assert_eq!(text.code, 0, "{p}: {}", text.stderr);
+        assert!(text.stdout.contains("is valid"));
+        let v = json(&sinew(&["check", &p, "--json"]));
+        let hand = Hand::from_file(&path).unwrap();
+        assert_eq!(v["hand"], hand.name());
+        let fingers = v["fingers"].as_array().unwrap();
+        assert_eq!(fingers.len(), hand.fingers().len());
+        for (fv, f) in fingers.iter().zip(hand.fingers()) {
+            assert_eq!(fv["name"], f.name());
+            assert_eq!(fv["joints"].as_array().unwrap().len(), f.joints().len());
+            assert_eq!(fv["tendons"].as_array().unwrap().len(), f.tendons().len());
+            let r = fv["R"].as_array().unwrap();
+            for (i, row) in r.iter().enumerate() {
+                assert_close(&floats(row), f.map().radii(i));
+            }
+            let a_mat = fv["A"].as_array().unwrap();
+            assert_eq!(a_mat.len(), f.tendons().len());
+            for (k, row) in a_mat.iter().enumerate() {
+                assert_close(&floats(row), f.map().a_row(k));
+            }
+            assert_close(&floats(&fv["a"]), f.map().a());
+            assert_close(&floats(&fv["W"]), f.map().internal_row());
+            assert_eq!(fv["balanced"], f.map().is_balanced());
+            assert_close(
+                &[fv["f_min"].as_f64().unwrap(), fv["f_max"].as_f64().unwrap()],
+                &[f.bounds().f_min(), f.bounds().f_max()],
+            );
+            let req = fv["f_max_required"].as_f64().unwrap();
+            assert!((req - f.map().required_f_max(f.bounds().f_min())).abs() < 1e-12);
+            assert!(fv["condition_number"].as_f64().unwrap() >= 1.0);
+        }
+    }
+}
+
+#[test]
+fn check_in_imperial_gives_eq_12_in_inches() {
+    let v = json(&sinew(&["check", &r2(), "--json", "--units", "imperial"]));
+    let index = &v["fingers"][0];
+    let r = index["R"].as_array().unwrap();
+    let expected = sinew_core::fixtures::R2_INDEX_RADII_INCHES;
+    for (row, exp) in r.iter().zip(expected) {
+        for (x, e) in floats(row).iter().zip(exp) {
+            assert!((x - e).abs() < 1e-12);
+        }
+    }
+    assert!((index["f_min"].as_f64().unwrap() - 2.0).abs() < 1e-6);
+    assert!((index["f_max"].as_f64().unwrap() - 40.0).abs() < 1e-6);
+    // Eq. 9 for the R2 index finger with f_min = 2 lbf (the paper says "f_max ≥ 4").
+    let req = index["f_max_required"].as_f64().unwrap();
+    assert!((3.0..4.0).contains(&req), "{req}");
+}
+
+#[test]
+fn check_reports_located_errors_on_stderr() {
+    let dir = std::env::temp_dir().join(format!("sinew-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.urdf");
+    let text = std::fs::read_to_string(hands_dir().join("examples/planar_2dof.urdf"))
+        .unwrap()
+        .replace("radius=\"-0.012\"", "radius=\"twelve\"")
+        .replace("min=\"5.0\"", "min=\"-5\"");
+    std::fs::write(&path, &text).unwrap();
+    let p = path.display().to_string();
+    let o = sinew(&["check", &p]);
+    assert_eq!(o.code, 1);
+    assert!(o.stdout.is_empty());
+    let lines: Vec<&str> = o.stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{}", o.stderr);
+    let twelve = text.lines().position(|l| l.contains("twelve")).unwrap() + 1;
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with(&format!("{p}:{twelve}:")))
+    );
+    assert!(lines.iter().all(|l| l.contains(": error: ")));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn distribute_reproduces_the_torques_within_bounds() {
+    let hand = Hand::from_file(r2()).unwrap();
+    let finger = hand.finger("index").unwrap();
+    let torques = [[0.1, -0.2, 0.05], [2.0, 3.0, -1.5], [0.0, 0.0, 0.0]];
+    for tau in torques {
+        for method in ["exact", "paper"] {
+            let arg = format!("{},{},{}", tau[0], tau[1], tau[2]);
+            let v = json(&sinew(&[
+                "distribute",
+                &r2(),
+                "--finger",
+                "index",
+                "--torque",
+                &arg,
+                "--method",
+                method,
+                "--json",
+            ]));
+            let f = floats(&v["tensions"]);
+            let alpha = v["alpha"].as_f64().unwrap();
+            assert_eq!(v["method"], method);
+            assert_eq!(v["scaled"], alpha < 1.0);
+            // R f = α τ, by direct arithmetic.
+            for (i, t) in tau.iter().enumerate() {
+                let rf: f64 = finger
+                    .map()
+                    .radii(i)
+                    .iter()
+                    .zip(&f)
+                    .map(|(r, f)| r * f)
+                    .sum();
+                assert!(
+                    (rf - alpha * t).abs() < 1e-9,
+                    "joint {i}: {rf} vs {}",
+                    alpha * t
+                );
+            }
+            let b = finger.bounds();
+            if method == "exact" {
+                assert!(f.iter().all(|&x| b.contains(x, 1e-9 * b.f_max())), "{f:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn distribute_in_imperial_is_the_si_result_converted() {
+    let si = json(&sinew(&[
+        "distribute",
+        &r2(),
+        "--finger",
+        "index",
+        "--json",
+        "--f-min",
+        &lbf_to_newtons(2.0).to_string(),
+        "--f-max",
+        &lbf_to_newtons(40.0).to_string(),
+        "--torque",
+        &format!(
+            "{},{},{}",
+            inch_lbf_to_newton_metres(10.0),
+            inch_lbf_to_newton_metres(-20.0),
+            inch_lbf_to_newton_metres(5.0)
+        ),
+    ]));
+    let imp = json(&sinew(&[
+        "distribute",
+        &r2(),
+        "--finger",
+        "index",
+        "--json",
+        "--units",
+        "imperial",
+        "--f-min",
+        "2",
+        "--f-max",
+        "40",
+        "--torque=10,-20,5",
+    ]));
+    for (s, i) in floats(&si["tensions"]).iter().zip(floats(&imp["tensions"])) {
+        assert!((newtons_to_lbf(*s) - i).abs() < 1e-9);
+    }
+    assert!((si["alpha"].as_f64().unwrap() - imp["alpha"].as_f64().unwrap()).abs() < 1e-12);
+}
+
+#[test]
+fn bad_input_gives_one_line_and_a_non_zero_exit() {
+    let h = r2();
+    let missing = hands_dir().join("missing.urdf").display().to_string();
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["distribute", &h, "--finger", "pinky", "--torque", "1,2,3"],
+        vec!["distribute", &h, "--finger", "index", "--torque", "1,2"],
+        vec!["distribute", &h, "--finger", "index", "--torque", "1,x,2"],
+        vec!["distribute", &h, "--finger", "index", "--torque", "1,nan,2"],
+        vec![
+            "distribute",
+            &h,
+            "--finger",
+            "index",
+            "--torque",
+            "1,2,3",
+            "--f-min",
+            "10",
+            "--f-max",
+            "12",
+        ],
+        vec![
+            "distribute",
+            &h,
+            "--finger",
+            "index",
+            "--torque",
+            "1,2,3",
+            "--f-min",
+            "-1",
+        ],
+        vec![
+            "distribute",
+            &h,
+            "--finger",
+            "index",
+            "--torque",
+            "1,2,3",
+            "--method",
+            "lp",
+        ],
+        vec![
+            "sweep",
+            &h,
+            "--finger",
+            "index",
+            "--torque-range=1",
+            "--points",
+            "3",
+        ],
+        vec![
+            "sweep",
+            &h,
+            "--finger",
+            "index",
+            "--torque-range=2,1",
+            "--points",
+            "3",
+        ],
+        vec![
+            "sweep",
+            &h,
+            "--finger",
+            "index",
+            "--torque-range=1,2",
+            "--points",
+            "1",
+        ],
+        vec![
+            "sweep",
+            &h,
+            "--finger",
+            "index",
+            "--torque-range=1,2",
+            "--points",
+            "many",
+        ],
+        vec![
+            "sweep",
+            &h,
+            "--finger",
+            "index",
+            "--torque-range=1,2",
+            "--points",
+            "100000",
+        ],
+        vec!["check", &missing],
+        vec!["check", &h, "--units", "cubits"],
+        vec!["frobnicate"],
+    ];
+    for args in cases {
+        let o = sinew(&args);
+        assert_ne!(o.code, 0, "{args:?}");
+        assert!(o.stdout.is_empty(), "{args:?}: {}", o.stdout);
+        assert_eq!(o.stderr.lines().count(), 1, "{args:?}: {}", o.stderr);
+        assert!(o.stderr.contains("error"), "{args:?}: {}", o.stderr);
+    }
+    // The eq. 9 message gives the required value in the units of the input.
+    let o = sinew(&[
+        "distribute",
+        &h,
+        "--finger",
+        "index",
+        "--torque",
+        "1,2,3",
+        "--units",
+        "imperial",
+        "--f-min",
+        "2",
+        "--f-max",
+        "3",
+    ]);
+    assert!(o.stderr.contains("at least 3.75 lbf"), "{}", o.stderr);
+}
+
+/// Tally of the same grid by a plain triple loop calling the allocating API.
+fn independent_tally(dist: &TensionDistributor, values: &[f64]) -> Tally {
+    let b = dist.bounds();
+    let tol = 1e-9 * b.f_max();
+    let mut t = Tally::default();
+    for &t2 in values {
+        for &t1 in values {
+            for &t0 in values {
+                let d = dist.distribute(&[t0, t1, t2]).unwrap();
+                let f = d.tensions();
+                let hi = f.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                let lo = f.iter().cloned().fold(f64::INFINITY, f64::min);
+                t.points += 1;
+                t.max_tension = t.max_tension.max(hi);
+                t.min_tension = t.min_tension.min(lo);
+                if hi > b.f_max() + tol || lo < b.f_min() - tol {
+                    t.out_of_bounds += 1;
+                }
+                if d.alpha < 1.0 {
+                    t.scaled += 1;
+                }
+            }
+        }
+    }
+    t
+}
+
+#[test]
+fn sweep_matches_an_independent_loop() {
+    let k = 13u32;
+    let v = json(&sinew(&[
+        "sweep",
+        &r2(),
+        "--finger",
+        "index",
+        "--units",
+        "imperial",
+        "--f-min",
+        "2",
+        "--f-max",
+        "40",
+        "--torque-range=-50,100",
+        "--points",
+        &k.to_string(),
+        "--json",
+    ]));
+    assert_eq!(v["points"], u64::from(k).pow(3));
+    let hand = Hand::from_file(r2()).unwrap();
+    let map = hand.finger("index").unwrap().map();
+    let bounds = TensionBounds::new(lbf_to_newtons(2.0), lbf_to_newtons(40.0)).unwrap();
+    let values: Vec<f64> = (0..k)
+        .map(|i| inch_lbf_to_newton_metres(-50.0 + 150.0 * f64::from(i) / f64::from(k - 1)))
+        .collect();
+    let methods = [
+        ("paper_first", Method::Paper { iterations: 0 }),
+        ("paper_capped", Method::PAPER),
+        ("exact", Method::Exact),
+    ];
+    for (name, method) in methods {
+        let dist = TensionDistributor::new(map, bounds, method).unwrap();
+        let t = independent_tally(&dist, &values);
+        let s = &v["methods"][name];
+        let p = t.points as f64;
+        let close = |key: &str, x: f64| {
+            let got = s[key].as_f64().unwrap();
+            assert!(
+                (got - x).abs() <= 1e-9 * x.abs().max(1.0),
+                "{name}.{key}: {got} vs {x}"
+            );
+        };
+        close("max_tension", newtons_to_lbf(t.max_tension));
+        close("min_tension", newtons_to_lbf(t.min_tension));
+        close("out_of_bounds_fraction", t.out_of_bounds as f64 / p);
+        close("scaled_fraction", t.scaled as f64 / p);
+        assert!(s["elapsed_s"].as_f64().unwrap() >= 0.0);
+        assert!(s["points_per_second"].as_f64().unwrap() > 0.0);
+    }
+    // The exact method never leaves the bounds; the paper's first solution does, on this
+    // unbalanced finger with f_min > 0 (Sec. II-C).
+    assert_eq!(v["methods"]["exact"]["out_of_bounds_fraction"], 0.0);
+    assert!(
+        v["methods"]["paper_first"]["out_of_bounds_fraction"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+}
+
+#[test]
+fn exact_sweep_points_are_in_bounds_by_direct_arithmetic() {
+    // Every point of a small grid, recomputed here: R f = α τ and f within the bounds.
+    let hand = Hand::from_file(hands_dir().join("examples/thumb_4dof.urdf")).unwrap();
+    let finger = hand.finger("thumb").unwrap();
+    let map = finger.map();
+    let dist = TensionDistributor::new(map, finger.bounds(), Method::Exact).unwrap();
+    let grid = Grid::new(-1.5, 1.5, 5, 4).unwrap();
+    let vals = grid.values();
+    let b = finger.bounds();
+    let mut n_points = 0;
+    for a in vals {
+        for c in vals {
+            for d in vals {
+                for e in vals {
+                    let tau = [*a, *c, *d, *e];
+                    let out = dist.distribute(&tau).unwrap();
+                    let f = out.tensions();
+                    for (i, t) in tau.iter().enumerate() {
+                        let rf: f64 = map.radii(i).iter().zip(f).map(|(r, f)| r * f).sum();
+                        assert!((rf - out.alpha * t).abs() < 1e-9);
+                    }
+                    assert!(
+                        f.iter()
+                            .all(|&x| x >= b.f_min() - 1e-9 && x <= b.f_max() + 1e-9)
+                    );
+                    n_points += 1;
+                }
+            }
+        }
+    }
+    let mut tally = Tally::default();
+    let mut buf = Distribution::zeroed(5);
+    sweep_rows(&dist, &grid, 0..grid.rows(), &mut tally, &mut buf);
+    assert_eq!(tally.points, n_points);
+    assert_eq!(tally.out_of_bounds, 0);
+    assert!(tally.max_tension <= b.f_max() + 1e-9 && tally.min_tension >= b.f_min() - 1e-9);
+}
+
+#[test]
+fn the_grid_spans_the_range_and_the_sweep_loop_allocates_nothing() {
+    let grid = Grid::new(-50.0, 100.0, 151, 3).unwrap();
+    assert_eq!(grid.points(), 151u64.pow(3));
+    assert_eq!(grid.values()[0], -50.0);
+    assert_eq!(grid.values()[150], 100.0);
+    assert!((grid.values()[50] - 0.0).abs() < 1e-12);
+    assert!(Grid::new(0.0, 1.0, 1, 3).is_err());
+    assert!(Grid::new(1.0, 0.0, 5, 3).is_err());
+    assert!(Grid::new(0.0, f64::NAN, 5, 3).is_err());
+    assert!(Grid::new(0.0, 1.0, 100_000, 3).is_err());
+
+    let map = sinew_core::fixtures::r2_index();
+    let bounds = TensionBounds::new(lbf_to_newtons(2.0), lbf_to_newtons(40.0)).unwrap();
+    let grid = Grid::new(-5.0, 11.0, 21, 3).unwrap();
+    for method in [
+        Method::Exact,
+        Method::PAPER,
+        Method::Paper { iterations: 0 },
+    ] {
+        let dist = TensionDistributor::new(&map, bounds, method).unwrap();
+        let mut tally = Tally::default();
+        let mut buf = Distribution::zeroed(4);
+        let ((), allocations) = alloc_counter::count(|| {
+            sweep_rows(&dist, &grid, 0..grid.rows(), &mut tally, &mut buf);
+        });
+        assert_eq!(allocations, 0, "{method:?}");
+        assert_eq!(tally.points, grid.points());
+        // The parallel sweep agrees with the sequential one.
+        let par = sinew_cli::sweep::sweep(&dist, &grid, None);
+        assert_eq!(par, tally);
+    }
+}
+
+/// The built binary next to this test executable (`target/<profile>/sinew`), if built.
+fn built_binary() -> Option<PathBuf> {
+    let exe = std::env::current_exe().ok()?;
+    let dir = exe.parent()?.parent()?;
+    let bin = dir.join(format!("sinew{}", std::env::consts::EXE_SUFFIX));
+    bin.exists().then_some(bin)
+}
+
+#[test]
+fn the_real_binary_if_built() {
+    let Some(bin) = built_binary() else {
+        eprintln!("sinew binary not built in this profile; skipping the process test");
+        return;
+    };
+    let out = std::process::Command::new(&bin)
+        .args(["check", &r2(), "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["hand"], "robonaut2_hand");
+    let out = std::process::Command::new(&bin)
+        .args([
+            "distribute",
+            &r2(),
+            "--finger",
+            "index",
+            "--torque",
+            "1,x,2",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1);
+}

@@ -1,0 +1,941 @@
+//! sinew-urdf: every hand file in `hands/` loads; the Robonaut-2 hand matches eq. 12; every
+//! validation error is reported at its line; several problems are reported together; no
+//! truncated or mutated hand file makes the loader panic.
+
+use std::path::{Path, PathBuf};
+
+use sinew_core::fixtures::{R2_INDEX_INTERNAL, r2_index, r2_index_radii};
+use sinew_core::units::lbf_to_newtons;
+use sinew_core::{BoundsError, ModelError};
+use sinew_urdf::{Hand, HandError, LoadError, Problem, urdf_rs};
+
+/// The repository's `hands/` directory.
+pub fn hands_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../hands")
+}
+
+/// Every `.urdf` file under `hands/`, sorted.
+pub fn hand_files() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "urdf") {
+                out.push(path);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(&hands_dir(), &mut out);
+    out.sort();
+    out
+}
+
+#[test]
+fn every_hand_file_loads_and_is_consistent() {
+    let files = hand_files();
+    assert!(
+        files.len() >= 4,
+        "expected the reference hand and three examples, found {files:?}"
+    );
+    for path in &files {
+        let hand = match Hand::from_file(path) {
+            Ok(h) => h,
+            Err(e) => panic!("{} does not load:\n{e}", path.display()),
+        };
+        assert!(!hand.fingers().is_empty(), "{}", path.display());
+        let robot = hand.robot();
+        for finger in hand.fingers() {
+            let n = finger.joints().len();
+            let map = finger.map();
+            assert_eq!(map.joints(), n);
+            assert_eq!(finger.tendons().len(), n + 1);
+            assert!(map.a().iter().all(|&a| a > 0.0));
+            assert!(map.check_bounds(&finger.bounds()).is_ok());
+            assert!(map.inverse_residual() < 1e-9);
+            assert_eq!(hand.finger(finger.name()), Some(finger));
+            for name in finger.joints() {
+                let joint = robot
+                    .joints
+                    .iter()
+                    .find(|j| &j.name == name)
+                    .expect("finger joint in the URDF");
+                assert!(matches!(
+                    joint.joint_type,
+                    urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
+                ));
+                assert!(joint.mimic.is_none());
+            }
+        }
+    }
+}
+
+#[test]
+fn robonaut2_index_is_eq_12() {
+    let hand = Hand::from_file(hands_dir().join("robonaut2/hand.urdf")).unwrap();
+    assert_eq!(hand.name(), "robonaut2_hand");
+    let index = hand.finger("index").unwrap();
+    assert_eq!(
+        index.joints(),
+        ["index_yaw", "index_proximal", "index_medial"]
+    );
+    let names: Vec<&str> = index.tendons().iter().map(|t| t.name()).collect();
+    assert_eq!(names, ["index_t1", "index_t2", "index_t3", "index_t4"]);
+    let expected = r2_index_radii();
+    for i in 0..3 {
+        for k in 0..4 {
+            assert!(
+                (index.map().radii(i)[k] - expected[i][k]).abs() < 1e-12,
+                "R[{i}][{k}]"
+            );
+        }
+    }
+    assert_eq!(index.map().internal_row(), R2_INDEX_INTERNAL);
+    // Same inverse as the built-in fixture.
+    let fixture = r2_index();
+    for k in 0..4 {
+        assert!((index.map().a()[k] - fixture.a()[k]).abs() < 1e-9);
+        for j in 0..3 {
+            assert!((index.map().a_row(k)[j] - fixture.a_row(k)[j]).abs() < 1e-6);
+        }
+    }
+    // 2 lbf and 40 lbf, rounded to the µN in the file.
+    assert!((index.bounds().f_min() - lbf_to_newtons(2.0)).abs() < 1e-6);
+    assert!((index.bounds().f_max() - lbf_to_newtons(40.0)).abs() < 1e-6);
+    // Assumed tendon parameters are present and non-negative.
+    for t in index.tendons() {
+        assert!(t.stiffness.is_some_and(|k| k > 0.0));
+        assert!(t.conduit_friction.is_some_and(|m| m >= 0.0));
+    }
+    // The distal joint follows the medial one (Fig. 2); yaw is perpendicular to the pitches.
+    let robot = hand.robot();
+    let joint = |name: &str| robot.joints.iter().find(|j| j.name == name).unwrap();
+    let distal = joint("index_distal");
+    assert_eq!(distal.mimic.as_ref().unwrap().joint, "index_medial");
+    let yaw = joint("index_yaw").axis.xyz.0;
+    for pitch in ["index_proximal", "index_medial", "index_distal"] {
+        let p = joint(pitch).axis.xyz.0;
+        let dot: f64 = yaw.iter().zip(&p).map(|(a, b)| a * b).sum();
+        assert!(dot.abs() < 1e-12, "{pitch} is not perpendicular to yaw");
+    }
+    // Link lengths (joint offsets along the finger): proximal 45 mm, medial 25 mm.
+    assert!((joint("index_medial").origin.xyz.0[0] - 0.045).abs() < 1e-12);
+    assert!((joint("index_distal").origin.xyz.0[0] - 0.025).abs() < 1e-12);
+}
+
+#[test]
+fn example_hands_have_the_documented_shapes() {
+    let load = |p: &str| Hand::from_file(hands_dir().join(p)).unwrap();
+    let planar = load("examples/planar_2dof.urdf");
+    let f = &planar.fingers()[0];
+    assert_eq!((f.joints().len(), f.tendons().len()), (2, 3));
+    assert!(!f.map().is_balanced());
+    let balanced = load("examples/balanced_3dof.urdf");
+    let f = &balanced.fingers()[0];
+    assert_eq!((f.joints().len(), f.tendons().len()), (3, 4));
+    assert!(f.map().is_balanced());
+    let thumb = load("examples/thumb_4dof.urdf");
+    let f = thumb.finger("thumb").unwrap();
+    assert_eq!((f.joints().len(), f.tendons().len()), (4, 5));
+    assert!(f.tendons().iter().all(|t| t.stiffness.is_none()));
+}
+
+// ---------------------------------------------------------------------------------------
+// Error paths. Each bad hand is a small inline URDF; the expected line is found from a
+// needle in the text, so each assertion checks the reported position.
+
+const FILE: &str = "test.urdf";
+
+/// Links and joints shared by the inline hands: j1, j2 revolute, jc continuous, jf fixed,
+/// jm a mimic of j2, jp prismatic.
+const KINEMATICS: &str = r#"  <link name="base"/>
+  <link name="l1"/>
+  <link name="l2"/>
+  <link name="l3"/>
+  <link name="l4"/>
+  <link name="l5"/>
+  <link name="l6"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="jc" type="continuous"><parent link="l2"/><child link="l3"/><axis xyz="0 1 0"/></joint>
+  <joint name="jf" type="fixed"><parent link="l3"/><child link="l4"/></joint>
+  <joint name="jm" type="revolute"><parent link="l4"/><child link="l5"/><axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/><mimic joint="j2"/></joint>
+  <joint name="jp" type="prismatic"><parent link="l5"/><child link="l6"/><axis xyz="1 0 0"/><limit lower="0" upper="0.01" effort="1" velocity="1"/></joint>
+"#;
+
+/// A valid planar finger over j1, j2 (R = [[.01, -.01, 0], [.008, .008, -.012]]).
+const TENDONS: &str = r#"    <sinew:tendon name="t1"><sinew:route joint="j1" radius="0.010"/><sinew:route joint="j2" radius="0.008"/></sinew:tendon>
+    <sinew:tendon name="t2"><sinew:route joint="j1" radius="-0.010"/><sinew:route joint="j2" radius="0.008"/></sinew:tendon>
+    <sinew:tendon name="t3"><sinew:route joint="j2" radius="-0.012"/></sinew:tendon>
+"#;
+
+const TENSION: &str = r#"    <sinew:tension min="5" max="100"/>
+"#;
+
+fn robot(body: &str) -> String {
+    format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"t\" xmlns:sinew=\"urn:sinew:tendon:1\">\n{KINEMATICS}{body}</robot>\n"
+    )
+}
+
+fn finger(name: &str, joints: &str, inner: &str) -> String {
+    format!("  <sinew:finger name=\"{name}\" joints=\"{joints}\">\n{inner}  </sinew:finger>\n")
+}
+
+fn good_finger() -> String {
+    finger("f", "j1 j2", &format!("{TENSION}{TENDONS}"))
+}
+
+/// 1-based line of the first line containing `needle` (panics if absent: a test bug).
+fn line_of(text: &str, needle: &str) -> u32 {
+    let i = text
+        .lines()
+        .position(|l| l.contains(needle))
+        .unwrap_or_else(|| panic!("needle {needle:?} not in the test text"));
+    i as u32 + 1
+}
+
+fn problems(text: &str) -> Vec<LoadError> {
+    match Hand::from_str(text, FILE) {
+        Ok(_) => panic!("expected the hand to be rejected:\n{text}"),
+        Err(HandError::Invalid { problems }) => {
+            assert!(!problems.is_empty());
+            problems
+        }
+        Err(e) => panic!("unexpected error kind: {e}"),
+    }
+}
+
+/// Asserts that loading `text` reports a problem matching `pred` on the line of `needle`.
+fn expect(text: &str, needle: &str, pred: impl Fn(&Problem) -> bool) -> LoadError {
+    let line = line_of(text, needle);
+    let all = problems(text);
+    match all.iter().find(|p| pred(&p.problem)) {
+        Some(p) => {
+            assert_eq!(p.location.file, FILE);
+            assert_eq!(
+                p.location.line, line,
+                "wrong line for {p}; all problems:\n{all:#?}"
+            );
+            assert!(p.location.column >= 1);
+            p.clone()
+        }
+        None => panic!("no matching problem; got:\n{all:#?}"),
+    }
+}
+
+#[test]
+fn the_inline_base_hand_is_valid() {
+    let hand = Hand::from_str(&robot(&good_finger()), FILE).unwrap();
+    assert_eq!(hand.fingers().len(), 1);
+    assert_eq!(hand.finger("f").unwrap().map().radii(0), [0.01, -0.01, 0.0]);
+}
+
+#[test]
+fn malformed_xml_is_located() {
+    let text = robot("  <link name=\"bad\"></joint>\n");
+    let p = expect(&text, "name=\"bad\"", |p| {
+        matches!(p, Problem::MalformedXml { .. })
+    });
+    assert!(p.to_string().starts_with("test.urdf:"));
+    // An undeclared prefix is malformed too.
+    let text = "<robot name=\"x\">\n  <sinew:finger name=\"f\"/>\n</robot>\n";
+    expect(text, "sinew:finger", |p| {
+        matches!(p, Problem::MalformedXml { .. })
+    });
+}
+
+#[test]
+fn root_must_be_robot() {
+    let text = "<?xml version=\"1.0\"?>\n<hand name=\"x\"/>\n";
+    expect(
+        text,
+        "<hand",
+        |p| matches!(p, Problem::NotARobot { found } if found == "hand"),
+    );
+}
+
+#[test]
+fn urdf_rs_rejections_are_reported_at_robot() {
+    let text = robot(&format!(
+        "  <joint name=\"jx\" type=\"hinge\"><parent link=\"base\"/><child link=\"l1\"/></joint>\n{}",
+        good_finger()
+    ));
+    expect(&text, "<robot", |p| matches!(p, Problem::Urdf { .. }));
+}
+
+#[test]
+fn duplicate_links_and_joints() {
+    let text = robot(&format!("  <link name=\"l2\"/>\n{}", good_finger()));
+    // The duplicate is the second `<link name="l2"/>`.
+    let line = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.contains("<link name=\"l2\"/>"))
+        .nth(1)
+        .map(|(i, _)| i as u32 + 1)
+        .unwrap();
+    let all = problems(&text);
+    let p = all
+        .iter()
+        .find(|p| matches!(&p.problem, Problem::DuplicateLink { name, first_line } if name == "l2" && *first_line == line_of(&text, "<link name=\"l2\"/>")))
+        .expect("duplicate link reported");
+    assert_eq!(p.location.line, line);
+
+    let text = robot(&format!(
+        "  <joint name=\"j1\" type=\"fixed\"><parent link=\"base\"/><child link=\"l6\"/></joint> <!-- dup -->\n{}",
+        good_finger()
+    ));
+    expect(
+        &text,
+        "<!-- dup -->",
+        |p| matches!(p, Problem::DuplicateJoint { name, .. } if name == "j1"),
+    );
+}
+
+#[test]
+fn dangling_links_and_mimic_targets() {
+    let text = robot(&format!(
+        "  <joint name=\"jx\" type=\"fixed\">\n    <parent link=\"nowhere\"/>\n    <child link=\"void\"/>\n  </joint>\n  <joint name=\"jy\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/><limit effort=\"1\" velocity=\"1\"/>\n    <mimic joint=\"ghost\"/></joint>\n{}",
+        good_finger()
+    ));
+    expect(
+        &text,
+        "nowhere",
+        |p| matches!(p, Problem::DanglingLink { role: "parent", link, .. } if link == "nowhere"),
+    );
+    expect(
+        &text,
+        "void",
+        |p| matches!(p, Problem::DanglingLink { role: "child", link, .. } if link == "void"),
+    );
+    expect(
+        &text,
+        "ghost",
+        |p| matches!(p, Problem::DanglingMimic { target, .. } if target == "ghost"),
+    );
+}
+
+/// A predicate on a problem.
+type Check = fn(&Problem) -> bool;
+
+#[test]
+fn finger_joint_problems() {
+    let cases: [(&str, Check); 6] = [
+        (
+            "j1 nope",
+            |p| matches!(p, Problem::UnknownFingerJoint { joint, candidates, .. } if joint == "nope" && candidates.contains("j1")),
+        ),
+        (
+            "j1 j1",
+            |p| matches!(p, Problem::JointListedTwice { joint, .. } if joint == "j1"),
+        ),
+        (
+            "j1 jf",
+            |p| matches!(p, Problem::WrongJointType { joint, joint_type, .. } if joint == "jf" && joint_type == "fixed"),
+        ),
+        (
+            "j1 jp",
+            |p| matches!(p, Problem::WrongJointType { joint_type, .. } if joint_type == "prismatic"),
+        ),
+        (
+            "j1 jm",
+            |p| matches!(p, Problem::MimicJoint { joint, mimicked, .. } if joint == "jm" && mimicked == "j2"),
+        ),
+        ("", |p| matches!(p, Problem::NoJoints { .. })),
+    ];
+    for (joints, pred) in cases {
+        let text = robot(&finger("f", joints, &format!("{TENSION}{TENDONS}")));
+        expect(&text, "<sinew:finger", pred);
+    }
+    // A continuous joint is allowed.
+    let text = robot(&finger(
+        "f",
+        "j1 jc",
+        &format!("{TENSION}{}", TENDONS.replace("\"j2\"", "\"jc\"")),
+    ));
+    assert!(Hand::from_str(&text, FILE).is_ok());
+    // Nine joints: more than the core supports.
+    let text = robot(&finger(
+        "f",
+        "j1 j2 a b c d e f g",
+        &format!("{TENSION}{TENDONS}"),
+    ));
+    expect(&text, "<sinew:finger", |p| {
+        matches!(p, Problem::TooManyJoints { joints: 9, .. })
+    });
+}
+
+#[test]
+fn a_joint_belongs_to_one_finger() {
+    let second = "  <sinew:finger name=\"g\" joints=\"j2 jc\"> <!-- second -->\n".to_owned()
+        + TENSION
+        + &TENDONS
+            .replace("name=\"t", "name=\"u")
+            .replace("\"j1\"", "\"jc\"")
+        + "  </sinew:finger>\n";
+    let text = robot(&format!("{}{second}", good_finger()));
+    expect(
+        &text,
+        "<!-- second -->",
+        |p| matches!(p, Problem::JointInTwoFingers { joint, other, .. } if joint == "j2" && other == "f"),
+    );
+}
+
+#[test]
+fn route_problems() {
+    let bad_joint = TENDONS.replace(
+        "<sinew:route joint=\"j2\" radius=\"-0.012\"/>",
+        "<sinew:route joint=\"j2\" radius=\"-0.012\"/><sinew:route joint=\"jc\" radius=\"0.001\"/>",
+    );
+    let text = robot(&finger("f", "j1 j2", &format!("{TENSION}{bad_joint}")));
+    expect(
+        &text,
+        "joint=\"jc\" radius=\"0.001\"",
+        |p| matches!(p, Problem::UnknownRouteJoint { joint, tendon, .. } if joint == "jc" && tendon == "t3"),
+    );
+    let twice = TENDONS.replace(
+        "<sinew:route joint=\"j2\" radius=\"-0.012\"/>",
+        "<sinew:route joint=\"j2\" radius=\"-0.012\"/><sinew:route joint=\"j2\" radius=\"-0.001\"/>",
+    );
+    let text = robot(&finger("f", "j1 j2", &format!("{TENSION}{twice}")));
+    expect(
+        &text,
+        "-0.001",
+        |p| matches!(p, Problem::DuplicateRoute { joint, .. } if joint == "j2"),
+    );
+    for bad in ["nan", "abc", "inf", "", "1e999"] {
+        let text = robot(&finger(
+            "f",
+            "j1 j2",
+            &format!(
+                "{TENSION}{}",
+                TENDONS.replace("radius=\"-0.012\"", &format!("radius=\"{bad}\""))
+            ),
+        ));
+        expect(
+            &text,
+            "name=\"t3\"",
+            |p| matches!(p, Problem::InvalidNumber { attribute, value, .. } if attribute == "radius" && value == bad),
+        );
+    }
+    // A joint no tendon routes over.
+    let text = robot(&finger(
+        "f",
+        "j1 j2 jc",
+        &format!(
+            "{TENSION}{TENDONS}    <sinew:tendon name=\"t4\"><sinew:route joint=\"j1\" radius=\"0.001\"/></sinew:tendon>\n"
+        ),
+    ));
+    expect(
+        &text,
+        "<sinew:finger",
+        |p| matches!(p, Problem::UnroutedJoint { joint, .. } if joint == "jc"),
+    );
+}
+
+#[test]
+fn tendon_count_and_names() {
+    let two = TENDONS.replace(
+        "    <sinew:tendon name=\"t3\"><sinew:route joint=\"j2\" radius=\"-0.012\"/></sinew:tendon>\n",
+        "",
+    );
+    let text = robot(&finger("f", "j1 j2", &format!("{TENSION}{two}")));
+    expect(&text, "<sinew:finger", |p| {
+        matches!(
+            p,
+            Problem::TendonCount {
+                joints: 2,
+                tendons: 2,
+                expected: 3,
+                ..
+            }
+        )
+    });
+    let dup = TENDONS.replace("name=\"t3\"", "name=\"t1\"");
+    let text = robot(&finger("f", "j1 j2", &format!("{TENSION}{dup}")));
+    expect(
+        &text,
+        "-0.012",
+        |p| matches!(p, Problem::DuplicateTendon { name, first_line } if name == "t1" && *first_line == line_of(&text, "name=\"t1\"")),
+    );
+    // Duplicate finger names (on a second finger over other joints).
+    let second = "  <sinew:finger name=\"f\" joints=\"jc\"> <!-- again -->\n".to_owned()
+        + TENSION
+        + "    <sinew:tendon name=\"u1\"><sinew:route joint=\"jc\" radius=\"0.005\"/></sinew:tendon>\n"
+        + "    <sinew:tendon name=\"u2\"><sinew:route joint=\"jc\" radius=\"-0.005\"/></sinew:tendon>\n"
+        + "  </sinew:finger>\n";
+    let text = robot(&format!("{}{second}", good_finger()));
+    expect(
+        &text,
+        "<!-- again -->",
+        |p| matches!(p, Problem::DuplicateFinger { name, .. } if name == "f"),
+    );
+    // The same second finger under another name is fine: two fingers, each its own n.
+    let text = robot(&format!(
+        "{}{}",
+        good_finger(),
+        second.replace("name=\"f\"", "name=\"g\"")
+    ));
+    let hand = Hand::from_str(&text, FILE).unwrap();
+    assert_eq!(hand.fingers().len(), 2);
+    assert_eq!(hand.finger("g").unwrap().joints().len(), 1);
+}
+
+#[test]
+fn bound_problems() {
+    let with = |tension: &str| {
+        robot(&finger(
+            "f",
+            "j1 j2",
+            &format!("    {tension} <!-- T -->\n{TENDONS}"),
+        ))
+    };
+    let text = with("<sinew:tension min=\"-1\" max=\"100\"/>");
+    expect(&text, "<!-- T -->", |p| {
+        matches!(
+            p,
+            Problem::Bounds {
+                source: BoundsError::NegativeMin { .. },
+                ..
+            }
+        )
+    });
+    let text = with("<sinew:tension min=\"50\" max=\"50\"/>");
+    expect(&text, "<!-- T -->", |p| {
+        matches!(
+            p,
+            Problem::Bounds {
+                source: BoundsError::MaxNotAboveMin { .. },
+                ..
+            }
+        )
+    });
+    // The planar finger's eq. 9 factor is 4/3: f_min = 30 needs f_max ≥ 40.
+    let text = with("<sinew:tension min=\"30\" max=\"35\"/>");
+    let p = expect(&text, "<!-- T -->", |p| {
+        matches!(
+            p,
+            Problem::Bounds {
+                source: BoundsError::BelowExistenceBound { .. },
+                ..
+            }
+        )
+    });
+    let Problem::Bounds {
+        source: BoundsError::BelowExistenceBound { required, .. },
+        ..
+    } = p.problem
+    else {
+        unreachable!()
+    };
+    assert!((required - 40.0).abs() < 1e-9);
+    assert!(p.to_string().contains("at least 40"));
+    for (tension, attr) in [
+        ("<sinew:tension min=\"NaN\" max=\"100\"/>", "min"),
+        ("<sinew:tension min=\"1\" max=\"lots\"/>", "max"),
+        ("<sinew:tension min=\"1\" max=\"inf\"/>", "max"),
+    ] {
+        let text = with(tension);
+        expect(
+            &text,
+            "<!-- T -->",
+            |p| matches!(p, Problem::InvalidNumber { attribute, .. } if attribute == attr),
+        );
+    }
+    let text = with("<sinew:tension max=\"100\"/>");
+    expect(&text, "<!-- T -->", |p| {
+        matches!(
+            p,
+            Problem::MissingAttribute {
+                attribute: "min",
+                ..
+            }
+        )
+    });
+    let text = robot(&finger("f", "j1 j2", TENDONS));
+    expect(&text, "<sinew:finger", |p| {
+        matches!(p, Problem::MissingTension { .. })
+    });
+    let text = with(
+        "<sinew:tension min=\"1\" max=\"100\"/>\n    <sinew:tension min=\"2\" max=\"90\"/> <!-- again -->",
+    );
+    expect(&text, "<!-- again -->", |p| {
+        matches!(p, Problem::RepeatedElement { .. })
+    });
+}
+
+#[test]
+fn model_problems_from_the_core() {
+    // Rank-deficient: joint 2's row is twice joint 1's.
+    let tendons = r#"    <sinew:tendon name="t1"><sinew:route joint="j1" radius="0.010"/><sinew:route joint="j2" radius="0.020"/></sinew:tendon>
+    <sinew:tendon name="t2"><sinew:route joint="j1" radius="-0.010"/><sinew:route joint="j2" radius="-0.020"/></sinew:tendon>
+    <sinew:tendon name="t3"><sinew:route joint="j1" radius="0.005"/><sinew:route joint="j2" radius="0.010"/></sinew:tendon>
+"#;
+    let text = robot(&finger("f", "j1 j2", &format!("{TENSION}{tendons}")));
+    expect(&text, "<sinew:finger", |p| {
+        matches!(
+            p,
+            Problem::Model {
+                source: ModelError::RankDeficient { .. },
+                ..
+            }
+        )
+    });
+    // Not tendon-controllable: t3 pulls both joints the same way as t1, nothing opposes j2.
+    let tendons = r#"    <sinew:tendon name="t1"><sinew:route joint="j1" radius="0.010"/><sinew:route joint="j2" radius="0.008"/></sinew:tendon>
+    <sinew:tendon name="t2"><sinew:route joint="j1" radius="-0.010"/></sinew:tendon>
+    <sinew:tendon name="t3"><sinew:route joint="j1" radius="0.004"/><sinew:route joint="j2" radius="0.010"/></sinew:tendon>
+"#;
+    let text = robot(&finger("f", "j1 j2", &format!("{TENSION}{tendons}")));
+    let all = problems(&text);
+    let p = all
+        .iter()
+        .find(|p| {
+            matches!(
+                p.problem,
+                Problem::Model {
+                    source: ModelError::NotTendonControllable { .. },
+                    ..
+                }
+            )
+        })
+        .expect("not tendon-controllable");
+    // Reported at the offending tendon's element.
+    let Problem::Model {
+        source: ModelError::NotTendonControllable { tendon, .. },
+        ..
+    } = &p.problem
+    else {
+        unreachable!()
+    };
+    assert_eq!(
+        p.location.line,
+        line_of(&text, &format!("name=\"t{}\"", tendon + 1))
+    );
+    // W in the row space of R: P singular.
+    let text = robot(&finger(
+        "f",
+        "j1 j2",
+        &format!("{TENSION}{TENDONS}    <sinew:internal weights=\"0.01 -0.01 0\"/>\n"),
+    ));
+    expect(&text, "<sinew:internal", |p| {
+        matches!(
+            p,
+            Problem::Model {
+                source: ModelError::SingularP { .. },
+                ..
+            }
+        )
+    });
+    // W pointing against the null vector: a negative.
+    let text = robot(&finger(
+        "f",
+        "j1 j2",
+        &format!("{TENSION}{TENDONS}    <sinew:internal weights=\"-1 -1 -1\"/>\n"),
+    ));
+    expect(&text, "<sinew:internal", |p| {
+        matches!(
+            p,
+            Problem::Model {
+                source: ModelError::NonPositiveInternal { .. },
+                ..
+            }
+        )
+    });
+    // Wrong length and a non-number.
+    let text = robot(&finger(
+        "f",
+        "j1 j2",
+        &format!("{TENSION}{TENDONS}    <sinew:internal weights=\"1 1\"/>\n"),
+    ));
+    expect(&text, "<sinew:internal", |p| {
+        matches!(
+            p,
+            Problem::InternalLength {
+                len: 2,
+                expected: 3,
+                ..
+            }
+        )
+    });
+    let text = robot(&finger(
+        "f",
+        "j1 j2",
+        &format!("{TENSION}{TENDONS}    <sinew:internal weights=\"1 x 1\"/>\n"),
+    ));
+    expect(
+        &text,
+        "<sinew:internal",
+        |p| matches!(p, Problem::InvalidNumber { value, .. } if value == "x"),
+    );
+    // A valid explicit W is kept as given.
+    let text = robot(&finger(
+        "f",
+        "j1 j2",
+        &format!("{TENSION}{TENDONS}    <sinew:internal weights=\"1 1 1\"/>\n"),
+    ));
+    let hand = Hand::from_str(&text, FILE).unwrap();
+    assert_eq!(hand.fingers()[0].map().internal_row(), [1.0, 1.0, 1.0]);
+}
+
+#[test]
+fn optional_tendon_parameters() {
+    let with = |attrs: &str| {
+        robot(&finger(
+            "f",
+            "j1 j2",
+            &format!(
+                "{TENSION}{}",
+                TENDONS.replace("name=\"t2\"", &format!("name=\"t2\" {attrs}"))
+            ),
+        ))
+    };
+    let text =
+        with("stiffness=\"15000\" damping=\"2.5\" conduit_friction=\"0.12\" wrap_angle=\"1.5\"");
+    let hand = Hand::from_str(&text, FILE).unwrap();
+    let t = &hand.fingers()[0].tendons();
+    assert_eq!(t[1].stiffness, Some(15000.0));
+    assert_eq!(t[1].damping, Some(2.5));
+    assert_eq!(t[1].conduit_friction, Some(0.12));
+    assert_eq!(t[1].wrap_angle, Some(1.5));
+    assert_eq!(
+        (
+            t[0].stiffness,
+            t[0].damping,
+            t[0].conduit_friction,
+            t[0].wrap_angle
+        ),
+        (None, None, None, None)
+    );
+    for attr in ["stiffness", "damping", "conduit_friction", "wrap_angle"] {
+        let text = with(&format!("{attr}=\"-1\""));
+        expect(
+            &text,
+            "name=\"t2\"",
+            |p| matches!(p, Problem::NegativeValue { attribute, tendon, .. } if *attribute == attr && tendon == "t2"),
+        );
+        let text = with(&format!("{attr}=\"NaN\""));
+        expect(
+            &text,
+            "name=\"t2\"",
+            |p| matches!(p, Problem::InvalidNumber { attribute, .. } if attribute == attr),
+        );
+    }
+}
+
+#[test]
+fn unknown_attributes_and_misplaced_elements() {
+    let text = robot(&finger(
+        "f",
+        "j1 j2",
+        &format!(
+            "{TENSION}{}",
+            TENDONS.replace("radius=\"-0.012\"", "radious=\"-0.012\"")
+        ),
+    ));
+    expect(
+        &text,
+        "radious",
+        |p| matches!(p, Problem::UnknownAttribute { attribute, .. } if attribute == "radious"),
+    );
+    expect(&text, "radious", |p| {
+        matches!(
+            p,
+            Problem::MissingAttribute {
+                attribute: "radius",
+                ..
+            }
+        )
+    });
+    let text = robot(&finger(
+        "f",
+        "j1 j2",
+        &format!("{TENSION}{TENDONS}    <sinew:tendons/>\n    <joint name=\"inner\"/>\n"),
+    ));
+    expect(
+        &text,
+        "<sinew:tendons/>",
+        |p| matches!(p, Problem::UnexpectedElement { element, .. } if element == "sinew:tendons"),
+    );
+    expect(
+        &text,
+        "name=\"inner\"",
+        |p| matches!(p, Problem::UnexpectedElement { element, .. } if element == "joint"),
+    );
+    let text = robot(&format!(
+        "{}  <link name=\"lx\"><sinew:route joint=\"j1\" radius=\"1\"/></link>\n",
+        good_finger()
+    ));
+    expect(
+        &text,
+        "name=\"lx\"",
+        |p| matches!(p, Problem::UnexpectedElement { element, .. } if element == "sinew:route"),
+    );
+}
+
+#[test]
+fn hands_without_fingers() {
+    let text = robot("");
+    expect(
+        &text,
+        "<robot",
+        |p| matches!(p, Problem::NoFingers { hint } if hint.is_empty()),
+    );
+    let text = robot(&good_finger().replace("sinew:", "s:")).replace(
+        "xmlns:sinew=\"urn:sinew:tendon:1\"",
+        "xmlns:sinew=\"urn:sinew:tendon:1\" xmlns:s=\"urn:sinew:tendon:2\"",
+    );
+    expect(
+        &text,
+        "<robot",
+        |p| matches!(p, Problem::NoFingers { hint } if hint.contains("urn:sinew:tendon:2")),
+    );
+}
+
+#[test]
+fn all_problems_are_reported_in_file_order() {
+    let body = format!(
+        "  <link name=\"l1\"/>\n{}",
+        finger(
+            "f",
+            "j1 j2",
+            &format!(
+                "    <sinew:tension min=\"-3\" max=\"100\"/>\n{}",
+                TENDONS.replace("radius=\"-0.012\"", "radius=\"oops\"")
+            )
+        )
+    );
+    let text = robot(&body);
+    let all = problems(&text);
+    assert!(all.len() >= 3, "{all:#?}");
+    assert!(
+        all.iter()
+            .any(|p| matches!(p.problem, Problem::DuplicateLink { .. }))
+    );
+    assert!(all.iter().any(|p| matches!(
+        p.problem,
+        Problem::Bounds {
+            source: BoundsError::NegativeMin { .. },
+            ..
+        }
+    )));
+    assert!(
+        all.iter()
+            .any(|p| matches!(&p.problem, Problem::InvalidNumber { value, .. } if value == "oops"))
+    );
+    let lines: Vec<u32> = all.iter().map(|p| p.location.line).collect();
+    assert!(lines.windows(2).all(|w| w[0] <= w[1]), "{lines:?}");
+    // Display: one `PATH:LINE:COL: error: …` line per problem.
+    let err = Hand::from_str(&text, FILE).unwrap_err();
+    let shown = err.to_string();
+    assert_eq!(shown.lines().count(), all.len());
+    for (line, p) in shown.lines().zip(&all) {
+        let prefix = format!("{FILE}:{}:{}: error: ", p.location.line, p.location.column);
+        assert!(line.starts_with(&prefix), "{line}");
+    }
+}
+
+#[test]
+fn unreadable_files_are_io_errors() {
+    let err = Hand::from_file(hands_dir().join("no/such/hand.urdf")).unwrap_err();
+    assert!(matches!(err, HandError::Io { .. }));
+    assert!(err.problems().is_empty());
+    assert!(err.to_string().contains("hand.urdf: error: cannot read"));
+}
+
+// ---------------------------------------------------------------------------------------
+// Fuzz-style: truncated and mutated copies of every hand file must not panic the loader.
+
+/// xorshift64: deterministic, no dependency.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+#[test]
+fn truncated_and_mutated_hand_files_never_panic() {
+    const PIECES: [&str; 22] = [
+        "<",
+        ">",
+        "\"",
+        "/",
+        "-",
+        "0",
+        "NaN",
+        "inf",
+        "1e308",
+        " ",
+        "</sinew:tendon>",
+        "<sinew:tendon name=\"z\">",
+        "<sinew:route joint=\"index_yaw\" radius=\"1\"/>",
+        "&",
+        "&amp;",
+        "joint",
+        "<!--",
+        "-->",
+        "é",
+        "sinew:",
+        "<mimic joint=\"x\"/>",
+        "<link name=\"palm\"/>",
+    ];
+    let mut rng = Rng(0x5eed_cafe_f00d_1234);
+    let (mut tried, mut rejected) = (0usize, 0usize);
+    for path in hand_files() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(Hand::from_str(&text, "orig").is_ok());
+        let bytes = text.as_bytes();
+        // Every truncation at a stride (lossy UTF-8 at the cut).
+        for cut in (0..bytes.len()).step_by(11) {
+            let s = String::from_utf8_lossy(&bytes[..cut]);
+            tried += 1;
+            rejected += usize::from(Hand::from_str(&s, "cut").is_err());
+        }
+        // Random deletions, insertions and byte replacements.
+        for _ in 0..600 {
+            let mut b = bytes.to_vec();
+            for _ in 0..1 + rng.below(4) {
+                let pos = rng.below(b.len().max(1));
+                match rng.below(3) {
+                    0 => {
+                        let end = (pos + rng.below(24)).min(b.len());
+                        b.drain(pos..end);
+                    }
+                    1 => {
+                        let piece = PIECES[rng.below(PIECES.len())];
+                        b.splice(pos..pos, piece.bytes());
+                    }
+                    _ if !b.is_empty() => {
+                        b[pos] = b" <>\"=/0123456789.-abz"[rng.below(21)];
+                    }
+                    _ => {}
+                }
+            }
+            let s = String::from_utf8_lossy(&b);
+            tried += 1;
+            if let Err(e) = Hand::from_str(&s, "mutant") {
+                rejected += 1;
+                // Every reported problem has a position inside the text.
+                for p in e.problems() {
+                    assert!(p.location.line >= 1 && p.location.column >= 1);
+                    assert!(p.location.line as usize <= s.lines().count().max(1) + 1);
+                }
+            }
+        }
+    }
+    assert!(tried > 2000);
+    // Truncations of a file can only load once the whole file is there.
+    assert!(rejected > tried / 2, "{rejected} of {tried} rejected");
+}
