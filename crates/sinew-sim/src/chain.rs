@@ -111,6 +111,19 @@ pub struct FingerChain {
     /// Which actuated joint drives each body (the column of G that is non-zero).
     master: [usize; MAX_BODIES],
     offset: [f64; MAX_BODIES],
+    /// Per body, precomputed for the hot path: origin rotation, axis in the joint frame, its
+    /// cross-product matrix K and K².
+    fast: [FastBody; MAX_BODIES],
+}
+
+/// Constant per-body data of the kinematics hot path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FastBody {
+    pub origin_rot: Matrix3<f64>,
+    pub origin_xyz: Vector3<f64>,
+    pub axis: Vector3<f64>,
+    pub k: Matrix3<f64>,
+    pub k2: Matrix3<f64>,
 }
 
 fn bad(what: String, value: f64, expected: &'static str) -> SimError {
@@ -179,6 +192,13 @@ impl FingerChain {
         let mut g = [[0.0; MAX_ACTUATED]; MAX_BODIES];
         let mut master = [0; MAX_BODIES];
         let mut offset = [0.0; MAX_BODIES];
+        let mut fast = [FastBody {
+            origin_rot: Matrix3::identity(),
+            origin_xyz: Vector3::zeros(),
+            axis: Vector3::x(),
+            k: Matrix3::zeros(),
+            k2: Matrix3::zeros(),
+        }; MAX_BODIES];
         for (j, b) in bodies.iter().enumerate() {
             let finite_vec = b.com.iter().all(|v| v.is_finite())
                 && b.inertia.iter().all(|v| v.is_finite())
@@ -229,6 +249,15 @@ impl FingerChain {
                     ));
                 }
             }
+            let a = b.axis.into_inner();
+            let k = Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0);
+            fast[j] = FastBody {
+                origin_rot: *b.origin.rotation.to_rotation_matrix().matrix(),
+                origin_xyz: b.origin.translation.vector,
+                axis: a,
+                k,
+                k2: k * k,
+            };
             match b.coupling {
                 Coupling::Actuated(i) => {
                     g[j][i] = 1.0;
@@ -271,7 +300,14 @@ impl FingerChain {
             g,
             master,
             offset,
+            fast,
         })
+    }
+
+    /// Precomputed constant data of body `j`.
+    #[inline]
+    pub(crate) fn fast(&self, j: usize) -> &FastBody {
+        &self.fast[j]
     }
 
     /// Builds the chain of one finger from a parsed URDF and the names of its actuated joints

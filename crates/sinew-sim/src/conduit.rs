@@ -162,8 +162,12 @@ impl ConduitParams {
             // μ_c = 0 < μ_s: scale the state by μ_s instead (pure stiction, no sliding friction).
             self.static_friction
         };
-        let r = v / self.stribeck_speed;
-        let g = self.coulomb + (self.static_friction - self.coulomb) * (-r * r).exp();
+        let g = if self.static_friction > self.coulomb {
+            let r = v / self.stribeck_speed;
+            self.coulomb + (self.static_friction - self.coulomb) * (-r * r).exp()
+        } else {
+            self.coulomb
+        };
         let z_ss = self.presliding * g / mu_c;
         let decay = if z_ss > 0.0 { v.abs() / z_ss } else { 0.0 };
         *z = (*z + dt * v) / (1.0 + dt * decay);

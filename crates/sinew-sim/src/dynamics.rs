@@ -67,10 +67,14 @@ impl Kinematics {
         let mut r_prev = Matrix3::identity();
         let mut p_prev = Vector3::zeros();
         for (i, b) in chain.body_specs().iter().enumerate() {
-            let r_joint = r_prev * b.origin.rotation.to_rotation_matrix().matrix();
-            let p = p_prev + r_prev * b.origin.translation.vector;
-            let z = r_joint * b.axis.into_inner();
-            let r = r_joint * axis_angle(&b.axis.into_inner(), self.q_full[i]);
+            let f = chain.fast(i);
+            let r_joint = r_prev * f.origin_rot;
+            let p = p_prev + r_prev * f.origin_xyz;
+            let z = r_joint * f.axis;
+            let (s, c) = self.q_full[i].sin_cos();
+            // Rodrigues: Rot(k, q) = I + sin q K + (1 − cos q) K².
+            let rot_q = Matrix3::identity() + s * f.k + (1.0 - c) * f.k2;
+            let r = r_joint * rot_q;
             self.rot[i] = r;
             self.pos[i] = p;
             self.axis[i] = z;
@@ -104,7 +108,10 @@ impl Kinematics {
     /// The joint-space mass matrix M(q) = Gᵀ M_full G (CRBA), leading n × n block of `m`.
     pub fn mass_matrix(&self, chain: &FingerChain, m: &mut JointMatrix) {
         let nb = self.nb;
-        let mut full = [[0.0; MAX_BODIES]; MAX_BODIES];
+        let n = chain.joints();
+        for row in m.iter_mut().take(n) {
+            row[..n].fill(0.0);
+        }
         // Composite bodies i..nb: mass, first moment, inertia about the base origin.
         let mut mc = 0.0;
         let mut first = Vector3::zeros();
@@ -124,22 +131,17 @@ impl Kinematics {
             let zi = self.axis[i];
             let force = mc * zi.cross(&(cc - self.pos[i]));
             let moment_c = ic * zi;
+            let (mi, gi) = chain.master_of(i);
             for j in 0..=i {
                 let mom = moment_c + (cc - self.pos[j]).cross(&force);
+                // M_full[j][i] = M_full[i][j]; project with G (one entry per row).
                 let v = self.axis[j].dot(&mom);
-                full[j][i] = v;
-                full[i][j] = v;
-            }
-        }
-        let n = chain.joints();
-        for row in m.iter_mut().take(n) {
-            row[..n].fill(0.0);
-        }
-        for a in 0..nb {
-            let (ma, ga) = chain.master_of(a);
-            for b in 0..nb {
-                let (mb, gb) = chain.master_of(b);
-                m[ma][mb] += ga * full[a][b] * gb;
+                let (mj, gj) = chain.master_of(j);
+                let w = gi * gj * v;
+                m[mj][mi] += w;
+                if j != i {
+                    m[mi][mj] += w;
+                }
             }
         }
     }
@@ -227,14 +229,6 @@ impl Kinematics {
 #[inline]
 fn parallel(c: &Vector3<f64>) -> Matrix3<f64> {
     c.norm_squared() * Matrix3::identity() - c * c.transpose()
-}
-
-/// Rotation matrix about the unit axis `k` by `angle` (Rodrigues).
-#[inline]
-fn axis_angle(k: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = angle.sin_cos();
-    let kx = Matrix3::new(0.0, -k.z, k.y, k.z, 0.0, -k.x, -k.y, k.x, 0.0);
-    Matrix3::identity() + s * kx + (1.0 - c) * (kx * kx)
 }
 
 /// Solves A x = b in place for the leading n × n block of a symmetric positive-definite `a`
