@@ -351,6 +351,19 @@ fn urdf_chain_folds_fixed_links_and_mimic_joints() {
     assert_eq!((b[0].damping, b[0].friction), (0.002, 0.001));
     // The base pose includes the fixed mount above the palm.
     assert!((chain.base_pose().translation.vector.z - 0.1).abs() < 1e-15);
+    // Hand orientation: gravity along −z of the root is +x in the palm's frame (the mount
+    // pitches the palm by +90° about y).
+    let model = FingerModel::new(
+        chain.clone(),
+        sinew_core::fixtures::r2_index(),
+        &FingerParams::defaults(4),
+    )
+    .unwrap();
+    let sim = FingerSim::new(model, &[0.0; 3], 1.0).unwrap();
+    let mut hand = HandSim::new(vec![sim], 1e-4).unwrap();
+    hand.set_gravity(Vector3::new(0.0, 0.0, -G)).unwrap();
+    let g = *hand.fingers()[0].gravity();
+    assert!((g - Vector3::new(G, 0.0, 0.0)).norm() < 1e-12, "{g:?}");
     // Mimic kinematics: q_distal = 0.5 q_medial + 0.1.
     let mut kin = Kinematics::new();
     kin.update(&chain, &[0.0, 0.0, 0.6], &[0.0; 3]);

@@ -83,6 +83,20 @@ impl ConduitParams {
         }
     }
 
+    /// From the hand file's optional per-tendon `conduit_friction` μ and `wrap_angle` Θ (rad):
+    /// with μ given, μ_s = μ_c = μ ([`ConduitParams::capstan`]); a missing value takes the
+    /// documented default (μ_c, μ_s or Θ).
+    pub fn from_optional(friction: Option<f64>, wrap_angle: Option<f64>) -> Self {
+        let theta = wrap_angle.unwrap_or(DEFAULT_WRAP_ANGLE);
+        match friction {
+            Some(mu) => Self::capstan(mu, theta),
+            None => Self {
+                wrap_angle: theta,
+                ..Self::default()
+            },
+        }
+    }
+
     /// Whether the conduit has any friction.
     #[inline]
     pub fn is_active(&self) -> bool {

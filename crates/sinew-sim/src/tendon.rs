@@ -39,6 +39,15 @@ impl Default for TendonParams {
 }
 
 impl TendonParams {
+    /// From the hand file's optional per-tendon `stiffness` (N/m) and `damping` (N·s/m)
+    /// attributes; a missing value takes the documented default.
+    pub fn from_optional(stiffness: Option<f64>, damping: Option<f64>) -> Self {
+        Self {
+            stiffness: stiffness.unwrap_or(DEFAULT_STIFFNESS),
+            damping: damping.unwrap_or(DEFAULT_DAMPING),
+        }
+    }
+
     /// Checks the parameters; `k` is the tendon index for messages.
     pub fn validate(&self, k: usize) -> Result<(), SimError> {
         if !(self.stiffness > 0.0) || !self.stiffness.is_finite() {
