@@ -317,6 +317,17 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
             "--points",
             "100000",
         ],
+        vec![
+            "sweep",
+            &h,
+            "--finger",
+            "index",
+            "--torque-range=1,2",
+            "--points",
+            "3",
+            "--tolerance",
+            "nan",
+        ],
         vec!["check", &missing],
         vec!["check", &h, "--units", "cubits"],
         vec!["frobnicate"],
@@ -347,9 +358,8 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
 }
 
 /// Tally of the same grid by a plain triple loop calling the allocating API.
-fn independent_tally(dist: &TensionDistributor, values: &[f64]) -> Tally {
+fn independent_tally(dist: &TensionDistributor, values: &[f64], tol: f64) -> Tally {
     let b = dist.bounds();
-    let tol = 1e-9 * b.f_max();
     let mut t = Tally::default();
     for &t2 in values {
         for &t1 in values {
@@ -375,24 +385,7 @@ fn independent_tally(dist: &TensionDistributor, values: &[f64]) -> Tally {
 
 #[test]
 fn sweep_matches_an_independent_loop() {
-    let k = 13u32;
-    let v = json(&sinew(&[
-        "sweep",
-        &r2(),
-        "--finger",
-        "index",
-        "--units",
-        "imperial",
-        "--f-min",
-        "2",
-        "--f-max",
-        "40",
-        "--torque-range=-50,100",
-        "--points",
-        &k.to_string(),
-        "--json",
-    ]));
-    assert_eq!(v["points"], u64::from(k).pow(3));
+    let k = 16u32; // 10 in·lbf steps over [-50, 100]
     let hand = Hand::from_file(r2()).unwrap();
     let map = hand.finger("index").unwrap().map();
     let bounds = TensionBounds::new(lbf_to_newtons(2.0), lbf_to_newtons(40.0)).unwrap();
@@ -404,34 +397,65 @@ fn sweep_matches_an_independent_loop() {
         ("paper_capped", Method::PAPER),
         ("exact", Method::Exact),
     ];
-    for (name, method) in methods {
-        let dist = TensionDistributor::new(map, bounds, method).unwrap();
-        let t = independent_tally(&dist, &values);
-        let s = &v["methods"][name];
-        let p = t.points as f64;
-        let close = |key: &str, x: f64| {
-            let got = s[key].as_f64().unwrap();
+    // Default tolerance (1e-9 · f_max), and an explicit 0.1 lbf.
+    for tolerance in [None, Some(0.1)] {
+        let points = k.to_string();
+        let tol_arg = tolerance.map(|t: f64| t.to_string());
+        let hand_path = r2();
+        let mut args = vec![
+            "sweep",
+            &hand_path,
+            "--finger",
+            "index",
+            "--units",
+            "imperial",
+            "--f-min",
+            "2",
+            "--f-max",
+            "40",
+            "--torque-range=-50,100",
+            "--points",
+            &points,
+            "--json",
+        ];
+        if let Some(t) = &tol_arg {
+            args.extend(["--tolerance", t]);
+        }
+        let v = json(&sinew(&args));
+        assert_eq!(v["points"], u64::from(k).pow(3));
+        let tol = tolerance.map_or(1e-9 * bounds.f_max(), lbf_to_newtons);
+        for (name, method) in methods {
+            let dist = TensionDistributor::new(map, bounds, method).unwrap();
+            let t = independent_tally(&dist, &values, tol);
+            let s = &v["methods"][name];
+            let p = t.points as f64;
+            let close = |key: &str, x: f64| {
+                let got = s[key].as_f64().unwrap();
+                assert!(
+                    (got - x).abs() <= 1e-9 * x.abs().max(1.0),
+                    "{name}.{key}: {got} vs {x}"
+                );
+            };
+            close("max_tension", newtons_to_lbf(t.max_tension));
+            close("min_tension", newtons_to_lbf(t.min_tension));
+            close("out_of_bounds_fraction", t.out_of_bounds as f64 / p);
+            close("scaled_fraction", t.scaled as f64 / p);
+            assert_eq!(s["out_of_bounds"], t.out_of_bounds);
+            assert!(s["elapsed_s"].as_f64().unwrap() >= 0.0);
+            assert!(s["points_per_second"].as_f64().unwrap() > 0.0);
+        }
+        // The exact method never leaves the bounds; the paper's first solution does, on this
+        // unbalanced finger with f_min > 0 (Sec. II-C).
+        assert_eq!(v["methods"]["exact"]["out_of_bounds_fraction"], 0.0);
+        if tolerance.is_none() {
             assert!(
-                (got - x).abs() <= 1e-9 * x.abs().max(1.0),
-                "{name}.{key}: {got} vs {x}"
+                v["methods"]["paper_first"]["out_of_bounds_fraction"]
+                    .as_f64()
+                    .unwrap()
+                    > 0.0
             );
-        };
-        close("max_tension", newtons_to_lbf(t.max_tension));
-        close("min_tension", newtons_to_lbf(t.min_tension));
-        close("out_of_bounds_fraction", t.out_of_bounds as f64 / p);
-        close("scaled_fraction", t.scaled as f64 / p);
-        assert!(s["elapsed_s"].as_f64().unwrap() >= 0.0);
-        assert!(s["points_per_second"].as_f64().unwrap() > 0.0);
+        }
     }
-    // The exact method never leaves the bounds; the paper's first solution does, on this
-    // unbalanced finger with f_min > 0 (Sec. II-C).
-    assert_eq!(v["methods"]["exact"]["out_of_bounds_fraction"], 0.0);
-    assert!(
-        v["methods"]["paper_first"]["out_of_bounds_fraction"]
-            .as_f64()
-            .unwrap()
-            > 0.0
-    );
 }
 
 #[test]
@@ -467,7 +491,14 @@ fn exact_sweep_points_are_in_bounds_by_direct_arithmetic() {
     }
     let mut tally = Tally::default();
     let mut buf = Distribution::zeroed(5);
-    sweep_rows(&dist, &grid, 0..grid.rows(), &mut tally, &mut buf);
+    sweep_rows(
+        &dist,
+        &grid,
+        1e-9 * dist.bounds().f_max(),
+        0..grid.rows(),
+        &mut tally,
+        &mut buf,
+    );
     assert_eq!(tally.points, n_points);
     assert_eq!(tally.out_of_bounds, 0);
     assert!(tally.max_tension <= b.f_max() + 1e-9 && tally.min_tension >= b.f_min() - 1e-9);
@@ -497,12 +528,19 @@ fn the_grid_spans_the_range_and_the_sweep_loop_allocates_nothing() {
         let mut tally = Tally::default();
         let mut buf = Distribution::zeroed(4);
         let ((), allocations) = alloc_counter::count(|| {
-            sweep_rows(&dist, &grid, 0..grid.rows(), &mut tally, &mut buf);
+            sweep_rows(
+                &dist,
+                &grid,
+                1e-9 * dist.bounds().f_max(),
+                0..grid.rows(),
+                &mut tally,
+                &mut buf,
+            );
         });
         assert_eq!(allocations, 0, "{method:?}");
         assert_eq!(tally.points, grid.points());
         // The parallel sweep agrees with the sequential one.
-        let par = sinew_cli::sweep::sweep(&dist, &grid, None);
+        let par = sinew_cli::sweep::sweep(&dist, &grid, 1e-9 * bounds.f_max(), None);
         assert_eq!(par, tally);
     }
 }

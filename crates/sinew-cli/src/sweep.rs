@@ -23,8 +23,13 @@ use crate::{Context, Subcommand, Units, find_finger, load_hand, num, resolve_bou
 /// Largest grid the sweep accepts (points).
 pub const MAX_POINTS: u64 = 10_000_000_000;
 
-/// Relative tolerance (× f_max) beyond which a tension counts as out of bounds.
+/// Default relative tolerance (× f_max) beyond which a tension counts as out of bounds.
 pub const OUT_OF_BOUNDS_TOLERANCE: f64 = 1e-9;
+
+/// The default out-of-bounds tolerance for `bounds`: 1e-9 · f_max, N.
+pub fn default_tolerance(bounds: &sinew_core::TensionBounds) -> f64 {
+    OUT_OF_BOUNDS_TOLERANCE * bounds.f_max()
+}
 
 /// Arguments of `sinew sweep`.
 #[derive(Debug, clap::Args)]
@@ -52,6 +57,10 @@ pub struct SweepArgs {
     /// Upper tension bound (default: the finger's).
     #[arg(long, allow_hyphen_values = true)]
     pub f_max: Option<f64>,
+    /// Count a tension as out of bounds only beyond this margin (N, or lbf with --units
+    /// imperial); default 1e-9 · f_max.
+    #[arg(long)]
+    pub tolerance: Option<f64>,
 }
 
 /// A K^n grid of joint torques: the same K values (N·m) on every joint.
@@ -62,8 +71,8 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// K evenly spaced torques from `lo` to `hi` (N·m, both included) on each of `joints`
-    /// joints.
+    /// K evenly spaced torques from `lo` to `hi` (both included) on each of `joints` joints:
+    /// lo + (hi − lo) · i / (K − 1), so an integer range with an integer step is exact.
     ///
     /// # Errors
     /// Non-finite or unordered range, K < 2, no joints or more than `MAX_JOINTS`, or more
@@ -90,20 +99,20 @@ impl Grid {
                 )
             })?;
         debug_assert!(points >= 2);
-        let step = (hi - lo) / f64::from(k - 1);
+        let span = hi - lo;
         let values = (0..k)
-            .map(|i| {
-                if i == k - 1 {
-                    hi
-                } else {
-                    lo + step * f64::from(i)
-                }
-            })
+            .map(|i| lo + span * f64::from(i) / f64::from(k - 1))
             .collect();
         Ok(Grid { values, joints })
     }
 
-    /// The K torques per joint, N·m.
+    /// The same grid with every value passed through `f` (e.g. a unit conversion to N·m).
+    pub fn map(mut self, f: impl Fn(f64) -> f64) -> Grid {
+        self.values.iter_mut().for_each(|x| *x = f(*x));
+        self
+    }
+
+    /// The K torques per joint (N·m once converted).
     pub fn values(&self) -> &[f64] {
         &self.values
     }
@@ -169,10 +178,12 @@ impl Tally {
 }
 
 /// Distributes the grid rows `rows` sequentially into `tally`, using `buf` as the result
-/// buffer. Allocates nothing.
+/// buffer; a tension beyond the bounds by more than `tol` (N) counts as out of bounds.
+/// Allocates nothing.
 pub fn sweep_rows(
     dist: &TensionDistributor,
     grid: &Grid,
+    tol: f64,
     rows: Range<u64>,
     tally: &mut Tally,
     buf: &mut Distribution,
@@ -180,7 +191,6 @@ pub fn sweep_rows(
     let n = grid.joints;
     let k = grid.values.len() as u64;
     let bounds = dist.bounds();
-    let tol = OUT_OF_BOUNDS_TOLERANCE * bounds.f_max();
     let (lo, hi) = (bounds.f_min() - tol, bounds.f_max() + tol);
     let mut tau = [0.0; MAX_JOINTS];
     for row in rows {
@@ -209,8 +219,14 @@ pub fn sweep_rows(
     }
 }
 
-/// Distributes every point of `grid` in parallel (rayon); ticks `progress` once per row.
-pub fn sweep(dist: &TensionDistributor, grid: &Grid, progress: Option<&ProgressBar>) -> Tally {
+/// Distributes every point of `grid` in parallel (rayon), as [`sweep_rows`]; ticks
+/// `progress` once per row.
+pub fn sweep(
+    dist: &TensionDistributor,
+    grid: &Grid,
+    tol: f64,
+    progress: Option<&ProgressBar>,
+) -> Tally {
     let m = dist.joints() + 1;
     // Rows fit in usize: Grid::new caps the points at MAX_POINTS.
     let rows = usize::try_from(grid.rows()).unwrap_or(usize::MAX);
@@ -221,7 +237,7 @@ pub fn sweep(dist: &TensionDistributor, grid: &Grid, progress: Option<&ProgressB
             || (Tally::default(), Distribution::zeroed(m)),
             |(mut tally, mut buf), row| {
                 let row = row as u64;
-                sweep_rows(dist, grid, row..row + 1, &mut tally, &mut buf);
+                sweep_rows(dist, grid, tol, row..row + 1, &mut tally, &mut buf);
                 if let Some(pb) = progress {
                     pb.inc(1);
                 }
@@ -292,18 +308,20 @@ impl Subcommand for SweepArgs {
             );
         };
         let bounds = resolve_bounds(finger, self.f_min, self.f_max, units)?;
-        let grid = Grid::new(
-            units.torque_to_si(lo),
-            units.torque_to_si(hi),
-            self.points,
-            finger.joints().len(),
-        )?;
+        // Grid values in the input units, then converted: a 1 in·lbf step stays exact.
+        let grid =
+            Grid::new(lo, hi, self.points, finger.joints().len())?.map(|x| units.torque_to_si(x));
+        let tol = match self.tolerance {
+            None => default_tolerance(&bounds),
+            Some(t) if t.is_finite() && t >= 0.0 => units.force_to_si(t),
+            Some(t) => anyhow::bail!("--tolerance must be a finite number ≥ 0; got {t}"),
+        };
         let mut results = Vec::with_capacity(METHODS.len());
         for (name, method) in METHODS {
             let dist = TensionDistributor::new(finger.map(), bounds, method)?;
             let pb = ctx.progress.then(|| progress_bar(grid.rows(), name));
             let start = Instant::now();
-            let tally = sweep(&dist, &grid, pb.as_ref());
+            let tally = sweep(&dist, &grid, tol, pb.as_ref());
             let elapsed_s = start.elapsed().as_secs_f64();
             if let Some(pb) = pb {
                 pb.finish_and_clear();
@@ -332,6 +350,7 @@ impl Subcommand for SweepArgs {
                 "points_per_joint": self.points,
                 "f_min": units.force_from_si(bounds.f_min()),
                 "f_max": units.force_from_si(bounds.f_max()),
+                "tolerance": units.force_from_si(tol),
             });
             writeln!(ctx.out, "{}", serde_json::to_string_pretty(&v)?)?;
             return Ok(());
