@@ -910,3 +910,56 @@ fn gravity_sags_an_unsupported_finger_and_joint_limits_catch_it() {
     );
     assert!(sim.outputs().limit_torque[1] < 0.0);
 }
+
+#[test]
+fn principal_axis_fast_path_matches_the_general_rotation() {
+    // Axes ±e_i take a fast path; a negligibly tilted axis takes Rodrigues' formula.
+    for axis in [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]] {
+        let tilted = [axis[0] + 1e-300, axis[1] + 1e-300, axis[2] + 1e-300];
+        let build = |a: [f64; 3]| {
+            let mut b1 = BodySpec::simple(
+                "a",
+                Coupling::Actuated(0),
+                [0.01, 0.02, 0.0],
+                a,
+                0.1,
+                [0.03, 0.01, 0.0],
+                [1e-5, 2e-5, 3e-5],
+            );
+            b1.origin.rotation =
+                sinew_sim::nalgebra::UnitQuaternion::from_euler_angles(0.3, -0.2, 0.5);
+            let b2 = BodySpec::simple(
+                "b",
+                Coupling::Actuated(1),
+                [0.05, 0.0, 0.01],
+                a,
+                0.05,
+                [0.02, 0.0, 0.01],
+                [1e-6, 2e-6, 3e-6],
+            );
+            FingerChain::new(vec![b1, b2]).unwrap()
+        };
+        let (fast, general) = (build(axis), build(tilted));
+        let (mut kf, mut kg) = (Kinematics::new(), Kinematics::new());
+        kf.update(&fast, &[0.7, -1.3], &[2.0, 1.0]);
+        kg.update(&general, &[0.7, -1.3], &[2.0, 1.0]);
+        let (mut mf, mut mg): (JointMatrix, JointMatrix) = Default::default();
+        kf.mass_matrix(&fast, &mut mf);
+        kg.mass_matrix(&general, &mut mg);
+        let (mut hf, mut hg): (JointVector, JointVector) = Default::default();
+        let g = Vector3::new(0.0, -G, 0.0);
+        kf.bias(&fast, &g, &mut hf);
+        kg.bias(&general, &g, &mut hg);
+        assert!((kf.com(1) - kg.com(1)).norm() < 1e-15, "axis {axis:?}");
+        assert!(
+            (kf.rotation(1) - kg.rotation(1)).norm() < 1e-14,
+            "axis {axis:?}"
+        );
+        for i in 0..2 {
+            assert!((hf[i] - hg[i]).abs() < 1e-12, "axis {axis:?}");
+            for j in 0..2 {
+                assert!((mf[i][j] - mg[i][j]).abs() < 1e-15, "axis {axis:?}");
+            }
+        }
+    }
+}

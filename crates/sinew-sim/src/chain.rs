@@ -119,6 +119,10 @@ pub struct FingerChain {
 /// Constant per-body data of the kinematics hot path.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct FastBody {
+    /// The origin rotation is the identity (rpy = 0): skip the product.
+    pub origin_identity: bool,
+    /// The axis is ±e_i: Some((i, sign)), so the joint rotation is a planar rotation.
+    pub principal_axis: Option<(usize, f64)>,
     pub origin_rot: Matrix3<f64>,
     pub origin_xyz: Vector3<f64>,
     pub axis: Vector3<f64>,
@@ -193,6 +197,8 @@ impl FingerChain {
         let mut master = [0; MAX_BODIES];
         let mut offset = [0.0; MAX_BODIES];
         let mut fast = [FastBody {
+            origin_identity: true,
+            principal_axis: None,
             origin_rot: Matrix3::identity(),
             origin_xyz: Vector3::zeros(),
             axis: Vector3::x(),
@@ -251,8 +257,15 @@ impl FingerChain {
             }
             let a = b.axis.into_inner();
             let k = Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0);
+            let origin_rot = *b.origin.rotation.to_rotation_matrix().matrix();
+            let principal_axis = (0..3).find_map(|i| {
+                let others_zero = (0..3).all(|l| l == i || a[l] == 0.0);
+                (others_zero && a[i].abs() == 1.0).then_some((i, a[i]))
+            });
             fast[j] = FastBody {
-                origin_rot: *b.origin.rotation.to_rotation_matrix().matrix(),
+                origin_identity: origin_rot == Matrix3::identity(),
+                principal_axis,
+                origin_rot,
                 origin_xyz: b.origin.translation.vector,
                 axis: a,
                 k,

@@ -66,15 +66,43 @@ impl Kinematics {
         chain.expand(qd, false, &mut self.qd_full);
         let mut r_prev = Matrix3::identity();
         let mut p_prev = Vector3::zeros();
+        let mut last_angle = f64::NAN;
+        let mut last_sc = (0.0, 1.0);
         for (i, b) in chain.body_specs().iter().enumerate() {
             let f = chain.fast(i);
-            let r_joint = r_prev * f.origin_rot;
+            let r_joint = if f.origin_identity {
+                r_prev
+            } else {
+                r_prev * f.origin_rot
+            };
             let p = p_prev + r_prev * f.origin_xyz;
-            let z = r_joint * f.axis;
-            let (s, c) = self.q_full[i].sin_cos();
-            // Rodrigues: Rot(k, q) = I + sin q K + (1 − cos q) K².
-            let rot_q = Matrix3::identity() + s * f.k + (1.0 - c) * f.k2;
-            let r = r_joint * rot_q;
+            // A 1:1 mimic joint repeats its master's angle: reuse the sine and cosine.
+            let angle = self.q_full[i];
+            let (s, c) = if i > 0 && angle == last_angle {
+                last_sc
+            } else {
+                angle.sin_cos()
+            };
+            last_angle = angle;
+            last_sc = (s, c);
+            let (r, z) = match f.principal_axis {
+                // Rotation about ±e_a: only the two other columns of the frame turn.
+                Some((a, sign)) => {
+                    let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+                    let s = sign * s;
+                    let cu = r_joint.column(u).into_owned();
+                    let cv = r_joint.column(v).into_owned();
+                    let mut r = r_joint;
+                    r.set_column(u, &(c * cu + s * cv));
+                    r.set_column(v, &(c * cv - s * cu));
+                    (r, sign * r_joint.column(a).into_owned())
+                }
+                None => {
+                    // Rodrigues: Rot(k, q) = I + sin q K + (1 − cos q) K².
+                    let rot_q = Matrix3::identity() + s * f.k + (1.0 - c) * f.k2;
+                    (r_joint * rot_q, r_joint * f.axis)
+                }
+            };
             self.rot[i] = r;
             self.pos[i] = p;
             self.axis[i] = z;

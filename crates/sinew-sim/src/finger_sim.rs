@@ -587,6 +587,17 @@ impl FingerSim {
 }
 
 fn check_finite(s: &FingerState) -> Result<(), SimError> {
+    // Fast path: a NaN or infinity anywhere makes the sum non-finite.
+    let sum: f64 =
+        s.q.iter()
+            .chain(&s.qd)
+            .chain(&s.x)
+            .chain(&s.xd)
+            .chain(&s.z)
+            .sum();
+    if sum.is_finite() {
+        return Ok(());
+    }
     let groups: [(&'static str, &[f64]); 5] = [
         ("joint angle", &s.q),
         ("joint rate", &s.qd),
