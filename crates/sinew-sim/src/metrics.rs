@@ -28,7 +28,13 @@ pub struct JointStepMetrics {
 
 /// Figures of one joint over samples `t[i]`, `q[i]` (one segment), where the setpoint moved
 /// from `from` to `to` at `t[0]`. A step smaller than `min_step` counts as "did not change".
-pub fn joint_step_metrics(t: &[f64], q: &[f64], from: f64, to: f64, min_step: f64) -> JointStepMetrics {
+pub fn joint_step_metrics(
+    t: &[f64],
+    q: &[f64],
+    from: f64,
+    to: f64,
+    min_step: f64,
+) -> JointStepMetrics {
     let n = t.len().min(q.len());
     if n == 0 {
         return JointStepMetrics::default();
@@ -77,7 +83,10 @@ pub fn joint_step_metrics(t: &[f64], q: &[f64], from: f64, to: f64, min_step: f6
 pub fn step_starts(setpoints: &[Vec<f64>], min_step: f64) -> Vec<usize> {
     let mut starts = vec![0];
     for i in 1..setpoints.len() {
-        let changed = setpoints[i].iter().zip(&setpoints[i - 1]).any(|(a, b)| (a - b).abs() > min_step);
+        let changed = setpoints[i]
+            .iter()
+            .zip(&setpoints[i - 1])
+            .any(|(a, b)| (a - b).abs() > min_step);
         if changed {
             starts.push(i);
         }
@@ -87,10 +96,17 @@ pub fn step_starts(setpoints: &[Vec<f64>], min_step: f64) -> Vec<usize> {
 
 /// The first sample at which α < 1 (scaling began), with the torque reference component of
 /// largest magnitude at that sample: `(time, reference torque)`.
-pub fn scaling_onset(t: &[f64], alpha: &[f64], torque_reference: &[Vec<f64>]) -> Option<(f64, f64)> {
+pub fn scaling_onset(
+    t: &[f64],
+    alpha: &[f64],
+    torque_reference: &[Vec<f64>],
+) -> Option<(f64, f64)> {
     let i = alpha.iter().position(|&a| a < 1.0)?;
     let tau = torque_reference.get(i)?;
-    let largest = tau.iter().copied().fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
+    let largest = tau
+        .iter()
+        .copied()
+        .fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
     Some((*t.get(i)?, largest))
 }
 
@@ -116,7 +132,16 @@ mod tests {
     fn overshoot_negative_steps_and_coupling() {
         let t: Vec<f64> = (0..1000).map(|i| i as f64 * 1e-3).collect();
         // Downward step from 1 to 0 with 20 % overshoot (to −0.2), then settles.
-        let q: Vec<f64> = t.iter().map(|&t| if t < 0.1 { 1.0 - 12.0 * t } else { -0.2 * (-(t - 0.1) / 0.05).exp() }).collect();
+        let q: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if t < 0.1 {
+                    1.0 - 12.0 * t
+                } else {
+                    -0.2 * (-(t - 0.1) / 0.05).exp()
+                }
+            })
+            .collect();
         let m = joint_step_metrics(&t, &q, 1.0, 0.0, 1e-9);
         assert!((m.overshoot.unwrap() - 0.2).abs() < 0.01);
         assert!(m.settling_time_s.unwrap() > 0.1);
@@ -127,16 +152,30 @@ mod tests {
         assert_eq!(m.settling_time_s, None);
         // Never settles: None.
         let q: Vec<f64> = t.iter().map(|&t| t * 0.5).collect();
-        assert_eq!(joint_step_metrics(&t, &q, 0.0, 1.0, 1e-9).settling_time_s, None);
+        assert_eq!(
+            joint_step_metrics(&t, &q, 0.0, 1.0, 1e-9).settling_time_s,
+            None
+        );
     }
 
     #[test]
     fn segments_and_onset() {
-        let sp = vec![vec![0.0, 0.0], vec![0.0, 0.0], vec![1.0, 0.0], vec![1.0, 0.0], vec![1.0, -1.0]];
+        let sp = vec![
+            vec![0.0, 0.0],
+            vec![0.0, 0.0],
+            vec![1.0, 0.0],
+            vec![1.0, 0.0],
+            vec![1.0, -1.0],
+        ];
         assert_eq!(step_starts(&sp, 1e-9), vec![0, 2, 4]);
         let t = [0.0, 1.0, 2.0, 3.0];
         let alpha = [1.0, 1.0, 0.9, 0.8];
-        let refs = vec![vec![0.0, 0.1], vec![0.0, 0.2], vec![0.05, -0.3], vec![0.0, 0.4]];
+        let refs = vec![
+            vec![0.0, 0.1],
+            vec![0.0, 0.2],
+            vec![0.05, -0.3],
+            vec![0.0, 0.4],
+        ];
         assert_eq!(scaling_onset(&t, &alpha, &refs), Some((2.0, -0.3)));
         assert_eq!(scaling_onset(&t, &[1.0; 4], &refs), None);
     }

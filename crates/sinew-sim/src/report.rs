@@ -1,0 +1,451 @@
+//! Outputs of a scenario: the JSON summary, CSV time series and PNG plots.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+use serde_json::{Value, json};
+
+use crate::metrics::{joint_step_metrics, scaling_onset, step_starts};
+use crate::run::{FingerTrace, RunTrace};
+use crate::scenario::Mode;
+
+/// Setpoint changes smaller than this (rad or N·m) do not start a new step.
+const MIN_STEP: f64 = 1e-9;
+
+fn opt(v: Option<f64>) -> Value {
+    v.map_or(Value::Null, |x| json!(x))
+}
+
+/// The summary of one finger in one run (see `docs/simulation.md` for the keys).
+pub fn finger_summary(trace: &FingerTrace) -> Value {
+    let s = &trace.samples;
+    let n = trace.joints.len();
+    let m = trace.tendons.len();
+    let t: Vec<f64> = s.iter().map(|x| x.t).collect();
+    let q_d: Vec<Vec<f64>> = s.iter().map(|x| x.q_d[..n].to_vec()).collect();
+    let starts = if s.is_empty() {
+        Vec::new()
+    } else {
+        step_starts(&q_d, MIN_STEP)
+    };
+    let mut steps = Vec::new();
+    for (si, &start) in starts.iter().enumerate() {
+        let end = starts.get(si + 1).copied().unwrap_or(s.len());
+        let mut joints = Vec::new();
+        for j in 0..n {
+            let q: Vec<f64> = s[start..end].iter().map(|x| x.q[j]).collect();
+            let to = s[start].q_d[j];
+            let from = if start == 0 { to } else { s[start - 1].q_d[j] };
+            let mm = joint_step_metrics(&t[start..end], &q, from, to, MIN_STEP);
+            joints.push(json!({
+                "name": trace.joints[j],
+                "settling_time_s": opt(mm.settling_time_s),
+                "overshoot": opt(mm.overshoot),
+                "rise_time_s": opt(mm.rise_time_s),
+                "steady_state_error_rad": opt(mm.steady_state_error_rad),
+                "peak_deviation_rad": opt(mm.peak_deviation_rad),
+            }));
+        }
+        steps.push(json!({ "t_start_s": t[start], "joints": joints }));
+    }
+    let (mut f_lo, mut f_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for x in s {
+        for &f in &x.f[..m] {
+            f_lo = f_lo.min(f);
+            f_hi = f_hi.max(f);
+        }
+    }
+    // Off-axis joints: those whose reference never changes from zero.
+    let reference = |x: &crate::run::Sample, j: usize| match trace.mode {
+        Mode::Torque => x.tau_ref[j],
+        Mode::Stiffness => x.q_d[j],
+    };
+    let off_axis: Vec<usize> = (0..n)
+        .filter(|&j| s.iter().all(|x| reference(x, j) == 0.0))
+        .collect();
+    let offaxis_peak = if off_axis.is_empty() {
+        None
+    } else {
+        Some(
+            s.iter()
+                .flat_map(|x| off_axis.iter().map(move |&j| x.tau[j].abs()))
+                .fold(0.0, f64::max),
+        )
+    };
+    let alpha: Vec<f64> = s.iter().map(|x| x.alpha).collect();
+    let refs: Vec<Vec<f64>> = s
+        .iter()
+        .map(|x| match trace.mode {
+            Mode::Torque => x.tau_ref[..n].to_vec(),
+            Mode::Stiffness => x.tau_d[..n].to_vec(),
+        })
+        .collect();
+    let onset = scaling_onset(&t, &alpha, &refs).map_or(
+        Value::Null,
+        |(time_s, torque)| json!({ "time_s": time_s, "reference_torque_nm": torque }),
+    );
+    json!({
+        "name": trace.name,
+        "steps": steps,
+        "tension_min_n": if f_lo.is_finite() { json!(f_lo) } else { Value::Null },
+        "tension_max_n": if f_hi.is_finite() { json!(f_hi) } else { Value::Null },
+        "f_min_n": trace.f_min,
+        "f_max_n": trace.f_max,
+        "offaxis_torque_peak_nm": opt(offaxis_peak),
+        "scaling_onset": onset,
+        "fault_ticks": s.iter().filter(|x| x.fault).count(),
+    })
+}
+
+/// The summary of a whole scenario: `{"scenario": …, "runs": [{"controller", "label",
+/// "conduit_friction", "fingers": [...]}]}`.
+pub fn summary(scenario: &str, runs: &[RunTrace]) -> Value {
+    let runs: Vec<Value> = runs
+        .iter()
+        .map(|r| {
+            json!({
+                "controller": r.controller,
+                "label": r.label,
+                "conduit_friction": r.conduit_friction,
+                "fingers": r.fingers.iter().map(finger_summary).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    json!({ "scenario": scenario, "units": "SI (s, rad, N, N·m, m)", "runs": runs })
+}
+
+/// The time series of one finger as CSV: t, then per joint q, q_d, tau, tau_d, then per
+/// tendon f, f_d, x, x_d, then alpha (SI units; header names carry the joint/tendon names).
+pub fn csv(trace: &FingerTrace) -> String {
+    let mut out = String::from("t_s");
+    for j in &trace.joints {
+        let _ = write!(out, ",q_{j}_rad,q_d_{j}_rad,tau_{j}_nm,tau_d_{j}_nm");
+    }
+    for k in &trace.tendons {
+        let _ = write!(out, ",f_{k}_n,f_d_{k}_n,x_{k}_m,x_d_{k}_m");
+    }
+    out.push_str(",alpha\n");
+    let (n, m) = (trace.joints.len(), trace.tendons.len());
+    for s in &trace.samples {
+        let _ = write!(out, "{}", s.t);
+        for j in 0..n {
+            let _ = write!(out, ",{},{},{},{}", s.q[j], s.q_d[j], s.tau[j], s.tau_d[j]);
+        }
+        for k in 0..m {
+            let _ = write!(out, ",{},{},{},{}", s.f[k], s.f_d[k], s.x[k], s.x_d[k]);
+        }
+        let _ = writeln!(out, ",{}", s.alpha);
+    }
+    out
+}
+
+/// A file-name-safe form of a label.
+pub fn slug(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect()
+}
+
+/// Registers the embedded DejaVu Sans as plotters' "sans-serif" (once per process).
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+type PlotResult = Result<(), String>;
+
+fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if !lo.is_finite() || !hi.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-6);
+    (lo - pad, hi + pad)
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(0, 90, 181),
+    RGBColor(220, 50, 32),
+    RGBColor(0, 150, 80),
+    RGBColor(150, 80, 200),
+    RGBColor(230, 140, 0),
+    RGBColor(90, 90, 90),
+];
+
+/// One panel of lines `(label, points, dashed)` with a title and axis labels.
+fn panel(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    title: &str,
+    y_label: &str,
+    t_max: f64,
+    lines: &[(String, Vec<(f64, f64)>, bool)],
+) -> PlotResult {
+    let (lo, hi) = range_of(lines.iter().flat_map(|(_, p, _)| p.iter().map(|x| x.1)));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(8)
+        .x_label_area_size(32)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..t_max, lo..hi)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (i, (label, points, dashed)) in lines.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        let style = ShapeStyle {
+            color: color.to_rgba(),
+            filled: false,
+            stroke_width: if *dashed { 1 } else { 2 },
+        };
+        let series = if *dashed {
+            // Dashed by thinning: draw every other short segment.
+            let segments: Vec<Vec<(f64, f64)>> = points
+                .chunks(8)
+                .enumerate()
+                .filter(|(k, _)| k % 2 == 0)
+                .map(|(_, c)| c.to_vec())
+                .collect();
+            chart
+                .draw_series(
+                    segments
+                        .into_iter()
+                        .map(move |seg| PathElement::new(seg, style)),
+                )
+                .map_err(|e| e.to_string())?
+        } else {
+            chart
+                .draw_series(LineSeries::new(points.iter().copied(), style))
+                .map_err(|e| e.to_string())?
+        };
+        series
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 12))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Plots one finger of one run: joint angles with setpoints, tensions with the bounds, joint
+/// torques, and α.
+pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult {
+    register_font();
+    let s = &trace.samples;
+    let t_max = s.last().map_or(1.0, |x| x.t).max(1e-3);
+    let (n, m) = (trace.joints.len(), trace.tendons.len());
+    let root = BitMapBackend::new(path, (1100, 1200)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| e.to_string())?;
+    let areas = root.split_evenly((4, 1));
+    let deg = 180.0 / std::f64::consts::PI;
+    let mut angle_lines = Vec::new();
+    for j in 0..n {
+        angle_lines.push((
+            format!("q {}", trace.joints[j]),
+            s.iter().map(|x| (x.t, x.q[j] * deg)).collect(),
+            false,
+        ));
+    }
+    if trace.mode == Mode::Stiffness {
+        for j in 0..n {
+            angle_lines.push((
+                format!("q_d {}", trace.joints[j]),
+                s.iter().map(|x| (x.t, x.q_d[j] * deg)).collect(),
+                true,
+            ));
+        }
+    }
+    panel(&areas[0], "joint angles", "deg", t_max, &angle_lines)?;
+    let mut tension_lines: Vec<(String, Vec<(f64, f64)>, bool)> = (0..m)
+        .map(|k| {
+            (
+                format!("f {}", trace.tendons[k]),
+                s.iter().map(|x| (x.t, x.f[k])).collect(),
+                false,
+            )
+        })
+        .collect();
+    tension_lines.push((
+        "f_min".into(),
+        vec![(0.0, trace.f_min), (t_max, trace.f_min)],
+        true,
+    ));
+    tension_lines.push((
+        "f_max".into(),
+        vec![(0.0, trace.f_max), (t_max, trace.f_max)],
+        true,
+    ));
+    panel(&areas[1], "tensions (sensed)", "N", t_max, &tension_lines)?;
+    let mut torque_lines: Vec<(String, Vec<(f64, f64)>, bool)> = (0..n)
+        .map(|j| {
+            (
+                format!("τ {}", trace.joints[j]),
+                s.iter().map(|x| (x.t, x.tau[j])).collect(),
+                false,
+            )
+        })
+        .collect();
+    if trace.mode == Mode::Torque {
+        for j in 0..n {
+            if s.iter().any(|x| x.tau_ref[j] != 0.0) {
+                torque_lines.push((
+                    format!("τ_ref {}", trace.joints[j]),
+                    s.iter().map(|x| (x.t, x.tau_ref[j])).collect(),
+                    true,
+                ));
+            }
+        }
+    }
+    panel(
+        &areas[2],
+        "joint torques from sensed tensions (eq. 1)",
+        "N·m",
+        t_max,
+        &torque_lines,
+    )?;
+    panel(
+        &areas[3],
+        "torque scale α of the distribution",
+        "α",
+        t_max,
+        &[(
+            "α".into(),
+            s.iter().map(|x| (x.t, x.alpha)).collect(),
+            false,
+        )],
+    )?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Overlays the joint angles of every run (one panel per joint): the Fig. 3 comparison.
+pub fn plot_comparison(path: &Path, title: &str, runs: &[RunTrace], finger: usize) -> PlotResult {
+    register_font();
+    let Some(first) = runs.first().and_then(|r| r.fingers.get(finger)) else {
+        return Ok(());
+    };
+    let n = first.joints.len();
+    let t_max = first.samples.last().map_or(1.0, |x| x.t).max(1e-3);
+    let root = BitMapBackend::new(path, (1100, 300 * n as u32 + 40)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| e.to_string())?;
+    let areas = root.split_evenly((n, 1));
+    let deg = 180.0 / std::f64::consts::PI;
+    for j in 0..n {
+        let mut lines: Vec<(String, Vec<(f64, f64)>, bool)> = runs
+            .iter()
+            .filter_map(|r| r.fingers.get(finger))
+            .zip(runs)
+            .map(|(f, r)| {
+                (
+                    r.label.clone(),
+                    f.samples.iter().map(|x| (x.t, x.q[j] * deg)).collect(),
+                    false,
+                )
+            })
+            .collect();
+        if first.mode == Mode::Stiffness {
+            lines.push((
+                "q_d".into(),
+                first
+                    .samples
+                    .iter()
+                    .map(|x| (x.t, x.q_d[j] * deg))
+                    .collect(),
+                true,
+            ));
+        }
+        panel(
+            &areas[j],
+            &format!("{} (deg)", first.joints[j]),
+            "deg",
+            t_max,
+            &lines,
+        )?;
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Writes the CSV files and plots of every run into `dir`; returns the files written.
+pub fn write_outputs(
+    dir: &Path,
+    scenario: &str,
+    runs: &[RunTrace],
+) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut written = Vec::new();
+    let base = slug(scenario);
+    for run in runs {
+        for trace in &run.fingers {
+            let stem = format!("{base}-{}-{}", slug(&run.label), slug(&trace.name));
+            let csv_path = dir.join(format!("{stem}.csv"));
+            std::fs::write(&csv_path, csv(trace))
+                .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+            written.push(csv_path);
+            let png = dir.join(format!("{stem}.png"));
+            plot_finger(
+                &png,
+                &format!("{scenario}: {} — finger {}", run.label, trace.name),
+                trace,
+            )
+            .map_err(|e| format!("{}: {e}", png.display()))?;
+            written.push(png);
+        }
+    }
+    if runs.len() > 1 {
+        let nf = runs[0].fingers.len();
+        for f in 0..nf {
+            let png = dir.join(format!(
+                "{base}-compare-{}.png",
+                slug(&runs[0].fingers[f].name)
+            ));
+            plot_comparison(
+                &png,
+                &format!(
+                    "{scenario}: joint angles, all runs — finger {}",
+                    runs[0].fingers[f].name
+                ),
+                runs,
+                f,
+            )
+            .map_err(|e| format!("{}: {e}", png.display()))?;
+            written.push(png);
+        }
+    }
+    let summary_path = dir.join(format!("{base}-summary.json"));
+    let text = serde_json::to_string_pretty(&summary(scenario, runs)).map_err(|e| e.to_string())?;
+    std::fs::write(&summary_path, text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
+    written.push(summary_path);
+    Ok(written)
+}

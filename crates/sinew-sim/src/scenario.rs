@@ -1,0 +1,971 @@
+//! Scenario files (TOML): which hand, fingers, controllers, setpoints and disturbances to
+//! simulate. See `docs/simulation.md` for the format; `hands/robonaut2/scenarios/` for
+//! examples.
+//!
+//! Parsing is two-stage: serde reads the file into raw tables (unknown keys are errors that
+//! name the key), then [`Scenario::from_str`] validates every value against the hand and
+//! names the offending key in the error (`runs[1].gains.k_d_s`, `fingers[0].setpoints[2]`).
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use sinew_control::{
+    ControllerConfig, JointPiGains, JointSpaceGains, LimitedIntegrator, TendonPiGains,
+    TendonSpaceGains, TensionLaw, TorqueLaw, table_i,
+};
+use sinew_core::units::{degrees_to_radians, inch_lbf_to_newton_metres};
+use sinew_core::{Method, TensionBounds};
+use sinew_urdf::Hand;
+
+/// Why a scenario was rejected. Every variant names the key.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: cannot read the scenario: {source}")]
+    Io {
+        /// The scenario path.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The TOML is malformed or has an unknown or mistyped key (the message names it).
+    #[error("{path}: {message}")]
+    Syntax {
+        /// The scenario path.
+        path: String,
+        /// The TOML parser's message, with line, column and key.
+        message: String,
+    },
+    /// A value is invalid.
+    #[error("{path}: key `{key}`: {message}")]
+    Invalid {
+        /// The scenario path.
+        path: String,
+        /// The key, e.g. `runs[0].gains.k_p_m_per_n`.
+        key: String,
+        /// What is wrong and what would be right.
+        message: String,
+    },
+    /// The hand file named by `hand` failed to load.
+    #[error("{path}: key `hand`: the hand file failed to load:\n{source}")]
+    Hand {
+        /// The scenario path.
+        path: String,
+        /// The loader's errors.
+        source: sinew_urdf::HandError,
+    },
+}
+
+// ---------------------------------------------------------------------------------------
+// Raw file layout (serde).
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: Option<String>,
+    description: Option<String>,
+    hand: String,
+    duration_s: f64,
+    physics_rate_hz: Option<f64>,
+    control_rate_hz: Option<f64>,
+    seed: Option<u64>,
+    gravity_m_s2: Option<[f64; 3]>,
+    #[serde(default)]
+    plant: RawPlant,
+    fingers: Vec<RawFinger>,
+    runs: Vec<RawRun>,
+    #[serde(default)]
+    disturbances: Vec<RawDisturbance>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlant {
+    conduit_friction: Option<bool>,
+    tension_noise_n: Option<f64>,
+    tension_bias_n: Option<f64>,
+    tension_quantum_n: Option<f64>,
+    position_noise_m: Option<f64>,
+    joint_noise_rad: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFinger {
+    name: String,
+    mode: String,
+    stiffness_nm_per_rad: Option<Vec<f64>>,
+    damping_nms_per_rad: Option<Vec<f64>>,
+    f_min_n: Option<f64>,
+    f_max_n: Option<f64>,
+    method: Option<String>,
+    initial_q_rad: Option<Vec<f64>>,
+    obstacle: Option<RawObstacle>,
+    #[serde(default)]
+    setpoints: Vec<RawSetpoint>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObstacle {
+    joint: String,
+    position_rad: f64,
+    /// "above": the joint cannot exceed the position; "below": cannot go under it.
+    side: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSetpoint {
+    joint: String,
+    unit: Option<String>,
+    steps: Option<Vec<[f64; 2]>>,
+    ramp: Option<RawRamp>,
+    triangle: Option<RawTriangle>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRamp {
+    start_s: f64,
+    end_s: f64,
+    from: f64,
+    to: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTriangle {
+    start_s: f64,
+    peak_s: f64,
+    end_s: f64,
+    peak: f64,
+    base: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDisturbance {
+    finger: String,
+    joint: String,
+    start_s: f64,
+    end_s: f64,
+    torque_nm: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRun {
+    controller: String,
+    label: Option<String>,
+    conduit_friction: Option<bool>,
+    #[serde(default)]
+    gains: RawGains,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGains {
+    k_p_m_per_n: Option<f64>,
+    k_d_s: Option<f64>,
+    k_p_rad_per_nm: Option<Vec<f64>>,
+    k_p_internal_m_per_n: Option<f64>,
+    k_i_m_per_n_s: Option<f64>,
+    k_i_rad_per_nm_s: Option<Vec<f64>>,
+    k_i_internal_m_per_n_s: Option<f64>,
+    windup_m: Option<f64>,
+    windup_rad: Option<f64>,
+    windup_internal_m: Option<f64>,
+    integrator_k_i_per_s: Option<f64>,
+    integrator_limit_nm: Option<f64>,
+}
+
+// ---------------------------------------------------------------------------------------
+// Validated scenario.
+
+/// The four controllers of Sec. III and their baselines, as named in scenario files and in
+/// the JSON summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControllerKind {
+    /// Eqs. 14–18.
+    TendonSpace,
+    /// Eqs. 19–22.
+    JointSpace,
+    /// PI on each tension.
+    TendonSpacePi,
+    /// PI on τ̄.
+    JointSpacePi,
+}
+
+impl ControllerKind {
+    /// The name used in files and summaries: `tendon_space`, `joint_space`, `tendon_space_pi`,
+    /// `joint_space_pi`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerKind::TendonSpace => "tendon_space",
+            ControllerKind::JointSpace => "joint_space",
+            ControllerKind::TendonSpacePi => "tendon_space_pi",
+            ControllerKind::JointSpacePi => "joint_space_pi",
+        }
+    }
+
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "tendon_space" => ControllerKind::TendonSpace,
+            "joint_space" => ControllerKind::JointSpace,
+            "tendon_space_pi" => ControllerKind::TendonSpacePi,
+            "joint_space_pi" => ControllerKind::JointSpacePi,
+            _ => return None,
+        })
+    }
+}
+
+/// What a finger's setpoints command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Joint positions q_d through the stiffness law (eq. 13).
+    Stiffness,
+    /// Joint torques τ_d directly (Sec. IV-C).
+    Torque,
+}
+
+/// A setpoint waveform of one joint, in SI (rad in stiffness mode, N·m in torque mode).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Waveform {
+    /// Piecewise constant: `(t, value)` pairs sorted by time; the value holds from t on
+    /// (0 before the first).
+    Steps(Vec<(f64, f64)>),
+    /// Linear from `from` at `start_s` to `to` at `end_s`, constant outside.
+    Ramp {
+        /// Start time, s.
+        start_s: f64,
+        /// End time, s.
+        end_s: f64,
+        /// Value before and at the start.
+        from: f64,
+        /// Value at and after the end.
+        to: f64,
+    },
+    /// `base` → `peak` → `base`, linear, between `start_s`, `peak_s` and `end_s`.
+    Triangle {
+        /// Start, s.
+        start_s: f64,
+        /// Time of the peak, s.
+        peak_s: f64,
+        /// End, s.
+        end_s: f64,
+        /// Peak value.
+        peak: f64,
+        /// Value outside the triangle.
+        base: f64,
+    },
+}
+
+impl Waveform {
+    /// The value at time `t`.
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            Waveform::Steps(steps) => steps
+                .iter()
+                .take_while(|(ts, _)| *ts <= t)
+                .last()
+                .map_or(0.0, |s| s.1),
+            Waveform::Ramp {
+                start_s,
+                end_s,
+                from,
+                to,
+            } => {
+                if t <= *start_s {
+                    *from
+                } else if t >= *end_s {
+                    *to
+                } else {
+                    from + (to - from) * (t - start_s) / (end_s - start_s)
+                }
+            }
+            Waveform::Triangle {
+                start_s,
+                peak_s,
+                end_s,
+                peak,
+                base,
+            } => {
+                if t <= *start_s || t >= *end_s {
+                    *base
+                } else if t <= *peak_s {
+                    base + (peak - base) * (t - start_s) / (peak_s - start_s)
+                } else {
+                    peak + (base - peak) * (t - peak_s) / (end_s - peak_s)
+                }
+            }
+        }
+    }
+}
+
+/// A hard stop on one joint (the "finger against a hard surface" of Sec. IV-C).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Obstacle {
+    /// Index of the joint within the finger.
+    pub joint: usize,
+    /// Position of the surface, rad.
+    pub position_rad: f64,
+    /// `true`: the joint cannot exceed the position; `false`: cannot go below it.
+    pub upper: bool,
+}
+
+/// One finger of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FingerScenario {
+    /// Finger name in the hand file.
+    pub name: String,
+    /// Position or torque setpoints.
+    pub mode: Mode,
+    /// diag K, N·m/rad (stiffness mode).
+    pub stiffness: Vec<f64>,
+    /// diag D, N·m·s/rad; `Some` selects the impedance law.
+    pub damping: Option<Vec<f64>>,
+    /// Distribution bounds.
+    pub bounds: TensionBounds,
+    /// Distribution method.
+    pub method: Method,
+    /// Initial joint positions, rad.
+    pub initial_q: Vec<f64>,
+    /// Optional hard stop.
+    pub obstacle: Option<Obstacle>,
+    /// One signal per joint (`None`: the joint holds 0).
+    pub setpoints: Vec<Option<Waveform>>,
+}
+
+/// An external torque on one joint over a time window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Disturbance {
+    /// Finger index in [`Scenario::fingers`].
+    pub finger: usize,
+    /// Joint index within the finger.
+    pub joint: usize,
+    /// Start, s.
+    pub start_s: f64,
+    /// End, s.
+    pub end_s: f64,
+    /// Torque, N·m.
+    pub torque_nm: f64,
+}
+
+/// Sensor imperfections (all default to none).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorSettings {
+    /// Standard deviation of tension noise, N.
+    pub tension_noise_n: f64,
+    /// Tension bias, N.
+    pub tension_bias_n: f64,
+    /// Tension quantisation step, N (0: none).
+    pub tension_quantum_n: f64,
+    /// Standard deviation of actuator position noise, m.
+    pub position_noise_m: f64,
+    /// Standard deviation of joint position noise, rad.
+    pub joint_noise_rad: f64,
+}
+
+/// One closed-loop run: a controller applied to every finger.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunScenario {
+    /// Which controller.
+    pub controller: ControllerKind,
+    /// A label for plots and the summary (default: the controller name).
+    pub label: String,
+    /// Whether the conduits have friction in this run.
+    pub conduit_friction: bool,
+    /// The tension law with its gains, per finger (vector gains sized to each finger).
+    pub laws: Vec<TensionLaw>,
+}
+
+/// A validated scenario, ready to run.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Scenario name (default: the file stem).
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The hand file, resolved relative to the scenario file.
+    pub hand_path: PathBuf,
+    /// The loaded hand.
+    pub hand: Hand,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Physics rate, Hz.
+    pub physics_rate_hz: f64,
+    /// Controller rate, Hz (divides the physics rate).
+    pub control_rate_hz: f64,
+    /// RNG seed for sensor noise.
+    pub seed: u64,
+    /// Gravity in the hand's base frame, m/s².
+    pub gravity: [f64; 3],
+    /// Sensor imperfections.
+    pub sensors: SensorSettings,
+    /// The simulated fingers.
+    pub fingers: Vec<FingerScenario>,
+    /// The runs, each simulated from the same initial state.
+    pub runs: Vec<RunScenario>,
+    /// External torques.
+    pub disturbances: Vec<Disturbance>,
+}
+
+struct Ctx<'a> {
+    path: &'a str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+        ScenarioError::Invalid {
+            path: self.path.to_string(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    fn positive(&self, key: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be a finite number > 0 (got {v})")))
+        }
+    }
+
+    fn non_negative(&self, key: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be a finite number ≥ 0 (got {v})")))
+        }
+    }
+
+    fn finite(&self, key: &str, v: f64) -> Result<f64, ScenarioError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(key, format!("must be a finite number (got {v})")))
+        }
+    }
+
+    /// A per-joint vector: exactly `n` finite non-negative entries, or one entry for all.
+    fn joint_vector(&self, key: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ScenarioError> {
+        for (i, &x) in v.iter().enumerate() {
+            self.non_negative(&format!("{key}[{i}]"), x)?;
+        }
+        match v.len() {
+            1 => Ok(vec![v[0]; n]),
+            len if len == n => Ok(v.to_vec()),
+            len => Err(self.err(
+                key,
+                format!("has {len} entries; this finger has {n} joints (give {n}, or 1 for all)"),
+            )),
+        }
+    }
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file; `hand` is resolved relative to its folder.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
+        let path = path.as_ref();
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Self::from_str(&text, &shown, base, &stem)
+    }
+
+    /// Validates scenario text; `path` is used in messages, `base` to resolve `hand`,
+    /// `default_name` when the file has no `name`.
+    pub fn from_str(
+        text: &str,
+        path: &str,
+        base: &Path,
+        default_name: &str,
+    ) -> Result<Scenario, ScenarioError> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+            path: path.to_string(),
+            message: e.to_string(),
+        })?;
+        let cx = Ctx { path };
+        let hand_path = base.join(&raw.hand);
+        let hand = Hand::from_file(&hand_path).map_err(|source| ScenarioError::Hand {
+            path: path.to_string(),
+            source,
+        })?;
+
+        let duration_s = cx.positive("duration_s", raw.duration_s)?;
+        let physics_rate_hz =
+            cx.positive("physics_rate_hz", raw.physics_rate_hz.unwrap_or(10_000.0))?;
+        let control_rate_hz =
+            cx.positive("control_rate_hz", raw.control_rate_hz.unwrap_or(1_000.0))?;
+        let ratio = physics_rate_hz / control_rate_hz;
+        if ratio < 1.0 || (ratio - ratio.round()).abs() > 1e-9 {
+            return Err(cx.err(
+                "control_rate_hz",
+                format!("must divide physics_rate_hz ({physics_rate_hz} Hz) a whole number of times (got {control_rate_hz} Hz)"),
+            ));
+        }
+        let gravity = raw.gravity_m_s2.unwrap_or([0.0, 0.0, -9.81]);
+        for (i, g) in gravity.iter().enumerate() {
+            cx.finite(&format!("gravity_m_s2[{i}]"), *g)?;
+        }
+        let p = &raw.plant;
+        let sensors = SensorSettings {
+            tension_noise_n: cx
+                .non_negative("plant.tension_noise_n", p.tension_noise_n.unwrap_or(0.0))?,
+            tension_bias_n: cx.finite("plant.tension_bias_n", p.tension_bias_n.unwrap_or(0.0))?,
+            tension_quantum_n: cx.non_negative(
+                "plant.tension_quantum_n",
+                p.tension_quantum_n.unwrap_or(0.0),
+            )?,
+            position_noise_m: cx
+                .non_negative("plant.position_noise_m", p.position_noise_m.unwrap_or(0.0))?,
+            joint_noise_rad: cx
+                .non_negative("plant.joint_noise_rad", p.joint_noise_rad.unwrap_or(0.0))?,
+        };
+        let friction_default = p.conduit_friction.unwrap_or(true);
+
+        if raw.fingers.is_empty() {
+            return Err(cx.err(
+                "fingers",
+                "no fingers listed; add a [[fingers]] table naming a finger of the hand",
+            ));
+        }
+        let mut fingers = Vec::new();
+        for (fi, rf) in raw.fingers.iter().enumerate() {
+            let key = |k: &str| format!("fingers[{fi}].{k}");
+            let Some(finger) = hand.finger(&rf.name) else {
+                let names: Vec<&str> = hand.fingers().iter().map(|f| f.name()).collect();
+                return Err(cx.err(
+                    key("name"),
+                    format!(
+                        "no finger `{}` in the hand (it has: {})",
+                        rf.name,
+                        names.join(", ")
+                    ),
+                ));
+            };
+            if fingers.iter().any(|f: &FingerScenario| f.name == rf.name) {
+                return Err(cx.err(key("name"), format!("finger `{}` is listed twice", rf.name)));
+            }
+            let n = finger.joints().len();
+            let mode = match rf.mode.as_str() {
+                "stiffness" => Mode::Stiffness,
+                "torque" => Mode::Torque,
+                other => {
+                    return Err(cx.err(
+                        key("mode"),
+                        format!("unknown mode `{other}`; use \"stiffness\" or \"torque\""),
+                    ));
+                }
+            };
+            let stiffness = match (&rf.stiffness_nm_per_rad, mode) {
+                (Some(k), _) => cx.joint_vector(&key("stiffness_nm_per_rad"), k, n)?,
+                (None, Mode::Torque) => vec![0.0; n],
+                (None, Mode::Stiffness) => {
+                    return Err(cx.err(
+                        key("stiffness_nm_per_rad"),
+                        "is required in stiffness mode (diag K of eq. 13, N·m/rad)",
+                    ));
+                }
+            };
+            let damping = match &rf.damping_nms_per_rad {
+                Some(d) => Some(cx.joint_vector(&key("damping_nms_per_rad"), d, n)?),
+                None => None,
+            };
+            let default_bounds = finger.bounds();
+            let f_min = cx.non_negative(
+                &key("f_min_n"),
+                rf.f_min_n.unwrap_or(default_bounds.f_min()),
+            )?;
+            let f_max = cx.positive(
+                &key("f_max_n"),
+                rf.f_max_n.unwrap_or(default_bounds.f_max()),
+            )?;
+            let bounds = TensionBounds::new(f_min, f_max)
+                .map_err(|e| cx.err(key("f_max_n"), e.to_string()))?;
+            finger
+                .map()
+                .check_bounds(&bounds)
+                .map_err(|e| cx.err(key("f_max_n"), e.to_string()))?;
+            let method = match rf.method.as_deref().unwrap_or("exact") {
+                "exact" => Method::Exact,
+                "paper" => Method::PAPER,
+                other => {
+                    return Err(cx.err(
+                        key("method"),
+                        format!("unknown method `{other}`; use \"exact\" or \"paper\""),
+                    ));
+                }
+            };
+            let initial_q = match &rf.initial_q_rad {
+                None => vec![0.0; n],
+                Some(q) if q.len() == n => {
+                    for (i, &x) in q.iter().enumerate() {
+                        cx.finite(&key(&format!("initial_q_rad[{i}]")), x)?;
+                    }
+                    q.clone()
+                }
+                Some(q) => {
+                    return Err(cx.err(
+                        key("initial_q_rad"),
+                        format!("has {} entries; this finger has {n} joints", q.len()),
+                    ));
+                }
+            };
+            let joint_of = |k: String, name: &str| {
+                finger.joint_index(name).ok_or_else(|| {
+                    cx.err(
+                        k,
+                        format!(
+                            "no joint `{name}` in finger `{}` (its joints: {})",
+                            rf.name,
+                            finger.joints().join(", ")
+                        ),
+                    )
+                })
+            };
+            let obstacle = match &rf.obstacle {
+                None => None,
+                Some(o) => Some(Obstacle {
+                    joint: joint_of(key("obstacle.joint"), &o.joint)?,
+                    position_rad: cx.finite(&key("obstacle.position_rad"), o.position_rad)?,
+                    upper: match o.side.as_deref().unwrap_or("above") {
+                        "above" => true,
+                        "below" => false,
+                        other => {
+                            return Err(cx.err(
+                                key("obstacle.side"),
+                                format!("unknown side `{other}`; use \"above\" or \"below\""),
+                            ));
+                        }
+                    },
+                }),
+            };
+            let mut setpoints: Vec<Option<Waveform>> = vec![None; n];
+            for (si, rs) in rf.setpoints.iter().enumerate() {
+                let skey = |k: &str| key(&format!("setpoints[{si}].{k}"));
+                let j = joint_of(skey("joint"), &rs.joint)?;
+                if setpoints[j].is_some() {
+                    return Err(cx.err(
+                        skey("joint"),
+                        format!("joint `{}` has two setpoint signals", rs.joint),
+                    ));
+                }
+                let unit = rs.unit.as_deref().unwrap_or(if mode == Mode::Stiffness {
+                    "rad"
+                } else {
+                    "nm"
+                });
+                let scale: fn(f64) -> f64 = match (mode, unit) {
+                    (Mode::Stiffness, "rad") | (Mode::Torque, "nm") => |x| x,
+                    (Mode::Stiffness, "deg") => degrees_to_radians,
+                    (Mode::Torque, "in_lbf") => inch_lbf_to_newton_metres,
+                    (Mode::Stiffness, u) => {
+                        return Err(cx.err(
+                            skey("unit"),
+                            format!("unit `{u}` is not a position unit; use \"rad\" or \"deg\""),
+                        ));
+                    }
+                    (Mode::Torque, u) => {
+                        return Err(cx.err(
+                            skey("unit"),
+                            format!("unit `{u}` is not a torque unit; use \"nm\" or \"in_lbf\""),
+                        ));
+                    }
+                };
+                let signal = match (&rs.steps, &rs.ramp, &rs.triangle) {
+                    (Some(steps), None, None) => {
+                        let mut out: Vec<(f64, f64)> = Vec::new();
+                        for (i, [t, v]) in steps.iter().enumerate() {
+                            let t = cx.non_negative(&skey(&format!("steps[{i}][0]")), *t)?;
+                            let v = cx.finite(&skey(&format!("steps[{i}][1]")), *v)?;
+                            if out.last().is_some_and(|(tp, _)| t < *tp) {
+                                return Err(cx.err(
+                                    skey(&format!("steps[{i}][0]")),
+                                    "step times must not decrease",
+                                ));
+                            }
+                            out.push((t, scale(v)));
+                        }
+                        Waveform::Steps(out)
+                    }
+                    (None, Some(r), None) => {
+                        let start_s = cx.non_negative(&skey("ramp.start_s"), r.start_s)?;
+                        let end_s = cx.finite(&skey("ramp.end_s"), r.end_s)?;
+                        if end_s <= start_s {
+                            return Err(cx.err(skey("ramp.end_s"), "must be after ramp.start_s"));
+                        }
+                        Waveform::Ramp {
+                            start_s,
+                            end_s,
+                            from: scale(cx.finite(&skey("ramp.from"), r.from)?),
+                            to: scale(cx.finite(&skey("ramp.to"), r.to)?),
+                        }
+                    }
+                    (None, None, Some(tr)) => {
+                        let start_s = cx.non_negative(&skey("triangle.start_s"), tr.start_s)?;
+                        let peak_s = cx.finite(&skey("triangle.peak_s"), tr.peak_s)?;
+                        let end_s = cx.finite(&skey("triangle.end_s"), tr.end_s)?;
+                        if !(start_s < peak_s && peak_s < end_s) {
+                            return Err(cx.err(skey("triangle"), "needs start_s < peak_s < end_s"));
+                        }
+                        Waveform::Triangle {
+                            start_s,
+                            peak_s,
+                            end_s,
+                            peak: scale(cx.finite(&skey("triangle.peak"), tr.peak)?),
+                            base: scale(cx.finite(&skey("triangle.base"), tr.base.unwrap_or(0.0))?),
+                        }
+                    }
+                    _ => {
+                        return Err(cx.err(
+                            skey("joint"),
+                            "give exactly one of `steps`, `ramp` or `triangle`",
+                        ));
+                    }
+                };
+                setpoints[j] = Some(signal);
+            }
+            fingers.push(FingerScenario {
+                name: rf.name.clone(),
+                mode,
+                stiffness,
+                damping,
+                bounds,
+                method,
+                initial_q,
+                obstacle,
+                setpoints,
+            });
+        }
+
+        let mut disturbances = Vec::new();
+        for (di, d) in raw.disturbances.iter().enumerate() {
+            let key = |k: &str| format!("disturbances[{di}].{k}");
+            let Some(finger) = fingers.iter().position(|f| f.name == d.finger) else {
+                return Err(cx.err(
+                    key("finger"),
+                    format!("finger `{}` is not simulated in this scenario", d.finger),
+                ));
+            };
+            let Some(joint) = hand.finger(&d.finger).and_then(|f| f.joint_index(&d.joint)) else {
+                return Err(cx.err(
+                    key("joint"),
+                    format!("no joint `{}` in finger `{}`", d.joint, d.finger),
+                ));
+            };
+            let start_s = cx.non_negative(&key("start_s"), d.start_s)?;
+            let end_s = cx.finite(&key("end_s"), d.end_s)?;
+            if end_s <= start_s {
+                return Err(cx.err(key("end_s"), "must be after start_s"));
+            }
+            disturbances.push(Disturbance {
+                finger,
+                joint,
+                start_s,
+                end_s,
+                torque_nm: cx.finite(&key("torque_nm"), d.torque_nm)?,
+            });
+        }
+
+        if raw.runs.is_empty() {
+            return Err(cx.err(
+                "runs",
+                "no runs listed; add a [[runs]] table with a `controller`",
+            ));
+        }
+        let mut runs = Vec::new();
+        for (ri, rr) in raw.runs.iter().enumerate() {
+            let key = |k: &str| format!("runs[{ri}].{k}");
+            let Some(controller) = ControllerKind::parse(&rr.controller) else {
+                return Err(cx.err(
+                    key("controller"),
+                    format!(
+                        "unknown controller `{}`; use tendon_space, joint_space, tendon_space_pi or joint_space_pi",
+                        rr.controller
+                    ),
+                ));
+            };
+            let mut laws = Vec::new();
+            for f in &fingers {
+                let n = f.setpoints.len();
+                laws.push(law_for(&cx, &key("gains"), controller, &rr.gains, n)?);
+            }
+            runs.push(RunScenario {
+                controller,
+                label: rr
+                    .label
+                    .clone()
+                    .unwrap_or_else(|| controller.name().to_string()),
+                conduit_friction: rr.conduit_friction.unwrap_or(friction_default),
+                laws,
+            });
+        }
+
+        Ok(Scenario {
+            name: raw.name.unwrap_or_else(|| default_name.to_string()),
+            description: raw.description.unwrap_or_default(),
+            hand_path,
+            hand,
+            duration_s,
+            physics_rate_hz,
+            control_rate_hz,
+            seed: raw.seed.unwrap_or(0),
+            gravity,
+            sensors,
+            fingers,
+            runs,
+            disturbances,
+        })
+    }
+
+    /// The controller configuration of finger `finger` in run `run`.
+    pub fn controller_config(&self, run: usize, finger: usize) -> ControllerConfig {
+        let f = &self.fingers[finger];
+        let torque = match (f.mode, &f.damping) {
+            (Mode::Torque, _) => TorqueLaw::Torque,
+            (Mode::Stiffness, None) => TorqueLaw::Stiffness {
+                stiffness: f.stiffness.clone(),
+            },
+            (Mode::Stiffness, Some(d)) => TorqueLaw::Impedance {
+                stiffness: f.stiffness.clone(),
+                damping: d.clone(),
+            },
+        };
+        ControllerConfig::new(torque, self.runs[run].laws[finger].clone(), f.bounds)
+            .with_method(f.method)
+            .with_period(1.0 / self.control_rate_hz)
+    }
+}
+
+/// The tension law of `kind` with the given gains (Table I where a gain is not given).
+fn law_for(
+    cx: &Ctx<'_>,
+    key: &str,
+    kind: ControllerKind,
+    g: &RawGains,
+    n: usize,
+) -> Result<TensionLaw, ScenarioError> {
+    let k = |name: &str| format!("{key}.{name}");
+    let scalar =
+        |name: &str, v: Option<f64>, default: f64| cx.non_negative(&k(name), v.unwrap_or(default));
+    let vector = |name: &str, v: &Option<Vec<f64>>, default: f64| match v {
+        Some(v) => cx.joint_vector(&k(name), v, n),
+        None => Ok(vec![default; n]),
+    };
+    let ts = table_i::tendon_space_gains();
+    let js = table_i::joint_space_gains();
+    let js_k_p = js.k_p[0];
+    // Gains that belong to other laws are rejected rather than silently ignored.
+    let allowed: &[&str] = match kind {
+        ControllerKind::TendonSpace => &["k_p_m_per_n", "k_d_s"],
+        ControllerKind::JointSpace => &[
+            "k_p_rad_per_nm",
+            "k_p_internal_m_per_n",
+            "k_d_s",
+            "integrator_k_i_per_s",
+            "integrator_limit_nm",
+        ],
+        ControllerKind::TendonSpacePi => &["k_p_m_per_n", "k_i_m_per_n_s", "k_d_s", "windup_m"],
+        ControllerKind::JointSpacePi => &[
+            "k_p_rad_per_nm",
+            "k_p_internal_m_per_n",
+            "k_i_rad_per_nm_s",
+            "k_i_internal_m_per_n_s",
+            "k_d_s",
+            "windup_rad",
+            "windup_internal_m",
+        ],
+    };
+    let present = [
+        ("k_p_m_per_n", g.k_p_m_per_n.is_some()),
+        ("k_d_s", g.k_d_s.is_some()),
+        ("k_p_rad_per_nm", g.k_p_rad_per_nm.is_some()),
+        ("k_p_internal_m_per_n", g.k_p_internal_m_per_n.is_some()),
+        ("k_i_m_per_n_s", g.k_i_m_per_n_s.is_some()),
+        ("k_i_rad_per_nm_s", g.k_i_rad_per_nm_s.is_some()),
+        ("k_i_internal_m_per_n_s", g.k_i_internal_m_per_n_s.is_some()),
+        ("windup_m", g.windup_m.is_some()),
+        ("windup_rad", g.windup_rad.is_some()),
+        ("windup_internal_m", g.windup_internal_m.is_some()),
+        ("integrator_k_i_per_s", g.integrator_k_i_per_s.is_some()),
+        ("integrator_limit_nm", g.integrator_limit_nm.is_some()),
+    ];
+    if let Some((name, _)) = present
+        .iter()
+        .find(|(name, set)| *set && !allowed.contains(name))
+    {
+        return Err(cx.err(
+            k(name),
+            format!(
+                "is not a gain of the {} controller (its gains: {})",
+                kind.name(),
+                allowed.join(", ")
+            ),
+        ));
+    }
+    Ok(match kind {
+        ControllerKind::TendonSpace => TensionLaw::TendonSpace(TendonSpaceGains {
+            k_p: scalar("k_p_m_per_n", g.k_p_m_per_n, ts.k_p)?,
+            k_d: scalar("k_d_s", g.k_d_s, ts.k_d)?,
+        }),
+        ControllerKind::JointSpace => {
+            let integrator = match (g.integrator_k_i_per_s, g.integrator_limit_nm) {
+                (None, None) => None,
+                (Some(k_i), Some(limit)) => Some(LimitedIntegrator {
+                    k_i: cx.non_negative(&k("integrator_k_i_per_s"), k_i)?,
+                    limit: cx.non_negative(&k("integrator_limit_nm"), limit)?,
+                }),
+                _ => {
+                    return Err(cx.err(
+                        k("integrator_k_i_per_s"),
+                        "give both integrator_k_i_per_s and integrator_limit_nm",
+                    ));
+                }
+            };
+            TensionLaw::JointSpace(JointSpaceGains {
+                k_p: vector("k_p_rad_per_nm", &g.k_p_rad_per_nm, js_k_p)?,
+                k_p_internal: scalar(
+                    "k_p_internal_m_per_n",
+                    g.k_p_internal_m_per_n,
+                    js.k_p_internal,
+                )?,
+                k_d: scalar("k_d_s", g.k_d_s, js.k_d)?,
+                integrator,
+            })
+        }
+        // PI defaults: the proportional gains of Table I's laws with an integral time of 0.1 s.
+        ControllerKind::TendonSpacePi => TensionLaw::TendonPi(TendonPiGains {
+            k_p: scalar("k_p_m_per_n", g.k_p_m_per_n, ts.k_p)?,
+            k_i: scalar("k_i_m_per_n_s", g.k_i_m_per_n_s, ts.k_p / 0.1)?,
+            k_d: scalar("k_d_s", g.k_d_s, 0.0)?,
+            windup: scalar("windup_m", g.windup_m, 0.02)?,
+        }),
+        ControllerKind::JointSpacePi => TensionLaw::JointPi(JointPiGains {
+            k_p: vector("k_p_rad_per_nm", &g.k_p_rad_per_nm, js_k_p)?,
+            k_p_internal: scalar(
+                "k_p_internal_m_per_n",
+                g.k_p_internal_m_per_n,
+                js.k_p_internal,
+            )?,
+            k_i: vector("k_i_rad_per_nm_s", &g.k_i_rad_per_nm_s, js_k_p / 0.1)?,
+            k_i_internal: scalar(
+                "k_i_internal_m_per_n_s",
+                g.k_i_internal_m_per_n_s,
+                js.k_p_internal / 0.1,
+            )?,
+            k_d: scalar("k_d_s", g.k_d_s, 0.0)?,
+            windup_joint: scalar("windup_rad", g.windup_rad, 2.0)?,
+            windup_internal: scalar("windup_internal_m", g.windup_internal_m, 0.02)?,
+        }),
+    })
+}
