@@ -841,6 +841,29 @@ fn all_problems_are_reported_in_file_order() {
 }
 
 #[test]
+fn absurd_nesting_is_refused_not_a_crash() {
+    // urdf-rs recurses per level; 100 000 levels would overflow the stack (an abort, worse
+    // than a panic). The loader refuses it at the first element beyond the limit.
+    let depth = 100_000;
+    let text = format!(
+        "<robot name=\"r\" xmlns:sinew=\"urn:sinew:tendon:1\">\n{}{}\n</robot>\n",
+        "<a>".repeat(depth),
+        "</a>".repeat(depth)
+    );
+    let all = problems(&text);
+    let p = all
+        .iter()
+        .find(|p| matches!(p.problem, Problem::TooDeep { .. }))
+        .expect("too deep");
+    assert_eq!(p.location.line, 2);
+    // The element at depth MAX_DEPTH + 1 (robot is level 1, the first <a> level 2).
+    assert_eq!(
+        p.location.column as usize,
+        1 + 3 * (sinew_urdf::MAX_DEPTH - 1)
+    );
+}
+
+#[test]
 fn unreadable_files_are_io_errors() {
     let err = Hand::from_file(hands_dir().join("no/such/hand.urdf")).unwrap_err();
     assert!(matches!(err, HandError::Io { .. }));

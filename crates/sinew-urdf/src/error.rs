@@ -41,6 +41,14 @@ pub enum Problem {
         /// The root element's name.
         found: String,
     },
+    /// Elements nested deeper than any URDF needs (the URDF parser is not handed such input).
+    #[error(
+        "elements are nested more than {limit} levels deep here; a URDF needs only a few levels"
+    )]
+    TooDeep {
+        /// The nesting limit.
+        limit: usize,
+    },
     /// urdf-rs refused the kinematic description.
     #[error("the URDF part was rejected by urdf-rs: {message}")]
     Urdf {

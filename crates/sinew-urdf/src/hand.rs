@@ -73,16 +73,23 @@ impl Hand {
             );
             Vec::new()
         };
-        let robot = match urdf_rs::read_from_string(text) {
-            Ok(robot) => Some(robot),
-            Err(e) => {
-                src.report(
-                    src.node(root),
-                    Problem::Urdf {
-                        message: one_line(&e.to_string()),
-                    },
-                );
-                None
+        // urdf-rs recurses per nesting level (and overflows the stack on absurd nesting):
+        // refuse such input before handing it over.
+        let robot = if let Some(node) = first_too_deep(&doc) {
+            src.report(src.node(node), Problem::TooDeep { limit: MAX_DEPTH });
+            None
+        } else {
+            match urdf_rs::read_from_string(text) {
+                Ok(robot) => Some(robot),
+                Err(e) => {
+                    src.report(
+                        src.node(root),
+                        Problem::Urdf {
+                            message: one_line(&e.to_string()),
+                        },
+                    );
+                    None
+                }
             }
         };
         let mut problems = src.problems;
@@ -125,6 +132,26 @@ impl Hand {
     pub fn source(&self) -> &str {
         &self.source
     }
+}
+
+/// Deepest element nesting accepted (a URDF needs about 5 levels).
+pub const MAX_DEPTH: usize = 128;
+
+/// The first element nested deeper than [`MAX_DEPTH`], found without recursion: a stack of
+/// the byte ends of the open ancestors, walked in document order.
+fn first_too_deep<'a, 'input>(doc: &'a Document<'input>) -> Option<Node<'a, 'input>> {
+    let mut open: Vec<usize> = Vec::new();
+    for node in doc.root().descendants().filter(Node::is_element) {
+        let range = node.range();
+        while open.last().is_some_and(|&end| end <= range.start) {
+            open.pop();
+        }
+        open.push(range.end);
+        if open.len() > MAX_DEPTH {
+            return Some(node);
+        }
+    }
+    None
 }
 
 fn is_robot(node: Node<'_, '_>) -> bool {

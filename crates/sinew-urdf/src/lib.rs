@@ -66,7 +66,8 @@
 //!   not use them.
 //! * Positions are reported for the element or attribute at fault; problems found by
 //!   urdf-rs carry no position of their own and are reported at `<robot>`.
-//! * Files must be UTF-8; a DTD (`<!DOCTYPE …>`) is rejected as malformed.
+//! * Files must be UTF-8; a DTD (`<!DOCTYPE …>`) is rejected as malformed; elements may be
+//!   nested at most [`MAX_DEPTH`] levels deep.
 
 mod annotations;
 mod error;
@@ -77,7 +78,7 @@ mod source;
 
 pub use error::{HandError, LoadError, Location, Problem};
 pub use finger::{Finger, Tendon};
-pub use hand::Hand;
+pub use hand::{Hand, MAX_DEPTH};
 pub use source::SINEW_NS;
 
 /// Re-export of urdf-rs, whose [`Robot`](urdf_rs::Robot) [`Hand::robot`] returns.
