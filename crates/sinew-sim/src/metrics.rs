@@ -2,7 +2,8 @@
 //!
 //! These are the figures Sec. IV reports (settling time, coupling) and the ones the scenario
 //! summary prints: per setpoint change, for each joint, settling time (2 % band of the step),
-//! overshoot, 10–90 % rise time, steady-state error, and, for joints whose setpoint did not
+//! overshoot, 10–90 % rise time, steady-state error (settling and rise are measured against
+//! the value the joint settles to, since these loops have steady-state error), and, for joints whose setpoint did not
 //! change, the peak deviation (the transient-coupling figure of Fig. 3).
 
 /// Band for the settling time, as a fraction of the step size.
@@ -13,12 +14,12 @@ pub const SETTLING_BAND: f64 = 0.02;
 /// deviation) or was not reached within the segment.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct JointStepMetrics {
-    /// Time from the setpoint change until the joint stays within 2 % of the step of its new
-    /// setpoint, s. `None` if it never settles within the segment.
+    /// Time from the setpoint change until the joint stays within 2 % of the step of the value
+    /// it settles to, s. `None` if it is still moving in the last 10 % of the segment.
     pub settling_time_s: Option<f64>,
-    /// Largest excursion beyond the new setpoint, as a fraction of the step (0 if none).
+    /// Largest excursion beyond the settled value, as a fraction of the travel (0 if none).
     pub overshoot: Option<f64>,
-    /// Time from 10 % to 90 % of the step, s.
+    /// Time from 10 % to 90 % of the travel to the settled value, s.
     pub rise_time_s: Option<f64>,
     /// |q_d − q| averaged over the last 10 % of the segment, rad.
     pub steady_state_error_rad: Option<f64>,
@@ -55,14 +56,24 @@ pub fn joint_step_metrics(
     }
     let band = SETTLING_BAND * step.abs();
     let t0 = t[0];
-    // Settling: the first sample after the last one outside the band.
-    let settling_time_s = match q.iter().rposition(|x| (x - to).abs() > band) {
+    // Settling is measured around the value the joint settles to (the mean of the last 10 %
+    // of the segment), as is usual for a loop with steady-state error: the first sample after
+    // the last one outside the band. `None` if the joint was still outside it at the end.
+    let settled = tail.iter().sum::<f64>() / tail.len() as f64;
+    let settling_time_s = match q.iter().rposition(|x| (x - settled).abs() > band) {
         None => Some(0.0),
-        Some(i) if i + 1 < n => Some(t[i + 1] - t0),
+        Some(i) if i + 1 < tail_start => Some(t[i + 1] - t0),
         Some(_) => None,
     };
-    // Progress towards the new setpoint, 0 at `from`, 1 at `to`.
-    let progress = |x: f64| (x - from) / step;
+    // Progress of the travel from the starting angle to the settled value (0 → 1); the
+    // setpoint stands in when the joint hardly moved, so that the ratio stays meaningful.
+    let start = q[0];
+    let travel = if (settled - start).abs() >= 0.1 * step.abs() {
+        settled - start
+    } else {
+        to - start
+    };
+    let progress = |x: f64| (x - start) / travel;
     let overshoot = Some(q.iter().map(|&x| progress(x) - 1.0).fold(0.0, f64::max));
     let first_at = |level: f64| q.iter().position(|&x| progress(x) >= level).map(|i| t[i]);
     let rise_time_s = match (first_at(0.1), first_at(0.9)) {

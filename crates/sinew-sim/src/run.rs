@@ -165,10 +165,18 @@ pub fn run(
                 params.conduits[k].wrap_angle = w;
             }
         }
+        for a in &mut params.actuators {
+            if let Some(mass) = scenario.drives.mass_kg {
+                a.mass = mass;
+            }
+            if let Some(hz) = scenario.drives.bandwidth_hz {
+                a.bandwidth = 2.0 * std::f64::consts::PI * hz;
+            }
+        }
         if !spec.conduit_friction {
             params = params.without_conduit_friction();
         }
-        if let Some(o) = fs.obstacle {
+        for o in &fs.obstacles {
             let body = chain
                 .body_index(&finger.joints()[o.joint])
                 .expect("actuated joints are bodies");

@@ -88,6 +88,8 @@ struct RawPlant {
     tension_quantum_n: Option<f64>,
     position_noise_m: Option<f64>,
     joint_noise_rad: Option<f64>,
+    actuator_mass_kg: Option<f64>,
+    actuator_bandwidth_hz: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -101,7 +103,8 @@ struct RawFinger {
     f_max_n: Option<f64>,
     method: Option<String>,
     initial_q_rad: Option<Vec<f64>>,
-    obstacle: Option<RawObstacle>,
+    #[serde(default)]
+    obstacles: Vec<RawObstacle>,
     #[serde(default)]
     setpoints: Vec<RawSetpoint>,
 }
@@ -332,8 +335,8 @@ pub struct FingerScenario {
     pub method: Method,
     /// Initial joint positions, rad.
     pub initial_q: Vec<f64>,
-    /// Optional hard stop.
-    pub obstacle: Option<Obstacle>,
+    /// Hard stops (rigid obstacles), at most one per joint and side.
+    pub obstacles: Vec<Obstacle>,
     /// One signal per joint (`None`: the joint holds 0).
     pub setpoints: Vec<Option<Waveform>>,
 }
@@ -366,6 +369,15 @@ pub struct SensorSettings {
     pub position_noise_m: f64,
     /// Standard deviation of joint position noise, rad.
     pub joint_noise_rad: f64,
+}
+
+/// Overrides of the simulated drives (`[plant]`); `None` keeps the hand's or the default value.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DriveSettings {
+    /// Reflected mass of each drive, kg.
+    pub mass_kg: Option<f64>,
+    /// Bandwidth of the inner position loop, Hz.
+    pub bandwidth_hz: Option<f64>,
 }
 
 /// One closed-loop run: a controller applied to every finger.
@@ -404,6 +416,8 @@ pub struct Scenario {
     pub gravity: [f64; 3],
     /// Sensor imperfections.
     pub sensors: SensorSettings,
+    /// Drive overrides.
+    pub drives: DriveSettings,
     /// The simulated fingers.
     pub fingers: Vec<FingerScenario>,
     /// The runs, each simulated from the same initial state.
@@ -532,6 +546,16 @@ impl Scenario {
                 .non_negative("plant.joint_noise_rad", p.joint_noise_rad.unwrap_or(0.0))?,
         };
         let friction_default = p.conduit_friction.unwrap_or(true);
+        let drives = DriveSettings {
+            mass_kg: p
+                .actuator_mass_kg
+                .map(|v| cx.positive("plant.actuator_mass_kg", v))
+                .transpose()?,
+            bandwidth_hz: p
+                .actuator_bandwidth_hz
+                .map(|v| cx.positive("plant.actuator_bandwidth_hz", v))
+                .transpose()?,
+        };
 
         if raw.fingers.is_empty() {
             return Err(cx.err(
@@ -633,23 +657,24 @@ impl Scenario {
                     )
                 })
             };
-            let obstacle = match &rf.obstacle {
-                None => None,
-                Some(o) => Some(Obstacle {
-                    joint: joint_of(key("obstacle.joint"), &o.joint)?,
-                    position_rad: cx.finite(&key("obstacle.position_rad"), o.position_rad)?,
+            let mut obstacles = Vec::new();
+            for (oi, o) in rf.obstacles.iter().enumerate() {
+                let okey = |k: &str| key(&format!("obstacles[{oi}].{k}"));
+                obstacles.push(Obstacle {
+                    joint: joint_of(okey("joint"), &o.joint)?,
+                    position_rad: cx.finite(&okey("position_rad"), o.position_rad)?,
                     upper: match o.side.as_deref().unwrap_or("above") {
                         "above" => true,
                         "below" => false,
                         other => {
                             return Err(cx.err(
-                                key("obstacle.side"),
+                                okey("side"),
                                 format!("unknown side `{other}`; use \"above\" or \"below\""),
                             ));
                         }
                     },
-                }),
-            };
+                });
+            }
             let mut setpoints: Vec<Option<Waveform>> = vec![None; n];
             for (si, rs) in rf.setpoints.iter().enumerate() {
                 let skey = |k: &str| key(&format!("setpoints[{si}].{k}"));
@@ -743,7 +768,7 @@ impl Scenario {
                 bounds,
                 method,
                 initial_q,
-                obstacle,
+                obstacles,
                 setpoints,
             });
         }
@@ -822,6 +847,7 @@ impl Scenario {
             seed: raw.seed.unwrap_or(0),
             gravity,
             sensors,
+            drives,
             fingers,
             runs,
             disturbances,
