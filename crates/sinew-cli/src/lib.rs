@@ -8,6 +8,8 @@
 //! * `sinew distribute HAND --finger F --torque T1,T2,…` — one tension distribution.
 //! * `sinew sweep HAND --finger F --torque-range=LO,HI --points K` — the computational study
 //!   of Sec. II-D on a K^n torque grid, in parallel.
+//! * `sinew simulate SCENARIO [--out DIR]` — closed-loop simulation of a scenario file.
+//! * `sinew demo` — the sweep and the three Robonaut-2 scenarios with a Markdown report.
 //!
 //! Every command takes `--units si|imperial` and `--json`. Adding a subcommand is one
 //! [`Command`] variant and one file with its `Args` type implementing [`Subcommand`].
@@ -20,7 +22,9 @@ use clap::Parser;
 use sinew_urdf::{Finger, Hand, HandError};
 
 pub mod check;
+pub mod demo;
 pub mod distribute;
+pub mod simulate;
 pub mod sweep;
 pub mod units;
 
@@ -31,7 +35,7 @@ pub use units::Units;
 #[command(
     name = "sinew",
     version,
-    about = "Tendon-driven fingers: check hand files, distribute tensions, sweep torque grids"
+    about = "Tendon-driven fingers: check hand files, distribute tensions, sweep torque grids, simulate"
 )]
 pub struct Cli {
     /// Units of inputs and outputs: si (N, m, N·m) or imperial (lbf, in, in·lbf).
@@ -54,6 +58,10 @@ pub enum Command {
     Distribute(distribute::DistributeArgs),
     /// Run the tension distribution over a K^n grid of joint torques (Sec. II-D).
     Sweep(sweep::SweepArgs),
+    /// Simulate a scenario file: closed-loop runs, CSV, PNG plots and a summary.
+    Simulate(simulate::SimulateArgs),
+    /// Reproduce the paper on the reference hand: the Sec. II-D sweep and three scenarios.
+    Demo(demo::DemoArgs),
 }
 
 impl Command {
@@ -62,6 +70,8 @@ impl Command {
             Command::Check(a) => a,
             Command::Distribute(a) => a,
             Command::Sweep(a) => a,
+            Command::Simulate(a) => a,
+            Command::Demo(a) => a,
         }
     }
 }

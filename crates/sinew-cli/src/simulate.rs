@@ -1,0 +1,174 @@
+//! `sinew simulate SCENARIO [--out DIR]`: runs every run of a scenario file (closed loop:
+//! `sinew-control` controllers around the `sinew-sim` plant), writes CSV time series, PNG
+//! plots and the JSON summary into the output folder, and prints the summary (JSON with
+//! `--json`, in SI units throughout).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::Value;
+use sinew::sim::report;
+use sinew::sim::run::{RunTrace, run};
+use sinew::sim::scenario::Scenario;
+
+use crate::{Context, Subcommand, Units, num};
+
+/// Arguments of `sinew simulate`.
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// The scenario file (TOML).
+    pub scenario: String,
+    /// Folder for the CSV, PNG and JSON outputs (default: `out/<scenario name>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The runs of one scenario and where their outputs went.
+pub struct Simulated {
+    /// The validated scenario.
+    pub scenario: Scenario,
+    /// One trace per run.
+    pub runs: Vec<RunTrace>,
+    /// The JSON summary.
+    pub summary: Value,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Loads, runs and writes one scenario. `progress` draws a bar on stderr.
+pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Result<Simulated> {
+    let scenario = Scenario::from_file(path)?;
+    let mut runs = Vec::new();
+    for i in 0..scenario.runs.len() {
+        let bar = if progress {
+            let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
+            if let Ok(style) = ProgressStyle::with_template("{msg:24} [{bar:40}] {percent:>3}%") {
+                bar.set_style(style.progress_chars("=> "));
+            }
+            bar.set_message(format!("{} / {}", scenario.name, scenario.runs[i].label));
+            Some(bar)
+        } else {
+            None
+        };
+        let mut tick = |fraction: f64| {
+            if let Some(bar) = &bar {
+                bar.set_position((fraction * 1000.0) as u64);
+            }
+        };
+        let trace = run(&scenario, i, &mut tick)
+            .with_context(|| format!("run `{}`", scenario.runs[i].label))?;
+        if let Some(bar) = bar {
+            bar.finish_and_clear();
+        }
+        runs.push(trace);
+    }
+    let dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join(report::slug(&scenario.name)));
+    let files = report::write_outputs(&dir, &scenario.name, &runs)
+        .map_err(|e| anyhow::anyhow!("writing outputs: {e}"))?;
+    let summary = report::summary(&scenario.name, &runs);
+    Ok(Simulated {
+        scenario,
+        runs,
+        summary,
+        files,
+    })
+}
+
+fn fmt_opt(v: &Value, scale: f64) -> String {
+    v.as_f64()
+        .map_or_else(|| "—".to_string(), |x| num(x * scale))
+}
+
+/// Prints the text form of a summary.
+pub fn print_summary(
+    out: &mut dyn std::io::Write,
+    summary: &Value,
+    units: Units,
+) -> anyhow::Result<()> {
+    let (fu, tu) = (units.force_unit(), units.torque_unit());
+    writeln!(
+        out,
+        "scenario {}",
+        summary["scenario"].as_str().unwrap_or("?")
+    )?;
+    for r in summary["runs"].as_array().into_iter().flatten() {
+        writeln!(
+            out,
+            "run {} (controller {}, conduit friction {})",
+            r["label"].as_str().unwrap_or("?"),
+            r["controller"].as_str().unwrap_or("?"),
+            r["conduit_friction"]
+        )?;
+        for f in r["fingers"].as_array().into_iter().flatten() {
+            let t_min = f["tension_min_n"].as_f64().map(|x| units.force_from_si(x));
+            let t_max = f["tension_max_n"].as_f64().map(|x| units.force_from_si(x));
+            writeln!(
+                out,
+                "  finger {}: tensions {} .. {} {fu}, off-axis torque peak {} {tu}",
+                f["name"].as_str().unwrap_or("?"),
+                t_min.map_or("—".into(), num),
+                t_max.map_or("—".into(), num),
+                f["offaxis_torque_peak_nm"]
+                    .as_f64()
+                    .map_or("—".into(), |x| num(units.torque_from_si(x))),
+            )?;
+            if let Some(onset) = f["scaling_onset"].as_object() {
+                writeln!(
+                    out,
+                    "    scaling from t = {} s at a reference torque of {} {tu}",
+                    fmt_opt(&onset["time_s"], 1.0),
+                    onset["reference_torque_nm"]
+                        .as_f64()
+                        .map_or("—".into(), |x| num(units.torque_from_si(x))),
+                )?;
+            }
+            for s in f["steps"].as_array().into_iter().flatten() {
+                writeln!(out, "    step at t = {} s", fmt_opt(&s["t_start_s"], 1.0))?;
+                for j in s["joints"].as_array().into_iter().flatten() {
+                    if j["settling_time_s"].is_null() && j["rise_time_s"].is_null() {
+                        writeln!(
+                            out,
+                            "      {:<18} still: peak deviation {} rad",
+                            j["name"].as_str().unwrap_or("?"),
+                            fmt_opt(&j["peak_deviation_rad"], 1.0)
+                        )?;
+                    } else {
+                        writeln!(
+                            out,
+                            "      {:<18} settling {} s, rise {} s, overshoot {}, steady-state error {} rad",
+                            j["name"].as_str().unwrap_or("?"),
+                            fmt_opt(&j["settling_time_s"], 1.0),
+                            fmt_opt(&j["rise_time_s"], 1.0),
+                            fmt_opt(&j["overshoot"], 1.0),
+                            fmt_opt(&j["steady_state_error_rad"], 1.0),
+                        )?;
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Subcommand for SimulateArgs {
+    fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
+        let done = simulate(Path::new(&self.scenario), self.out.as_deref(), ctx.progress)?;
+        if ctx.json {
+            writeln!(ctx.out, "{}", serde_json::to_string_pretty(&done.summary)?)?;
+        } else {
+            print_summary(ctx.out, &done.summary, ctx.units)?;
+            if let Some(dir) = done.files.first().and_then(|f| f.parent()) {
+                writeln!(
+                    ctx.out,
+                    "wrote {} files to {}",
+                    done.files.len(),
+                    dir.display()
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
