@@ -169,28 +169,38 @@ fn main() {
                     }
                 }
             },
+            // Each pass counts faulted ticks (of every finger) in a local; all must be zero.
             &mut || {
+                let mut faults = 0;
                 for q in &positions {
                     m_joint.q[..3].copy_from_slice(black_box(q));
                     let cmd = joint_ctrl.tick(&m_joint, &setpoint);
-                    faults_joint += usize::from(black_box(cmd).fault().is_some());
+                    faults += usize::from(black_box(cmd).fault().is_some());
                 }
+                faults_joint += faults;
             },
             &mut || {
+                let mut faults = 0;
                 for q in &positions {
                     m_tendon.q[..3].copy_from_slice(black_box(q));
                     let cmd = tendon_ctrl.tick(&m_tendon, &setpoint);
-                    faults_tendon += usize::from(black_box(cmd).fault().is_some());
+                    faults += usize::from(black_box(cmd).fault().is_some());
                 }
+                faults_tendon += faults;
             },
             &mut || {
+                let mut faults = 0;
                 for q in &positions {
                     for m in &mut hand_measurements {
                         m.q[..3].copy_from_slice(black_box(q));
                     }
                     let cmds = hand.tick(&hand_measurements, &hand_setpoints);
-                    faults_hand += usize::from(black_box(cmds)[0].fault().is_some());
+                    faults += black_box(cmds)
+                        .iter()
+                        .filter(|c| c.fault().is_some())
+                        .count();
                 }
+                faults_hand += faults;
             },
         ],
     );

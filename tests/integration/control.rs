@@ -5,7 +5,7 @@ use crate::alloc_counter::count;
 use crate::support::cases;
 use proptest::prelude::*;
 use sinew_control::{
-    ControlError, ControllerConfig, Fault, FingerController, HandController, JointPiGains,
+    Command, ControlError, ControllerConfig, Fault, FingerController, HandController, JointPiGains,
     JointSpaceGains, LimitedIntegrator, Measurement, SensorLimits, Setpoint, Signal, TendonPiGains,
     TendonSpaceGains, TensionLaw, TorqueLaw, table_i,
 };
@@ -1046,5 +1046,32 @@ proptest! {
             prop_assert!(cmd.correction()[k].abs() < 1e-12, "{:?}", cmd.correction());
             prop_assert!((cmd.x_d()[k] - rest.x[k]).abs() < 1e-12 + 1e-15 * x_scale);
         }
+    }
+}
+
+#[test]
+fn tick_into_writes_the_same_command_as_tick() {
+    for law in all_laws(3) {
+        let name = law.name();
+        let mut a = r2(table_i::stiffness_law(), law.clone());
+        let mut b = r2(table_i::stiffness_law(), law);
+        let s = Setpoint::position(&[0.1, 0.6, 0.9]).unwrap();
+        let mut out = Command::zeroed(3);
+        let mut m = resting();
+        for i in 0..50 {
+            m.q[1] = 0.01 * i as f64;
+            m.f[2] = if i % 7 == 3 {
+                f64::NAN
+            } else {
+                9.0 + i as f64 * 0.1
+            };
+            let cmd = *a.tick(&m, &s);
+            b.tick_into(&m, &s, &mut out);
+            // Debug text, because a fault may carry the NaN it found (NaN ≠ NaN).
+            assert_eq!(format!("{cmd:?}"), format!("{out:?}"), "{name}, tick {i}");
+        }
+        assert_eq!(a.fault_ticks(), b.fault_ticks());
+        assert_eq!(a.fault_events(), b.fault_events());
+        assert!(b.fault_events() > 1);
     }
 }

@@ -206,6 +206,14 @@ impl TorqueGains {
 /// All setters validate, never allocate, and leave the controller unchanged on error.
 #[derive(Debug, Clone)]
 pub struct FingerController {
+    e: Engine,
+    cmd: Command,
+}
+
+/// Everything of a [`FingerController`] but its own command buffer, so that a tick can
+/// write into a caller's buffer ([`FingerController::tick_into`]).
+#[derive(Debug, Clone)]
+struct Engine {
     n: usize,
     /// P = [R; W]: rows 0..n are R, row n is W.
     p: [[f64; MAX_TENDONS]; MAX_TENDONS],
@@ -225,8 +233,9 @@ pub struct FingerController {
     /// Last finite actuator positions seen, held in a fault.
     last_x: [f64; MAX_TENDONS],
     scratch: Distribution,
-    cmd: Command,
     fault_events: u64,
+    fault_ticks: u64,
+    in_fault: bool,
 }
 
 impl FingerController {
@@ -260,43 +269,47 @@ impl FingerController {
             }
         }
         Ok(Self {
-            n,
-            p,
-            a_t,
-            distributor,
-            limits,
-            limits_explicit: config.sensor_limits.is_some(),
-            period,
-            torque,
-            law,
-            integral: [0.0; MAX_TENDONS],
-            x_ref: [0.0; MAX_TENDONS],
-            engaged: false,
-            last_x: [0.0; MAX_TENDONS],
-            scratch: Distribution::zeroed(m),
+            e: Engine {
+                n,
+                p,
+                a_t,
+                distributor,
+                limits,
+                limits_explicit: config.sensor_limits.is_some(),
+                period,
+                torque,
+                law,
+                integral: [0.0; MAX_TENDONS],
+                x_ref: [0.0; MAX_TENDONS],
+                engaged: false,
+                last_x: [0.0; MAX_TENDONS],
+                scratch: Distribution::zeroed(m),
+                fault_events: 0,
+                fault_ticks: 0,
+                in_fault: false,
+            },
             cmd: Command::zeroed(n),
-            fault_events: 0,
         })
     }
 
     /// Number of joints n.
     pub fn joints(&self) -> usize {
-        self.n
+        self.e.n
     }
 
     /// Number of tendons n + 1.
     pub fn tendons(&self) -> usize {
-        self.n + 1
+        self.e.n + 1
     }
 
     /// The tension law's name (`"tendon-space"`, `"joint-space"`, `"tendon-pi"`, `"joint-pi"`).
     pub fn law_name(&self) -> &'static str {
-        self.law.kind.name()
+        self.e.law.kind.name()
     }
 
     /// The torque law's name (`"stiffness"`, `"impedance"`, `"torque"`).
     pub fn torque_law_name(&self) -> &'static str {
-        match self.torque.mode {
+        match self.e.torque.mode {
             TorqueMode::Stiffness => "stiffness",
             TorqueMode::Impedance => "impedance",
             TorqueMode::Torque => "torque",
@@ -305,17 +318,17 @@ impl FingerController {
 
     /// The distributor (bounds and method in force).
     pub fn distributor(&self) -> &TensionDistributor {
-        &self.distributor
+        &self.e.distributor
     }
 
     /// The sensor plausibility limits in force.
     pub fn sensor_limits(&self) -> SensorLimits {
-        self.limits
+        self.e.limits
     }
 
     /// The control period Δt, s.
     pub fn period(&self) -> f64 {
-        self.period
+        self.e.period
     }
 
     /// The command of the last tick (a zero command before the first).
@@ -327,24 +340,24 @@ impl FingerController {
     /// (joints) for the limited-range integrator, m for the tendon-space PI, rad / m for the
     /// joint-space PI.
     pub fn integrator_state(&self) -> &[f64] {
-        &self.integral[..self.n + 1]
+        &self.e.integral[..self.e.n + 1]
     }
 
     /// Transitions from normal operation into a fault since construction.
     pub fn fault_events(&self) -> u64 {
-        self.fault_events
+        self.e.fault_events
     }
 
     /// Ticks spent in a fault since construction.
     pub fn fault_ticks(&self) -> u64 {
-        self.cmd.fault_ticks
+        self.e.fault_ticks
     }
 
     /// Clears the integrators and re-engages the PI baselines (x_ref is taken again on the
     /// next valid tick). Fault counters are kept.
     pub fn reset(&mut self) {
-        self.integral = [0.0; MAX_TENDONS];
-        self.engaged = false;
+        self.e.integral = [0.0; MAX_TENDONS];
+        self.e.engaged = false;
     }
 
     /// Replaces the torque law and its gains (no allocation: the vectors are copied).
@@ -352,7 +365,7 @@ impl FingerController {
     /// # Errors
     /// A bad gain; the controller is left unchanged.
     pub fn set_torque_law(&mut self, law: &TorqueLaw) -> Result<(), ControlError> {
-        self.torque = TorqueGains::from_law(law, self.n)?;
+        self.e.torque = TorqueGains::from_law(law, self.e.n)?;
         Ok(())
     }
 
@@ -361,15 +374,15 @@ impl FingerController {
     /// # Errors
     /// [`ControlError::GainNotInLaw`] in torque mode, or a bad gain.
     pub fn set_stiffness(&mut self, stiffness: &[f64]) -> Result<(), ControlError> {
-        if self.torque.mode == TorqueMode::Torque {
+        if self.e.torque.mode == TorqueMode::Torque {
             return Err(ControlError::GainNotInLaw {
                 gain: "stiffness",
                 law: "torque",
                 expected: "no gains (τ_d is the setpoint torque)",
             });
         }
-        let k = check_vec("stiffness", stiffness, self.n)?;
-        self.torque.stiffness.copy_from_slice(&k[..MAX_JOINTS]);
+        let k = check_vec("stiffness", stiffness, self.e.n)?;
+        self.e.torque.stiffness.copy_from_slice(&k[..MAX_JOINTS]);
         Ok(())
     }
 
@@ -379,14 +392,14 @@ impl FingerController {
     /// # Errors
     /// A bad gain; the controller is left unchanged.
     pub fn set_law(&mut self, law: &TensionLaw) -> Result<(), ControlError> {
-        let g = LawGains::from_law(law, self.n)?;
-        if g.kind != self.law.kind || g.scaled_integrator != self.law.scaled_integrator {
+        let g = LawGains::from_law(law, self.e.n)?;
+        if g.kind != self.e.law.kind || g.scaled_integrator != self.e.law.scaled_integrator {
             self.reset();
         }
-        self.law = g;
+        self.e.law = g;
         // The state must stay inside the (possibly narrower) new range.
-        for k in 0..=self.n {
-            self.integral[k] = clamp_sym(self.integral[k], self.law.windup[k]);
+        for k in 0..=self.e.n {
+            self.e.integral[k] = clamp_sym(self.e.integral[k], self.e.law.windup[k]);
         }
         Ok(())
     }
@@ -396,7 +409,7 @@ impl FingerController {
     /// # Errors
     /// A negative or non-finite value.
     pub fn set_k_d(&mut self, k_d: f64) -> Result<(), ControlError> {
-        self.law.k_d = check_scalar("k_d", k_d)?;
+        self.e.law.k_d = check_scalar("k_d", k_d)?;
         Ok(())
     }
 
@@ -406,20 +419,20 @@ impl FingerController {
     /// # Errors
     /// [`ControlError::Bounds`] or [`ControlError::InvalidSensorLimits`]; nothing changes.
     pub fn set_bounds(&mut self, bounds: TensionBounds) -> Result<(), ControlError> {
-        let limits = if self.limits_explicit {
-            self.limits
+        let limits = if self.e.limits_explicit {
+            self.e.limits
         } else {
             SensorLimits::for_bounds(bounds)
         };
         limits.validate(bounds)?;
-        self.distributor.set_bounds(bounds)?;
-        self.limits = limits;
+        self.e.distributor.set_bounds(bounds)?;
+        self.e.limits = limits;
         Ok(())
     }
 
     /// Replaces the distribution method.
     pub fn set_method(&mut self, method: Method) {
-        self.distributor.set_method(method);
+        self.e.distributor.set_method(method);
     }
 
     /// Replaces the sensor plausibility limits.
@@ -427,9 +440,9 @@ impl FingerController {
     /// # Errors
     /// [`ControlError::InvalidSensorLimits`] if they do not contain the bounds.
     pub fn set_sensor_limits(&mut self, limits: SensorLimits) -> Result<(), ControlError> {
-        limits.validate(self.distributor.bounds())?;
-        self.limits = limits;
-        self.limits_explicit = true;
+        limits.validate(self.e.distributor.bounds())?;
+        self.e.limits = limits;
+        self.e.limits_explicit = true;
         Ok(())
     }
 
@@ -438,7 +451,7 @@ impl FingerController {
     /// # Errors
     /// [`ControlError::InvalidPeriod`] unless finite and > 0.
     pub fn set_period(&mut self, period: f64) -> Result<(), ControlError> {
-        self.period = check_period(period)?;
+        self.e.period = check_period(period)?;
         Ok(())
     }
 
@@ -448,22 +461,42 @@ impl FingerController {
     /// size, non-finite value, implausible tension, overflow) the command carries a
     /// [`Fault`] and holds the actuator positions.
     pub fn tick(&mut self, measurement: &Measurement, setpoint: &Setpoint) -> &Command {
-        match self.n {
-            1 => self.run::<1, 2>(measurement, setpoint),
-            2 => self.run::<2, 3>(measurement, setpoint),
-            3 => self.run::<3, 4>(measurement, setpoint),
-            4 => self.run::<4, 5>(measurement, setpoint),
-            5 => self.run::<5, 6>(measurement, setpoint),
-            6 => self.run::<6, 7>(measurement, setpoint),
-            7 => self.run::<7, 8>(measurement, setpoint),
-            _ => self.run::<8, 9>(measurement, setpoint),
-        }
+        self.e.tick_into(measurement, setpoint, &mut self.cmd);
         &self.cmd
+    }
+
+    /// [`tick`](Self::tick) into a caller-owned command instead of the controller's own (which
+    /// [`last_command`](Self::last_command) then does not see). Pass the same buffer every
+    /// tick: in a fault, its f_d, τ_d, α and t_d are left as they were (the last valid ones).
+    pub fn tick_into(&mut self, measurement: &Measurement, setpoint: &Setpoint, out: &mut Command) {
+        self.e.tick_into(measurement, setpoint, out);
+    }
+}
+
+impl Engine {
+    /// Dispatches to the kernel for this finger's size.
+    #[inline(always)]
+    fn tick_into(&mut self, measurement: &Measurement, setpoint: &Setpoint, cmd: &mut Command) {
+        match self.n {
+            1 => self.run::<1, 2>(measurement, setpoint, cmd),
+            2 => self.run::<2, 3>(measurement, setpoint, cmd),
+            3 => self.run::<3, 4>(measurement, setpoint, cmd),
+            4 => self.run::<4, 5>(measurement, setpoint, cmd),
+            5 => self.run::<5, 6>(measurement, setpoint, cmd),
+            6 => self.run::<6, 7>(measurement, setpoint, cmd),
+            7 => self.run::<7, 8>(measurement, setpoint, cmd),
+            _ => self.run::<8, 9>(measurement, setpoint, cmd),
+        }
     }
 
     /// The tick for n = N joints, M = N + 1 tendons.
     #[inline(always)]
-    fn run<const N: usize, const M: usize>(&mut self, ms: &Measurement, sp: &Setpoint) {
+    fn run<const N: usize, const M: usize>(
+        &mut self,
+        ms: &Measurement,
+        sp: &Setpoint,
+        cmd: &mut Command,
+    ) {
         // 1. Validate every input (one pass, no early exits; diagnosis is off the fast path).
         let (lo, hi) = (self.limits.min_tension, self.limits.max_tension);
         let mut ok = ms.joints == N && sp.joints == N;
@@ -483,7 +516,7 @@ impl FingerController {
         }
         if !ok {
             let fault = self.diagnose(ms, sp);
-            self.hold(fault, ms);
+            self.hold(fault, ms, cmd);
             return;
         }
 
@@ -524,7 +557,7 @@ impl FingerController {
             .distribute_into(&tau, &mut self.scratch)
             .is_err()
         {
-            self.hold(Fault::Overflow, ms);
+            self.hold(Fault::Overflow, ms, cmd);
             return;
         }
         let alpha = self.scratch.alpha;
@@ -606,11 +639,10 @@ impl FingerController {
             x_d[k] = xd;
         }
         if !finite {
-            self.hold(Fault::Overflow, ms);
+            self.hold(Fault::Overflow, ms, cmd);
             return;
         }
 
-        let cmd = &mut self.cmd;
         cmd.joints = N;
         cmd.x_d[..M].copy_from_slice(&x_d);
         cmd.correction[..M].copy_from_slice(&dx);
@@ -621,6 +653,8 @@ impl FingerController {
         cmd.t_d = t_d;
         cmd.fault = None;
         cmd.guarded = guarded;
+        cmd.fault_ticks = self.fault_ticks;
+        self.in_fault = false;
         self.last_x[..M].copy_from_slice(&ms.x[..M]);
     }
 
@@ -691,7 +725,7 @@ impl FingerController {
     /// else the last finite x), zero correction, integrators frozen, fault counted.
     #[cold]
     #[inline(never)]
-    fn hold(&mut self, fault: Fault, ms: &Measurement) {
+    fn hold(&mut self, fault: Fault, ms: &Measurement, cmd: &mut Command) {
         let m = self.n + 1;
         let size_ok = ms.joints == self.n;
         for k in 0..m {
@@ -699,16 +733,17 @@ impl FingerController {
                 self.last_x[k] = ms.x[k];
             }
         }
-        let cmd = &mut self.cmd;
-        if cmd.fault.is_none() {
+        if !self.in_fault {
             self.fault_events += 1;
         }
+        self.in_fault = true;
+        self.fault_ticks += 1;
         cmd.joints = self.n;
         cmd.x_d[..m].copy_from_slice(&self.last_x[..m]);
         cmd.correction = [0.0; MAX_TENDONS];
         cmd.error = [0.0; MAX_TENDONS];
         cmd.fault = Some(fault);
-        cmd.fault_ticks += 1;
+        cmd.fault_ticks = self.fault_ticks;
         cmd.guarded = 0;
     }
 }

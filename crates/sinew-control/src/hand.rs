@@ -7,7 +7,8 @@ use crate::{Command, ControlError, ControllerConfig, FingerController, Measureme
 /// One controller per finger of a hand; fingers may differ in joint count and law.
 ///
 /// [`tick`](Self::tick) ticks every finger and writes their commands into storage allocated
-/// at construction: it never allocates and never panics. Fingers are addressed by index (the
+/// at construction (the fingers' own [`FingerController::last_command`] is not used): it
+/// never allocates and never panics. Fingers are addressed by index (the
 /// order given at construction) or by name.
 #[derive(Debug, Clone)]
 pub struct HandController {
@@ -118,7 +119,7 @@ impl HandController {
         for (i, (finger, out)) in self.fingers.iter_mut().zip(&mut self.commands).enumerate() {
             let m = measurements.get(i).unwrap_or(&MISSING_M);
             let s = setpoints.get(i).unwrap_or(&MISSING_S);
-            *out = *finger.tick(m, s);
+            finger.tick_into(m, s, out);
         }
         &self.commands
     }
