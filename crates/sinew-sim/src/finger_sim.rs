@@ -337,6 +337,8 @@ pub struct FingerSim {
     kin: Kinematics,
     gravity: Vector3<f64>,
     time: f64,
+    /// External joint torques (disturbances), N·m, added to the tendon torques each step.
+    external: JointVector,
 }
 
 impl FingerSim {
@@ -387,6 +389,7 @@ impl FingerSim {
             kin: Kinematics::new(),
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
             time: 0.0,
+            external: [0.0; MAX_ACTUATED],
         })
     }
 
@@ -432,6 +435,32 @@ impl FingerSim {
         }
         self.gravity = g;
         Ok(())
+    }
+
+    /// Sets external torques on the actuated joints (a disturbance, N·m; one per joint), held
+    /// until changed. No allocation.
+    pub fn set_external_torque(&mut self, torque: &[f64]) -> Result<(), SimError> {
+        let n = self.model.n;
+        if torque.len() != n {
+            return Err(SimError::WrongLength {
+                what: "external joint torques",
+                len: torque.len(),
+                expected: n,
+            });
+        }
+        if let Some(&v) = torque.iter().find(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                what: "external joint torque",
+                value: v,
+            });
+        }
+        self.external[..n].copy_from_slice(torque);
+        Ok(())
+    }
+
+    /// The external joint torques in force, N·m.
+    pub fn external_torque(&self) -> &[f64] {
+        &self.external[..self.model.n]
     }
 
     /// Moves hard stop `i` to angle `position` (rad). No allocation.
@@ -559,7 +588,7 @@ impl FingerSim {
             a[mj][mj] += dt * gj * gj * slope[j];
         }
         for i in 0..n {
-            rhs[i] += tau_extra[i] - h[i];
+            rhs[i] += tau_extra[i] + self.external[i] - h[i];
         }
         cholesky_solve(&mut a, n, &mut rhs)?;
         for i in 0..n {

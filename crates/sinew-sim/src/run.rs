@@ -31,6 +31,12 @@ pub enum RunError {
         /// The simulator's error.
         source: SimError,
     },
+    /// The scenario does not match its hand (only if it was changed after validation).
+    #[error("the scenario does not match its hand: {what}")]
+    Inconsistent {
+        /// What does not match.
+        what: String,
+    },
     /// A controller could not be built.
     #[error("finger `{finger}`, run `{run}`: {source}")]
     Control {
@@ -141,10 +147,11 @@ pub fn run(
     let mut rigs = Vec::new();
     let mut traces = Vec::new();
     for (fi, fs) in scenario.fingers.iter().enumerate() {
-        let finger = scenario
-            .hand
-            .finger(&fs.name)
-            .expect("validated by Scenario::from_str");
+        let Some(finger) = scenario.hand.finger(&fs.name) else {
+            return Err(RunError::Inconsistent {
+                what: format!("finger `{}` is not in the hand", fs.name),
+            });
+        };
         let names: Vec<&str> = finger.joints().iter().map(String::as_str).collect();
         let chain =
             FingerChain::from_urdf(scenario.hand.robot(), &names).map_err(sim_err(&fs.name))?;
@@ -177,9 +184,18 @@ pub fn run(
             params = params.without_conduit_friction();
         }
         for o in &fs.obstacles {
-            let body = chain
-                .body_index(&finger.joints()[o.joint])
-                .expect("actuated joints are bodies");
+            let Some(body) = finger
+                .joints()
+                .get(o.joint)
+                .and_then(|j| chain.body_index(j))
+            else {
+                return Err(RunError::Inconsistent {
+                    what: format!(
+                        "obstacle joint {} of finger `{}` is not in its chain",
+                        o.joint, fs.name
+                    ),
+                });
+            };
             params.hard_stops.push(HardStop {
                 body,
                 position: o.position_rad,
@@ -258,10 +274,11 @@ pub fn run(
     let report_every = (ticks / 100).max(1);
     for tick in 0..ticks {
         let t = tick as f64 * dt_control;
-        for ((rig, fs), trace) in rigs
+        for (fi, ((rig, fs), trace)) in rigs
             .iter_mut()
             .zip(&scenario.fingers)
             .zip(traces.iter_mut())
+            .enumerate()
         {
             let (n, m) = (rig.n, rig.m);
             rig.sensors.read(&rig.sim, &mut rig.readings);
@@ -305,6 +322,15 @@ pub fn run(
                 // Sizes come from the same finger; a mismatch cannot happen. Hold position.
                 continue;
             };
+            let mut external = [0.0; MAX_JOINTS];
+            for d in scenario.disturbances.iter().filter(|d| d.finger == fi) {
+                if t >= d.start_s && t < d.end_s {
+                    external[d.joint] += d.torque_nm;
+                }
+            }
+            rig.sim
+                .set_external_torque(&external[..n])
+                .map_err(sim_err(&fs.name))?;
             let command = rig.controller.tick(&measurement, &setpoint);
             let mut x_d = [0.0; MAX_TENDONS];
             x_d[..m].copy_from_slice(command.x_d());
