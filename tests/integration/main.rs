@@ -9,5 +9,6 @@ mod core_distribution;
 mod core_model;
 mod core_properties;
 mod sim_physics;
+mod sim_scenarios;
 mod support;
 mod urdf_hands;

@@ -121,6 +121,15 @@ struct FingerRig {
     m: usize,
 }
 
+/// Wraps a simulator error with the finger's name (called only on the error path, so the
+/// per-tick calls allocate nothing).
+fn sim_error(finger: &str, source: SimError) -> RunError {
+    RunError::Sim {
+        finger: finger.to_string(),
+        source,
+    }
+}
+
 /// Default pre-tension of every tendon at start, as a fraction between f_min and f_max.
 const PRETENSION_FRACTION: f64 = 0.1;
 
@@ -136,13 +145,6 @@ pub fn run(
     let substeps = (scenario.physics_rate_hz / scenario.control_rate_hz).round() as usize;
     let ticks = (scenario.duration_s * scenario.control_rate_hz).round() as usize;
     let dt_control = 1.0 / scenario.control_rate_hz;
-    let sim_err = |finger: &str| {
-        let finger = finger.to_string();
-        move |source| RunError::Sim {
-            finger: finger.clone(),
-            source,
-        }
-    };
 
     let mut rigs = Vec::new();
     let mut traces = Vec::new();
@@ -153,8 +155,8 @@ pub fn run(
             });
         };
         let names: Vec<&str> = finger.joints().iter().map(String::as_str).collect();
-        let chain =
-            FingerChain::from_urdf(scenario.hand.robot(), &names).map_err(sim_err(&fs.name))?;
+        let chain = FingerChain::from_urdf(scenario.hand.robot(), &names)
+            .map_err(|e| sim_error(&fs.name, e))?;
         let m = finger.tendons().len();
         let mut params = FingerParams::defaults(m);
         for (k, t) in finger.tendons().iter().enumerate() {
@@ -207,16 +209,16 @@ pub fn run(
                 params: StopParams::default(),
             });
         }
-        let model =
-            FingerModel::new(chain, finger.map().clone(), &params).map_err(sim_err(&fs.name))?;
-        model.check_step(dt).map_err(sim_err(&fs.name))?;
+        let model = FingerModel::new(chain, finger.map().clone(), &params)
+            .map_err(|e| sim_error(&fs.name, e))?;
+        model.check_step(dt).map_err(|e| sim_error(&fs.name, e))?;
         let pretension =
             fs.bounds.f_min() + PRETENSION_FRACTION * (fs.bounds.f_max() - fs.bounds.f_min());
         let mut sim =
-            FingerSim::new(model, &fs.initial_q, pretension).map_err(sim_err(&fs.name))?;
+            FingerSim::new(model, &fs.initial_q, pretension).map_err(|e| sim_error(&fs.name, e))?;
         let g = scenario.gravity;
         sim.set_gravity(Vector3::new(g[0], g[1], g[2]))
-            .map_err(sim_err(&fs.name))?;
+            .map_err(|e| sim_error(&fs.name, e))?;
         let s = scenario.sensors;
         let sensor_params = SensorParams {
             tension: ChannelNoise {
@@ -235,7 +237,7 @@ pub fn run(
             },
         };
         let sensors = Sensors::new(sensor_params, scenario.seed.wrapping_add(fi as u64))
-            .map_err(sim_err(&fs.name))?;
+            .map_err(|e| sim_error(&fs.name, e))?;
         let config = scenario.controller_config(index, fi);
         let controller =
             FingerController::new(finger.map(), &config).map_err(|source| RunError::Control {
@@ -268,7 +270,7 @@ pub fn run(
         let hold = rig.sim.state().x;
         rig.sim
             .step(dt, &hold[..rig.m])
-            .map_err(sim_err(&fs.name))?;
+            .map_err(|e| sim_error(&fs.name, e))?;
     }
 
     let report_every = (ticks / 100).max(1);
@@ -330,7 +332,7 @@ pub fn run(
             }
             rig.sim
                 .set_external_torque(&external[..n])
-                .map_err(sim_err(&fs.name))?;
+                .map_err(|e| sim_error(&fs.name, e))?;
             let command = rig.controller.tick(&measurement, &setpoint);
             let mut x_d = [0.0; MAX_TENDONS];
             x_d[..m].copy_from_slice(command.x_d());
@@ -350,7 +352,9 @@ pub fn run(
             sample.x_d = x_d;
             trace.samples.push(sample);
             for _ in 0..substeps {
-                rig.sim.step(dt, &x_d[..m]).map_err(sim_err(&fs.name))?;
+                rig.sim
+                    .step(dt, &x_d[..m])
+                    .map_err(|e| sim_error(&fs.name, e))?;
             }
         }
         if tick % report_every == 0 {
