@@ -167,6 +167,9 @@ fn register_font() {
 
 type PlotResult = Result<(), String>;
 
+/// One plotted line: label, points (t, value), dashed.
+type Line = (String, Vec<(f64, f64)>, bool);
+
 fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
         (lo.min(v), hi.max(v))
@@ -193,7 +196,7 @@ fn panel(
     title: &str,
     y_label: &str,
     t_max: f64,
-    lines: &[(String, Vec<(f64, f64)>, bool)],
+    lines: &[Line],
 ) -> PlotResult {
     let (lo, hi) = range_of(lines.iter().flat_map(|(_, p, _)| p.iter().map(|x| x.1)));
     let mut chart = ChartBuilder::on(area)
@@ -284,7 +287,7 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
         }
     }
     panel(&areas[0], "joint angles", "deg", t_max, &angle_lines)?;
-    let mut tension_lines: Vec<(String, Vec<(f64, f64)>, bool)> = (0..m)
+    let mut tension_lines: Vec<Line> = (0..m)
         .map(|k| {
             (
                 format!("f {}", trace.tendons[k]),
@@ -304,7 +307,7 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
         true,
     ));
     panel(&areas[1], "tensions (sensed)", "N", t_max, &tension_lines)?;
-    let mut torque_lines: Vec<(String, Vec<(f64, f64)>, bool)> = (0..n)
+    let mut torque_lines: Vec<Line> = (0..n)
         .map(|j| {
             (
                 format!("τ {}", trace.joints[j]),
@@ -362,7 +365,7 @@ pub fn plot_comparison(path: &Path, title: &str, runs: &[RunTrace], finger: usiz
     let areas = root.split_evenly((n, 1));
     let deg = 180.0 / std::f64::consts::PI;
     for j in 0..n {
-        let mut lines: Vec<(String, Vec<(f64, f64)>, bool)> = runs
+        let mut lines: Vec<Line> = runs
             .iter()
             .filter_map(|r| r.fingers.get(finger))
             .zip(runs)
