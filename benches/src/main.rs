@@ -19,6 +19,33 @@ use sinew_core::{Distribution, MAX_TENDONS, Method, TendonMap, TensionBounds};
 
 /// The reference hand, compiled in so that the report does not depend on the working
 /// directory.
+/// The scenario timed by `sim_realtime_factor`: both fingers of the reference hand.
+const SIM_SCENARIO: &str = r#"
+hand = "hand.urdf"
+duration_s = 4.0
+physics_rate_hz = 10000
+control_rate_hz = 1000
+[[fingers]]
+name = "index"
+mode = "stiffness"
+stiffness_nm_per_rad = [1.942066, 1.294711, 1.294711]
+  [[fingers.setpoints]]
+  joint = "index_proximal"
+  steps = [[0.5, 0.785], [2.5, 0.0]]
+  [[fingers.setpoints]]
+  joint = "index_medial"
+  steps = [[0.5, 1.571], [2.5, 0.0]]
+[[fingers]]
+name = "middle"
+mode = "stiffness"
+stiffness_nm_per_rad = [1.942066, 1.294711, 1.294711]
+  [[fingers.setpoints]]
+  joint = "middle_medial"
+  steps = [[1.0, 1.0], [3.0, 0.0]]
+[[runs]]
+controller = "joint_space"
+"#;
+
 const REFERENCE_HAND: &str = include_str!("../../hands/robonaut2/hand.urdf");
 
 /// A stiffness controller (Table I's K) with `law` for `map` within `bounds`.
@@ -248,6 +275,37 @@ fn main() {
         "lp_microlp".into(),
         json!({ "ns_per_call": lp, "x_exact": lp / exact }),
     );
+
+    // The whole reference hand simulated at the scenario rates (10 kHz physics, 1 kHz
+    // control), joint-space law, a step on every pitch joint: simulated s per wall s, one core.
+    let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../hands/robonaut2");
+    let sim =
+        sinew_sim::scenario::Scenario::from_str(SIM_SCENARIO, "sim-bench", &base, "sim-bench");
+    match sim {
+        Ok(sim) => {
+            let mut factors: Vec<f64> = (0..3)
+                .filter_map(|_| {
+                    let t = Instant::now();
+                    let trace = sinew_sim::run::run(&sim, 0, &mut |_| {}).ok()?;
+                    black_box(&trace);
+                    Some(sim.duration_s / t.elapsed().as_secs_f64())
+                })
+                .collect();
+            factors.sort_by(f64::total_cmp);
+            let factor = factors.get(factors.len() / 2).copied().unwrap_or(f64::NAN);
+            results.insert(
+                "sim_realtime_factor".into(),
+                json!({
+                    "factor": factor,
+                    "fingers": sim.fingers.len(),
+                    "simulated_s": sim.duration_s,
+                    "physics_rate_hz": sim.physics_rate_hz,
+                    "control_rate_hz": sim.control_rate_hz,
+                }),
+            );
+        }
+        Err(e) => eprintln!("sinew-bench: sim_realtime_factor skipped: {e}"),
+    }
 
     let report = json!({
         "finger": "robonaut2 index (eq. 12), bounds [2, 40] lb",
