@@ -20,28 +20,45 @@ fn scenario(name: &str) -> Scenario {
 }
 
 fn run_all(s: &Scenario) -> Vec<RunTrace> {
-    (0..s.runs.len()).map(|i| run(s, i, &mut |_| {}).unwrap_or_else(|e| panic!("{}: {e}", s.name))).collect()
+    (0..s.runs.len())
+        .map(|i| run(s, i, &mut |_| {}).unwrap_or_else(|e| panic!("{}: {e}", s.name)))
+        .collect()
 }
 
 /// The summary's figure for `joint` in the step starting at `t_start`.
 fn joint_figure(finger: &Value, t_start: f64, joint: &str, key: &str) -> Option<f64> {
-    let step = finger["steps"].as_array()?.iter().find(|s| (s["t_start_s"].as_f64().unwrap_or(-1.0) - t_start).abs() < 1e-9)?;
-    step["joints"].as_array()?.iter().find(|j| j["name"] == joint)?[key].as_f64()
+    let step = finger["steps"]
+        .as_array()?
+        .iter()
+        .find(|s| (s["t_start_s"].as_f64().unwrap_or(-1.0) - t_start).abs() < 1e-9)?;
+    step["joints"]
+        .as_array()?
+        .iter()
+        .find(|j| j["name"] == joint)?[key]
+        .as_f64()
 }
 
 fn finger_of<'a>(summary: &'a Value, controller: &str) -> &'a Value {
-    let run = summary["runs"].as_array().unwrap().iter().find(|r| r["controller"] == controller).unwrap();
+    let run = summary["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["controller"] == controller)
+        .unwrap();
     &run["fingers"][0]
 }
 
 #[test]
 fn shipped_scenarios_load() {
     let s = scenario("step-response.toml");
-    assert_eq!(s.runs.iter().map(|r| r.controller).collect::<Vec<_>>(), [
-        ControllerKind::TendonSpace,
-        ControllerKind::JointSpace,
-        ControllerKind::JointSpacePi
-    ]);
+    assert_eq!(
+        s.runs.iter().map(|r| r.controller).collect::<Vec<_>>(),
+        [
+            ControllerKind::TendonSpace,
+            ControllerKind::JointSpace,
+            ControllerKind::JointSpacePi
+        ]
+    );
     assert_eq!(s.fingers[0].mode, Mode::Stiffness);
     // q_d = (0, 45, 90) degrees after 0.5 s, back to 0 at 4.5 s.
     let medial = s.fingers[0].setpoints[2].as_ref().unwrap();
@@ -82,24 +99,81 @@ controller = "joint_space"
 fn bad_scenarios_name_the_key() {
     assert!(Scenario::from_str(GOOD, "good.toml", &r2_dir(), "good").is_ok());
     let cases = [
-        (GOOD.replace("name = \"index\"", "name = \"pinky\""), "fingers[0].name"),
-        (GOOD.replace("\"joint_space\"", "\"fuzzy\""), "runs[0].controller"),
-        (GOOD.replace("[1.0, 1.0, 1.0]", "[1.0, 1.0]"), "fingers[0].stiffness_nm_per_rad"),
-        (GOOD.replace("[1.0, 1.0, 1.0]", "[1.0, -1.0, 1.0]"), "fingers[0].stiffness_nm_per_rad[1]"),
-        (GOOD.replace("controller = \"joint_space\"", "controller = \"joint_space\"\ngains = { k_d_s = -0.01 }"), "runs[0].gains.k_d_s"),
-        (GOOD.replace("controller = \"joint_space\"", "controller = \"tendon_space\"\ngains = { k_p_rad_per_nm = [1.0] }"), "runs[0].gains.k_p_rad_per_nm"),
-        (GOOD.replace("joint = \"index_medial\"", "joint = \"index_knuckle\""), "fingers[0].setpoints[0].joint"),
-        (GOOD.replace("mode = \"stiffness\"", "mode = \"wiggle\""), "fingers[0].mode"),
-        (GOOD.replace("duration_s = 1.0", "duration_s = -1.0"), "duration_s"),
-        (GOOD.replace("duration_s = 1.0", "duration_s = 1.0\ncontrol_rate_hz = 3000"), "control_rate_hz"),
-        (GOOD.replace("mode = \"stiffness\"", "mode = \"stiffness\"\nf_min_n = 10.0\nf_max_n = 12.0"), "fingers[0].f_max_n"),
-        (GOOD.replace("duration_s = 1.0", "duration_s = 1.0\nbogus = 3"), "bogus"),
-        (GOOD.replace("hand = \"hand.urdf\"", "hand = \"missing.urdf\""), "hand"),
+        (
+            GOOD.replace("name = \"index\"", "name = \"pinky\""),
+            "fingers[0].name",
+        ),
+        (
+            GOOD.replace("\"joint_space\"", "\"fuzzy\""),
+            "runs[0].controller",
+        ),
+        (
+            GOOD.replace("[1.0, 1.0, 1.0]", "[1.0, 1.0]"),
+            "fingers[0].stiffness_nm_per_rad",
+        ),
+        (
+            GOOD.replace("[1.0, 1.0, 1.0]", "[1.0, -1.0, 1.0]"),
+            "fingers[0].stiffness_nm_per_rad[1]",
+        ),
+        (
+            GOOD.replace(
+                "controller = \"joint_space\"",
+                "controller = \"joint_space\"\ngains = { k_d_s = -0.01 }",
+            ),
+            "runs[0].gains.k_d_s",
+        ),
+        (
+            GOOD.replace(
+                "controller = \"joint_space\"",
+                "controller = \"tendon_space\"\ngains = { k_p_rad_per_nm = [1.0] }",
+            ),
+            "runs[0].gains.k_p_rad_per_nm",
+        ),
+        (
+            GOOD.replace("joint = \"index_medial\"", "joint = \"index_knuckle\""),
+            "fingers[0].setpoints[0].joint",
+        ),
+        (
+            GOOD.replace("mode = \"stiffness\"", "mode = \"wiggle\""),
+            "fingers[0].mode",
+        ),
+        (
+            GOOD.replace("duration_s = 1.0", "duration_s = -1.0"),
+            "duration_s",
+        ),
+        (
+            GOOD.replace(
+                "duration_s = 1.0",
+                "duration_s = 1.0\ncontrol_rate_hz = 3000",
+            ),
+            "control_rate_hz",
+        ),
+        (
+            GOOD.replace(
+                "mode = \"stiffness\"",
+                "mode = \"stiffness\"\nf_min_n = 10.0\nf_max_n = 12.0",
+            ),
+            "fingers[0].f_max_n",
+        ),
+        (
+            GOOD.replace("duration_s = 1.0", "duration_s = 1.0\nbogus = 3"),
+            "bogus",
+        ),
+        (
+            GOOD.replace("hand = \"hand.urdf\"", "hand = \"missing.urdf\""),
+            "hand",
+        ),
     ];
     for (text, key) in cases {
         let msg = error_of(&text);
-        assert!(msg.contains(key), "error for `{key}` does not name it: {msg}");
-        assert!(msg.starts_with("bad.toml"), "error does not name the file: {msg}");
+        assert!(
+            msg.contains(key),
+            "error for `{key}` does not name it: {msg}"
+        );
+        assert!(
+            msg.starts_with("bad.toml"),
+            "error does not name the file: {msg}"
+        );
     }
 }
 
@@ -114,8 +188,14 @@ fn joint_space_control_removes_the_transient_coupling() {
     for t in [0.5, 3.5] {
         let dev_ts = joint_figure(ts, t, "index_proximal", "peak_deviation_rad").unwrap();
         let dev_js = joint_figure(js, t, "index_proximal", "peak_deviation_rad").unwrap();
-        assert!(dev_ts > 0.05, "the tendon-space law should couple the proximal joint (peak {dev_ts} rad)");
-        assert!(dev_js < 0.3 * dev_ts, "joint-space proximal deviation {dev_js} rad is not a small fraction of {dev_ts} rad");
+        assert!(
+            dev_ts > 0.05,
+            "the tendon-space law should couple the proximal joint (peak {dev_ts} rad)"
+        );
+        assert!(
+            dev_js < 0.3 * dev_ts,
+            "joint-space proximal deviation {dev_js} rad is not a small fraction of {dev_ts} rad"
+        );
     }
 }
 
@@ -124,22 +204,35 @@ fn step_response_joint_space_is_faster_and_decoupled() {
     let s = scenario("step-response.toml");
     let runs = run_all(&s);
     let sum = summary(&s.name, &runs);
-    let (ts, js) = (finger_of(&sum, "tendon_space"), finger_of(&sum, "joint_space"));
+    let (ts, js) = (
+        finger_of(&sum, "tendon_space"),
+        finger_of(&sum, "joint_space"),
+    );
     for joint in ["index_proximal", "index_medial"] {
         let a = joint_figure(ts, 0.5, joint, "settling_time_s").unwrap();
         let b = joint_figure(js, 0.5, joint, "settling_time_s").unwrap();
-        assert!(b < a, "{joint}: joint-space settling {b} s is not shorter than tendon-space {a} s");
+        assert!(
+            b < a,
+            "{joint}: joint-space settling {b} s is not shorter than tendon-space {a} s"
+        );
     }
     // The yaw joint does not move under the joint-space law as much as under the tendon-space law.
     for t in [0.5, 4.5] {
         let a = joint_figure(ts, t, "index_yaw", "peak_deviation_rad").unwrap();
         let b = joint_figure(js, t, "index_yaw", "peak_deviation_rad").unwrap();
-        assert!(b < a, "yaw deviation at {t} s: joint-space {b} vs tendon-space {a}");
+        assert!(
+            b < a,
+            "yaw deviation at {t} s: joint-space {b} vs tendon-space {a}"
+        );
     }
     // Every run keeps its samples finite and reports no sensor fault.
     for r in &runs {
         let f = &r.fingers[0];
-        assert!(f.samples.iter().all(|x| x.q.iter().chain(&x.x_d).all(|v| v.is_finite()) && !x.fault));
+        assert!(
+            f.samples
+                .iter()
+                .all(|x| x.q.iter().chain(&x.x_d).all(|v| v.is_finite()) && !x.fault)
+        );
     }
 }
 
@@ -149,7 +242,10 @@ fn torque_ramp_saturates_without_coupling() {
     let runs = run_all(&s);
     let sum = summary(&s.name, &runs);
     let f = finger_of(&sum, "joint_space");
-    let (lo, hi) = (f["tension_min_n"].as_f64().unwrap(), f["tension_max_n"].as_f64().unwrap());
+    let (lo, hi) = (
+        f["tension_min_n"].as_f64().unwrap(),
+        f["tension_max_n"].as_f64().unwrap(),
+    );
     // Fig. 4: tensions within [1, 8] lb; the torque regulation's steady-state error leaves the
     // lowest tension a little under 1 lb (reported in docs/reproduction.md), so 10 % slack low.
     assert!(lo >= 0.9 * lbf_to_newtons(1.0), "lowest tension {lo} N");
@@ -157,10 +253,16 @@ fn torque_ramp_saturates_without_coupling() {
     // Scaling begins near 2.24 in·lb of proximal reference torque (the paper: about 2.3).
     let onset = f["scaling_onset"]["reference_torque_nm"].as_f64().unwrap();
     let onset_inlb = onset / inch_lbf_to_newton_metres(1.0);
-    assert!((onset_inlb - 2.24).abs() < 0.1, "scaling began at {onset_inlb} in·lb");
+    assert!(
+        (onset_inlb - 2.24).abs() < 0.1,
+        "scaling began at {onset_inlb} in·lb"
+    );
     // The medial and yaw torques stay near zero through saturation.
     let off = f["offaxis_torque_peak_nm"].as_f64().unwrap();
-    assert!(off < 0.1 * inch_lbf_to_newton_metres(2.24), "off-axis torque peak {off} N·m");
+    assert!(
+        off < 0.1 * inch_lbf_to_newton_metres(2.24),
+        "off-axis torque peak {off} N·m"
+    );
 }
 
 #[test]
@@ -173,7 +275,10 @@ fn the_closed_loop_does_not_allocate_per_tick() {
     let (_, short) = count(|| run(&s, 0, &mut |_| {}).unwrap());
     s.duration_s = 2.0;
     let (_, long) = count(|| run(&s, 0, &mut |_| {}).unwrap());
-    assert_eq!(short, long, "allocations grew with the number of ticks: {short} vs {long}");
+    assert_eq!(
+        short, long,
+        "allocations grew with the number of ticks: {short} vs {long}"
+    );
 }
 
 #[test]
@@ -181,7 +286,14 @@ fn cli_simulate_writes_outputs_and_json() {
     let out_dir = std::env::temp_dir().join(format!("sinew-sim-test-{}", std::process::id()));
     let path = r2_dir().join("scenarios/coupling.toml");
     let (mut out, mut err) = (Vec::new(), Vec::new());
-    let args = ["sinew", "simulate", path.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--json"];
+    let args = [
+        "sinew",
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--json",
+    ];
     let code = sinew_cli::run(args, &mut out, &mut err, false);
     assert_eq!(code, 0, "stderr: {}", String::from_utf8_lossy(&err));
     let v: Value = serde_json::from_slice(&out).unwrap();
@@ -189,26 +301,63 @@ fn cli_simulate_writes_outputs_and_json() {
     let run0 = &v["runs"][0];
     assert_eq!(run0["controller"], "tendon_space");
     let finger = &run0["fingers"][0];
-    for key in ["name", "steps", "tension_min_n", "tension_max_n", "offaxis_torque_peak_nm", "scaling_onset"] {
+    for key in [
+        "name",
+        "steps",
+        "tension_min_n",
+        "tension_max_n",
+        "offaxis_torque_peak_nm",
+        "scaling_onset",
+    ] {
         assert!(finger.get(key).is_some(), "summary lacks `{key}`");
     }
     let joint = &finger["steps"][1]["joints"][0];
-    for key in ["name", "settling_time_s", "overshoot", "rise_time_s", "steady_state_error_rad", "peak_deviation_rad"] {
+    for key in [
+        "name",
+        "settling_time_s",
+        "overshoot",
+        "rise_time_s",
+        "steady_state_error_rad",
+        "peak_deviation_rad",
+    ] {
         assert!(joint.get(key).is_some(), "step figures lack `{key}`");
     }
-    for file in ["coupling-tendon_space-index.csv", "coupling-joint_space-index.png", "coupling-compare-index.png", "coupling-summary.json"] {
+    for file in [
+        "coupling-tendon_space-index.csv",
+        "coupling-joint_space-index.png",
+        "coupling-compare-index.png",
+        "coupling-summary.json",
+    ] {
         let p = out_dir.join(file);
-        assert!(p.metadata().map(|m| m.len() > 100).unwrap_or(false), "{} missing or empty", p.display());
+        assert!(
+            p.metadata().map(|m| m.len() > 100).unwrap_or(false),
+            "{} missing or empty",
+            p.display()
+        );
     }
     let csv = std::fs::read_to_string(out_dir.join("coupling-joint_space-index.csv")).unwrap();
     assert!(csv.starts_with("t_s,q_index_yaw_rad,q_d_index_yaw_rad,tau_index_yaw_nm"));
-    assert_eq!(csv.lines().count(), 6001, "one header and one row per control tick");
+    assert_eq!(
+        csv.lines().count(),
+        6001,
+        "one header and one row per control tick"
+    );
     let _ = std::fs::remove_dir_all(&out_dir);
     // A bad scenario is one error line naming the key, exit 1.
     let bad = out_dir.with_extension("toml");
-    std::fs::write(&bad, GOOD.replace("\"joint_space\"", "\"fuzzy\"").replace("hand.urdf", r2_dir().join("hand.urdf").to_str().unwrap())).unwrap();
+    std::fs::write(
+        &bad,
+        GOOD.replace("\"joint_space\"", "\"fuzzy\"")
+            .replace("hand.urdf", r2_dir().join("hand.urdf").to_str().unwrap()),
+    )
+    .unwrap();
     let (mut out, mut err) = (Vec::new(), Vec::new());
-    let code = sinew_cli::run(["sinew", "simulate", bad.to_str().unwrap()], &mut out, &mut err, false);
+    let code = sinew_cli::run(
+        ["sinew", "simulate", bad.to_str().unwrap()],
+        &mut out,
+        &mut err,
+        false,
+    );
     let msg = String::from_utf8_lossy(&err);
     assert_eq!(code, 1);
     assert!(msg.contains("runs[0].controller"), "{msg}");
