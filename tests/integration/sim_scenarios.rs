@@ -52,11 +52,16 @@ fn finger_of<'a>(summary: &'a Value, controller: &str) -> &'a Value {
 fn shipped_scenarios_load() {
     let s = scenario("step-response.toml");
     assert_eq!(
-        s.runs.iter().map(|r| r.controller).collect::<Vec<_>>(),
+        s.runs
+            .iter()
+            .map(|r| (r.controller, r.conduit_friction))
+            .collect::<Vec<_>>(),
         [
-            ControllerKind::TendonSpace,
-            ControllerKind::JointSpace,
-            ControllerKind::JointSpacePi
+            (ControllerKind::TendonSpace, true),
+            (ControllerKind::JointSpace, true),
+            (ControllerKind::JointSpacePi, true),
+            (ControllerKind::JointSpacePi, false),
+            (ControllerKind::JointSpace, false),
         ]
     );
     assert_eq!(s.fingers[0].mode, Mode::Stiffness);

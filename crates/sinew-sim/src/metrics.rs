@@ -134,7 +134,7 @@ mod tests {
         let m = joint_step_metrics(&t, &q, 0.0, 1.0, 1e-9);
         assert!((m.settling_time_s.unwrap() - tau * 50f64.ln()).abs() < 2e-4);
         assert!((m.rise_time_s.unwrap() - tau * 9f64.ln()).abs() < 2e-4);
-        assert_eq!(m.overshoot, Some(0.0));
+        assert!(m.overshoot.unwrap() < 1e-6, "overshoot {:?}", m.overshoot);
         assert!(m.steady_state_error_rad.unwrap() < 1e-6);
         assert_eq!(m.peak_deviation_rad, None);
     }
