@@ -4,7 +4,8 @@
 //! under the joint-space law (eq. 22) and once under the tendon-space law (eq. 18), both with
 //! Table I's stiffness and gains in SI. (The reference hand file `hands/robonaut2/hand.urdf`
 //! carries the same finger; loading it belongs to `sinew-urdf`, which this crate does not
-//! depend on.)
+//! depend on; `crates/sinew/examples/reference_hand.rs` loads it and builds the same
+//! controllers for every finger of the hand.)
 //!
 //! Run with `cargo run -p sinew-control --example hand_ticks`.
 
