@@ -368,3 +368,28 @@ fn cli_simulate_writes_outputs_and_json() {
     assert!(msg.contains("runs[0].controller"), "{msg}");
     let _ = std::fs::remove_file(&bad);
 }
+
+#[test]
+fn disturbances_push_the_finger() {
+    let with = GOOD.replace(
+        "[[runs]]",
+        "[[disturbances]]\nfinger = \"index\"\njoint = \"index_yaw\"\nstart_s = 0.2\nend_s = 0.6\ntorque_nm = 0.05\n\n[[runs]]",
+    );
+    let peak_yaw = |text: &str| {
+        let s = Scenario::from_str(text, "d.toml", &r2_dir(), "d").unwrap();
+        let trace = run(&s, 0, &mut |_| {}).unwrap();
+        trace.fingers[0]
+            .samples
+            .iter()
+            .map(|x| x.q[0].abs())
+            .fold(0.0, f64::max)
+    };
+    let (quiet, pushed) = (peak_yaw(GOOD), peak_yaw(&with));
+    // 0.05 N·m against the joint-space stiffness of 1 N·m/rad: tens of milliradians.
+    assert!(
+        pushed > 0.01 && pushed > 5.0 * quiet,
+        "yaw peak {pushed} rad with, {quiet} rad without"
+    );
+    let bad = with.replace("joint = \"index_yaw\"", "joint = \"index_nail\"");
+    assert!(error_of(&bad).contains("disturbances[0].joint"));
+}
