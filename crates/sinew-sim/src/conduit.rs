@@ -182,10 +182,15 @@ impl ConduitParams {
         } else {
             self.coulomb
         };
-        let z_ss = self.presliding * g / mu_c;
-        let decay = if z_ss > 0.0 { v.abs() / z_ss } else { 0.0 };
-        *z = (*z + dt * v) / (1.0 + dt * decay);
-        let mu_eff = mu_c * *z / self.presliding;
+        // z ← (z + h v) / (1 + h |v| / z_ss) with z_ss = σ g / μ_c, written with one division
+        // on the dependency chain: (z + h v) σ g / (σ g + h |v| μ_c).
+        let sg = self.presliding * g;
+        *z = if sg > 0.0 {
+            (*z + dt * v) * sg / (sg + dt * v.abs() * mu_c)
+        } else {
+            *z + dt * v
+        };
+        let mu_eff = (mu_c / self.presliding) * *z;
         (mu_eff * self.wrap_angle).exp()
     }
 }

@@ -33,6 +33,11 @@ pub struct Kinematics {
     axis: [Vector3<f64>; MAX_BODIES],
     /// Centre of mass.
     com: [Vector3<f64>; MAX_BODIES],
+    /// Moment of the joint axis about the base origin, z × p (the CRBA's inner products).
+    axis_moment: [Vector3<f64>; MAX_BODIES],
+    /// RNEA scratch: force of each body and its moment about the base origin.
+    wrench_force: [Vector3<f64>; MAX_BODIES],
+    wrench_moment: [Vector3<f64>; MAX_BODIES],
     /// Inertia about the centre of mass, base axes.
     inertia: [Matrix3<f64>; MAX_BODIES],
 }
@@ -54,6 +59,9 @@ impl Kinematics {
             pos: [Vector3::zeros(); MAX_BODIES],
             axis: [Vector3::zeros(); MAX_BODIES],
             com: [Vector3::zeros(); MAX_BODIES],
+            axis_moment: [Vector3::zeros(); MAX_BODIES],
+            wrench_force: [Vector3::zeros(); MAX_BODIES],
+            wrench_moment: [Vector3::zeros(); MAX_BODIES],
             inertia: [Matrix3::zeros(); MAX_BODIES],
         }
     }
@@ -106,6 +114,7 @@ impl Kinematics {
             self.rot[i] = r;
             self.pos[i] = p;
             self.axis[i] = z;
+            self.axis_moment[i] = z.cross(&p);
             self.com[i] = p + r * b.com;
             self.inertia[i] = r * b.inertia * r.transpose();
             r_prev = r;
@@ -150,20 +159,18 @@ impl Kinematics {
             mc += b.mass;
             first += b.mass * c;
             inertia_o += self.inertia[i] + b.mass * parallel(&c);
-            let (cc, ic) = if mc > 0.0 {
-                let cc = first / mc;
-                (cc, inertia_o - mc * parallel(&cc))
-            } else {
-                (Vector3::zeros(), inertia_o)
-            };
+            // Spatial force of the composite moving with unit rate about joint i, in the base
+            // origin: f = m_c z × (c_c − p) = z × first − m_c (z × p) and the moment
+            // I_c z + c_c × f = I_O z − first × (z × p) (parallel-axis theorem; no division).
             let zi = self.axis[i];
-            let force = mc * zi.cross(&(cc - self.pos[i]));
-            let moment_c = ic * zi;
+            let zp = self.axis_moment[i];
+            let force = zi.cross(&first) - mc * zp;
+            let u = inertia_o * zi - first.cross(&zp);
+            // About p_j the moment is u − p_j × f, so z_j·(u − p_j × f) = z_j·u − (z_j × p_j)·f.
             let (mi, gi) = chain.master_of(i);
             for j in 0..=i {
-                let mom = moment_c + (cc - self.pos[j]).cross(&force);
                 // M_full[j][i] = M_full[i][j]; project with G (one entry per row).
-                let v = self.axis[j].dot(&mom);
+                let v = self.axis[j].dot(&u) - self.axis_moment[j].dot(&force);
                 let (mj, gj) = chain.master_of(j);
                 let w = gi * gj * v;
                 m[mj][mi] += w;
@@ -176,52 +183,47 @@ impl Kinematics {
 
     /// The bias forces h(q, q̇) = C q̇ + g(q) (RNEA with q̈ = 0), projected: h = Gᵀ h_full.
     /// `gravity` is the gravity acceleration in the base frame, m/s².
-    pub fn bias(&self, chain: &FingerChain, gravity: &Vector3<f64>, h: &mut JointVector) {
+    pub fn bias(&mut self, chain: &FingerChain, gravity: &Vector3<f64>, h: &mut JointVector) {
         let mut tau = [0.0; MAX_BODIES];
         self.rnea(chain, gravity, &mut tau);
         chain.project(&tau, h);
     }
 
     /// RNEA over all bodies with q̈_full = 0; torques per body joint.
-    fn rnea(&self, chain: &FingerChain, gravity: &Vector3<f64>, tau: &mut [f64; MAX_BODIES]) {
+    fn rnea(&mut self, chain: &FingerChain, gravity: &Vector3<f64>, tau: &mut [f64; MAX_BODIES]) {
         let nb = self.nb;
-        let mut force = [Vector3::zeros(); MAX_BODIES];
-        let mut moment = [Vector3::zeros(); MAX_BODIES];
         let mut w_prev = Vector3::zeros();
         let mut al_prev = Vector3::zeros();
         let mut a_prev = -gravity;
         let mut p_prev = Vector3::zeros();
-        for i in 0..nb {
-            let b = &chain.body_specs()[i];
+        for (i, b) in chain.body_specs().iter().enumerate().take(nb) {
             let p = self.pos[i];
             let d = p - p_prev;
             let a_p = a_prev + al_prev.cross(&d) + w_prev.cross(&w_prev.cross(&d));
             let wz = self.axis[i] * self.qd_full[i];
             let w = w_prev + wz;
             let al = al_prev + w_prev.cross(&wz);
-            let rc = self.com[i] - p;
+            let c = self.com[i];
+            let rc = c - p;
             let a_c = a_p + al.cross(&rc) + w.cross(&w.cross(&rc));
-            force[i] = b.mass * a_c;
-            moment[i] = self.inertia[i] * al + w.cross(&(self.inertia[i] * w));
+            let force = b.mass * a_c;
+            let moment = self.inertia[i] * al + w.cross(&(self.inertia[i] * w));
+            // Body wrench about the base origin.
+            self.wrench_force[i] = force;
+            self.wrench_moment[i] = moment + c.cross(&force);
             w_prev = w;
             al_prev = al;
             a_prev = a_p;
             p_prev = p;
         }
-        let mut f_next = Vector3::zeros();
-        let mut n_next = Vector3::zeros();
-        let mut p_next = Vector3::zeros();
+        // Wrench of bodies i..nb about the base origin (F, N); about p_i the moment is
+        // N − p_i × F, so τ_i = z_i·(N − p_i × F) = z_i·N − (z_i × p_i)·F.
+        let mut f_sum = Vector3::zeros();
+        let mut n_sum = Vector3::zeros();
         for i in (0..nb).rev() {
-            let p = self.pos[i];
-            let n = moment[i]
-                + (self.com[i] - p).cross(&force[i])
-                + n_next
-                + (p_next - p).cross(&f_next);
-            let f = force[i] + f_next;
-            tau[i] = self.axis[i].dot(&n);
-            f_next = f;
-            n_next = n;
-            p_next = p;
+            f_sum += self.wrench_force[i];
+            n_sum += self.wrench_moment[i];
+            tau[i] = self.axis[i].dot(&n_sum) - self.axis_moment[i].dot(&f_sum);
         }
     }
 
@@ -262,6 +264,10 @@ fn parallel(c: &Vector3<f64>) -> Matrix3<f64> {
 /// Solves A x = b in place for the leading n × n block of a symmetric positive-definite `a`
 /// (Cholesky, A = L Lᵀ, L overwrites the lower triangle; `b` becomes x). No allocation.
 pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Result<(), SimError> {
+    // Lets the compiler drop the bounds checks of the loops below.
+    let n = n.min(MAX_ACTUATED);
+    // Reciprocals of the diagonal of L: one division per column instead of one per entry.
+    let mut inv = [0.0; MAX_ACTUATED];
     for j in 0..n {
         let mut d = a[j][j];
         for k in 0..j {
@@ -271,13 +277,15 @@ pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Res
             return Err(SimError::SingularMass { pivot: j, value: d });
         }
         let l = d.sqrt();
+        let r = 1.0 / l;
         a[j][j] = l;
+        inv[j] = r;
         for i in (j + 1)..n {
             let mut s = a[i][j];
             for k in 0..j {
                 s -= a[i][k] * a[j][k];
             }
-            a[i][j] = s / l;
+            a[i][j] = s * r;
         }
     }
     for i in 0..n {
@@ -285,14 +293,14 @@ pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Res
         for k in 0..i {
             s -= a[i][k] * b[k];
         }
-        b[i] = s / a[i][i];
+        b[i] = s * inv[i];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in (i + 1)..n {
             s -= a[k][i] * b[k];
         }
-        b[i] = s / a[i][i];
+        b[i] = s * inv[i];
     }
     Ok(())
 }

@@ -607,12 +607,27 @@ impl FingerSim {
             next.x[k] = s.x[k] + dt * next.xd[k];
         }
 
-        check_finite(&next)?;
+        check_finite_used(&next, n, m)?;
         self.state = next;
         self.out = out;
         self.time += dt;
         Ok(())
     }
+}
+
+/// [`check_finite`] for a state whose entries beyond the first `n` joints and `m` tendons are
+/// copies of an already checked state: only the used entries are tested on the fast path.
+#[inline]
+fn check_finite_used(s: &FingerState, n: usize, m: usize) -> Result<(), SimError> {
+    let (n, m) = (n.min(MAX_ACTUATED), m.min(MAX_TENDONS));
+    let mut ok = true;
+    for i in 0..n {
+        ok &= s.q[i].is_finite() & s.qd[i].is_finite();
+    }
+    for k in 0..m {
+        ok &= s.x[k].is_finite() & s.xd[k].is_finite() & s.z[k].is_finite();
+    }
+    if ok { Ok(()) } else { check_finite(s) }
 }
 
 fn check_finite(s: &FingerState) -> Result<(), SimError> {
