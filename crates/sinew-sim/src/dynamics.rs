@@ -95,16 +95,7 @@ impl Kinematics {
             last_sc = (s, c);
             let (r, z) = match f.principal_axis {
                 // Rotation about ±e_a: only the two other columns of the frame turn.
-                Some((a, sign)) => {
-                    let (u, v) = ((a + 1) % 3, (a + 2) % 3);
-                    let s = sign * s;
-                    let cu = r_joint.column(u).into_owned();
-                    let cv = r_joint.column(v).into_owned();
-                    let mut r = r_joint;
-                    r.set_column(u, &(c * cu + s * cv));
-                    r.set_column(v, &(c * cv - s * cu));
-                    (r, sign * r_joint.column(a).into_owned())
-                }
+                Some((a, sign)) => planar_rotation(&r_joint, a, sign * s, c, sign),
                 None => {
                     // Rodrigues: Rot(k, q) = I + sin q K + (1 − cos q) K².
                     let rot_q = Matrix3::identity() + s * f.k + (1.0 - c) * f.k2;
@@ -255,6 +246,37 @@ impl Kinematics {
     }
 }
 
+/// Frame `r` turned about its own column `a` (signed by `sign`) by the angle with sine
+/// `s` (already signed) and cosine `c`: columns u = a + 1, v = a + 2 (mod 3) become
+/// c·u + s·v and c·v − s·u; also returns the signed axis. Constant column indices keep the
+/// matrix in registers.
+#[inline]
+fn planar_rotation(
+    r: &Matrix3<f64>,
+    a: usize,
+    s: f64,
+    c: f64,
+    sign: f64,
+) -> (Matrix3<f64>, Vector3<f64>) {
+    let c0 = r.column(0).into_owned();
+    let c1 = r.column(1).into_owned();
+    let c2 = r.column(2).into_owned();
+    match a {
+        0 => (
+            Matrix3::from_columns(&[c0, c * c1 + s * c2, c * c2 - s * c1]),
+            sign * c0,
+        ),
+        1 => (
+            Matrix3::from_columns(&[c * c0 - s * c2, c1, c * c2 + s * c0]),
+            sign * c1,
+        ),
+        _ => (
+            Matrix3::from_columns(&[c * c0 + s * c1, c * c1 - s * c0, c2]),
+            sign * c2,
+        ),
+    }
+}
+
 /// m·(|c|² E − c cᵀ) without the mass: the parallel-axis term.
 #[inline]
 fn parallel(c: &Vector3<f64>) -> Matrix3<f64> {
@@ -262,28 +284,32 @@ fn parallel(c: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// Solves A x = b in place for the leading n × n block of a symmetric positive-definite `a`
-/// (Cholesky, A = L Lᵀ, L overwrites the lower triangle; `b` becomes x). No allocation.
+/// (square-root-free Cholesky, A = L D Lᵀ with unit lower-triangular L: L overwrites the
+/// strict lower triangle, D the diagonal; `b` becomes x). A pivot D_j ≤ 0 (the Cholesky
+/// pivot L_jj²) is [`SimError::SingularMass`]. No allocation.
 pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Result<(), SimError> {
     // Lets the compiler drop the bounds checks of the loops below.
     let n = n.min(MAX_ACTUATED);
-    // Reciprocals of the diagonal of L: one division per column instead of one per entry.
+    // Reciprocal pivots: one division per column.
     let mut inv = [0.0; MAX_ACTUATED];
+    // Row j of L times D, for the updates of the rows below.
+    let mut ld = [0.0; MAX_ACTUATED];
     for j in 0..n {
         let mut d = a[j][j];
         for k in 0..j {
-            d -= a[j][k] * a[j][k];
+            ld[k] = a[j][k] * a[k][k];
+            d -= ld[k] * a[j][k];
         }
         if !(d > 0.0) {
             return Err(SimError::SingularMass { pivot: j, value: d });
         }
-        let l = d.sqrt();
-        let r = 1.0 / l;
-        a[j][j] = l;
+        let r = 1.0 / d;
+        a[j][j] = d;
         inv[j] = r;
         for i in (j + 1)..n {
             let mut s = a[i][j];
             for k in 0..j {
-                s -= a[i][k] * a[j][k];
+                s -= a[i][k] * ld[k];
             }
             a[i][j] = s * r;
         }
@@ -293,14 +319,14 @@ pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Res
         for k in 0..i {
             s -= a[i][k] * b[k];
         }
-        b[i] = s * inv[i];
+        b[i] = s;
     }
     for i in (0..n).rev() {
-        let mut s = b[i];
+        let mut s = b[i] * inv[i];
         for k in (i + 1)..n {
             s -= a[k][i] * b[k];
         }
-        b[i] = s * inv[i];
+        b[i] = s;
     }
     Ok(())
 }
