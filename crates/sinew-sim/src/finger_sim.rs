@@ -511,12 +511,12 @@ impl FingerSim {
                 value: v,
             });
         }
-        let s = self.state;
+        let s = &self.state;
         let chain = &md.chain;
         self.kin.update(chain, &s.q[..n], &s.qd[..n]);
 
         // Tendons and conduits.
-        let mut next = s;
+        let mut next = *s;
         let mut out = FingerOutputs::zeroed();
         for k in 0..m {
             let mut e = 0.0;
@@ -544,6 +544,8 @@ impl FingerSim {
         let mut tau_body = [0.0; MAX_BODIES];
         let mut slope = [0.0; MAX_BODIES];
         let qf = self.kin.q_full();
+        // A 1:1 mimic joint repeats its master's rate: reuse tanh(q̇ / ω_f).
+        let mut last_tanh = (f64::NAN, 0.0);
         for (j, b) in chain.body_specs().iter().enumerate() {
             let (master, g) = chain.master_of(j);
             let qdj = g * s.qd[master];
@@ -568,7 +570,13 @@ impl FingerSim {
             t -= b.damping * qdj;
             c += b.damping;
             if b.friction > 0.0 {
-                let th = (qdj / md.friction_speed).tanh();
+                let arg = qdj / md.friction_speed;
+                let th = if arg == last_tanh.0 {
+                    last_tanh.1
+                } else {
+                    arg.tanh()
+                };
+                last_tanh = (arg, th);
                 t -= b.friction * th;
                 c += b.friction / md.friction_speed * (1.0 - th * th);
             }
