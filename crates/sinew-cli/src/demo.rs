@@ -10,7 +10,7 @@ use serde_json::Value;
 
 use crate::simulate::simulate;
 use crate::sweep::SweepArgs;
-use crate::{Context, Subcommand, Units};
+use crate::{Context, FingerArgs, Subcommand, Units};
 
 /// The scenarios the demo runs, in `hands/robonaut2/scenarios/`.
 pub const SCENARIOS: [&str; 3] = ["step-response.toml", "coupling.toml", "torque-ramp.toml"];
@@ -28,12 +28,14 @@ pub struct DemoArgs {
 
 fn sweep_json(hand: &Path) -> anyhow::Result<Value> {
     let args = SweepArgs {
-        hand: hand.display().to_string(),
-        finger: "index".into(),
+        target: FingerArgs {
+            hand: hand.display().to_string(),
+            finger: "index".into(),
+            f_min: Some(2.0),
+            f_max: Some(40.0),
+        },
         torque_range: vec![-50.0, 100.0],
         points: 151,
-        f_min: Some(2.0),
-        f_max: Some(40.0),
         tolerance: None,
     };
     let (mut out, mut err) = (Vec::new(), Vec::new());

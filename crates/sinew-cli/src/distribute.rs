@@ -5,7 +5,7 @@ use anyhow::Context as _;
 use serde_json::json;
 use sinew_core::{Method, TensionDistributor};
 
-use crate::{Context, Subcommand, find_finger, load_hand, num, resolve_bounds};
+use crate::{Context, FingerArgs, Subcommand, find_finger, load_hand, num, resolve_bounds};
 
 /// Which distribution method to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -30,11 +30,9 @@ impl MethodArg {
 /// Arguments of `sinew distribute`.
 #[derive(Debug, clap::Args)]
 pub struct DistributeArgs {
-    /// The hand file.
-    pub hand: String,
-    /// The finger.
-    #[arg(long)]
-    pub finger: String,
+    /// Hand, finger and bounds.
+    #[command(flatten)]
+    pub target: FingerArgs,
     /// Joint torques, comma-separated, one per joint in the finger's order (N·m, or in·lbf
     /// with --units imperial).
     #[arg(
@@ -45,12 +43,6 @@ pub struct DistributeArgs {
         num_args = 1
     )]
     pub torque: Vec<f64>,
-    /// Lower tension bound (default: the finger's).
-    #[arg(long, allow_hyphen_values = true)]
-    pub f_min: Option<f64>,
-    /// Upper tension bound (default: the finger's).
-    #[arg(long, allow_hyphen_values = true)]
-    pub f_max: Option<f64>,
     /// Distribution method.
     #[arg(long, value_enum, default_value_t = MethodArg::Exact)]
     pub method: MethodArg,
@@ -59,8 +51,8 @@ pub struct DistributeArgs {
 impl Subcommand for DistributeArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
         let units = ctx.units;
-        let hand = load_hand(&self.hand)?;
-        let finger = find_finger(&hand, &self.finger)?;
+        let hand = load_hand(&self.target.hand)?;
+        let finger = find_finger(&hand, &self.target.finger)?;
         let n = finger.joints().len();
         if self.torque.len() != n {
             anyhow::bail!(
@@ -76,7 +68,7 @@ impl Subcommand for DistributeArgs {
                 finger.joints()[i]
             );
         }
-        let bounds = resolve_bounds(finger, self.f_min, self.f_max, units)?;
+        let bounds = resolve_bounds(finger, self.target.f_min, self.target.f_max, units)?;
         let dist = TensionDistributor::new(finger.map(), bounds, self.method.method())
             .context("cannot pair the finger with these bounds")?;
         let tau: Vec<f64> = self.torque.iter().map(|&t| units.torque_to_si(t)).collect();

@@ -76,6 +76,22 @@ impl Command {
     }
 }
 
+/// The hand file, finger and optional bound overrides shared by `distribute` and `sweep`.
+#[derive(Debug, clap::Args)]
+pub struct FingerArgs {
+    /// The hand file.
+    pub hand: String,
+    /// The finger.
+    #[arg(long)]
+    pub finger: String,
+    /// Lower tension bound (default: the finger's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub f_min: Option<f64>,
+    /// Upper tension bound (default: the finger's).
+    #[arg(long, allow_hyphen_values = true)]
+    pub f_max: Option<f64>,
+}
+
 /// What a subcommand is given besides its own arguments.
 pub struct Context<'a> {
     /// Standard output.

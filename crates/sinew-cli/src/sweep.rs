@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use serde_json::{Value, json};
 use sinew_core::{Distribution, MAX_JOINTS, Method, TensionDistributor};
 
-use crate::{Context, Subcommand, Units, find_finger, load_hand, num, resolve_bounds};
+use crate::{Context, FingerArgs, Subcommand, Units, find_finger, load_hand, num, resolve_bounds};
 
 /// Largest grid the sweep accepts (points).
 pub const MAX_POINTS: u64 = 10_000_000_000;
@@ -34,11 +34,9 @@ pub fn default_tolerance(bounds: &sinew_core::TensionBounds) -> f64 {
 /// Arguments of `sinew sweep`.
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
-    /// The hand file.
-    pub hand: String,
-    /// The finger.
-    #[arg(long)]
-    pub finger: String,
+    /// Hand, finger and bounds.
+    #[command(flatten)]
+    pub target: FingerArgs,
     /// Torque range LO,HI applied to every joint (N·m, or in·lbf with --units imperial).
     #[arg(
         long,
@@ -51,12 +49,6 @@ pub struct SweepArgs {
     /// Grid points K per joint (K ≥ 2, LO and HI included); the grid has K^n points.
     #[arg(long)]
     pub points: u32,
-    /// Lower tension bound (default: the finger's).
-    #[arg(long, allow_hyphen_values = true)]
-    pub f_min: Option<f64>,
-    /// Upper tension bound (default: the finger's).
-    #[arg(long, allow_hyphen_values = true)]
-    pub f_max: Option<f64>,
     /// Count a tension as out of bounds only beyond this margin (N, or lbf with --units
     /// imperial); default 1e-9 · f_max.
     #[arg(long)]
@@ -299,15 +291,15 @@ fn progress_bar(rows: u64, name: &str) -> ProgressBar {
 impl Subcommand for SweepArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
         let units = ctx.units;
-        let hand = load_hand(&self.hand)?;
-        let finger = find_finger(&hand, &self.finger)?;
+        let hand = load_hand(&self.target.hand)?;
+        let finger = find_finger(&hand, &self.target.finger)?;
         let [lo, hi] = self.torque_range[..] else {
             anyhow::bail!(
                 "--torque-range takes two comma-separated values LO,HI; got {}",
                 self.torque_range.len()
             );
         };
-        let bounds = resolve_bounds(finger, self.f_min, self.f_max, units)?;
+        let bounds = resolve_bounds(finger, self.target.f_min, self.target.f_max, units)?;
         // Grid values in the input units, then converted: a 1 in·lbf step stays exact.
         let grid =
             Grid::new(lo, hi, self.points, finger.joints().len())?.map(|x| units.torque_to_si(x));
