@@ -128,6 +128,9 @@ pub(crate) struct FastBody {
     pub axis: Vector3<f64>,
     pub k: Matrix3<f64>,
     pub k2: Matrix3<f64>,
+    /// The principal moments when the body's inertia tensor is diagonal in its frame (the
+    /// usual URDF case): the base-frame inertia is then Σ_k d_k r_k r_kᵀ.
+    pub inertia_diag: Option<[f64; 3]>,
 }
 
 fn bad(what: String, value: f64, expected: &'static str) -> SimError {
@@ -204,6 +207,7 @@ impl FingerChain {
             axis: Vector3::x(),
             k: Matrix3::zeros(),
             k2: Matrix3::zeros(),
+            inertia_diag: None,
         }; MAX_BODIES];
         for (j, b) in bodies.iter().enumerate() {
             let finite_vec = b.com.iter().all(|v| v.is_finite())
@@ -270,6 +274,9 @@ impl FingerChain {
                 axis: a,
                 k,
                 k2: k * k,
+                inertia_diag: (0..3)
+                    .all(|r| (0..3).all(|c| r == c || b.inertia[(r, c)] == 0.0))
+                    .then(|| [0, 1, 2].map(|d| b.inertia[(d, d)])),
             };
             match b.coupling {
                 Coupling::Actuated(i) => {

@@ -166,31 +166,71 @@ impl ConduitParams {
     /// actuator positive) and returns the tension ratio f_a / f_f = e^{μ_eff Θ}.
     #[inline]
     pub fn step(&self, z: &mut f64, v: f64, dt: f64) -> f64 {
-        if !self.is_active() {
+        ConduitStepper::new(self).step(z, v, dt)
+    }
+}
+
+/// The constants of [`ConduitParams::step`] derived once (no division on the hot path but the
+/// state update's own).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ConduitStepper {
+    active: bool,
+    /// μ_c, or μ_s when μ_c = 0 (pure stiction: the state is scaled by μ_s instead).
+    mu_c: f64,
+    /// μ_s − μ_c, the Stribeck drop (0: none).
+    drop: f64,
+    /// 1 / v_s.
+    inv_stribeck: f64,
+    /// μ_c / s₀: the state update's decay per metre slid, divided by g.
+    mu_c_per_s0: f64,
+    /// μ_c Θ / s₀: μ_eff Θ = this · z.
+    exponent_per_z: f64,
+}
+
+impl ConduitStepper {
+    pub(crate) fn new(p: &ConduitParams) -> Self {
+        let mu_c = if p.coulomb > 0.0 {
+            p.coulomb
+        } else {
+            p.static_friction
+        };
+        Self {
+            active: p.is_active(),
+            mu_c,
+            drop: if p.static_friction > p.coulomb {
+                p.static_friction - p.coulomb
+            } else {
+                0.0
+            },
+            inv_stribeck: 1.0 / p.stribeck_speed,
+            mu_c_per_s0: mu_c / p.presliding,
+            exponent_per_z: mu_c / p.presliding * p.wrap_angle,
+        }
+    }
+
+    /// See [`ConduitParams::step`].
+    #[inline]
+    pub(crate) fn step(&self, z: &mut f64, v: f64, dt: f64) -> f64 {
+        if !self.active {
             *z = 0.0;
             return 1.0;
         }
-        let mu_c = if self.coulomb > 0.0 {
-            self.coulomb
-        } else {
-            // μ_c = 0 < μ_s: scale the state by μ_s instead (pure stiction, no sliding friction).
-            self.static_friction
-        };
-        let g = if self.static_friction > self.coulomb {
-            let r = v / self.stribeck_speed;
-            self.coulomb + (self.static_friction - self.coulomb) * (-r * r).exp()
-        } else {
-            self.coulomb
-        };
-        // z ← (z + h v) / (1 + h |v| / z_ss) with z_ss = σ g / μ_c, written with one division
-        // on the dependency chain: (z + h v) σ g / (σ g + h |v| μ_c).
-        let sg = self.presliding * g;
-        *z = if sg > 0.0 {
-            (*z + dt * v) * sg / (sg + dt * v.abs() * mu_c)
+        let mut g = self.mu_c;
+        if self.drop > 0.0 {
+            let r = v * self.inv_stribeck;
+            let r2 = r * r;
+            // e^{−r²} underflows to exactly 0 beyond r² ≈ 745.1: skip the call there.
+            if r2 < 746.0 {
+                g += self.drop * (-r2).exp();
+            }
+        }
+        // z ← (z + h v) / (1 + h |v| / z_ss) with z_ss = s₀ g / μ_c, written with one division
+        // on the dependency chain: (z + h v) g / (g + h |v| μ_c / s₀).
+        *z = if g > 0.0 {
+            (*z + dt * v) * g / (g + dt * v.abs() * self.mu_c_per_s0)
         } else {
             *z + dt * v
         };
-        let mu_eff = (mu_c / self.presliding) * *z;
-        (mu_eff * self.wrap_angle).exp()
+        (self.exponent_per_z * *z).exp()
     }
 }

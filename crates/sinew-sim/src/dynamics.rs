@@ -38,8 +38,87 @@ pub struct Kinematics {
     /// RNEA scratch: force of each body and its moment about the base origin.
     wrench_force: [Vector3<f64>; MAX_BODIES],
     wrench_moment: [Vector3<f64>; MAX_BODIES],
-    /// Inertia about the centre of mass, base axes.
-    inertia: [Matrix3<f64>; MAX_BODIES],
+    /// Inertia about the centre of mass, base axes (symmetric: six entries).
+    inertia: [Sym3; MAX_BODIES],
+}
+
+/// A symmetric 3 × 3 matrix (an inertia tensor) by its six distinct entries.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Sym3 {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
+}
+
+impl Sym3 {
+    /// R diag(d) Rᵀ = Σ_k d_k r_k r_kᵀ (r_k the columns of R): 27 products instead of 54.
+    #[inline]
+    fn rotated_diagonal(r: &Matrix3<f64>, d: &[f64; 3]) -> Self {
+        let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+        let (s0, s1, s2) = (c0 * d[0], c1 * d[1], c2 * d[2]);
+        let e = |a: usize, b: usize| s0[a] * c0[b] + s1[a] * c1[b] + s2[a] * c2[b];
+        Self {
+            xx: e(0, 0),
+            yy: e(1, 1),
+            zz: e(2, 2),
+            xy: e(0, 1),
+            xz: e(0, 2),
+            yz: e(1, 2),
+        }
+    }
+
+    /// R I Rᵀ for a general symmetric `i` (only the upper triangle of the product is formed).
+    #[inline]
+    fn rotated(r: &Matrix3<f64>, i: &Matrix3<f64>) -> Self {
+        let t = r * i;
+        let e = |a: usize, b: usize| t.row(a).dot(&r.row(b));
+        Self {
+            xx: e(0, 0),
+            yy: e(1, 1),
+            zz: e(2, 2),
+            xy: e(0, 1),
+            xz: e(0, 2),
+            yz: e(1, 2),
+        }
+    }
+
+    /// `self + m (|c|² E − c cᵀ)`: the parallel-axis shift of mass `m` at `c`.
+    #[inline]
+    fn shifted(&self, m: f64, c: &Vector3<f64>) -> Self {
+        let n2 = c.norm_squared();
+        Self {
+            xx: self.xx + m * (n2 - c.x * c.x),
+            yy: self.yy + m * (n2 - c.y * c.y),
+            zz: self.zz + m * (n2 - c.z * c.z),
+            xy: self.xy - m * (c.x * c.y),
+            xz: self.xz - m * (c.x * c.z),
+            yz: self.yz - m * (c.y * c.z),
+        }
+    }
+
+    #[inline]
+    fn add(&self, o: &Self) -> Self {
+        Self {
+            xx: self.xx + o.xx,
+            yy: self.yy + o.yy,
+            zz: self.zz + o.zz,
+            xy: self.xy + o.xy,
+            xz: self.xz + o.xz,
+            yz: self.yz + o.yz,
+        }
+    }
+
+    #[inline]
+    fn mul(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(
+            self.xx * v.x + self.xy * v.y + self.xz * v.z,
+            self.xy * v.x + self.yy * v.y + self.yz * v.z,
+            self.xz * v.x + self.yz * v.y + self.zz * v.z,
+        )
+    }
 }
 
 impl Default for Kinematics {
@@ -62,7 +141,7 @@ impl Kinematics {
             axis_moment: [Vector3::zeros(); MAX_BODIES],
             wrench_force: [Vector3::zeros(); MAX_BODIES],
             wrench_moment: [Vector3::zeros(); MAX_BODIES],
-            inertia: [Matrix3::zeros(); MAX_BODIES],
+            inertia: [Sym3::default(); MAX_BODIES],
         }
     }
 
@@ -107,7 +186,10 @@ impl Kinematics {
             self.axis[i] = z;
             self.axis_moment[i] = z.cross(&p);
             self.com[i] = p + r * b.com;
-            self.inertia[i] = r * b.inertia * r.transpose();
+            self.inertia[i] = match &f.inertia_diag {
+                Some(d) => Sym3::rotated_diagonal(&r, d),
+                None => Sym3::rotated(&r, &b.inertia),
+            };
             r_prev = r;
             p_prev = p;
         }
@@ -143,20 +225,20 @@ impl Kinematics {
         // Composite bodies i..nb: mass, first moment, inertia about the base origin.
         let mut mc = 0.0;
         let mut first = Vector3::zeros();
-        let mut inertia_o = Matrix3::zeros();
+        let mut inertia_o = Sym3::default();
         for i in (0..nb).rev() {
             let b = &chain.body_specs()[i];
             let c = self.com[i];
             mc += b.mass;
             first += b.mass * c;
-            inertia_o += self.inertia[i] + b.mass * parallel(&c);
+            inertia_o = inertia_o.add(&self.inertia[i].shifted(b.mass, &c));
             // Spatial force of the composite moving with unit rate about joint i, in the base
             // origin: f = m_c z × (c_c − p) = z × first − m_c (z × p) and the moment
             // I_c z + c_c × f = I_O z − first × (z × p) (parallel-axis theorem; no division).
             let zi = self.axis[i];
             let zp = self.axis_moment[i];
             let force = zi.cross(&first) - mc * zp;
-            let u = inertia_o * zi - first.cross(&zp);
+            let u = inertia_o.mul(&zi) - first.cross(&zp);
             // About p_j the moment is u − p_j × f, so z_j·(u − p_j × f) = z_j·u − (z_j × p_j)·f.
             let (mi, gi) = chain.master_of(i);
             for j in 0..=i {
@@ -198,7 +280,7 @@ impl Kinematics {
             let rc = c - p;
             let a_c = a_p + al.cross(&rc) + w.cross(&w.cross(&rc));
             let force = b.mass * a_c;
-            let moment = self.inertia[i] * al + w.cross(&(self.inertia[i] * w));
+            let moment = self.inertia[i].mul(&al) + w.cross(&self.inertia[i].mul(&w));
             // Body wrench about the base origin.
             self.wrench_force[i] = force;
             self.wrench_moment[i] = moment + c.cross(&force);
@@ -230,7 +312,7 @@ impl Kinematics {
             let v_p = v_prev + w_prev.cross(&(p - p_prev));
             let w = w_prev + self.axis[i] * self.qd_full[i];
             let v_c = v_p + w.cross(&(self.com[i] - p));
-            e += 0.5 * b.mass * v_c.norm_squared() + 0.5 * w.dot(&(self.inertia[i] * w));
+            e += 0.5 * b.mass * v_c.norm_squared() + 0.5 * w.dot(&self.inertia[i].mul(&w));
             w_prev = w;
             v_prev = v_p;
             p_prev = p;
@@ -277,24 +359,33 @@ fn planar_rotation(
     }
 }
 
-/// m·(|c|² E − c cᵀ) without the mass: the parallel-axis term.
-#[inline]
-fn parallel(c: &Vector3<f64>) -> Matrix3<f64> {
-    c.norm_squared() * Matrix3::identity() - c * c.transpose()
-}
-
 /// Solves A x = b in place for the leading n × n block of a symmetric positive-definite `a`
 /// (square-root-free Cholesky, A = L D Lᵀ with unit lower-triangular L: L overwrites the
 /// strict lower triangle, D the diagonal; `b` becomes x). A pivot D_j ≤ 0 (the Cholesky
 /// pivot L_jj²) is [`SimError::SingularMass`]. No allocation.
 pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Result<(), SimError> {
-    // Lets the compiler drop the bounds checks of the loops below.
-    let n = n.min(MAX_ACTUATED);
+    // One fully unrolled body per size: the loops below have constant bounds.
+    match n {
+        0 => Ok(()),
+        1 => ldlt_solve::<1>(a, b),
+        2 => ldlt_solve::<2>(a, b),
+        3 => ldlt_solve::<3>(a, b),
+        4 => ldlt_solve::<4>(a, b),
+        5 => ldlt_solve::<5>(a, b),
+        6 => ldlt_solve::<6>(a, b),
+        7 => ldlt_solve::<7>(a, b),
+        _ => ldlt_solve::<MAX_ACTUATED>(a, b),
+    }
+}
+
+/// [`cholesky_solve`] for the leading `N` × `N` block.
+#[inline]
+fn ldlt_solve<const N: usize>(a: &mut JointMatrix, b: &mut JointVector) -> Result<(), SimError> {
     // Reciprocal pivots: one division per column.
-    let mut inv = [0.0; MAX_ACTUATED];
+    let mut inv = [0.0; N];
     // Row j of L times D, for the updates of the rows below.
-    let mut ld = [0.0; MAX_ACTUATED];
-    for j in 0..n {
+    let mut ld = [0.0; N];
+    for j in 0..N {
         let mut d = a[j][j];
         for k in 0..j {
             ld[k] = a[j][k] * a[k][k];
@@ -306,7 +397,7 @@ pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Res
         let r = 1.0 / d;
         a[j][j] = d;
         inv[j] = r;
-        for i in (j + 1)..n {
+        for i in (j + 1)..N {
             let mut s = a[i][j];
             for k in 0..j {
                 s -= a[i][k] * ld[k];
@@ -314,16 +405,16 @@ pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Res
             a[i][j] = s * r;
         }
     }
-    for i in 0..n {
+    for i in 0..N {
         let mut s = b[i];
         for k in 0..i {
             s -= a[i][k] * b[k];
         }
         b[i] = s;
     }
-    for i in (0..n).rev() {
+    for i in (0..N).rev() {
         let mut s = b[i] * inv[i];
-        for k in (i + 1)..n {
+        for k in (i + 1)..N {
             s -= a[k][i] * b[k];
         }
         b[i] = s;

@@ -30,7 +30,7 @@ use sinew_core::{MAX_TENDONS, TendonMap};
 use crate::SimError;
 use crate::actuator::ActuatorParams;
 use crate::chain::{FingerChain, MAX_ACTUATED, MAX_BODIES};
-use crate::conduit::ConduitParams;
+use crate::conduit::{ConduitParams, ConduitStepper};
 use crate::contact::{HardStop, StopParams, StopSide};
 use crate::dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
 use crate::step_bound::{self, BoundInputs, StepBound};
@@ -96,9 +96,12 @@ pub struct FingerModel {
     radii: [[f64; MAX_TENDONS]; MAX_ACTUATED],
     tendons: [TendonParams; MAX_TENDONS],
     conduits: [ConduitParams; MAX_TENDONS],
+    /// The conduits' step constants, derived once.
+    conduit_steppers: [ConduitStepper; MAX_TENDONS],
     actuators: [ActuatorParams; MAX_TENDONS],
     limit_stops: StopParams,
-    friction_speed: f64,
+    /// 1 / ω_f.
+    inv_friction_speed: f64,
     hard_stops: [HardStop; MAX_HARD_STOPS],
     hard_stop_count: usize,
     bound: StepBound,
@@ -203,10 +206,11 @@ impl FingerModel {
             m,
             radii,
             tendons,
+            conduit_steppers: conduits.map(|c| ConduitStepper::new(&c)),
             conduits,
             actuators,
             limit_stops: params.limit_stops,
-            friction_speed: params.friction_speed,
+            inv_friction_speed: 1.0 / params.friction_speed,
             hard_stops,
             hard_stop_count: params.hard_stops.len(),
             bound,
@@ -339,6 +343,11 @@ pub struct FingerSim {
     time: f64,
     /// External joint torques (disturbances), N·m, added to the tendon torques each step.
     external: JointVector,
+    /// The step the drive reciprocals below were computed for (NaN: none yet).
+    drive_dt: f64,
+    /// Per tendon, 1 / (m_a + h (b_a + k_d)) (force unsaturated) and 1 / (m_a + h b_a)
+    /// (saturated): the drive's implicit velocity update without a division.
+    drive_inv: [[f64; 2]; MAX_TENDONS],
 }
 
 impl FingerSim {
@@ -390,6 +399,8 @@ impl FingerSim {
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
             time: 0.0,
             external: [0.0; MAX_ACTUATED],
+            drive_dt: f64::NAN,
+            drive_inv: [[0.0; 2]; MAX_TENDONS],
         })
     }
 
@@ -495,8 +506,17 @@ impl FingerSim {
     /// tendon, m). Never allocates and never panics; on a non-finite command or state it returns
     /// [`SimError::NonFinite`] and leaves the state as it was.
     pub fn step(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
+        self.model.check_step(dt)?;
+        if dt != self.drive_dt {
+            for (inv, p) in self.drive_inv.iter_mut().zip(&self.model.actuators) {
+                *inv = [
+                    1.0 / (p.mass + dt * (p.viscous + p.kd())),
+                    1.0 / (p.mass + dt * p.viscous),
+                ];
+            }
+            self.drive_dt = dt;
+        }
         let md = &self.model;
-        md.check_step(dt)?;
         let (n, m) = (md.n, md.m);
         if x_d.len() != m {
             return Err(SimError::WrongLength {
@@ -525,7 +545,7 @@ impl FingerSim {
                 e += md.radii[i][k] * s.q[i];
                 ed += md.radii[i][k] * s.qd[i];
             }
-            let ratio = md.conduits[k].step(&mut next.z[k], 0.5 * (s.xd[k] + ed), dt);
+            let ratio = md.conduit_steppers[k].step(&mut next.z[k], 0.5 * (s.xd[k] + ed), dt);
             let ff = md.tendons[k].tension(s.x[k] - e, s.xd[k] - ed);
             out.tension_finger[k] = ff;
             out.tension_actuator[k] = ratio * ff;
@@ -570,7 +590,7 @@ impl FingerSim {
             t -= b.damping * qdj;
             c += b.damping;
             if b.friction > 0.0 {
-                let arg = qdj / md.friction_speed;
+                let arg = qdj * md.inv_friction_speed;
                 let th = if arg == last_tanh.0 {
                     last_tanh.1
                 } else {
@@ -578,7 +598,7 @@ impl FingerSim {
                 };
                 last_tanh = (arg, th);
                 t -= b.friction * th;
-                c += b.friction / md.friction_speed * (1.0 - th * th);
+                c += b.friction * md.inv_friction_speed * (1.0 - th * th);
             }
             tau_body[j] = t;
             slope[j] = c;
@@ -609,8 +629,9 @@ impl FingerSim {
             let p = &md.actuators[k];
             let (f, dfdv) = p.motor_force(x_d[k], s.x[k], s.xd[k]);
             out.motor_force[k] = f;
-            let acc = (f - out.tension_actuator[k] - p.viscous * s.xd[k])
-                / (p.mass + dt * (p.viscous - dfdv));
+            // (f − f_a − b ẋ) / (m + h (b − ∂F/∂v)), ∂F/∂v = −k_d or 0.
+            let inv = self.drive_inv[k][usize::from(dfdv == 0.0)];
+            let acc = (f - out.tension_actuator[k] - p.viscous * s.xd[k]) * inv;
             next.xd[k] = s.xd[k] + dt * acc;
             next.x[k] = s.x[k] + dt * next.xd[k];
         }
