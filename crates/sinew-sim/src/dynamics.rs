@@ -219,8 +219,9 @@ impl Kinematics {
     pub fn mass_matrix(&self, chain: &FingerChain, m: &mut JointMatrix) {
         let nb = self.nb;
         let n = chain.joints();
+        // Whole rows of constant size: stores, not a memset call per row.
         for row in m.iter_mut().take(n) {
-            row[..n].fill(0.0);
+            *row = [0.0; MAX_ACTUATED];
         }
         // Composite bodies i..nb: mass, first moment, inertia about the base origin.
         let mut mc = 0.0;

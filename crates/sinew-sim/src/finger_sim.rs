@@ -94,6 +94,8 @@ pub struct FingerModel {
     n: usize,
     m: usize,
     radii: [[f64; MAX_TENDONS]; MAX_ACTUATED],
+    /// W, the internal-tension row of eq. 2 (a copy of the map's, inline).
+    internal_row: TendonVector,
     tendons: [TendonParams; MAX_TENDONS],
     conduits: [ConduitParams; MAX_TENDONS],
     /// The conduits' step constants, derived once.
@@ -199,12 +201,15 @@ impl FingerModel {
             limit_stops: &params.limit_stops,
             hard_stops: &params.hard_stops,
         })?;
+        let mut internal_row = [0.0; MAX_TENDONS];
+        internal_row[..m].copy_from_slice(map.internal_row());
         Ok(Self {
             chain,
             map,
             n,
             m,
             radii,
+            internal_row,
             tendons,
             conduit_steppers: conduits.map(|c| ConduitStepper::new(&c)),
             conduits,
@@ -348,6 +353,8 @@ pub struct FingerSim {
     /// Per tendon, 1 / (m_a + h (b_a + k_d)) (force unsaturated) and 1 / (m_a + h b_a)
     /// (saturated): the drive's implicit velocity update without a division.
     drive_inv: [[f64; 2]; MAX_TENDONS],
+    /// Scratch for M + h D and its factor.
+    mass: JointMatrix,
 }
 
 impl FingerSim {
@@ -401,6 +408,7 @@ impl FingerSim {
             external: [0.0; MAX_ACTUATED],
             drive_dt: f64::NAN,
             drive_inv: [[0.0; 2]; MAX_TENDONS],
+            mass: [[0.0; MAX_ACTUATED]; MAX_ACTUATED],
         })
     }
 
@@ -504,7 +512,8 @@ impl FingerSim {
 
     /// Advances the finger by `dt` seconds with the drives commanded to `x_d` (one entry per
     /// tendon, m). Never allocates and never panics; on a non-finite command or state it returns
-    /// [`SimError::NonFinite`] and leaves the state as it was.
+    /// [`SimError::NonFinite`] (on a singular mass matrix [`SimError::SingularMass`]) and leaves
+    /// the state and the time as they were (the outputs then describe the failed attempt).
     pub fn step(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
         self.model.check_step(dt)?;
         if dt != self.drive_dt {
@@ -516,8 +525,7 @@ impl FingerSim {
             }
             self.drive_dt = dt;
         }
-        let md = &self.model;
-        let (n, m) = (md.n, md.m);
+        let m = self.model.m;
         if x_d.len() != m {
             return Err(SimError::WrongLength {
                 what: "commanded actuator positions",
@@ -531,13 +539,32 @@ impl FingerSim {
                 value: v,
             });
         }
-        let s = &self.state;
+        // The start-of-step state; the step writes the new one in place and puts this back
+        // if it fails.
+        let start = self.state;
+        match self.advance(dt, x_d, &start) {
+            Ok(()) => {
+                self.time += dt;
+                Ok(())
+            }
+            Err(e) => {
+                self.state = start;
+                Err(e)
+            }
+        }
+    }
+
+    /// The body of [`FingerSim::step`]: reads `s`, writes `self.state` and `self.out`.
+    #[inline]
+    fn advance(&mut self, dt: f64, x_d: &[f64], s: &FingerState) -> Result<(), SimError> {
+        let md = &self.model;
+        let (n, m) = (md.n, md.m);
         let chain = &md.chain;
+        let next = &mut self.state;
+        let out = &mut self.out;
         self.kin.update(chain, &s.q[..n], &s.qd[..n]);
 
         // Tendons and conduits.
-        let mut next = *s;
-        let mut out = FingerOutputs::zeroed();
         for k in 0..m {
             let mut e = 0.0;
             let mut ed = 0.0;
@@ -551,7 +578,7 @@ impl FingerSim {
             out.tension_actuator[k] = ratio * ff;
             out.command[k] = x_d[k];
         }
-        let w = md.map.internal_row();
+        let w = &md.internal_row;
         out.internal_tension = (0..m).map(|k| w[k] * out.tension_finger[k]).sum();
         let mut rhs: JointVector = [0.0; MAX_ACTUATED];
         for i in 0..n {
@@ -572,6 +599,7 @@ impl FingerSim {
             let q = qf[j];
             let mut t = 0.0;
             let mut c = 0.0;
+            out.limit_torque[j] = 0.0;
             if let Some((lo, hi)) = b.limits {
                 let (t1, c1) = md.limit_stops.torque(StopSide::Lower, lo, q, qdj);
                 let (t2, c2) = md.limit_stops.torque(StopSide::Upper, hi, q, qdj);
@@ -579,6 +607,7 @@ impl FingerSim {
                 t += t1 + t2;
                 c += c1 + c2;
             }
+            out.contact_torque[j] = 0.0;
             for hs in &md.hard_stops[..md.hard_stop_count] {
                 if hs.body == j {
                     let (t1, c1) = hs.params.torque(hs.side, hs.position, q, qdj);
@@ -607,8 +636,8 @@ impl FingerSim {
         chain.project(&tau_body, &mut tau_extra);
 
         // Joint dynamics: (M + dt D) q̈ = τ − h.
-        let mut a: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
-        self.kin.mass_matrix(chain, &mut a);
+        let a = &mut self.mass;
+        self.kin.mass_matrix(chain, a);
         let mut h: JointVector = [0.0; MAX_ACTUATED];
         self.kin.bias(chain, &self.gravity, &mut h);
         for j in 0..chain.bodies() {
@@ -618,7 +647,7 @@ impl FingerSim {
         for i in 0..n {
             rhs[i] += tau_extra[i] + self.external[i] - h[i];
         }
-        cholesky_solve(&mut a, n, &mut rhs)?;
+        cholesky_solve(a, n, &mut rhs)?;
         for i in 0..n {
             next.qd[i] = s.qd[i] + dt * rhs[i];
             next.q[i] = s.q[i] + dt * next.qd[i];
@@ -636,11 +665,7 @@ impl FingerSim {
             next.x[k] = s.x[k] + dt * next.xd[k];
         }
 
-        check_finite_used(&next, n, m)?;
-        self.state = next;
-        self.out = out;
-        self.time += dt;
-        Ok(())
+        check_finite_used(next, n, m)
     }
 }
 
