@@ -17,8 +17,6 @@ use sinew_core::fixtures::r2_index;
 use sinew_core::units::lbf_to_newtons;
 use sinew_core::{Distribution, MAX_TENDONS, Method, TendonMap, TensionBounds};
 
-/// The reference hand, compiled in so that the report does not depend on the working
-/// directory.
 /// The scenario timed by `sim_realtime_factor`: both fingers of the reference hand.
 const SIM_SCENARIO: &str = r#"
 hand = "hand.urdf"
@@ -46,6 +44,11 @@ stiffness_nm_per_rad = [1.942066, 1.294711, 1.294711]
 controller = "joint_space"
 "#;
 
+/// Timed runs of [`SIM_SCENARIO`] (after one warm-up); the median is reported.
+const SIM_TIMED_RUNS: usize = 5;
+
+/// The reference hand, compiled in so that the report does not depend on the working
+/// directory.
 const REFERENCE_HAND: &str = include_str!("../../hands/robonaut2/hand.urdf");
 
 /// A stiffness controller (Table I's K) with `law` for `map` within `bounds`.
@@ -283,20 +286,28 @@ fn main() {
         sinew_sim::scenario::Scenario::from_str(SIM_SCENARIO, "sim-bench", &base, "sim-bench");
     match sim {
         Ok(sim) => {
-            let mut factors: Vec<f64> = (0..3)
-                .filter_map(|_| {
-                    let t = Instant::now();
-                    let trace = sinew_sim::run::run(&sim, 0, &mut |_| {}).ok()?;
-                    black_box(&trace);
-                    Some(sim.duration_s / t.elapsed().as_secs_f64())
-                })
-                .collect();
+            // One warm-up run, then timed runs that record into the previous run's buffers
+            // (a real-time loop keeps its logs preallocated; fresh pages would time the
+            // kernel's page faults instead of the simulation).
+            let mut trace = sinew_sim::run::run(&sim, 0, &mut |_| {}).ok();
+            let mut factors = Vec::new();
+            for _ in 0..SIM_TIMED_RUNS {
+                let t = Instant::now();
+                trace = sinew_sim::run::run_reusing(&sim, 0, trace.take(), &mut |_| {}).ok();
+                black_box(&trace);
+                if trace.is_some() {
+                    factors.push(sim.duration_s / t.elapsed().as_secs_f64());
+                }
+            }
             factors.sort_by(f64::total_cmp);
             let factor = factors.get(factors.len() / 2).copied().unwrap_or(f64::NAN);
+            let best = factors.last().copied().unwrap_or(f64::NAN);
             results.insert(
                 "sim_realtime_factor".into(),
                 json!({
                     "factor": factor,
+                    "factor_best": best,
+                    "timed_runs": factors.len(),
                     "fingers": sim.fingers.len(),
                     "simulated_s": sim.duration_s,
                     "physics_rate_hz": sim.physics_rate_hz,

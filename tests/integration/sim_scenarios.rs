@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use sinew_core::units::{inch_lbf_to_newton_metres, lbf_to_newtons};
 use sinew_sim::report::summary;
-use sinew_sim::run::{RunTrace, run};
+use sinew_sim::run::{RunTrace, run, run_reusing};
 use sinew_sim::scenario::{ControllerKind, Mode, Scenario};
 
 use crate::alloc_counter::count;
@@ -283,6 +283,38 @@ fn the_closed_loop_does_not_allocate_per_tick() {
     assert_eq!(
         short, long,
         "allocations grew with the number of ticks: {short} vs {long}"
+    );
+}
+
+#[test]
+fn a_run_reusing_an_earlier_trace_records_the_same_samples() {
+    let mut s = scenario("coupling.toml");
+    s.runs.truncate(1);
+    s.duration_s = 0.3;
+    let fresh = run(&s, 0, &mut |_| {}).unwrap();
+    // A longer earlier trace: its buffers are reused, its samples must not leak through.
+    let mut longer = s.clone();
+    longer.duration_s = 0.6;
+    let previous = run(&longer, 0, &mut |_| {}).unwrap();
+    let capacity = previous.fingers[0].samples.capacity();
+    let reused = run_reusing(&s, 0, Some(previous), &mut |_| {}).unwrap();
+    assert_eq!(reused.fingers.len(), fresh.fingers.len());
+    for (a, b) in reused.fingers.iter().zip(&fresh.fingers) {
+        assert_eq!(a.samples.len(), b.samples.len());
+        assert!(a.samples == b.samples, "finger {}: samples differ", a.name);
+    }
+    assert_eq!(
+        reused.fingers[0].samples.capacity(),
+        capacity,
+        "buffer not reused"
+    );
+    // Reusing allocates no more than a fresh run (which allocates nothing per tick).
+    let earlier = Some(fresh.clone());
+    let (_, allocations) = count(|| run_reusing(&s, 0, earlier, &mut |_| {}).unwrap());
+    let (_, fresh_allocations) = count(|| run(&s, 0, &mut |_| {}).unwrap());
+    assert!(
+        allocations <= fresh_allocations,
+        "reusing allocated more ({allocations}) than a fresh run ({fresh_allocations})"
     );
 }
 

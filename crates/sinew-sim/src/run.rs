@@ -140,6 +140,22 @@ pub fn run(
     index: usize,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunTrace, RunError> {
+    run_reusing(scenario, index, None, progress)
+}
+
+/// [`run`], recording into the sample buffers of `previous` (an earlier trace, e.g. of the
+/// same scenario) instead of fresh ones: repeated runs then touch no new memory while they
+/// record, as a real-time loop with preallocated logs would. The returned trace holds only
+/// this run's samples.
+pub fn run_reusing(
+    scenario: &Scenario,
+    index: usize,
+    previous: Option<RunTrace>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunTrace, RunError> {
+    let mut spare: Vec<Vec<Sample>> = previous
+        .map(|p| p.fingers.into_iter().map(|f| f.samples).collect())
+        .unwrap_or_default();
     let spec = &scenario.runs[index];
     let dt = 1.0 / scenario.physics_rate_hz;
     let substeps = (scenario.physics_rate_hz / scenario.control_rate_hz).round() as usize;
@@ -261,7 +277,15 @@ pub fn run(
             mode: fs.mode,
             f_min: fs.bounds.f_min(),
             f_max: fs.bounds.f_max(),
-            samples: Vec::with_capacity(ticks),
+            samples: match spare.get_mut(fi) {
+                Some(buffer) => {
+                    let mut samples = std::mem::take(buffer);
+                    samples.clear();
+                    samples.reserve(ticks);
+                    samples
+                }
+                None => Vec::with_capacity(ticks),
+            },
         });
     }
 
