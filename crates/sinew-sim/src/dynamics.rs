@@ -147,7 +147,7 @@ impl Kinematics {
 
     /// Forward kinematics for actuated positions `q` and velocities `qd` (n entries each).
     pub fn update(&mut self, chain: &FingerChain, q: &[f64], qd: &[f64]) {
-        let nb = chain.bodies();
+        let nb = chain.bodies().min(MAX_BODIES);
         self.nb = nb;
         chain.expand(q, true, &mut self.q_full);
         chain.expand(qd, false, &mut self.qd_full);
@@ -217,7 +217,7 @@ impl Kinematics {
 
     /// The joint-space mass matrix M(q) = Gᵀ M_full G (CRBA), leading n × n block of `m`.
     pub fn mass_matrix(&self, chain: &FingerChain, m: &mut JointMatrix) {
-        let nb = self.nb;
+        let nb = self.nb.min(MAX_BODIES);
         let n = chain.joints();
         // Whole rows of constant size: stores, not a memset call per row.
         for row in m.iter_mut().take(n) {
@@ -265,7 +265,7 @@ impl Kinematics {
 
     /// RNEA over all bodies with q̈_full = 0; torques per body joint.
     fn rnea(&mut self, chain: &FingerChain, gravity: &Vector3<f64>, tau: &mut [f64; MAX_BODIES]) {
-        let nb = self.nb;
+        let nb = self.nb.min(MAX_BODIES);
         let mut w_prev = Vector3::zeros();
         let mut al_prev = Vector3::zeros();
         let mut a_prev = -gravity;

@@ -515,8 +515,9 @@ impl FingerSim {
     /// [`SimError::NonFinite`] (on a singular mass matrix [`SimError::SingularMass`]) and leaves
     /// the state and the time as they were (the outputs then describe the failed attempt).
     pub fn step(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
-        self.model.check_step(dt)?;
+        // `drive_dt` is the last step that passed the check: repeated steps skip it.
         if dt != self.drive_dt {
+            self.model.check_step(dt)?;
             for (inv, p) in self.drive_inv.iter_mut().zip(&self.model.actuators) {
                 *inv = [
                     1.0 / (p.mass + dt * (p.viscous + p.kd())),
@@ -558,7 +559,8 @@ impl FingerSim {
     #[inline]
     fn advance(&mut self, dt: f64, x_d: &[f64], s: &FingerState) -> Result<(), SimError> {
         let md = &self.model;
-        let (n, m) = (md.n, md.m);
+        // The bounds, made visibly ≤ the array sizes, let the compiler drop the index checks.
+        let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
         let chain = &md.chain;
         let next = &mut self.state;
         let out = &mut self.out;
