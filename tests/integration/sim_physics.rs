@@ -41,48 +41,7 @@ fn two_link(m1: f64, m2: f64, l1: f64, lc1: f64, lc2: f64, i1: f64, i2: f64) -> 
 /// An R2-like index finger: yaw (z), proximal and medial pitch (y), distal pitch mimicking the
 /// medial joint 1:1, masses and lengths of a human-scale finger.
 fn r2_like_chain(mimic_ratio: f64) -> FingerChain {
-    let mut bodies = vec![
-        BodySpec::simple(
-            "yaw",
-            Coupling::Actuated(0),
-            [0.09, 0.02, 0.0],
-            [0.0, 0.0, 1.0],
-            0.005,
-            [0.0; 3],
-            [1.6e-7, 1.2e-7, 1.2e-7],
-        ),
-        BodySpec::simple(
-            "proximal",
-            Coupling::Actuated(1),
-            [0.0; 3],
-            [0.0, 1.0, 0.0],
-            0.020,
-            [0.0225, 0.0, 0.0],
-            [8.1e-7, 3.78e-6, 3.78e-6],
-        ),
-        BodySpec::simple(
-            "medial",
-            Coupling::Actuated(2),
-            [0.045, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            0.010,
-            [0.0125, 0.0, 0.0],
-            [3.2e-7, 6.8e-7, 6.8e-7],
-        ),
-        BodySpec::simple(
-            "distal",
-            Coupling::Mimic {
-                master: 2,
-                multiplier: mimic_ratio,
-                offset: 0.0,
-            },
-            [0.025, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            0.006,
-            [0.010, 0.0, 0.0],
-            [1.47e-7, 2.7e-7, 2.7e-7],
-        ),
-    ];
+    let mut bodies = sinew_sim::fixtures::r2_like_index_bodies(mimic_ratio);
     // Tilt the medial axis a little so that the test covers a non-planar chain.
     bodies[2].axis = sinew_sim::nalgebra::Unit::new_normalize(Vector3::new(0.1, 1.0, 0.05));
     FingerChain::new(bodies).expect("valid R2-like chain")

@@ -7,53 +7,12 @@
 use std::time::Instant;
 
 use sinew_sim::{
-    BodySpec, ConduitParams, Coupling, FingerChain, FingerModel, FingerParams, FingerSim, HandSim,
-    HardStop, StopParams, StopSide, TendonParams, TendonVector,
+    ConduitParams, FingerChain, FingerModel, FingerParams, FingerSim, HandSim, HardStop,
+    StopParams, StopSide, TendonParams, TendonVector,
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut bodies = vec![
-        BodySpec::simple(
-            "yaw",
-            Coupling::Actuated(0),
-            [0.09, 0.02, 0.0],
-            [0.0, 0.0, 1.0],
-            0.005,
-            [0.0; 3],
-            [1.6e-7, 1.2e-7, 1.2e-7],
-        ),
-        BodySpec::simple(
-            "proximal",
-            Coupling::Actuated(1),
-            [0.0; 3],
-            [0.0, 1.0, 0.0],
-            0.020,
-            [0.0225, 0.0, 0.0],
-            [8.1e-7, 3.78e-6, 3.78e-6],
-        ),
-        BodySpec::simple(
-            "medial",
-            Coupling::Actuated(2),
-            [0.045, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            0.010,
-            [0.0125, 0.0, 0.0],
-            [3.2e-7, 6.8e-7, 6.8e-7],
-        ),
-        BodySpec::simple(
-            "distal",
-            Coupling::Mimic {
-                master: 2,
-                multiplier: 1.0,
-                offset: 0.0,
-            },
-            [0.025, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            0.006,
-            [0.010, 0.0, 0.0],
-            [1.47e-7, 2.7e-7, 2.7e-7],
-        ),
-    ];
+    let mut bodies = sinew_sim::fixtures::r2_like_index_bodies(1.0);
     let limits = [(-0.35, 0.35), (-0.1, 1.6), (0.0, 1.6), (0.0, 1.6)];
     for (b, l) in bodies.iter_mut().zip(limits) {
         b.limits = Some(l);

@@ -59,22 +59,19 @@ impl Sym3 {
     fn rotated_diagonal(r: &Matrix3<f64>, d: &[f64; 3]) -> Self {
         let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
         let (s0, s1, s2) = (c0 * d[0], c1 * d[1], c2 * d[2]);
-        let e = |a: usize, b: usize| s0[a] * c0[b] + s1[a] * c1[b] + s2[a] * c2[b];
-        Self {
-            xx: e(0, 0),
-            yy: e(1, 1),
-            zz: e(2, 2),
-            xy: e(0, 1),
-            xz: e(0, 2),
-            yz: e(1, 2),
-        }
+        Self::from_entries(|a, b| s0[a] * c0[b] + s1[a] * c1[b] + s2[a] * c2[b])
     }
 
     /// R I Rᵀ for a general symmetric `i` (only the upper triangle of the product is formed).
     #[inline]
     fn rotated(r: &Matrix3<f64>, i: &Matrix3<f64>) -> Self {
         let t = r * i;
-        let e = |a: usize, b: usize| t.row(a).dot(&r.row(b));
+        Self::from_entries(|a, b| t.row(a).dot(&r.row(b)))
+    }
+
+    /// The symmetric matrix whose upper-triangle entry (a, b) is `e(a, b)`.
+    #[inline(always)]
+    fn from_entries(e: impl Fn(usize, usize) -> f64) -> Self {
         Self {
             xx: e(0, 0),
             yy: e(1, 1),

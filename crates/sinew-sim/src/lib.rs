@@ -12,6 +12,7 @@
 //! * [`TendonParams`], [`ConduitParams`], [`ActuatorParams`], [`StopParams`] / [`HardStop`].
 //! * [`FingerModel`] + [`FingerSim`] (`finger_sim`) — one finger; [`HandSim`] — several.
 //! * [`Sensors`] — readings with noise, bias and quantisation from a seeded [`Rng`].
+//! * [`fixtures`] — an R2-like index-finger chain built by hand, for examples and tests.
 //!
 //! All quantities are SI. Every value the paper does not give is an assumption with a
 //! documented default (`docs/simulation.md`). The model equations are in that document and
@@ -48,6 +49,7 @@ pub mod contact;
 pub mod dynamics;
 mod error;
 pub mod finger_sim;
+pub mod fixtures;
 pub mod hand_sim;
 pub mod metrics;
 pub mod report;
