@@ -44,6 +44,11 @@ stiffness_nm_per_rad = [1.942066, 1.294711, 1.294711]
 controller = "joint_space"
 "#;
 
+/// Points of the grid solved by the LP reference per pass.
+const LP_POINTS: usize = 1_000;
+/// How often the exact distribution sweeps those points per pass, beside one LP pass.
+const EXACT_REPEATS: usize = 20;
+
 /// Timed runs of [`SIM_SCENARIO`] (after one warm-up); the median is reported.
 const SIM_TIMED_RUNS: usize = 5;
 
@@ -85,15 +90,24 @@ fn resting_measurement() -> Measurement {
 /// Runs every case's pass in turn, `passes` rounds (after one warm-up round), so that slow
 /// phases of a noisy machine hit all cases alike; returns each case's median ns per call.
 fn interleaved_medians(passes: usize, calls: usize, cases: &mut [&mut dyn FnMut()]) -> Vec<f64> {
+    interleaved_medians_counted(passes, &vec![calls; cases.len()], cases)
+}
+
+/// [`interleaved_medians`] with its own number of calls per pass for each case.
+fn interleaved_medians_counted(
+    passes: usize,
+    calls: &[usize],
+    cases: &mut [&mut dyn FnMut()],
+) -> Vec<f64> {
     for case in cases.iter_mut() {
         case();
     }
     let mut samples = vec![Vec::with_capacity(passes); cases.len()];
     for _ in 0..passes {
-        for (case, out) in cases.iter_mut().zip(&mut samples) {
+        for ((case, out), &n) in cases.iter_mut().zip(&mut samples).zip(calls) {
             let t = Instant::now();
             case();
-            out.push(t.elapsed().as_nanos() as f64 / calls as f64);
+            out.push(t.elapsed().as_nanos() as f64 / n as f64);
         }
     }
     samples
@@ -103,11 +117,6 @@ fn interleaved_medians(passes: usize, calls: usize, cases: &mut [&mut dyn FnMut(
             v[v.len() / 2]
         })
         .collect()
-}
-
-/// Median of per-pass ns/call over `passes` passes of `calls` calls each.
-fn median_ns(passes: usize, calls: usize, mut pass: impl FnMut()) -> f64 {
-    interleaved_medians(passes, calls, &mut [&mut pass])[0]
 }
 
 fn main() {
@@ -264,19 +273,32 @@ fn main() {
         "hand_tick".into(),
         json!({ "ns_per_call": medians[5], "fingers": hand.len() }),
     );
-    let lp_points = &grid[..10_000];
+    // The LP reference, interleaved with the exact distribution over the same points (the
+    // exact case repeats them to fill a pass of comparable length) so that the ratio compares
+    // two measurements from the same moments of a noisy machine.
+    let lp_points = &grid[..LP_POINTS];
     let (f_min, f_max) = (lbf_to_newtons(2.0), lbf_to_newtons(40.0));
-    let lp = median_ns(3, lp_points.len(), || {
-        for tau in lp_points {
-            black_box(lp_distribute(&map, black_box(tau), f_min, f_max));
-        }
-    });
-    let exact = results["distribute_exact"]["ns_per_call"]
-        .as_f64()
-        .unwrap_or(f64::NAN);
+    let lp_medians = interleaved_medians_counted(
+        9,
+        &[lp_points.len(), lp_points.len() * EXACT_REPEATS],
+        &mut [
+            &mut || {
+                for tau in lp_points {
+                    black_box(lp_distribute(&map, black_box(tau), f_min, f_max));
+                }
+            },
+            &mut || {
+                for _ in 0..EXACT_REPEATS {
+                    for tau in lp_points {
+                        black_box(exact.distribute_into(black_box(tau), &mut result_exact)).ok();
+                    }
+                }
+            },
+        ],
+    );
     results.insert(
         "lp_microlp".into(),
-        json!({ "ns_per_call": lp, "x_exact": lp / exact }),
+        json!({ "ns_per_call": lp_medians[0], "x_exact": lp_medians[0] / lp_medians[1] }),
     );
 
     // The whole reference hand simulated at the scenario rates (10 kHz physics, 1 kHz
