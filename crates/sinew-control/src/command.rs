@@ -3,6 +3,7 @@
 use sinew_core::{MAX_JOINTS, MAX_TENDONS};
 
 use crate::Fault;
+use crate::signals::clamp_joints;
 
 /// One finger's command for one tick (SI), stored inline (`Copy`, no heap).
 ///
@@ -26,11 +27,7 @@ impl Command {
     /// A zero command for a finger of `joints` joints (α = 1, no fault).
     pub const fn zeroed(joints: usize) -> Self {
         Self {
-            joints: if joints > MAX_JOINTS {
-                MAX_JOINTS
-            } else {
-                joints
-            },
+            joints: clamp_joints(joints),
             x_d: [0.0; MAX_TENDONS],
             correction: [0.0; MAX_TENDONS],
             error: [0.0; MAX_TENDONS],

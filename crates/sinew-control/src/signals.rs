@@ -4,6 +4,15 @@ use sinew_core::{MAX_JOINTS, MAX_TENDONS};
 
 use crate::ControlError;
 
+/// `joints` clamped to [`MAX_JOINTS`], for the `const` constructors of the inline signals.
+pub(crate) const fn clamp_joints(joints: usize) -> usize {
+    if joints > MAX_JOINTS {
+        MAX_JOINTS
+    } else {
+        joints
+    }
+}
+
 fn copy_into<const L: usize>(
     signal: &'static str,
     src: &[f64],
@@ -57,11 +66,7 @@ impl Measurement {
     /// All zeros for a finger of `joints` joints (clamped to [`MAX_JOINTS`]), no q̇.
     pub const fn zeroed(joints: usize) -> Self {
         Self {
-            joints: if joints > MAX_JOINTS {
-                MAX_JOINTS
-            } else {
-                joints
-            },
+            joints: clamp_joints(joints),
             q: [0.0; MAX_JOINTS],
             q_dot: None,
             x: [0.0; MAX_TENDONS],
@@ -131,11 +136,7 @@ impl Setpoint {
     /// All zeros for a finger of `joints` joints (clamped to [`MAX_JOINTS`]).
     pub const fn zeroed(joints: usize) -> Self {
         Self {
-            joints: if joints > MAX_JOINTS {
-                MAX_JOINTS
-            } else {
-                joints
-            },
+            joints: clamp_joints(joints),
             q_d: [0.0; MAX_JOINTS],
             q_dot_d: [0.0; MAX_JOINTS],
             tau: [0.0; MAX_JOINTS],
