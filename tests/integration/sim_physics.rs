@@ -743,6 +743,26 @@ fn non_finite_input_faults_without_touching_the_state() {
     assert!(sim.set_gravity(Vector3::new(f64::NAN, 0.0, 0.0)).is_err());
 }
 
+#[test]
+fn a_step_that_overflows_restores_the_start_of_step_state() {
+    // A finite but absurd joint rate: the velocity products overflow inside the step, which
+    // must report it and put back the state it started from (the step writes in place).
+    let mut sim = FingerSim::new(one_joint_model(&FingerParams::defaults(2)), &[0.0], 1.0).unwrap();
+    let mut st = *sim.state();
+    st.qd[0] = 1e200;
+    sim.set_state(st).unwrap();
+    let hold = sim.state().x;
+    let err = sim.step(1e-4, &hold[..2]).unwrap_err();
+    assert!(matches!(err, SimError::NonFinite { .. }), "{err:?}");
+    assert_eq!(*sim.state(), st);
+    assert_eq!(sim.time(), 0.0);
+    // A sane state steps again.
+    st.qd[0] = 0.0;
+    sim.set_state(st).unwrap();
+    sim.step(1e-4, &hold[..2]).unwrap();
+    assert!(sim.time() > 0.0);
+}
+
 fn r2_like_sim(params: &FingerParams) -> FingerSim {
     let model =
         FingerModel::new(r2_like_chain(1.0), sinew_core::fixtures::r2_index(), params).unwrap();
