@@ -363,19 +363,7 @@ impl FingerSim {
     /// to −9.80665 m/s² along the base frame's z axis.
     pub fn new(model: FingerModel, q0: &[f64], pretension: f64) -> Result<Self, SimError> {
         let n = model.n;
-        if q0.len() != n {
-            return Err(SimError::WrongLength {
-                what: "initial joint angles",
-                len: q0.len(),
-                expected: n,
-            });
-        }
-        if let Some(&v) = q0.iter().find(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                what: "initial joint angle",
-                value: v,
-            });
-        }
+        check_values(q0, n, "initial joint angles", "initial joint angle")?;
         if !(pretension >= 0.0) || !pretension.is_finite() {
             return Err(SimError::BadParameter {
                 what: "pretension (N)".to_string(),
@@ -460,19 +448,7 @@ impl FingerSim {
     /// until changed. No allocation.
     pub fn set_external_torque(&mut self, torque: &[f64]) -> Result<(), SimError> {
         let n = self.model.n;
-        if torque.len() != n {
-            return Err(SimError::WrongLength {
-                what: "external joint torques",
-                len: torque.len(),
-                expected: n,
-            });
-        }
-        if let Some(&v) = torque.iter().find(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                what: "external joint torque",
-                value: v,
-            });
-        }
+        check_values(torque, n, "external joint torques", "external joint torque")?;
         self.external[..n].copy_from_slice(torque);
         Ok(())
     }
@@ -527,19 +503,12 @@ impl FingerSim {
             self.drive_dt = dt;
         }
         let m = self.model.m;
-        if x_d.len() != m {
-            return Err(SimError::WrongLength {
-                what: "commanded actuator positions",
-                len: x_d.len(),
-                expected: m,
-            });
-        }
-        if let Some(&v) = x_d.iter().find(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                what: "commanded actuator position",
-                value: v,
-            });
-        }
+        check_values(
+            x_d,
+            m,
+            "commanded actuator positions",
+            "commanded actuator position",
+        )?;
         // The start-of-step state; the step writes the new one in place and puts this back
         // if it fails.
         let start = self.state;
@@ -669,6 +638,30 @@ impl FingerSim {
 
         check_finite_used(next, n, m)
     }
+}
+
+/// `values` must have `expected` entries (else [`SimError::WrongLength`] naming `what`) and
+/// all be finite (else [`SimError::NonFinite`] naming `each`).
+fn check_values(
+    values: &[f64],
+    expected: usize,
+    what: &'static str,
+    each: &'static str,
+) -> Result<(), SimError> {
+    if values.len() != expected {
+        return Err(SimError::WrongLength {
+            what,
+            len: values.len(),
+            expected,
+        });
+    }
+    if let Some(&v) = values.iter().find(|v| !v.is_finite()) {
+        return Err(SimError::NonFinite {
+            what: each,
+            value: v,
+        });
+    }
+    Ok(())
 }
 
 /// [`check_finite`] for a state whose entries beyond the first `n` joints and `m` tendons are

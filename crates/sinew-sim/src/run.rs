@@ -270,6 +270,10 @@ pub fn run_reusing(
             n,
             m,
         });
+        // The earlier trace's buffer of this finger, if any, emptied; room for every tick.
+        let mut samples = spare.get_mut(fi).map(std::mem::take).unwrap_or_default();
+        samples.clear();
+        samples.reserve(ticks);
         traces.push(FingerTrace {
             name: fs.name.clone(),
             joints: finger.joints().to_vec(),
@@ -277,15 +281,7 @@ pub fn run_reusing(
             mode: fs.mode,
             f_min: fs.bounds.f_min(),
             f_max: fs.bounds.f_max(),
-            samples: match spare.get_mut(fi) {
-                Some(buffer) => {
-                    let mut samples = std::mem::take(buffer);
-                    samples.clear();
-                    samples.reserve(ticks);
-                    samples
-                }
-                None => Vec::with_capacity(ticks),
-            },
+            samples,
         });
     }
 
