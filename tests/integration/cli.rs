@@ -235,104 +235,46 @@ fn distribute_in_imperial_is_the_si_result_converted() {
 fn bad_input_gives_one_line_and_a_non_zero_exit() {
     let h = r2();
     let missing = hands_dir().join("missing.urdf").display().to_string();
-    let cases: Vec<Vec<&str>> = vec![
-        vec!["distribute", &h, "--finger", "pinky", "--torque", "1,2,3"],
-        vec!["distribute", &h, "--finger", "index", "--torque", "1,2"],
-        vec!["distribute", &h, "--finger", "index", "--torque", "1,x,2"],
-        vec!["distribute", &h, "--finger", "index", "--torque", "1,nan,2"],
-        vec![
-            "distribute",
-            &h,
-            "--finger",
-            "index",
-            "--torque",
-            "1,2,3",
-            "--f-min",
-            "10",
-            "--f-max",
-            "12",
-        ],
-        vec![
-            "distribute",
-            &h,
-            "--finger",
-            "index",
-            "--torque",
-            "1,2,3",
-            "--f-min",
-            "-1",
-        ],
-        vec![
-            "distribute",
-            &h,
-            "--finger",
-            "index",
-            "--torque",
-            "1,2,3",
-            "--method",
-            "lp",
-        ],
-        vec![
-            "sweep",
-            &h,
-            "--finger",
-            "index",
-            "--torque-range=1",
-            "--points",
-            "3",
-        ],
-        vec![
-            "sweep",
-            &h,
-            "--finger",
-            "index",
-            "--torque-range=2,1",
-            "--points",
-            "3",
-        ],
-        vec![
-            "sweep",
-            &h,
-            "--finger",
-            "index",
-            "--torque-range=1,2",
-            "--points",
-            "1",
-        ],
-        vec![
-            "sweep",
-            &h,
-            "--finger",
-            "index",
-            "--torque-range=1,2",
-            "--points",
-            "many",
-        ],
-        vec![
-            "sweep",
-            &h,
-            "--finger",
-            "index",
-            "--torque-range=1,2",
-            "--points",
-            "100000",
-        ],
-        vec![
-            "sweep",
-            &h,
-            "--finger",
-            "index",
-            "--torque-range=1,2",
-            "--points",
-            "3",
-            "--tolerance",
-            "nan",
-        ],
-        vec!["check", &missing],
-        vec!["check", &h, "--units", "cubits"],
-        vec!["frobnicate"],
+    // `cmd HAND --finger index` followed by `extra`.
+    let on_index = |cmd: &str, extra: &[&str]| -> Vec<String> {
+        [cmd, h.as_str(), "--finger", "index"]
+            .iter()
+            .chain(extra)
+            .map(|a| a.to_string())
+            .collect()
+    };
+    let torque = |extra: &[&str]| {
+        let mut args = on_index("distribute", &["--torque", "1,2,3"]);
+        args.extend(extra.iter().map(|a| a.to_string()));
+        args
+    };
+    let sweep = |range: &str, points: &str, extra: &[&str]| {
+        let range = format!("--torque-range={range}");
+        let mut args = on_index("sweep", &[&range, "--points", points]);
+        args.extend(extra.iter().map(|a| a.to_string()));
+        args
+    };
+    let plain = |args: &[&str]| -> Vec<String> { args.iter().map(|a| a.to_string()).collect() };
+    let cases: Vec<Vec<String>> = vec![
+        plain(&["distribute", &h, "--finger", "pinky", "--torque", "1,2,3"]),
+        on_index("distribute", &["--torque", "1,2"]),
+        on_index("distribute", &["--torque", "1,x,2"]),
+        on_index("distribute", &["--torque", "1,nan,2"]),
+        torque(&["--f-min", "10", "--f-max", "12"]),
+        torque(&["--f-min", "-1"]),
+        torque(&["--method", "lp"]),
+        sweep("1", "3", &[]),
+        sweep("2,1", "3", &[]),
+        sweep("1,2", "1", &[]),
+        sweep("1,2", "many", &[]),
+        sweep("1,2", "100000", &[]),
+        sweep("1,2", "3", &["--tolerance", "nan"]),
+        plain(&["check", &missing]),
+        plain(&["check", &h, "--units", "cubits"]),
+        plain(&["frobnicate"]),
     ];
-    for args in cases {
+    for case in cases {
+        let args: Vec<&str> = case.iter().map(String::as_str).collect();
         let o = sinew(&args);
         assert_ne!(o.code, 0, "{args:?}");
         assert!(o.stdout.is_empty(), "{args:?}: {}", o.stdout);

@@ -103,74 +103,56 @@ controller = "joint_space"
 #[test]
 fn bad_scenarios_name_the_key() {
     assert!(Scenario::from_str(GOOD, "good.toml", &r2_dir(), "good").is_ok());
+    // (text of GOOD, what replaces it, the key the error must name)
     let cases = [
+        ("name = \"index\"", "name = \"pinky\"", "fingers[0].name"),
+        ("\"joint_space\"", "\"fuzzy\"", "runs[0].controller"),
         (
-            GOOD.replace("name = \"index\"", "name = \"pinky\""),
-            "fingers[0].name",
-        ),
-        (
-            GOOD.replace("\"joint_space\"", "\"fuzzy\""),
-            "runs[0].controller",
-        ),
-        (
-            GOOD.replace("[1.0, 1.0, 1.0]", "[1.0, 1.0]"),
+            "[1.0, 1.0, 1.0]",
+            "[1.0, 1.0]",
             "fingers[0].stiffness_nm_per_rad",
         ),
         (
-            GOOD.replace("[1.0, 1.0, 1.0]", "[1.0, -1.0, 1.0]"),
+            "[1.0, 1.0, 1.0]",
+            "[1.0, -1.0, 1.0]",
             "fingers[0].stiffness_nm_per_rad[1]",
         ),
         (
-            GOOD.replace(
-                "controller = \"joint_space\"",
-                "controller = \"joint_space\"\ngains = { k_d_s = -0.01 }",
-            ),
+            "controller = \"joint_space\"",
+            "controller = \"joint_space\"\ngains = { k_d_s = -0.01 }",
             "runs[0].gains.k_d_s",
         ),
         (
-            GOOD.replace(
-                "controller = \"joint_space\"",
-                "controller = \"tendon_space\"\ngains = { k_p_rad_per_nm = [1.0] }",
-            ),
+            "controller = \"joint_space\"",
+            "controller = \"tendon_space\"\ngains = { k_p_rad_per_nm = [1.0] }",
             "runs[0].gains.k_p_rad_per_nm",
         ),
         (
-            GOOD.replace("joint = \"index_medial\"", "joint = \"index_knuckle\""),
+            "joint = \"index_medial\"",
+            "joint = \"index_knuckle\"",
             "fingers[0].setpoints[0].joint",
         ),
         (
-            GOOD.replace("mode = \"stiffness\"", "mode = \"wiggle\""),
+            "mode = \"stiffness\"",
+            "mode = \"wiggle\"",
             "fingers[0].mode",
         ),
+        ("duration_s = 1.0", "duration_s = -1.0", "duration_s"),
         (
-            GOOD.replace("duration_s = 1.0", "duration_s = -1.0"),
-            "duration_s",
-        ),
-        (
-            GOOD.replace(
-                "duration_s = 1.0",
-                "duration_s = 1.0\ncontrol_rate_hz = 3000",
-            ),
+            "duration_s = 1.0",
+            "duration_s = 1.0\ncontrol_rate_hz = 3000",
             "control_rate_hz",
         ),
         (
-            GOOD.replace(
-                "mode = \"stiffness\"",
-                "mode = \"stiffness\"\nf_min_n = 10.0\nf_max_n = 12.0",
-            ),
+            "mode = \"stiffness\"",
+            "mode = \"stiffness\"\nf_min_n = 10.0\nf_max_n = 12.0",
             "fingers[0].f_max_n",
         ),
-        (
-            GOOD.replace("duration_s = 1.0", "duration_s = 1.0\nbogus = 3"),
-            "bogus",
-        ),
-        (
-            GOOD.replace("hand = \"hand.urdf\"", "hand = \"missing.urdf\""),
-            "hand",
-        ),
+        ("duration_s = 1.0", "duration_s = 1.0\nbogus = 3", "bogus"),
+        ("hand = \"hand.urdf\"", "hand = \"missing.urdf\"", "hand"),
     ];
-    for (text, key) in cases {
-        let msg = error_of(&text);
+    for (from, to, key) in cases {
+        let msg = error_of(&GOOD.replace(from, to));
         assert!(
             msg.contains(key),
             "error for `{key}` does not name it: {msg}"
