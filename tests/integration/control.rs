@@ -6,8 +6,8 @@ use crate::support::cases;
 use proptest::prelude::*;
 use sinew_control::{
     Command, ControlError, ControllerConfig, Fault, FingerController, HandController, JointPiGains,
-    JointSpaceGains, LimitedIntegrator, Measurement, SensorLimits, Setpoint, Signal, TendonPiGains,
-    TendonSpaceGains, TensionLaw, TorqueLaw, table_i,
+    JointSpaceGains, LawKind, LimitedIntegrator, Measurement, SensorLimits, Setpoint, Signal,
+    TendonPiGains, TendonSpaceGains, TensionLaw, TorqueLaw, table_i,
 };
 use sinew_core::fixtures::r2_index;
 use sinew_core::units::lbf_to_newtons as lbf;
@@ -238,7 +238,8 @@ fn setters_validate_and_leave_the_controller_unchanged_on_error() {
         Err(ControlError::GainNotInLaw { .. })
     ));
     assert!(t.set_law(&tendon_law()).is_ok());
-    assert_eq!(t.law_name(), "tendon-space");
+    assert_eq!(t.law_name(), "tendon_space");
+    assert_eq!(t.law_kind(), LawKind::TendonSpace);
     assert!(t.set_period(-1.0).is_err());
 }
 

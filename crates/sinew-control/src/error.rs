@@ -10,7 +10,10 @@ use sinew_core::BoundsError;
 #[non_exhaustive]
 pub enum ControlError {
     /// A gain vector has the wrong number of entries.
-    #[error("gain `{gain}` has {len} entries, but this finger needs {expected} (one per joint)")]
+    #[error(
+        "gain `{gain}` has {len} entries, but this finger has {expected} joints (give one per \
+         joint, or one value for all)"
+    )]
     WrongGainCount {
         /// Name of the gain (e.g. `"stiffness"`).
         gain: &'static str,
@@ -92,6 +95,24 @@ pub enum ControlError {
         joints: usize,
         /// The supported maximum.
         max: usize,
+    },
+    /// A finger's controller could not be built (in a hand).
+    #[error("finger `{finger}`: {source}")]
+    Finger {
+        /// The finger's name.
+        finger: String,
+        /// Why.
+        source: Box<ControlError>,
+    },
+    /// A hand was given a different number of configurations than it has fingers.
+    #[error(
+        "{given} controller configurations for a hand of {fingers} fingers (give one per finger)"
+    )]
+    ConfigCount {
+        /// Configurations given.
+        given: usize,
+        /// Fingers of the hand.
+        fingers: usize,
     },
     /// Two fingers of a hand share a name.
     #[error("finger name `{name}` is used twice; finger names must be unique within a hand")]

@@ -18,33 +18,7 @@ enum TorqueMode {
     Torque,
 }
 
-/// The tension law, stored without its gains.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum LawKind {
-    TendonSpace,
-    JointSpace,
-    TendonPi,
-    JointPi,
-}
-
-impl LawKind {
-    fn name(self) -> &'static str {
-        match self {
-            LawKind::TendonSpace => "tendon-space",
-            LawKind::JointSpace => "joint-space",
-            LawKind::TendonPi => "tendon-pi",
-            LawKind::JointPi => "joint-pi",
-        }
-    }
-    /// Whether the law acts on τ̄ through Pᵀ (else on f directly).
-    fn joint_space(self) -> bool {
-        matches!(self, LawKind::JointSpace | LawKind::JointPi)
-    }
-    /// Whether the law is a PI baseline (base x_ref instead of x).
-    fn pi(self) -> bool {
-        matches!(self, LawKind::TendonPi | LawKind::JointPi)
-    }
-}
+use crate::LawKind;
 
 /// Per-entry gains of the tension law, in the form the tick uses:
 /// v = k_p ⊙ e + ip ⊙ i, with i = clamp(i + k_i ⊙ e Δt, ±windup).
@@ -83,7 +57,8 @@ fn check_vec(
     values: &[f64],
     expected: usize,
 ) -> Result<[f64; MAX_TENDONS], ControlError> {
-    if values.len() != expected {
+    // One value applies to every joint.
+    if values.len() != expected && values.len() != 1 {
         return Err(ControlError::WrongGainCount {
             gain,
             len: values.len(),
@@ -91,7 +66,8 @@ fn check_vec(
         });
     }
     let mut out = [0.0; MAX_TENDONS];
-    for (index, &value) in values.iter().enumerate() {
+    for index in 0..expected {
+        let value = values[if values.len() == 1 { 0 } else { index }];
         if !value.is_finite() {
             return Err(ControlError::NonFiniteGain { gain, index, value });
         }
@@ -303,6 +279,11 @@ impl FingerController {
     }
 
     /// The tension law's name (`"tendon-space"`, `"joint-space"`, `"tendon-pi"`, `"joint-pi"`).
+    pub fn law_kind(&self) -> LawKind {
+        self.e.law.kind
+    }
+
+    /// The tension law's name ([`LawKind::name`]).
     pub fn law_name(&self) -> &'static str {
         self.e.law.kind.name()
     }
@@ -568,7 +549,7 @@ impl Engine {
         // 4. The error the law acts on: f_d − f, or τ̄_d − τ̄ with τ̄ = P f (eq. 1).
         let law = &self.law;
         let mut e = [0.0; M];
-        if law.kind.joint_space() {
+        if law.kind.is_joint_space() {
             for i in 0..M {
                 let mut acc = 0.0;
                 for k in 0..M {
@@ -607,7 +588,7 @@ impl Engine {
 
         // 6. Δx: v itself (eq. 18) or Pᵀ v (eq. 22).
         let mut dx = [0.0; M];
-        if law.kind.joint_space() {
+        if law.kind.is_joint_space() {
             for k in 0..M {
                 let mut acc = 0.0;
                 for i in 0..M {
@@ -620,11 +601,11 @@ impl Engine {
         }
 
         // 7. x_d = base − k_d ẋ + Δx, with the over-tension guard.
-        if law.kind.pi() && !self.engaged {
+        if law.kind.is_pi() && !self.engaged {
             self.x_ref[..M].copy_from_slice(&ms.x[..M]);
             self.engaged = true;
         }
-        let base = if law.kind.pi() { &self.x_ref } else { &ms.x };
+        let base = if law.kind.is_pi() { &self.x_ref } else { &ms.x };
         let f_max = self.distributor.bounds().f_max();
         let mut x_d = [0.0; M];
         let mut guarded = 0u16;
@@ -790,7 +771,7 @@ mod tests {
     fn gains_are_stored_per_entry() {
         let g =
             LawGains::from_law(&TensionLaw::JointSpace(table_i::joint_space_gains()), 3).unwrap();
-        assert!(g.kind.joint_space() && !g.kind.pi() && !g.integrating);
+        assert!(g.kind.is_joint_space() && !g.kind.is_pi() && !g.integrating);
         assert_eq!(g.k_p[0], g.k_p[2]);
         assert!(g.k_p[3] < g.k_p[0]);
         assert_eq!(&g.k_p[4..], &[0.0; MAX_TENDONS - 4]);

@@ -4,6 +4,7 @@
 //! a [`TensionLaw`] (how τ_d, distributed to tensions, becomes commanded actuator positions
 //! x_d for the inner position loop). Gain vectors are `Vec`s because they are only read at
 //! construction; the setters on [`crate::FingerController`] take slices and never allocate.
+//! A per-joint gain vector may also hold a single value, which then applies to every joint.
 
 /// Where the desired joint torques τ_d (N·m) come from.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,6 +116,63 @@ pub struct JointPiGains {
     pub windup_internal: f64,
 }
 
+/// Which tension law, without its gains: the one name of each law, used by
+/// [`TensionLaw::kind`], the controllers, scenario files and summaries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum LawKind {
+    /// The tendon-space controller (eqs. 14–18).
+    TendonSpace,
+    /// The joint-space controller (eqs. 19–22).
+    JointSpace,
+    /// Tendon-space PI baseline.
+    TendonPi,
+    /// Joint-space PI baseline.
+    JointPi,
+}
+
+impl LawKind {
+    /// Every law, in this order.
+    pub const ALL: [LawKind; 4] = [
+        LawKind::TendonSpace,
+        LawKind::JointSpace,
+        LawKind::TendonPi,
+        LawKind::JointPi,
+    ];
+
+    /// The name in files and summaries: `tendon_space`, `joint_space`, `tendon_space_pi`,
+    /// `joint_space_pi`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LawKind::TendonSpace => "tendon_space",
+            LawKind::JointSpace => "joint_space",
+            LawKind::TendonPi => "tendon_space_pi",
+            LawKind::JointPi => "joint_space_pi",
+        }
+    }
+
+    /// The law called `name` ([`name`](Self::name)), if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// Whether the law acts on τ̄ through Pᵀ (else on the tensions directly).
+    pub fn is_joint_space(self) -> bool {
+        matches!(self, LawKind::JointSpace | LawKind::JointPi)
+    }
+
+    /// Whether the law is a PI baseline (acting from x_ref instead of x).
+    pub fn is_pi(self) -> bool {
+        matches!(self, LawKind::TendonPi | LawKind::JointPi)
+    }
+}
+
+impl core::fmt::Display for LawKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How τ_d becomes commanded actuator positions x_d.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -130,13 +188,18 @@ pub enum TensionLaw {
 }
 
 impl TensionLaw {
-    /// A short name: `"tendon-space"`, `"joint-space"`, `"tendon-pi"` or `"joint-pi"`.
-    pub fn name(&self) -> &'static str {
+    /// Which law this is.
+    pub fn kind(&self) -> LawKind {
         match self {
-            TensionLaw::TendonSpace(_) => "tendon-space",
-            TensionLaw::JointSpace(_) => "joint-space",
-            TensionLaw::TendonPi(_) => "tendon-pi",
-            TensionLaw::JointPi(_) => "joint-pi",
+            TensionLaw::TendonSpace(_) => LawKind::TendonSpace,
+            TensionLaw::JointSpace(_) => LawKind::JointSpace,
+            TensionLaw::TendonPi(_) => LawKind::TendonPi,
+            TensionLaw::JointPi(_) => LawKind::JointPi,
         }
+    }
+
+    /// The law's name ([`LawKind::name`]).
+    pub fn name(&self) -> &'static str {
+        self.kind().name()
     }
 }

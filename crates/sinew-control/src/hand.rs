@@ -1,6 +1,7 @@
 //! A hand: one [`FingerController`] per finger, ticked together.
 
 use sinew_core::TendonMap;
+use sinew_urdf::Hand;
 
 use crate::{Command, ControlError, ControllerConfig, FingerController, Measurement, Setpoint};
 
@@ -43,15 +44,47 @@ impl HandController {
     /// A hand from (name, tendon map, configuration) triples, in order.
     ///
     /// # Errors
-    /// The first finger's [`ControlError`], or [`ControlError::DuplicateFinger`].
+    /// The first failing finger's error as [`ControlError::Finger`] (naming it), or
+    /// [`ControlError::DuplicateFinger`].
     pub fn from_configs<'a, S: Into<String>>(
         fingers: impl IntoIterator<Item = (S, &'a TendonMap, &'a ControllerConfig)>,
     ) -> Result<Self, ControlError> {
         let built = fingers
             .into_iter()
-            .map(|(name, map, config)| Ok((name.into(), FingerController::new(map, config)?)))
+            .map(|(name, map, config)| {
+                let name: String = name.into();
+                match FingerController::new(map, config) {
+                    Ok(c) => Ok((name, c)),
+                    Err(e) => Err(ControlError::Finger {
+                        finger: name,
+                        source: Box::new(e),
+                    }),
+                }
+            })
             .collect::<Result<Vec<_>, ControlError>>()?;
         Self::new(built)
+    }
+
+    /// The controller of every finger of `hand`, finger i configured by `configs[i]` (the
+    /// hand file's order; each finger's tendon map from the file, so joint and tendon order
+    /// cannot disagree).
+    ///
+    /// # Errors
+    /// [`ControlError::ConfigCount`] if `configs` has not one entry per finger; the first
+    /// failing finger's error as [`ControlError::Finger`].
+    pub fn for_hand(hand: &Hand, configs: &[ControllerConfig]) -> Result<Self, ControlError> {
+        if configs.len() != hand.fingers().len() {
+            return Err(ControlError::ConfigCount {
+                given: configs.len(),
+                fingers: hand.fingers().len(),
+            });
+        }
+        Self::from_configs(
+            hand.fingers()
+                .iter()
+                .zip(configs)
+                .map(|(f, c)| (f.name(), f.map(), c)),
+        )
     }
 
     /// Number of fingers.

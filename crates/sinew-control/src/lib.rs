@@ -58,8 +58,8 @@ pub use error::ControlError;
 pub use fault::{Fault, Signal};
 pub use finger::FingerController;
 pub use gains::{
-    JointPiGains, JointSpaceGains, LimitedIntegrator, TendonPiGains, TendonSpaceGains, TensionLaw,
-    TorqueLaw,
+    JointPiGains, JointSpaceGains, LawKind, LimitedIntegrator, TendonPiGains, TendonSpaceGains,
+    TensionLaw, TorqueLaw,
 };
 pub use hand::HandController;
 pub use signals::{Measurement, Setpoint};
