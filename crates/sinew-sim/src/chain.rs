@@ -9,7 +9,9 @@
 //! Fixed joints are folded into their parent body (their link's mass and inertia are added to
 //! it, their origin is composed into the next joint's origin).
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
+
+use crate::urdf_rs;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -106,6 +108,8 @@ pub struct FingerChain {
     actuated_names: Vec<String>,
     base_link: String,
     base_pose: Isometry3<f64>,
+    /// Movable joints branching off the chain's moving links, locked and folded in.
+    locked: Vec<LockedJoint>,
     /// G: row = body, column = actuated joint.
     g: [[f64; MAX_ACTUATED]; MAX_BODIES],
     /// Which actuated joint drives each body (the column of G that is non-zero).
@@ -317,6 +321,7 @@ impl FingerChain {
             actuated_names,
             base_link,
             base_pose,
+            locked: Vec::new(),
             g,
             master,
             offset,
@@ -337,9 +342,20 @@ impl FingerChain {
     /// hand) down to the deepest chain joint. Chain joints are the named ones plus every
     /// `<mimic>` joint that follows one of them (directly or through other mimics). Fixed
     /// joints are folded into their parent body, including fixed links below the last joint
-    /// (e.g. a fingertip). Movable joints that branch off the chain are ignored, with their
-    /// subtrees; a movable joint *on* the chain that is not a chain joint is an error.
-    pub fn from_urdf(robot: &urdf_rs::Robot, actuated: &[&str]) -> Result<Self, SimError> {
+    /// (e.g. a fingertip). A movable joint that branches off a moving link of the chain (and
+    /// is not a chain joint) is *locked*: folded in like a fixed joint at the angle nearest 0
+    /// within its limits, with its subtree, and listed by [`locked_joints`](Self::locked_joints)
+    /// — its mass is never dropped. A movable joint *on* the chain that is not a chain joint is
+    /// an error.
+    ///
+    /// The order of `actuated` is the order of the state and must be the order of the rows of
+    /// the finger's tendon map; [`from_finger`](Self::from_finger) takes it from the finger so
+    /// that the two cannot disagree.
+    pub fn from_urdf<S: AsRef<str>>(
+        robot: &urdf_rs::Robot,
+        actuated: &[S],
+    ) -> Result<Self, SimError> {
+        let actuated: Vec<&str> = actuated.iter().map(AsRef::as_ref).collect();
         if actuated.is_empty() {
             return Err(SimError::NoJoints);
         }
@@ -367,7 +383,7 @@ impl FingerChain {
 
         // Actuated joints and their indices.
         let mut index: HashMap<&str, usize> = HashMap::new();
-        for (i, name) in actuated.iter().enumerate() {
+        for (i, &name) in actuated.iter().enumerate() {
             let j = joints.get(name).ok_or_else(|| SimError::UnknownJoint {
                 joint: name.to_string(),
             })?;
@@ -472,6 +488,13 @@ impl FingerChain {
             }
         }
         // Walk the path: each chain joint starts a body.
+        let on_path: HashSet<&str> = path.iter().map(String::as_str).collect();
+        let tree = Tree {
+            links: &links,
+            children: &children,
+            on_path: &on_path,
+        };
+        let mut locked: Vec<LockedJoint> = Vec::new();
         let mut bodies: Vec<BodySpec> = Vec::new();
         let mut pending_origin = Isometry3::identity(); // from the current body frame
         let mut acc: Option<Accum> = None;
@@ -491,16 +514,16 @@ impl FingerChain {
             }
             let origin = pending_origin * pose(&j.origin);
             pending_origin = Isometry3::identity();
-            let mut a = Accum::new(j, origin, c);
-            // Fold the child link and every fixed subtree hanging off it; a fixed joint that
-            // is on the path continues the path instead.
+            let mut a = Accum::new(j, origin, c)?;
+            // Fold the child link and every fixed or locked subtree hanging off it; a joint
+            // that is on the path continues the path instead.
             fold_link(
                 &mut a,
                 j.child.link.as_str(),
                 Isometry3::identity(),
-                &links,
-                &children,
+                &tree,
                 j.name.as_str(),
+                &mut locked,
             )?;
             acc = Some(a);
         }
@@ -516,8 +539,24 @@ impl FingerChain {
                 max: MAX_BODIES,
             });
         }
-        let chain = Self::build(bodies, base_link, base_pose)?;
+        let mut chain = Self::build(bodies, base_link, base_pose)?;
+        chain.locked = locked;
         Ok(chain)
+    }
+
+    /// The chain of `finger` of `hand`, with the actuated joints in the order of the rows of
+    /// the finger's tendon map (so that the state order and R always agree).
+    pub fn from_finger(
+        hand: &sinew_urdf::Hand,
+        finger: &sinew_urdf::Finger,
+    ) -> Result<Self, SimError> {
+        Self::from_urdf(hand.robot(), finger.joints())
+    }
+
+    /// Movable joints that branch off the chain's moving links and were locked (folded in as
+    /// fixed at the angle given), in the order found. Empty for a plain serial finger.
+    pub fn locked_joints(&self) -> &[LockedJoint] {
+        &self.locked
     }
 
     /// Number of actuated joints n.
@@ -622,9 +661,12 @@ struct Accum {
 }
 
 impl Accum {
-    fn new(j: &urdf_rs::Joint, origin: Isometry3<f64>, coupling: Coupling) -> Self {
-        let ax = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-        let axis = Unit::try_new(ax, 1e-12).unwrap_or_else(Vector3::x_axis);
+    fn new(
+        j: &urdf_rs::Joint,
+        origin: Isometry3<f64>,
+        coupling: Coupling,
+    ) -> Result<Self, SimError> {
+        let axis = joint_axis(j)?;
         let limits = match j.joint_type {
             urdf_rs::JointType::Revolute
                 if j.limit.lower.is_finite()
@@ -640,7 +682,7 @@ impl Accum {
             .as_ref()
             .map(|d| (d.damping, d.friction))
             .unwrap_or((0.0, 0.0));
-        Self {
+        Ok(Self {
             spec: BodySpec {
                 joint: j.name.clone(),
                 origin,
@@ -658,7 +700,7 @@ impl Accum {
             mass: 0.0,
             first: Vector3::zeros(),
             inertia_o: Matrix3::zeros(),
-        }
+        })
     }
 
     fn add(&mut self, link: &urdf_rs::Link, frame: &Isometry3<f64>) {
@@ -695,33 +737,90 @@ fn finish(bodies: &mut Vec<BodySpec>, a: Accum) {
     bodies.push(spec);
 }
 
+/// The parsed hand as the chain walk needs it.
+struct Tree<'a> {
+    links: &'a HashMap<&'a str, &'a urdf_rs::Link>,
+    children: &'a HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
+    /// Joints on the path from the base to the deepest chain joint.
+    on_path: &'a HashSet<&'a str>,
+}
+
+/// A movable joint off the chain, locked and folded into the body it hangs from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LockedJoint {
+    /// The joint's name.
+    pub joint: String,
+    /// The angle it is locked at, rad: 0, or the nearer limit if 0 is outside them.
+    pub angle: f64,
+}
+
+/// The unit axis of a movable joint, or an error for a zero or non-finite `<axis>`.
+fn joint_axis(j: &urdf_rs::Joint) -> Result<Unit<Vector3<f64>>, SimError> {
+    let ax = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+    if !ax.iter().all(|v| v.is_finite()) {
+        return Err(SimError::BadAxis {
+            joint: j.name.clone(),
+            axis: j.axis.xyz.0,
+        });
+    }
+    Unit::try_new(ax, 1e-12).ok_or_else(|| SimError::BadAxis {
+        joint: j.name.clone(),
+        axis: j.axis.xyz.0,
+    })
+}
+
+/// The angle a branch joint is locked at: 0, clamped into its limits when it has them.
+fn lock_angle(j: &urdf_rs::Joint) -> f64 {
+    let (lo, hi) = (j.limit.lower, j.limit.upper);
+    if j.joint_type == urdf_rs::JointType::Revolute && lo.is_finite() && hi.is_finite() && lo <= hi
+    {
+        0.0_f64.clamp(lo, hi)
+    } else {
+        0.0
+    }
+}
+
 fn fold_link(
     a: &mut Accum,
     link: &str,
     frame: Isometry3<f64>,
-    links: &HashMap<&str, &urdf_rs::Link>,
-    children: &HashMap<&str, Vec<&urdf_rs::Joint>>,
+    tree: &Tree<'_>,
     joint: &str,
+    locked: &mut Vec<LockedJoint>,
 ) -> Result<(), SimError> {
-    let l = links.get(link).ok_or_else(|| SimError::UnknownLink {
+    let l = tree.links.get(link).ok_or_else(|| SimError::UnknownLink {
         link: link.to_string(),
         joint: joint.to_string(),
     })?;
     a.add(l, &frame);
-    if let Some(kids) = children.get(link) {
+    if let Some(kids) = tree.children.get(link) {
         for j in kids {
-            if j.joint_type == urdf_rs::JointType::Fixed {
-                // A fixed joint on the path is folded here too (its link belongs to this body);
-                // the path walk only composes its origin for the next chain joint.
-                fold_link(
-                    a,
-                    j.child.link.as_str(),
-                    frame * pose(&j.origin),
-                    links,
-                    children,
-                    j.name.as_str(),
-                )?;
-            }
+            let child_frame = if j.joint_type == urdf_rs::JointType::Fixed {
+                // A fixed joint on the path is folded here too (its link belongs to this
+                // body); the path walk only composes its origin for the next chain joint.
+                frame * pose(&j.origin)
+            } else if tree.on_path.contains(j.name.as_str()) {
+                // A chain joint (or an unlisted movable joint, which the walk refuses).
+                continue;
+            } else {
+                // A movable branch off this moving link: locked, never dropped.
+                check_type(j)?;
+                let axis = joint_axis(j)?;
+                let angle = lock_angle(j);
+                locked.push(LockedJoint {
+                    joint: j.name.clone(),
+                    angle,
+                });
+                frame * pose(&j.origin) * UnitQuaternion::from_axis_angle(&axis, angle)
+            };
+            fold_link(
+                a,
+                j.child.link.as_str(),
+                child_frame,
+                tree,
+                j.name.as_str(),
+                locked,
+            )?;
         }
     }
     Ok(())

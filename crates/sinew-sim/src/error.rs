@@ -63,6 +63,23 @@ pub enum SimError {
         /// The joint off the chain.
         joint: String,
     },
+    /// A finger named in the plant options is not in the hand.
+    #[error("no finger `{finger}` in the hand")]
+    UnknownFinger {
+        /// The name given.
+        finger: String,
+    },
+    /// A movable joint's `<axis>` is zero or not finite.
+    #[error(
+        "joint `{joint}` has axis {axis:?}, which is zero or not finite; give a non-zero \
+         `<axis xyz=\"…\"/>` (it is normalised)"
+    )]
+    BadAxis {
+        /// The joint.
+        joint: String,
+        /// The axis as written.
+        axis: [f64; 3],
+    },
     /// A movable joint on the chain is neither named as actuated nor a mimic of one.
     #[error(
         "joint `{joint}` lies on the finger chain and moves, but is neither in the actuated list \
