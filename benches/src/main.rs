@@ -305,17 +305,17 @@ fn main() {
     // control), joint-space law, a step on every pitch joint: simulated s per wall s, one core.
     let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../hands/robonaut2");
     let sim =
-        sinew_sim::scenario::Scenario::from_str(SIM_SCENARIO, "sim-bench", &base, "sim-bench");
+        sinew_scenario::scenario::Scenario::from_str(SIM_SCENARIO, "sim-bench", &base, "sim-bench");
     match sim {
         Ok(sim) => {
             // One warm-up run, then timed runs that record into the previous run's buffers
             // (a real-time loop keeps its logs preallocated; fresh pages would time the
             // kernel's page faults instead of the simulation).
-            let mut trace = sinew_sim::run::run(&sim, 0, &mut |_| {}).ok();
+            let mut trace = sinew_scenario::run::run(&sim, 0, &mut |_| {}).ok();
             let mut factors = Vec::new();
             for _ in 0..SIM_TIMED_RUNS {
                 let t = Instant::now();
-                trace = sinew_sim::run::run_reusing(&sim, 0, trace.take(), &mut |_| {}).ok();
+                trace = sinew_scenario::run::run_reusing(&sim, 0, trace.take(), &mut |_| {}).ok();
                 black_box(&trace);
                 if trace.is_some() {
                     factors.push(sim.duration_s / t.elapsed().as_secs_f64());

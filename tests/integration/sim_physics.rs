@@ -803,7 +803,7 @@ fn a_step_allocates_nothing() {
             hand.step(&cmds)?;
             sensors.read(&hand.fingers()[0], &mut r);
         }
-        Ok::<(), sinew_sim::HandError>(())
+        Ok::<(), sinew_sim::HandSimError>(())
     });
     res.unwrap();
     assert_eq!(

@@ -3,10 +3,11 @@
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
+use sinew_control::LawKind;
 use sinew_core::units::{inch_lbf_to_newton_metres, lbf_to_newtons};
-use sinew_sim::report::summary;
-use sinew_sim::run::{RunTrace, run, run_reusing};
-use sinew_sim::scenario::{ControllerKind, Mode, Scenario};
+use sinew_scenario::report::summary;
+use sinew_scenario::run::{RunTrace, run, run_reusing};
+use sinew_scenario::scenario::{Mode, Scenario};
 
 use crate::alloc_counter::count;
 
@@ -57,11 +58,11 @@ fn shipped_scenarios_load() {
             .map(|r| (r.controller, r.conduit_friction))
             .collect::<Vec<_>>(),
         [
-            (ControllerKind::TendonSpace, true),
-            (ControllerKind::JointSpace, true),
-            (ControllerKind::JointSpacePi, true),
-            (ControllerKind::JointSpacePi, false),
-            (ControllerKind::JointSpace, false),
+            (LawKind::TendonSpace, true),
+            (LawKind::JointSpace, true),
+            (LawKind::JointPi, true),
+            (LawKind::JointPi, false),
+            (LawKind::JointSpace, false),
         ]
     );
     assert_eq!(s.fingers[0].mode, Mode::Stiffness);

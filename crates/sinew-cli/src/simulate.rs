@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::Value;
-use sinew::sim::report;
-use sinew::sim::run::{RunTrace, run};
-use sinew::sim::scenario::Scenario;
+use sinew::scenario::report;
+use sinew::scenario::run::{RunTrace, run};
+use sinew::scenario::scenario::Scenario;
 
 use crate::{Context, Subcommand, Units, num};
 

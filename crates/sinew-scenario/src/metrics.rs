@@ -6,6 +6,54 @@
 //! the value the joint settles to, since these loops have steady-state error), and, for joints whose setpoint did not
 //! change, the peak deviation (the transient-coupling figure of Fig. 3).
 
+/// Time after the start of a run during which tensions are not held to the band, s (the
+/// controllers' first pull from the pre-tension).
+pub const TENSION_SETTLE_S: f64 = 0.05;
+/// The tension band a closed loop must hold: [`BAND_LOW`] f_min … [`BAND_HIGH`] f_max.
+pub const BAND_LOW: f64 = 0.9;
+/// Upper factor of the tension band.
+pub const BAND_HIGH: f64 = 1.1;
+/// A sensed tension below this fraction of f_min counts as slack.
+pub const SLACK_FRACTION: f64 = 0.5;
+
+/// How well a run kept its tendons taut.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TensionFigures {
+    /// The fraction of control ticks after [`TENSION_SETTLE_S`] on which every sensed tension
+    /// lies in [0.9 f_min, 1.1 f_max]; `None` if there is no such tick.
+    pub in_bounds_fraction: Option<f64>,
+    /// Ticks (of the whole run) on which a sensed tension is below 0.5 f_min or not finite.
+    pub slack_ticks: usize,
+}
+
+/// The [`TensionFigures`] of the sensed tensions `f[i]` at times `t[i]` (s from the start of
+/// the run) for the bounds [f_min, f_max]. A non-finite tension is never in the band and
+/// always slack.
+pub fn tension_figures<'a>(
+    t: &[f64],
+    f: impl IntoIterator<Item = &'a [f64]>,
+    f_min: f64,
+    f_max: f64,
+) -> TensionFigures {
+    let (lo, hi, slack) = (BAND_LOW * f_min, BAND_HIGH * f_max, SLACK_FRACTION * f_min);
+    let (mut counted, mut inside, mut slack_ticks) = (0usize, 0usize, 0usize);
+    for (&ti, fi) in t.iter().zip(f) {
+        if fi.iter().any(|&x| !(x >= slack)) {
+            slack_ticks += 1;
+        }
+        if ti >= TENSION_SETTLE_S {
+            counted += 1;
+            if fi.iter().all(|&x| x >= lo && x <= hi) {
+                inside += 1;
+            }
+        }
+    }
+    TensionFigures {
+        in_bounds_fraction: (counted > 0).then(|| inside as f64 / counted as f64),
+        slack_ticks,
+    }
+}
+
 /// Band for the settling time, as a fraction of the step size.
 pub const SETTLING_BAND: f64 = 0.02;
 
@@ -167,6 +215,24 @@ mod tests {
             joint_step_metrics(&t, &q, 0.0, 1.0, 1e-9).settling_time_s,
             None
         );
+    }
+
+    #[test]
+    fn tension_band_and_slack() {
+        let t = [0.0, 0.04, 0.06, 0.08, 0.10, 0.12];
+        let f: [[f64; 2]; 6] = [
+            [0.0, 10.0],      // slack, before the settling time
+            [9.0, 10.0],      // in band, before
+            [9.0, 110.0],     // in band (0.9 f_min … 1.1 f_max)
+            [8.9, 50.0],      // below 0.9 f_min: out of band, not slack
+            [4.9, 50.0],      // slack
+            [f64::NAN, 50.0], // never in band, slack
+        ];
+        let fig = tension_figures(&t, f.iter().map(|x| &x[..]), 10.0, 100.0);
+        assert_eq!(fig.slack_ticks, 3);
+        assert_eq!(fig.in_bounds_fraction, Some(0.25));
+        let none = tension_figures(&t[..1], f.iter().map(|x| &x[..]), 10.0, 100.0);
+        assert_eq!(none.in_bounds_fraction, None);
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use serde_json::{Value, json};
 
-use crate::metrics::{joint_step_metrics, scaling_onset, step_starts};
+use crate::metrics::{joint_step_metrics, scaling_onset, step_starts, tension_figures};
 use crate::run::{FingerTrace, RunTrace};
 use crate::scenario::Mode;
 
@@ -85,6 +85,7 @@ pub fn finger_summary(trace: &FingerTrace) -> Value {
         Value::Null,
         |(time_s, torque)| json!({ "time_s": time_s, "reference_torque_nm": torque }),
     );
+    let taut = tension_figures(&t, s.iter().map(|x| &x.f[..m]), trace.f_min, trace.f_max);
     json!({
         "name": trace.name,
         "steps": steps,
@@ -92,6 +93,8 @@ pub fn finger_summary(trace: &FingerTrace) -> Value {
         "tension_max_n": if f_hi.is_finite() { json!(f_hi) } else { Value::Null },
         "f_min_n": trace.f_min,
         "f_max_n": trace.f_max,
+        "tension_in_bounds_fraction": opt(taut.in_bounds_fraction),
+        "slack_ticks": taut.slack_ticks,
         "offaxis_torque_peak_nm": opt(offaxis_peak),
         "scaling_onset": onset,
         "fault_ticks": s.iter().filter(|x| x.fault).count(),

@@ -1,20 +1,21 @@
 //! Closed-loop runs of a [`Scenario`]: controllers from `sinew-control` ticking at the control
 //! rate around the simulated fingers stepping at the physics rate.
 //!
-//! Per control tick and finger: read the sensors, evaluate the setpoint waveforms, tick the
-//! [`FingerController`], record one [`Sample`], then step the physics with the commanded
-//! actuator positions until the next tick. Everything is allocated before the loop (the
-//! traces reserve one sample per tick), so the loop itself does not allocate.
+//! Per control tick: evaluate each finger's setpoint waveforms and disturbances, record the
+//! plant's state, then [`ClosedLoop::tick`] (sensors, controllers, physics substeps) and
+//! record what the controllers read and commanded, one [`Sample`] per finger. Everything is
+//! allocated before the loop (the traces reserve one sample per tick), so the loop itself
+//! does not allocate.
 
-use sinew_control::{FingerController, Measurement, Setpoint};
+use sinew_control::HandController;
 use sinew_core::{MAX_JOINTS, MAX_TENDONS};
-
-use crate::nalgebra::Vector3;
-use crate::scenario::{Mode, Scenario, ScenarioError};
-use crate::{
-    ChannelNoise, FingerChain, FingerModel, FingerParams, FingerSim, HardStop, SensorParams,
-    SensorReadings, Sensors, SimError, StopParams, StopSide,
+use sinew_sim::{
+    ActuatorParams, ChannelNoise, FingerStart, HandModel, HandSim, HandSimError, Obstacle,
+    PlantOptions, SensorParams, Sensors, StopParams, StopSide, default_pretension,
 };
+
+use crate::closed_loop::{ClosedLoop, LoopError};
+use crate::scenario::{Mode, Scenario, ScenarioError};
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
@@ -23,13 +24,13 @@ pub enum RunError {
     /// The scenario itself is invalid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
-    /// Building or stepping the plant failed (e.g. a step above the stability bound).
-    #[error("finger `{finger}`: {source}")]
-    Sim {
-        /// The finger.
-        finger: String,
-        /// The simulator's error.
-        source: SimError,
+    /// Building or ticking the closed loop failed (e.g. a step above the stability bound).
+    #[error("run `{run}`: {source}")]
+    Loop {
+        /// The run label.
+        run: String,
+        /// The closed loop's error (names the finger).
+        source: LoopError,
     },
     /// The scenario does not match its hand (only if it was changed after validation).
     #[error("the scenario does not match its hand: {what}")]
@@ -37,19 +38,10 @@ pub enum RunError {
         /// What does not match.
         what: String,
     },
-    /// A controller could not be built.
-    #[error("finger `{finger}`, run `{run}`: {source}")]
-    Control {
-        /// The finger.
-        finger: String,
-        /// The run label.
-        run: String,
-        /// The controller's error.
-        source: sinew_control::ControlError,
-    },
 }
 
-/// One recorded control tick of one finger (SI units).
+/// One recorded control tick of one finger (SI units): the plant's state at the start of
+/// the tick, what the controller read and what it commanded.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
     /// Time, s.
@@ -78,6 +70,27 @@ pub struct Sample {
     pub alpha: f64,
     /// Whether the controller reported a sensor fault on this tick.
     pub fault: bool,
+}
+
+impl Sample {
+    /// A sample at time `t` with every signal zero and α = 1.
+    pub fn zeroed(t: f64) -> Self {
+        Self {
+            t,
+            q: [0.0; MAX_JOINTS],
+            q_d: [0.0; MAX_JOINTS],
+            tau: [0.0; MAX_JOINTS],
+            tau_d: [0.0; MAX_JOINTS],
+            tau_ref: [0.0; MAX_JOINTS],
+            f: [0.0; MAX_TENDONS],
+            f_finger: [0.0; MAX_TENDONS],
+            f_d: [0.0; MAX_TENDONS],
+            x: [0.0; MAX_TENDONS],
+            x_d: [0.0; MAX_TENDONS],
+            alpha: 1.0,
+            fault: false,
+        }
+    }
 }
 
 /// The recorded time series of one finger in one run.
@@ -112,26 +125,112 @@ pub struct RunTrace {
     pub fingers: Vec<FingerTrace>,
 }
 
-struct FingerRig {
-    sim: FingerSim,
-    sensors: Sensors,
-    controller: FingerController,
-    readings: SensorReadings,
-    n: usize,
-    m: usize,
-}
-
-/// Wraps a simulator error with the finger's name (called only on the error path, so the
-/// per-tick calls allocate nothing).
-fn sim_error(finger: &str, source: SimError) -> RunError {
-    RunError::Sim {
-        finger: finger.to_string(),
+/// Wraps a closed-loop error with the run's label (called only on the error path).
+fn loop_error(run: &str, source: LoopError) -> RunError {
+    RunError::Loop {
+        run: run.to_string(),
         source,
     }
 }
 
-/// Default pre-tension of every tendon at start, as a fraction between f_min and f_max.
-const PRETENSION_FRACTION: f64 = 0.1;
+/// The plant options of `scenario` for run `index`.
+pub fn plant_options(scenario: &Scenario, index: usize) -> PlantOptions {
+    let mut drive = ActuatorParams::default();
+    if let Some(mass) = scenario.drives.mass_kg {
+        drive.mass = mass;
+    }
+    if let Some(hz) = scenario.drives.bandwidth_hz {
+        drive.bandwidth = 2.0 * std::f64::consts::PI * hz;
+    }
+    let mut obstacles = Vec::new();
+    for fs in &scenario.fingers {
+        for o in &fs.obstacles {
+            obstacles.push(Obstacle {
+                finger: fs.name.clone(),
+                joint: fs.joints[o.joint].clone(),
+                position: o.position_rad,
+                side: if o.upper {
+                    StopSide::Upper
+                } else {
+                    StopSide::Lower
+                },
+                params: StopParams::default(),
+            });
+        }
+    }
+    PlantOptions {
+        gravity: scenario.gravity,
+        dt: 1.0 / scenario.physics_rate_hz,
+        conduit_friction: scenario.runs[index].conduit_friction,
+        drive,
+        limit_stops: StopParams::default(),
+        obstacles,
+    }
+}
+
+/// The closed loop of run `index` of `scenario`, at its start state (each finger at its
+/// `initial_q_rad`, every tendon pre-tensioned to [`sinew_sim::default_pretension`] of the
+/// finger's bounds, the sensors seeded with `seed + finger index`).
+///
+/// # Errors
+/// [`RunError`] naming the run and the finger.
+pub fn closed_loop(scenario: &Scenario, index: usize) -> Result<ClosedLoop, RunError> {
+    let spec = &scenario.runs[index];
+    let err = |e: LoopError| loop_error(&spec.label, e);
+    let names: Vec<&str> = scenario.fingers.iter().map(|f| f.name.as_str()).collect();
+    let model =
+        HandModel::from_hand_fingers(&scenario.hand, &names, &plant_options(scenario, index))
+            .map_err(|e| err(e.into()))?;
+    let starts: Vec<FingerStart> = scenario
+        .fingers
+        .iter()
+        .map(|fs| FingerStart {
+            q0: fs.initial_q.clone(),
+            pretension: default_pretension(fs.bounds),
+        })
+        .collect();
+    let sim = HandSim::from_model(model, &starts).map_err(|e| err(e.into()))?;
+    let s = scenario.sensors;
+    let sensor_params = SensorParams {
+        tension: ChannelNoise {
+            std_dev: s.tension_noise_n,
+            bias: s.tension_bias_n,
+            quantum: s.tension_quantum_n,
+        },
+        actuator_position: ChannelNoise {
+            std_dev: s.position_noise_m,
+            ..Default::default()
+        },
+        actuator_velocity: ChannelNoise::default(),
+        joint_position: ChannelNoise {
+            std_dev: s.joint_noise_rad,
+            ..Default::default()
+        },
+    };
+    let mut sensors = Vec::with_capacity(scenario.fingers.len());
+    for (fi, fs) in scenario.fingers.iter().enumerate() {
+        let s = Sensors::new(sensor_params, scenario.seed.wrapping_add(fi as u64))
+            .map_err(|e| err(HandSimError::new(fi, &fs.name, e).into()))?;
+        sensors.push(s);
+    }
+    let mut configs = Vec::with_capacity(scenario.fingers.len());
+    for (fi, fs) in scenario.fingers.iter().enumerate() {
+        let finger = scenario
+            .hand
+            .finger(&fs.name)
+            .ok_or_else(|| RunError::Inconsistent {
+                what: format!("finger `{}` is not in the hand", fs.name),
+            })?;
+        configs.push((
+            fs.name.as_str(),
+            finger.map(),
+            scenario.controller_config(index, fi),
+        ));
+    }
+    let controller = HandController::from_configs(configs.iter().map(|(n, m, c)| (*n, *m, c)))
+        .map_err(|e| err(e.into()))?;
+    ClosedLoop::new(sim, sensors, controller, 1.0 / scenario.control_rate_hz).map_err(err)
+}
 
 /// Runs run `index` of `scenario`. `progress` is called with the fraction done (0..=1) about
 /// a hundred times.
@@ -157,127 +256,20 @@ pub fn run_reusing(
         .map(|p| p.fingers.into_iter().map(|f| f.samples).collect())
         .unwrap_or_default();
     let spec = &scenario.runs[index];
-    let dt = 1.0 / scenario.physics_rate_hz;
-    let substeps = (scenario.physics_rate_hz / scenario.control_rate_hz).round() as usize;
     let ticks = (scenario.duration_s * scenario.control_rate_hz).round() as usize;
     let dt_control = 1.0 / scenario.control_rate_hz;
+    let mut cl = closed_loop(scenario, index)?;
 
-    let mut rigs = Vec::new();
-    let mut traces = Vec::new();
+    let mut traces = Vec::with_capacity(scenario.fingers.len());
     for (fi, fs) in scenario.fingers.iter().enumerate() {
-        let Some(finger) = scenario.hand.finger(&fs.name) else {
-            return Err(RunError::Inconsistent {
-                what: format!("finger `{}` is not in the hand", fs.name),
-            });
-        };
-        let names: Vec<&str> = finger.joints().iter().map(String::as_str).collect();
-        let chain = FingerChain::from_urdf(scenario.hand.robot(), &names)
-            .map_err(|e| sim_error(&fs.name, e))?;
-        let m = finger.tendons().len();
-        let mut params = FingerParams::defaults(m);
-        for (k, t) in finger.tendons().iter().enumerate() {
-            if let Some(s) = t.stiffness {
-                params.tendons[k].stiffness = s;
-            }
-            if let Some(d) = t.damping {
-                params.tendons[k].damping = d;
-            }
-            if let Some(mu) = t.conduit_friction {
-                params.conduits[k].coulomb = mu;
-                params.conduits[k].static_friction = params.conduits[k].static_friction.max(mu);
-            }
-            if let Some(w) = t.wrap_angle {
-                params.conduits[k].wrap_angle = w;
-            }
-        }
-        for a in &mut params.actuators {
-            if let Some(mass) = scenario.drives.mass_kg {
-                a.mass = mass;
-            }
-            if let Some(hz) = scenario.drives.bandwidth_hz {
-                a.bandwidth = 2.0 * std::f64::consts::PI * hz;
-            }
-        }
-        if !spec.conduit_friction {
-            params = params.without_conduit_friction();
-        }
-        for o in &fs.obstacles {
-            let Some(body) = finger
-                .joints()
-                .get(o.joint)
-                .and_then(|j| chain.body_index(j))
-            else {
-                return Err(RunError::Inconsistent {
-                    what: format!(
-                        "obstacle joint {} of finger `{}` is not in its chain",
-                        o.joint, fs.name
-                    ),
-                });
-            };
-            params.hard_stops.push(HardStop {
-                body,
-                position: o.position_rad,
-                side: if o.upper {
-                    StopSide::Upper
-                } else {
-                    StopSide::Lower
-                },
-                params: StopParams::default(),
-            });
-        }
-        let model = FingerModel::new(chain, finger.map().clone(), &params)
-            .map_err(|e| sim_error(&fs.name, e))?;
-        model.check_step(dt).map_err(|e| sim_error(&fs.name, e))?;
-        let pretension =
-            fs.bounds.f_min() + PRETENSION_FRACTION * (fs.bounds.f_max() - fs.bounds.f_min());
-        let mut sim =
-            FingerSim::new(model, &fs.initial_q, pretension).map_err(|e| sim_error(&fs.name, e))?;
-        let g = scenario.gravity;
-        sim.set_gravity(Vector3::new(g[0], g[1], g[2]))
-            .map_err(|e| sim_error(&fs.name, e))?;
-        let s = scenario.sensors;
-        let sensor_params = SensorParams {
-            tension: ChannelNoise {
-                std_dev: s.tension_noise_n,
-                bias: s.tension_bias_n,
-                quantum: s.tension_quantum_n,
-            },
-            actuator_position: ChannelNoise {
-                std_dev: s.position_noise_m,
-                ..Default::default()
-            },
-            actuator_velocity: ChannelNoise::default(),
-            joint_position: ChannelNoise {
-                std_dev: s.joint_noise_rad,
-                ..Default::default()
-            },
-        };
-        let sensors = Sensors::new(sensor_params, scenario.seed.wrapping_add(fi as u64))
-            .map_err(|e| sim_error(&fs.name, e))?;
-        let config = scenario.controller_config(index, fi);
-        let controller =
-            FingerController::new(finger.map(), &config).map_err(|source| RunError::Control {
-                finger: fs.name.clone(),
-                run: spec.label.clone(),
-                source,
-            })?;
-        let n = finger.joints().len();
-        rigs.push(FingerRig {
-            sim,
-            sensors,
-            controller,
-            readings: SensorReadings::default(),
-            n,
-            m,
-        });
         // The earlier trace's buffer of this finger, if any, emptied; room for every tick.
         let mut samples = spare.get_mut(fi).map(std::mem::take).unwrap_or_default();
         samples.clear();
         samples.reserve(ticks);
         traces.push(FingerTrace {
             name: fs.name.clone(),
-            joints: finger.joints().to_vec(),
-            tendons: finger.tendons().iter().map(|t| t.name.clone()).collect(),
+            joints: fs.joints.clone(),
+            tendons: fs.tendons.clone(),
             mode: fs.mode,
             f_min: fs.bounds.f_min(),
             f_max: fs.bounds.f_max(),
@@ -285,97 +277,62 @@ pub fn run_reusing(
         });
     }
 
-    // Prime the sensors with one step of the resting plant.
-    for (rig, fs) in rigs.iter_mut().zip(&scenario.fingers) {
-        let hold = rig.sim.state().x;
-        rig.sim
-            .step(dt, &hold[..rig.m])
-            .map_err(|e| sim_error(&fs.name, e))?;
-    }
-
     let report_every = (ticks / 100).max(1);
+    let mut external = [0.0; MAX_JOINTS];
     for tick in 0..ticks {
         let t = tick as f64 * dt_control;
-        for (fi, ((rig, fs), trace)) in rigs
-            .iter_mut()
-            .zip(&scenario.fingers)
-            .zip(traces.iter_mut())
-            .enumerate()
-        {
-            let (n, m) = (rig.n, rig.m);
-            rig.sensors.read(&rig.sim, &mut rig.readings);
-            let r = &rig.readings;
-            let mut sample = Sample {
-                t,
-                q: [0.0; MAX_JOINTS],
-                q_d: [0.0; MAX_JOINTS],
-                tau: [0.0; MAX_JOINTS],
-                tau_d: [0.0; MAX_JOINTS],
-                tau_ref: [0.0; MAX_JOINTS],
-                f: [0.0; MAX_TENDONS],
-                f_finger: [0.0; MAX_TENDONS],
-                f_d: [0.0; MAX_TENDONS],
-                x: [0.0; MAX_TENDONS],
-                x_d: [0.0; MAX_TENDONS],
-                alpha: 1.0,
-                fault: false,
-            };
-            let mut value = [0.0; MAX_JOINTS];
+        for (fi, (fs, trace)) in scenario.fingers.iter().zip(traces.iter_mut()).enumerate() {
+            let n = fs.joints.len();
+            let m = n + 1;
+            let setpoint = &mut cl.setpoints_mut()[fi];
+            let mut sample = Sample::zeroed(t);
             for (j, w) in fs.setpoints.iter().enumerate() {
-                value[j] = w.as_ref().map_or(0.0, |w| w.at(t));
+                let v = w.as_ref().map_or(0.0, |w| w.at(t));
+                match fs.mode {
+                    Mode::Stiffness => {
+                        sample.q_d[j] = v;
+                        setpoint.q_d[j] = v;
+                    }
+                    Mode::Torque => {
+                        sample.tau_ref[j] = v;
+                        setpoint.tau[j] = v;
+                    }
+                }
             }
-            let setpoint = match fs.mode {
-                Mode::Stiffness => {
-                    sample.q_d = value;
-                    Setpoint::position(&value[..n])
-                }
-                Mode::Torque => {
-                    sample.tau_ref = value;
-                    Setpoint::torque(&value[..n])
-                }
-            };
-            let measurement = Measurement::from_slices(
-                &r.joint_position[..n],
-                &r.actuator_position[..m],
-                &r.actuator_velocity[..m],
-                &r.tension[..m],
-            );
-            let (Ok(setpoint), Ok(measurement)) = (setpoint, measurement) else {
-                // Sizes come from the same finger; a mismatch cannot happen. Hold position.
-                continue;
-            };
-            let mut external = [0.0; MAX_JOINTS];
+            external[..n].fill(0.0);
             for d in scenario.disturbances.iter().filter(|d| d.finger == fi) {
                 if t >= d.start_s && t < d.end_s {
                     external[d.joint] += d.torque_nm;
                 }
             }
-            rig.sim
+            let finger = &mut cl.sim_mut().fingers_mut()[fi];
+            finger
                 .set_external_torque(&external[..n])
-                .map_err(|e| sim_error(&fs.name, e))?;
-            let command = rig.controller.tick(&measurement, &setpoint);
-            let mut x_d = [0.0; MAX_TENDONS];
-            x_d[..m].copy_from_slice(command.x_d());
-            sample.tau_d[..n].copy_from_slice(command.tau_d());
-            sample.f_d[..m].copy_from_slice(command.f_d());
-            sample.alpha = command.alpha();
-            sample.fault = command.fault().is_some();
-            let state = rig.sim.state();
+                .map_err(|e| loop_error(&spec.label, HandSimError::new(fi, &fs.name, e).into()))?;
+            let state = finger.state();
             sample.q[..n].copy_from_slice(&state.q[..n]);
             sample.x[..m].copy_from_slice(&state.x[..m]);
-            sample.f[..m].copy_from_slice(&r.tension[..m]);
-            sample.f_finger[..m].copy_from_slice(&rig.sim.outputs().tension_finger[..m]);
-            rig.sim
+            sample.f_finger[..m].copy_from_slice(&finger.outputs().tension_finger[..m]);
+            trace.samples.push(sample);
+        }
+        cl.tick().map_err(|e| loop_error(&spec.label, e))?;
+        for (fi, trace) in traces.iter_mut().enumerate() {
+            let (meas, command) = (&cl.measurements()[fi], &cl.commands()[fi]);
+            let n = meas.joints;
+            let m = n + 1;
+            let Some(sample) = trace.samples.last_mut() else {
+                continue;
+            };
+            sample.tau_d[..n].copy_from_slice(command.tau_d());
+            sample.f_d[..m].copy_from_slice(command.f_d());
+            sample.x_d[..m].copy_from_slice(command.x_d());
+            sample.alpha = command.alpha();
+            sample.fault = command.fault().is_some();
+            sample.f[..m].copy_from_slice(&meas.f[..m]);
+            cl.sim().fingers()[fi]
                 .model()
                 .map()
                 .apply(&sample.f[..m], &mut sample.tau[..n]);
-            sample.x_d = x_d;
-            trace.samples.push(sample);
-            for _ in 0..substeps {
-                rig.sim
-                    .step(dt, &x_d[..m])
-                    .map_err(|e| sim_error(&fs.name, e))?;
-            }
         }
         if tick % report_every == 0 {
             progress(tick as f64 / ticks as f64);

@@ -10,12 +10,14 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use sinew_control::{
-    ControllerConfig, JointPiGains, JointSpaceGains, LimitedIntegrator, TendonPiGains,
-    TendonSpaceGains, TensionLaw, TorqueLaw, table_i,
+    ControllerConfig, JointPiGains, JointSpaceGains, LawKind, LimitedIntegrator, TendonPiGains,
+    TendonSpaceGains, TensionLaw, TorqueLaw,
 };
 use sinew_core::units::{degrees_to_radians, inch_lbf_to_newton_metres};
 use sinew_core::{Method, TensionBounds};
 use sinew_urdf::Hand;
+
+use crate::closed_loop::{GainInputs, GainSource};
 
 /// Why a scenario was rejected. Every variant names the key.
 #[derive(Debug, thiserror::Error)]
@@ -71,6 +73,7 @@ struct RawScenario {
     control_rate_hz: Option<f64>,
     seed: Option<u64>,
     gravity_m_s2: Option<[f64; 3]>,
+    gain_defaults: Option<String>,
     #[serde(default)]
     plant: RawPlant,
     fingers: Vec<RawFinger>,
@@ -162,6 +165,7 @@ struct RawDisturbance {
 struct RawRun {
     controller: String,
     label: Option<String>,
+    gain_defaults: Option<String>,
     conduit_friction: Option<bool>,
     #[serde(default)]
     gains: RawGains,
@@ -186,43 +190,6 @@ struct RawGains {
 
 // ---------------------------------------------------------------------------------------
 // Validated scenario.
-
-/// The four controllers of Sec. III and their baselines, as named in scenario files and in
-/// the JSON summary.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ControllerKind {
-    /// Eqs. 14–18.
-    TendonSpace,
-    /// Eqs. 19–22.
-    JointSpace,
-    /// PI on each tension.
-    TendonSpacePi,
-    /// PI on τ̄.
-    JointSpacePi,
-}
-
-impl ControllerKind {
-    /// The name used in files and summaries: `tendon_space`, `joint_space`, `tendon_space_pi`,
-    /// `joint_space_pi`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ControllerKind::TendonSpace => "tendon_space",
-            ControllerKind::JointSpace => "joint_space",
-            ControllerKind::TendonSpacePi => "tendon_space_pi",
-            ControllerKind::JointSpacePi => "joint_space_pi",
-        }
-    }
-
-    fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "tendon_space" => ControllerKind::TendonSpace,
-            "joint_space" => ControllerKind::JointSpace,
-            "tendon_space_pi" => ControllerKind::TendonSpacePi,
-            "joint_space_pi" => ControllerKind::JointSpacePi,
-            _ => return None,
-        })
-    }
-}
 
 /// What a finger's setpoints command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -323,9 +290,14 @@ pub struct Obstacle {
 pub struct FingerScenario {
     /// Finger name in the hand file.
     pub name: String,
+    /// Its joints, in the order of the rows of R (from the hand file).
+    pub joints: Vec<String>,
+    /// Its tendons, in the order of the columns of R (from the hand file).
+    pub tendons: Vec<String>,
     /// Position or torque setpoints.
     pub mode: Mode,
-    /// diag K, N·m/rad (stiffness mode).
+    /// diag K, N·m/rad (0 in torque mode; derived from the finger when the file gives
+    /// none, [`crate::default_stiffness`]).
     pub stiffness: Vec<f64>,
     /// diag D, N·m·s/rad; `Some` selects the impedance law.
     pub damping: Option<Vec<f64>>,
@@ -383,8 +355,8 @@ pub struct DriveSettings {
 /// One closed-loop run: a controller applied to every finger.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunScenario {
-    /// Which controller.
-    pub controller: ControllerKind,
+    /// Which controller (tension law).
+    pub controller: LawKind,
     /// A label for plots and the summary (default: the controller name).
     pub label: String,
     /// Whether the conduits have friction in this run.
@@ -428,6 +400,10 @@ pub struct Scenario {
 
 struct Ctx<'a> {
     path: &'a str,
+    /// The control period, s (for derived gains).
+    period: f64,
+    /// Where gains that a run does not give come from (top-level `gain_defaults`).
+    gains: GainSource,
 }
 
 impl Ctx<'_> {
@@ -479,6 +455,388 @@ impl Ctx<'_> {
     }
 }
 
+impl Ctx<'_> {
+    /// A `gain_defaults` key: `"table_i"` or `"derived"`, `default` when absent.
+    fn gain_source(
+        &self,
+        key: &str,
+        v: Option<&str>,
+        default: GainSource,
+    ) -> Result<GainSource, ScenarioError> {
+        match v {
+            None => Ok(default),
+            Some("table_i") => Ok(GainSource::TableI),
+            Some("derived") => Ok(GainSource::Derived),
+            Some(other) => Err(self.err(
+                key,
+                format!("unknown gain source `{other}`; use \"table_i\" or \"derived\""),
+            )),
+        }
+    }
+
+    /// The top-level timing keys: duration, rates, gravity.
+    fn timing(&self, raw: &RawScenario) -> Result<(f64, f64, f64, [f64; 3]), ScenarioError> {
+        let duration_s = self.positive("duration_s", raw.duration_s)?;
+        let physics_rate_hz =
+            self.positive("physics_rate_hz", raw.physics_rate_hz.unwrap_or(10_000.0))?;
+        let control_rate_hz =
+            self.positive("control_rate_hz", raw.control_rate_hz.unwrap_or(1_000.0))?;
+        let ratio = physics_rate_hz / control_rate_hz;
+        if ratio < 1.0 || (ratio - ratio.round()).abs() > 1e-9 {
+            return Err(self.err(
+                "control_rate_hz",
+                format!("must divide physics_rate_hz ({physics_rate_hz} Hz) a whole number of times (got {control_rate_hz} Hz)"),
+            ));
+        }
+        let gravity = raw
+            .gravity_m_s2
+            .unwrap_or([0.0, 0.0, -sinew_sim::STANDARD_GRAVITY]);
+        for (i, g) in gravity.iter().enumerate() {
+            self.finite(&format!("gravity_m_s2[{i}]"), *g)?;
+        }
+        Ok((duration_s, physics_rate_hz, control_rate_hz, gravity))
+    }
+
+    /// The `[plant]` table.
+    fn plant(&self, p: &RawPlant) -> Result<(SensorSettings, DriveSettings), ScenarioError> {
+        let sensors = SensorSettings {
+            tension_noise_n: self
+                .non_negative("plant.tension_noise_n", p.tension_noise_n.unwrap_or(0.0))?,
+            tension_bias_n: self.finite("plant.tension_bias_n", p.tension_bias_n.unwrap_or(0.0))?,
+            tension_quantum_n: self.non_negative(
+                "plant.tension_quantum_n",
+                p.tension_quantum_n.unwrap_or(0.0),
+            )?,
+            position_noise_m: self
+                .non_negative("plant.position_noise_m", p.position_noise_m.unwrap_or(0.0))?,
+            joint_noise_rad: self
+                .non_negative("plant.joint_noise_rad", p.joint_noise_rad.unwrap_or(0.0))?,
+        };
+        let drives = DriveSettings {
+            mass_kg: p
+                .actuator_mass_kg
+                .map(|v| self.positive("plant.actuator_mass_kg", v))
+                .transpose()?,
+            bandwidth_hz: p
+                .actuator_bandwidth_hz
+                .map(|v| self.positive("plant.actuator_bandwidth_hz", v))
+                .transpose()?,
+        };
+        Ok((sensors, drives))
+    }
+
+    /// One `[[fingers]]` table.
+    fn finger(
+        &self,
+        hand: &Hand,
+        fi: usize,
+        rf: &RawFinger,
+    ) -> Result<FingerScenario, ScenarioError> {
+        let key = |k: &str| format!("fingers[{fi}].{k}");
+        let Some(finger) = hand.finger(&rf.name) else {
+            let names: Vec<&str> = hand.fingers().iter().map(|f| f.name()).collect();
+            return Err(self.err(
+                key("name"),
+                format!(
+                    "no finger `{}` in the hand (it has: {})",
+                    rf.name,
+                    names.join(", ")
+                ),
+            ));
+        };
+        let n = finger.joints().len();
+        let mode = match rf.mode.as_str() {
+            "stiffness" => Mode::Stiffness,
+            "torque" => Mode::Torque,
+            other => {
+                return Err(self.err(
+                    key("mode"),
+                    format!("unknown mode `{other}`; use \"stiffness\" or \"torque\""),
+                ));
+            }
+        };
+        let stiffness = match (&rf.stiffness_nm_per_rad, mode) {
+            (Some(k), _) => self.joint_vector(&key("stiffness_nm_per_rad"), k, n)?,
+            (None, Mode::Torque) => vec![0.0; n],
+            // Derived from the finger below, once the bounds are known.
+            (None, Mode::Stiffness) => Vec::new(),
+        };
+        let damping = match &rf.damping_nms_per_rad {
+            Some(d) => Some(self.joint_vector(&key("damping_nms_per_rad"), d, n)?),
+            None => None,
+        };
+        let default_bounds = finger.bounds();
+        let f_min = self.non_negative(
+            &key("f_min_n"),
+            rf.f_min_n.unwrap_or(default_bounds.f_min()),
+        )?;
+        let f_max = self.positive(
+            &key("f_max_n"),
+            rf.f_max_n.unwrap_or(default_bounds.f_max()),
+        )?;
+        let bounds = TensionBounds::new(f_min, f_max)
+            .map_err(|e| self.err(key("f_max_n"), e.to_string()))?;
+        finger
+            .map()
+            .check_bounds(&bounds)
+            .map_err(|e| self.err(key("f_max_n"), e.to_string()))?;
+        let method = match rf.method.as_deref().unwrap_or("exact") {
+            "exact" => Method::Exact,
+            "paper" => Method::PAPER,
+            other => {
+                return Err(self.err(
+                    key("method"),
+                    format!("unknown method `{other}`; use \"exact\" or \"paper\""),
+                ));
+            }
+        };
+        let initial_q = match &rf.initial_q_rad {
+            None => vec![0.0; n],
+            Some(q) if q.len() == n => {
+                for (i, &x) in q.iter().enumerate() {
+                    self.finite(&key(&format!("initial_q_rad[{i}]")), x)?;
+                }
+                q.clone()
+            }
+            Some(q) => {
+                return Err(self.err(
+                    key("initial_q_rad"),
+                    format!("has {} entries; this finger has {n} joints", q.len()),
+                ));
+            }
+        };
+        let joint_of = |k: String, name: &str| {
+            finger.joint_index(name).ok_or_else(|| {
+                self.err(
+                    k,
+                    format!(
+                        "no joint `{name}` in finger `{}` (its joints: {})",
+                        rf.name,
+                        finger.joints().join(", ")
+                    ),
+                )
+            })
+        };
+        let mut obstacles = Vec::new();
+        for (oi, o) in rf.obstacles.iter().enumerate() {
+            let okey = |k: &str| key(&format!("obstacles[{oi}].{k}"));
+            obstacles.push(Obstacle {
+                joint: joint_of(okey("joint"), &o.joint)?,
+                position_rad: self.finite(&okey("position_rad"), o.position_rad)?,
+                upper: match o.side.as_deref().unwrap_or("above") {
+                    "above" => true,
+                    "below" => false,
+                    other => {
+                        return Err(self.err(
+                            okey("side"),
+                            format!("unknown side `{other}`; use \"above\" or \"below\""),
+                        ));
+                    }
+                },
+            });
+        }
+        let mut setpoints: Vec<Option<Waveform>> = vec![None; n];
+        for (si, rs) in rf.setpoints.iter().enumerate() {
+            let skey = |k: &str| key(&format!("setpoints[{si}].{k}"));
+            let j = joint_of(skey("joint"), &rs.joint)?;
+            if setpoints[j].is_some() {
+                return Err(self.err(
+                    skey("joint"),
+                    format!("joint `{}` has two setpoint signals", rs.joint),
+                ));
+            }
+            setpoints[j] = Some(self.waveform(&skey, mode, rs)?);
+        }
+        let stiffness = if stiffness.is_empty() {
+            let inputs = GainInputs::of_finger(finger, self.period);
+            crate::default_stiffness(finger.map(), bounds, &inputs)
+                .map_err(|e| self.err(key("stiffness_nm_per_rad"), e.to_string()))?
+        } else {
+            stiffness
+        };
+        Ok(FingerScenario {
+            name: rf.name.clone(),
+            joints: finger.joints().to_vec(),
+            tendons: finger.tendons().iter().map(|t| t.name.clone()).collect(),
+            mode,
+            stiffness,
+            damping,
+            bounds,
+            method,
+            initial_q,
+            obstacles,
+            setpoints,
+        })
+    }
+
+    /// One `[[fingers.setpoints]]` table's signal, in SI.
+    fn waveform(
+        &self,
+        skey: &dyn Fn(&str) -> String,
+        mode: Mode,
+        rs: &RawSetpoint,
+    ) -> Result<Waveform, ScenarioError> {
+        let unit = rs
+            .unit
+            .as_deref()
+            .unwrap_or(if mode == Mode::Stiffness { "rad" } else { "nm" });
+        let scale: fn(f64) -> f64 = match (mode, unit) {
+            (Mode::Stiffness, "rad") | (Mode::Torque, "nm") => |x| x,
+            (Mode::Stiffness, "deg") => degrees_to_radians,
+            (Mode::Torque, "in_lbf") => inch_lbf_to_newton_metres,
+            (Mode::Stiffness, u) => {
+                return Err(self.err(
+                    skey("unit"),
+                    format!("unit `{u}` is not a position unit; use \"rad\" or \"deg\""),
+                ));
+            }
+            (Mode::Torque, u) => {
+                return Err(self.err(
+                    skey("unit"),
+                    format!("unit `{u}` is not a torque unit; use \"nm\" or \"in_lbf\""),
+                ));
+            }
+        };
+        Ok(match (&rs.steps, &rs.ramp, &rs.triangle) {
+            (Some(steps), None, None) => {
+                let mut out: Vec<(f64, f64)> = Vec::new();
+                for (i, [t, v]) in steps.iter().enumerate() {
+                    let t = self.non_negative(&skey(&format!("steps[{i}][0]")), *t)?;
+                    let v = self.finite(&skey(&format!("steps[{i}][1]")), *v)?;
+                    if out.last().is_some_and(|(tp, _)| t < *tp) {
+                        return Err(self.err(
+                            skey(&format!("steps[{i}][0]")),
+                            "step times must not decrease",
+                        ));
+                    }
+                    out.push((t, scale(v)));
+                }
+                Waveform::Steps(out)
+            }
+            (None, Some(r), None) => {
+                let start_s = self.non_negative(&skey("ramp.start_s"), r.start_s)?;
+                let end_s = self.finite(&skey("ramp.end_s"), r.end_s)?;
+                if end_s <= start_s {
+                    return Err(self.err(skey("ramp.end_s"), "must be after ramp.start_s"));
+                }
+                Waveform::Ramp {
+                    start_s,
+                    end_s,
+                    from: scale(self.finite(&skey("ramp.from"), r.from)?),
+                    to: scale(self.finite(&skey("ramp.to"), r.to)?),
+                }
+            }
+            (None, None, Some(tr)) => {
+                let start_s = self.non_negative(&skey("triangle.start_s"), tr.start_s)?;
+                let peak_s = self.finite(&skey("triangle.peak_s"), tr.peak_s)?;
+                let end_s = self.finite(&skey("triangle.end_s"), tr.end_s)?;
+                if !(start_s < peak_s && peak_s < end_s) {
+                    return Err(self.err(skey("triangle"), "needs start_s < peak_s < end_s"));
+                }
+                Waveform::Triangle {
+                    start_s,
+                    peak_s,
+                    end_s,
+                    peak: scale(self.finite(&skey("triangle.peak"), tr.peak)?),
+                    base: scale(self.finite(&skey("triangle.base"), tr.base.unwrap_or(0.0))?),
+                }
+            }
+            _ => {
+                return Err(self.err(
+                    skey("joint"),
+                    "give exactly one of `steps`, `ramp` or `triangle`",
+                ));
+            }
+        })
+    }
+
+    /// One `[[disturbances]]` table.
+    fn disturbance(
+        &self,
+        hand: &Hand,
+        fingers: &[FingerScenario],
+        di: usize,
+        d: &RawDisturbance,
+    ) -> Result<Disturbance, ScenarioError> {
+        let key = |k: &str| format!("disturbances[{di}].{k}");
+        let Some(finger) = fingers.iter().position(|f| f.name == d.finger) else {
+            return Err(self.err(
+                key("finger"),
+                format!("finger `{}` is not simulated in this scenario", d.finger),
+            ));
+        };
+        let Some(joint) = hand.finger(&d.finger).and_then(|f| f.joint_index(&d.joint)) else {
+            return Err(self.err(
+                key("joint"),
+                format!("no joint `{}` in finger `{}`", d.joint, d.finger),
+            ));
+        };
+        let start_s = self.non_negative(&key("start_s"), d.start_s)?;
+        let end_s = self.finite(&key("end_s"), d.end_s)?;
+        if end_s <= start_s {
+            return Err(self.err(key("end_s"), "must be after start_s"));
+        }
+        Ok(Disturbance {
+            finger,
+            joint,
+            start_s,
+            end_s,
+            torque_nm: self.finite(&key("torque_nm"), d.torque_nm)?,
+        })
+    }
+
+    /// One `[[runs]]` table.
+    fn run(
+        &self,
+        hand: &Hand,
+        fingers: &[FingerScenario],
+        ri: usize,
+        rr: &RawRun,
+        friction_default: bool,
+    ) -> Result<RunScenario, ScenarioError> {
+        let key = |k: &str| format!("runs[{ri}].{k}");
+        let Some(controller) = LawKind::from_name(&rr.controller) else {
+            return Err(self.err(
+                key("controller"),
+                format!(
+                    "unknown controller `{}`; use tendon_space, joint_space, tendon_space_pi or joint_space_pi",
+                    rr.controller
+                ),
+            ));
+        };
+        let source = self.gain_source(
+            &key("gain_defaults"),
+            rr.gain_defaults.as_deref(),
+            self.gains,
+        )?;
+        let mut laws = Vec::with_capacity(fingers.len());
+        for f in fingers {
+            let Some(finger) = hand.finger(&f.name) else {
+                return Err(self.err(key("gains"), format!("no finger `{}`", f.name)));
+            };
+            let inputs = GainInputs::of_finger(finger, self.period);
+            let base = crate::default_law(controller, source, finger.map(), f.bounds, &inputs)
+                .map_err(|e| self.err(key("gain_defaults"), format!("finger `{}`: {e}", f.name)))?;
+            laws.push(law_for(
+                self,
+                &key("gains"),
+                &base,
+                &rr.gains,
+                f.joints.len(),
+            )?);
+        }
+        Ok(RunScenario {
+            controller,
+            label: rr
+                .label
+                .clone()
+                .unwrap_or_else(|| controller.name().to_string()),
+            conduit_friction: rr.conduit_friction.unwrap_or(friction_default),
+            laws,
+        })
+    }
+}
+
 impl Scenario {
     /// Reads and validates a scenario file; `hand` is resolved relative to its folder.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
@@ -508,333 +866,56 @@ impl Scenario {
             path: path.to_string(),
             message: e.to_string(),
         })?;
-        let cx = Ctx { path };
+        let mut cx = Ctx {
+            path,
+            period: 0.0,
+            gains: GainSource::TableI,
+        };
+        cx.gains = cx.gain_source("gain_defaults", raw.gain_defaults.as_deref(), cx.gains)?;
         let hand_path = base.join(&raw.hand);
         let hand = Hand::from_file(&hand_path).map_err(|source| ScenarioError::Hand {
             path: path.to_string(),
             source,
         })?;
-
-        let duration_s = cx.positive("duration_s", raw.duration_s)?;
-        let physics_rate_hz =
-            cx.positive("physics_rate_hz", raw.physics_rate_hz.unwrap_or(10_000.0))?;
-        let control_rate_hz =
-            cx.positive("control_rate_hz", raw.control_rate_hz.unwrap_or(1_000.0))?;
-        let ratio = physics_rate_hz / control_rate_hz;
-        if ratio < 1.0 || (ratio - ratio.round()).abs() > 1e-9 {
-            return Err(cx.err(
-                "control_rate_hz",
-                format!("must divide physics_rate_hz ({physics_rate_hz} Hz) a whole number of times (got {control_rate_hz} Hz)"),
-            ));
-        }
-        let gravity = raw.gravity_m_s2.unwrap_or([0.0, 0.0, -9.81]);
-        for (i, g) in gravity.iter().enumerate() {
-            cx.finite(&format!("gravity_m_s2[{i}]"), *g)?;
-        }
-        let p = &raw.plant;
-        let sensors = SensorSettings {
-            tension_noise_n: cx
-                .non_negative("plant.tension_noise_n", p.tension_noise_n.unwrap_or(0.0))?,
-            tension_bias_n: cx.finite("plant.tension_bias_n", p.tension_bias_n.unwrap_or(0.0))?,
-            tension_quantum_n: cx.non_negative(
-                "plant.tension_quantum_n",
-                p.tension_quantum_n.unwrap_or(0.0),
-            )?,
-            position_noise_m: cx
-                .non_negative("plant.position_noise_m", p.position_noise_m.unwrap_or(0.0))?,
-            joint_noise_rad: cx
-                .non_negative("plant.joint_noise_rad", p.joint_noise_rad.unwrap_or(0.0))?,
-        };
-        let friction_default = p.conduit_friction.unwrap_or(true);
-        let drives = DriveSettings {
-            mass_kg: p
-                .actuator_mass_kg
-                .map(|v| cx.positive("plant.actuator_mass_kg", v))
-                .transpose()?,
-            bandwidth_hz: p
-                .actuator_bandwidth_hz
-                .map(|v| cx.positive("plant.actuator_bandwidth_hz", v))
-                .transpose()?,
-        };
-
+        let (duration_s, physics_rate_hz, control_rate_hz, gravity) = cx.timing(&raw)?;
+        cx.period = 1.0 / control_rate_hz;
+        let (sensors, drives) = cx.plant(&raw.plant)?;
         if raw.fingers.is_empty() {
             return Err(cx.err(
                 "fingers",
                 "no fingers listed; add a [[fingers]] table naming a finger of the hand",
             ));
         }
-        let mut fingers = Vec::new();
+        let mut fingers: Vec<FingerScenario> = Vec::with_capacity(raw.fingers.len());
         for (fi, rf) in raw.fingers.iter().enumerate() {
-            let key = |k: &str| format!("fingers[{fi}].{k}");
-            let Some(finger) = hand.finger(&rf.name) else {
-                let names: Vec<&str> = hand.fingers().iter().map(|f| f.name()).collect();
+            let f = cx.finger(&hand, fi, rf)?;
+            if fingers.iter().any(|g| g.name == f.name) {
                 return Err(cx.err(
-                    key("name"),
-                    format!(
-                        "no finger `{}` in the hand (it has: {})",
-                        rf.name,
-                        names.join(", ")
-                    ),
+                    format!("fingers[{fi}].name"),
+                    format!("finger `{}` is listed twice", f.name),
                 ));
-            };
-            if fingers.iter().any(|f: &FingerScenario| f.name == rf.name) {
-                return Err(cx.err(key("name"), format!("finger `{}` is listed twice", rf.name)));
             }
-            let n = finger.joints().len();
-            let mode = match rf.mode.as_str() {
-                "stiffness" => Mode::Stiffness,
-                "torque" => Mode::Torque,
-                other => {
-                    return Err(cx.err(
-                        key("mode"),
-                        format!("unknown mode `{other}`; use \"stiffness\" or \"torque\""),
-                    ));
-                }
-            };
-            let stiffness = match (&rf.stiffness_nm_per_rad, mode) {
-                (Some(k), _) => cx.joint_vector(&key("stiffness_nm_per_rad"), k, n)?,
-                (None, Mode::Torque) => vec![0.0; n],
-                (None, Mode::Stiffness) => {
-                    return Err(cx.err(
-                        key("stiffness_nm_per_rad"),
-                        "is required in stiffness mode (diag K of eq. 13, N·m/rad)",
-                    ));
-                }
-            };
-            let damping = match &rf.damping_nms_per_rad {
-                Some(d) => Some(cx.joint_vector(&key("damping_nms_per_rad"), d, n)?),
-                None => None,
-            };
-            let default_bounds = finger.bounds();
-            let f_min = cx.non_negative(
-                &key("f_min_n"),
-                rf.f_min_n.unwrap_or(default_bounds.f_min()),
-            )?;
-            let f_max = cx.positive(
-                &key("f_max_n"),
-                rf.f_max_n.unwrap_or(default_bounds.f_max()),
-            )?;
-            let bounds = TensionBounds::new(f_min, f_max)
-                .map_err(|e| cx.err(key("f_max_n"), e.to_string()))?;
-            finger
-                .map()
-                .check_bounds(&bounds)
-                .map_err(|e| cx.err(key("f_max_n"), e.to_string()))?;
-            let method = match rf.method.as_deref().unwrap_or("exact") {
-                "exact" => Method::Exact,
-                "paper" => Method::PAPER,
-                other => {
-                    return Err(cx.err(
-                        key("method"),
-                        format!("unknown method `{other}`; use \"exact\" or \"paper\""),
-                    ));
-                }
-            };
-            let initial_q = match &rf.initial_q_rad {
-                None => vec![0.0; n],
-                Some(q) if q.len() == n => {
-                    for (i, &x) in q.iter().enumerate() {
-                        cx.finite(&key(&format!("initial_q_rad[{i}]")), x)?;
-                    }
-                    q.clone()
-                }
-                Some(q) => {
-                    return Err(cx.err(
-                        key("initial_q_rad"),
-                        format!("has {} entries; this finger has {n} joints", q.len()),
-                    ));
-                }
-            };
-            let joint_of = |k: String, name: &str| {
-                finger.joint_index(name).ok_or_else(|| {
-                    cx.err(
-                        k,
-                        format!(
-                            "no joint `{name}` in finger `{}` (its joints: {})",
-                            rf.name,
-                            finger.joints().join(", ")
-                        ),
-                    )
-                })
-            };
-            let mut obstacles = Vec::new();
-            for (oi, o) in rf.obstacles.iter().enumerate() {
-                let okey = |k: &str| key(&format!("obstacles[{oi}].{k}"));
-                obstacles.push(Obstacle {
-                    joint: joint_of(okey("joint"), &o.joint)?,
-                    position_rad: cx.finite(&okey("position_rad"), o.position_rad)?,
-                    upper: match o.side.as_deref().unwrap_or("above") {
-                        "above" => true,
-                        "below" => false,
-                        other => {
-                            return Err(cx.err(
-                                okey("side"),
-                                format!("unknown side `{other}`; use \"above\" or \"below\""),
-                            ));
-                        }
-                    },
-                });
-            }
-            let mut setpoints: Vec<Option<Waveform>> = vec![None; n];
-            for (si, rs) in rf.setpoints.iter().enumerate() {
-                let skey = |k: &str| key(&format!("setpoints[{si}].{k}"));
-                let j = joint_of(skey("joint"), &rs.joint)?;
-                if setpoints[j].is_some() {
-                    return Err(cx.err(
-                        skey("joint"),
-                        format!("joint `{}` has two setpoint signals", rs.joint),
-                    ));
-                }
-                let unit = rs.unit.as_deref().unwrap_or(if mode == Mode::Stiffness {
-                    "rad"
-                } else {
-                    "nm"
-                });
-                let scale: fn(f64) -> f64 = match (mode, unit) {
-                    (Mode::Stiffness, "rad") | (Mode::Torque, "nm") => |x| x,
-                    (Mode::Stiffness, "deg") => degrees_to_radians,
-                    (Mode::Torque, "in_lbf") => inch_lbf_to_newton_metres,
-                    (Mode::Stiffness, u) => {
-                        return Err(cx.err(
-                            skey("unit"),
-                            format!("unit `{u}` is not a position unit; use \"rad\" or \"deg\""),
-                        ));
-                    }
-                    (Mode::Torque, u) => {
-                        return Err(cx.err(
-                            skey("unit"),
-                            format!("unit `{u}` is not a torque unit; use \"nm\" or \"in_lbf\""),
-                        ));
-                    }
-                };
-                let signal = match (&rs.steps, &rs.ramp, &rs.triangle) {
-                    (Some(steps), None, None) => {
-                        let mut out: Vec<(f64, f64)> = Vec::new();
-                        for (i, [t, v]) in steps.iter().enumerate() {
-                            let t = cx.non_negative(&skey(&format!("steps[{i}][0]")), *t)?;
-                            let v = cx.finite(&skey(&format!("steps[{i}][1]")), *v)?;
-                            if out.last().is_some_and(|(tp, _)| t < *tp) {
-                                return Err(cx.err(
-                                    skey(&format!("steps[{i}][0]")),
-                                    "step times must not decrease",
-                                ));
-                            }
-                            out.push((t, scale(v)));
-                        }
-                        Waveform::Steps(out)
-                    }
-                    (None, Some(r), None) => {
-                        let start_s = cx.non_negative(&skey("ramp.start_s"), r.start_s)?;
-                        let end_s = cx.finite(&skey("ramp.end_s"), r.end_s)?;
-                        if end_s <= start_s {
-                            return Err(cx.err(skey("ramp.end_s"), "must be after ramp.start_s"));
-                        }
-                        Waveform::Ramp {
-                            start_s,
-                            end_s,
-                            from: scale(cx.finite(&skey("ramp.from"), r.from)?),
-                            to: scale(cx.finite(&skey("ramp.to"), r.to)?),
-                        }
-                    }
-                    (None, None, Some(tr)) => {
-                        let start_s = cx.non_negative(&skey("triangle.start_s"), tr.start_s)?;
-                        let peak_s = cx.finite(&skey("triangle.peak_s"), tr.peak_s)?;
-                        let end_s = cx.finite(&skey("triangle.end_s"), tr.end_s)?;
-                        if !(start_s < peak_s && peak_s < end_s) {
-                            return Err(cx.err(skey("triangle"), "needs start_s < peak_s < end_s"));
-                        }
-                        Waveform::Triangle {
-                            start_s,
-                            peak_s,
-                            end_s,
-                            peak: scale(cx.finite(&skey("triangle.peak"), tr.peak)?),
-                            base: scale(cx.finite(&skey("triangle.base"), tr.base.unwrap_or(0.0))?),
-                        }
-                    }
-                    _ => {
-                        return Err(cx.err(
-                            skey("joint"),
-                            "give exactly one of `steps`, `ramp` or `triangle`",
-                        ));
-                    }
-                };
-                setpoints[j] = Some(signal);
-            }
-            fingers.push(FingerScenario {
-                name: rf.name.clone(),
-                mode,
-                stiffness,
-                damping,
-                bounds,
-                method,
-                initial_q,
-                obstacles,
-                setpoints,
-            });
+            fingers.push(f);
         }
-
-        let mut disturbances = Vec::new();
-        for (di, d) in raw.disturbances.iter().enumerate() {
-            let key = |k: &str| format!("disturbances[{di}].{k}");
-            let Some(finger) = fingers.iter().position(|f| f.name == d.finger) else {
-                return Err(cx.err(
-                    key("finger"),
-                    format!("finger `{}` is not simulated in this scenario", d.finger),
-                ));
-            };
-            let Some(joint) = hand.finger(&d.finger).and_then(|f| f.joint_index(&d.joint)) else {
-                return Err(cx.err(
-                    key("joint"),
-                    format!("no joint `{}` in finger `{}`", d.joint, d.finger),
-                ));
-            };
-            let start_s = cx.non_negative(&key("start_s"), d.start_s)?;
-            let end_s = cx.finite(&key("end_s"), d.end_s)?;
-            if end_s <= start_s {
-                return Err(cx.err(key("end_s"), "must be after start_s"));
-            }
-            disturbances.push(Disturbance {
-                finger,
-                joint,
-                start_s,
-                end_s,
-                torque_nm: cx.finite(&key("torque_nm"), d.torque_nm)?,
-            });
-        }
-
+        let disturbances = raw
+            .disturbances
+            .iter()
+            .enumerate()
+            .map(|(di, d)| cx.disturbance(&hand, &fingers, di, d))
+            .collect::<Result<Vec<_>, _>>()?;
         if raw.runs.is_empty() {
             return Err(cx.err(
                 "runs",
                 "no runs listed; add a [[runs]] table with a `controller`",
             ));
         }
-        let mut runs = Vec::new();
-        for (ri, rr) in raw.runs.iter().enumerate() {
-            let key = |k: &str| format!("runs[{ri}].{k}");
-            let Some(controller) = ControllerKind::parse(&rr.controller) else {
-                return Err(cx.err(
-                    key("controller"),
-                    format!(
-                        "unknown controller `{}`; use tendon_space, joint_space, tendon_space_pi or joint_space_pi",
-                        rr.controller
-                    ),
-                ));
-            };
-            let mut laws = Vec::new();
-            for f in &fingers {
-                let n = f.setpoints.len();
-                laws.push(law_for(&cx, &key("gains"), controller, &rr.gains, n)?);
-            }
-            runs.push(RunScenario {
-                controller,
-                label: rr
-                    .label
-                    .clone()
-                    .unwrap_or_else(|| controller.name().to_string()),
-                conduit_friction: rr.conduit_friction.unwrap_or(friction_default),
-                laws,
-            });
-        }
+        let friction_default = raw.plant.conduit_friction.unwrap_or(true);
+        let runs = raw
+            .runs
+            .iter()
+            .enumerate()
+            .map(|(ri, rr)| cx.run(&hand, &fingers, ri, rr, friction_default))
+            .collect::<Result<Vec<_>, _>>()?;
 
         Ok(Scenario {
             name: raw.name.unwrap_or_else(|| default_name.to_string()),
@@ -873,36 +954,35 @@ impl Scenario {
     }
 }
 
-/// The tension law of `kind` with the given gains (Table I where a gain is not given).
+/// The tension law `base` with the gains the file gives in place of its own (every key is
+/// checked and named; a gain of another law is an error).
 fn law_for(
     cx: &Ctx<'_>,
     key: &str,
-    kind: ControllerKind,
+    base: &TensionLaw,
     g: &RawGains,
     n: usize,
 ) -> Result<TensionLaw, ScenarioError> {
+    let kind = base.kind();
     let k = |name: &str| format!("{key}.{name}");
     let scalar =
         |name: &str, v: Option<f64>, default: f64| cx.non_negative(&k(name), v.unwrap_or(default));
-    let vector = |name: &str, v: &Option<Vec<f64>>, default: f64| match v {
+    // A default vector of one entry applies to every joint.
+    let vector = |name: &str, v: &Option<Vec<f64>>, default: &[f64]| match v {
         Some(v) => cx.joint_vector(&k(name), v, n),
-        None => Ok(vec![default; n]),
+        None => cx.joint_vector(&k(name), default, n),
     };
-    let ts = table_i::tendon_space_gains();
-    let js = table_i::joint_space_gains();
-    let js_k_p = js.k_p[0];
     // Gains that belong to other laws are rejected rather than silently ignored.
     let allowed: &[&str] = match kind {
-        ControllerKind::TendonSpace => &["k_p_m_per_n", "k_d_s"],
-        ControllerKind::JointSpace => &[
+        LawKind::JointSpace => &[
             "k_p_rad_per_nm",
             "k_p_internal_m_per_n",
             "k_d_s",
             "integrator_k_i_per_s",
             "integrator_limit_nm",
         ],
-        ControllerKind::TendonSpacePi => &["k_p_m_per_n", "k_i_m_per_n_s", "k_d_s", "windup_m"],
-        ControllerKind::JointSpacePi => &[
+        LawKind::TendonPi => &["k_p_m_per_n", "k_i_m_per_n_s", "k_d_s", "windup_m"],
+        LawKind::JointPi => &[
             "k_p_rad_per_nm",
             "k_p_internal_m_per_n",
             "k_i_rad_per_nm_s",
@@ -911,6 +991,7 @@ fn law_for(
             "windup_rad",
             "windup_internal_m",
         ],
+        _ => &["k_p_m_per_n", "k_d_s"],
     };
     let present = [
         ("k_p_m_per_n", g.k_p_m_per_n.is_some()),
@@ -939,14 +1020,14 @@ fn law_for(
             ),
         ));
     }
-    Ok(match kind {
-        ControllerKind::TendonSpace => TensionLaw::TendonSpace(TendonSpaceGains {
-            k_p: scalar("k_p_m_per_n", g.k_p_m_per_n, ts.k_p)?,
-            k_d: scalar("k_d_s", g.k_d_s, ts.k_d)?,
+    Ok(match base {
+        TensionLaw::TendonSpace(b) => TensionLaw::TendonSpace(TendonSpaceGains {
+            k_p: scalar("k_p_m_per_n", g.k_p_m_per_n, b.k_p)?,
+            k_d: scalar("k_d_s", g.k_d_s, b.k_d)?,
         }),
-        ControllerKind::JointSpace => {
+        TensionLaw::JointSpace(b) => {
             let integrator = match (g.integrator_k_i_per_s, g.integrator_limit_nm) {
-                (None, None) => None,
+                (None, None) => b.integrator,
                 (Some(k_i), Some(limit)) => Some(LimitedIntegrator {
                     k_i: cx.non_negative(&k("integrator_k_i_per_s"), k_i)?,
                     limit: cx.non_negative(&k("integrator_limit_nm"), limit)?,
@@ -959,39 +1040,39 @@ fn law_for(
                 }
             };
             TensionLaw::JointSpace(JointSpaceGains {
-                k_p: vector("k_p_rad_per_nm", &g.k_p_rad_per_nm, js_k_p)?,
+                k_p: vector("k_p_rad_per_nm", &g.k_p_rad_per_nm, &b.k_p)?,
                 k_p_internal: scalar(
                     "k_p_internal_m_per_n",
                     g.k_p_internal_m_per_n,
-                    js.k_p_internal,
+                    b.k_p_internal,
                 )?,
-                k_d: scalar("k_d_s", g.k_d_s, js.k_d)?,
+                k_d: scalar("k_d_s", g.k_d_s, b.k_d)?,
                 integrator,
             })
         }
-        // PI defaults: the proportional gains of Table I's laws with an integral time of 0.1 s.
-        ControllerKind::TendonSpacePi => TensionLaw::TendonPi(TendonPiGains {
-            k_p: scalar("k_p_m_per_n", g.k_p_m_per_n, ts.k_p)?,
-            k_i: scalar("k_i_m_per_n_s", g.k_i_m_per_n_s, ts.k_p / 0.1)?,
-            k_d: scalar("k_d_s", g.k_d_s, 0.0)?,
-            windup: scalar("windup_m", g.windup_m, 0.02)?,
+        TensionLaw::TendonPi(b) => TensionLaw::TendonPi(TendonPiGains {
+            k_p: scalar("k_p_m_per_n", g.k_p_m_per_n, b.k_p)?,
+            k_i: scalar("k_i_m_per_n_s", g.k_i_m_per_n_s, b.k_i)?,
+            k_d: scalar("k_d_s", g.k_d_s, b.k_d)?,
+            windup: scalar("windup_m", g.windup_m, b.windup)?,
         }),
-        ControllerKind::JointSpacePi => TensionLaw::JointPi(JointPiGains {
-            k_p: vector("k_p_rad_per_nm", &g.k_p_rad_per_nm, js_k_p)?,
+        TensionLaw::JointPi(b) => TensionLaw::JointPi(JointPiGains {
+            k_p: vector("k_p_rad_per_nm", &g.k_p_rad_per_nm, &b.k_p)?,
             k_p_internal: scalar(
                 "k_p_internal_m_per_n",
                 g.k_p_internal_m_per_n,
-                js.k_p_internal,
+                b.k_p_internal,
             )?,
-            k_i: vector("k_i_rad_per_nm_s", &g.k_i_rad_per_nm_s, js_k_p / 0.1)?,
+            k_i: vector("k_i_rad_per_nm_s", &g.k_i_rad_per_nm_s, &b.k_i)?,
             k_i_internal: scalar(
                 "k_i_internal_m_per_n_s",
                 g.k_i_internal_m_per_n_s,
-                js.k_p_internal / 0.1,
+                b.k_i_internal,
             )?,
-            k_d: scalar("k_d_s", g.k_d_s, 0.0)?,
-            windup_joint: scalar("windup_rad", g.windup_rad, 2.0)?,
-            windup_internal: scalar("windup_internal_m", g.windup_internal_m, 0.02)?,
+            k_d: scalar("k_d_s", g.k_d_s, b.k_d)?,
+            windup_joint: scalar("windup_rad", g.windup_rad, b.windup_joint)?,
+            windup_internal: scalar("windup_internal_m", g.windup_internal_m, b.windup_internal)?,
         }),
+        other => other.clone(),
     })
 }

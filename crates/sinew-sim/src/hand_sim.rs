@@ -5,36 +5,125 @@
 //! one gravity vector in the hand's (URDF root) frame, turned into each finger's base frame.
 
 use nalgebra::Vector3;
+use sinew_core::TensionBounds;
 
 use crate::SimError;
 use crate::finger_sim::{FingerSim, TendonVector};
+use crate::hand_model::HandModel;
 
-/// A step failure of one finger of a hand.
+/// A failure of one finger of a hand: building it or stepping it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("finger {finger}: {error}")]
-pub struct HandError {
-    /// Zero-based finger index.
+#[error("finger `{name}`: {error}")]
+pub struct HandSimError {
+    /// Zero-based finger index (`usize::MAX` when the finger is not in the hand).
     pub finger: usize,
+    /// The finger's name.
+    pub name: String,
     /// What went wrong.
     pub error: SimError,
+}
+
+impl HandSimError {
+    /// An error of finger `finger` called `name` (built only on the error path).
+    pub fn new(finger: usize, name: &str, error: SimError) -> Self {
+        Self {
+            finger,
+            name: name.to_string(),
+            error,
+        }
+    }
+}
+
+/// Pre-tension of every tendon at the start of a run, as a fraction of the way from f_min to
+/// f_max: f_pre = f_min + 0.1 (f_max − f_min). **Assumption** (the paper does not say how the
+/// finger starts).
+pub const PRETENSION_FRACTION: f64 = 0.1;
+
+/// How one finger starts: joint angles (the actuators at x = Rᵀ q0 + f_pre / k_s, holding,
+/// at rest) and the pre-tension f_pre on every tendon.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FingerStart {
+    /// Initial joint angles q0, rad (one per actuated joint).
+    pub q0: Vec<f64>,
+    /// Pre-tension of every tendon, N.
+    pub pretension: f64,
+}
+
+impl FingerStart {
+    /// At q0 = 0 with the default pre-tension for `bounds` ([`PRETENSION_FRACTION`]).
+    pub fn at_rest(joints: usize, bounds: TensionBounds) -> Self {
+        Self {
+            q0: vec![0.0; joints],
+            pretension: default_pretension(bounds),
+        }
+    }
+}
+
+/// The default pre-tension for `bounds`: f_min + [`PRETENSION_FRACTION`] (f_max − f_min), N.
+pub fn default_pretension(bounds: TensionBounds) -> f64 {
+    bounds.f_min() + PRETENSION_FRACTION * (bounds.f_max() - bounds.f_min())
 }
 
 /// A hand: fingers, stepped together.
 #[derive(Debug, Clone)]
 pub struct HandSim {
+    names: Vec<String>,
     fingers: Vec<FingerSim>,
     dt: f64,
+    steps: u64,
 }
 
 impl HandSim {
     /// A hand of `fingers` stepped at `dt` seconds; every finger's model must accept `dt`.
-    pub fn new(fingers: Vec<FingerSim>, dt: f64) -> Result<Self, HandError> {
+    /// The fingers are named `finger0`, `finger1`, … ([`from_model`](Self::from_model) takes
+    /// the hand file's names).
+    pub fn new(fingers: Vec<FingerSim>, dt: f64) -> Result<Self, HandSimError> {
+        let names: Vec<String> = (0..fingers.len()).map(|i| format!("finger{i}")).collect();
         for (i, f) in fingers.iter().enumerate() {
             f.model()
                 .check_step(dt)
-                .map_err(|error| HandError { finger: i, error })?;
+                .map_err(|error| HandSimError::new(i, &names[i], error))?;
         }
-        Ok(Self { fingers, dt })
+        Ok(Self {
+            names,
+            fingers,
+            dt,
+            steps: 0,
+        })
+    }
+
+    /// The hand of `model`, each finger started as `starts[i]` says (one entry per finger, in
+    /// the model's order), with the model's gravity and physics step.
+    ///
+    /// # Errors
+    /// [`HandSimError`] naming the finger: a start of the wrong size or not finite, or a
+    /// wrong number of starts ([`SimError::WrongLength`]).
+    pub fn from_model(model: HandModel, starts: &[FingerStart]) -> Result<Self, HandSimError> {
+        let (names, models, gravity, dt) = model.into_parts();
+        if starts.len() != models.len() {
+            return Err(HandSimError::new(
+                starts.len().min(models.len()),
+                "",
+                SimError::WrongLength {
+                    what: "finger starts",
+                    len: starts.len(),
+                    expected: models.len(),
+                },
+            ));
+        }
+        let mut fingers = Vec::with_capacity(models.len());
+        for (i, (model, start)) in models.into_iter().zip(starts).enumerate() {
+            let err = |e| HandSimError::new(i, &names[i], e);
+            let mut sim = FingerSim::new(model, &start.q0, start.pretension).map_err(err)?;
+            sim.set_gravity(gravity[i]).map_err(err)?;
+            fingers.push(sim);
+        }
+        Ok(Self {
+            names,
+            fingers,
+            dt,
+            steps: 0,
+        })
     }
 
     /// The physics step, s.
@@ -42,45 +131,58 @@ impl HandSim {
         self.dt
     }
 
+    /// Simulated time since construction, s (steps × dt).
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    /// Finger names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
     /// The fingers.
     pub fn fingers(&self) -> &[FingerSim] {
         &self.fingers
     }
 
-    /// The fingers, mutable (state, stops, gravity).
+    /// The fingers, mutable (state, stops, gravity, external torques).
     pub fn fingers_mut(&mut self) -> &mut [FingerSim] {
         &mut self.fingers
     }
 
     /// Sets gravity given in the hand's root frame, m/s², rotating it into each finger's base
     /// frame with the base pose from the hand file. No allocation.
-    pub fn set_gravity(&mut self, g_root: Vector3<f64>) -> Result<(), HandError> {
+    pub fn set_gravity(&mut self, g_root: Vector3<f64>) -> Result<(), HandSimError> {
         for (i, f) in self.fingers.iter_mut().enumerate() {
             let g = f.model().chain().base_pose().rotation.inverse() * g_root;
             f.set_gravity(g)
-                .map_err(|error| HandError { finger: i, error })?;
+                .map_err(|error| HandSimError::new(i, &self.names[i], error))?;
         }
         Ok(())
     }
 
     /// Advances every finger by one physics step with its commanded actuator positions
-    /// (`commands[i]`, first n + 1 entries used). No allocation.
-    pub fn step(&mut self, commands: &[TendonVector]) -> Result<(), HandError> {
+    /// (`commands[i]`, first n + 1 entries used). No allocation but on the error path.
+    pub fn step(&mut self, commands: &[TendonVector]) -> Result<(), HandSimError> {
         if commands.len() != self.fingers.len() {
-            return Err(HandError {
-                finger: commands.len().min(self.fingers.len()),
-                error: SimError::WrongLength {
+            return Err(HandSimError::new(
+                commands.len().min(self.fingers.len()),
+                "",
+                SimError::WrongLength {
                     what: "per-finger commands",
                     len: commands.len(),
                     expected: self.fingers.len(),
                 },
-            });
+            ));
         }
         for (i, (f, c)) in self.fingers.iter_mut().zip(commands).enumerate() {
             let m = f.model().tendons();
-            f.step(self.dt, &c[..m])
-                .map_err(|error| HandError { finger: i, error })?;
+            if let Err(error) = f.step(self.dt, &c[..m]) {
+                return Err(HandSimError::new(i, &self.names[i], error));
+            }
         }
+        self.steps += 1;
         Ok(())
     }
 }

@@ -1,6 +1,6 @@
 //! # sinew-sim
 //!
-//! The physics of a simulated tendon-driven hand (issue 5; the experiment of Sec. IV of
+//! The physics of a simulated tendon-driven hand (the plant of the experiments of Sec. IV of
 //! Abdallah et al.): per finger, the rigid-body dynamics of its serial chain from the URDF,
 //! pull-only tendon springs (τ = R f, eq. 1; excursion Rᵀ q, eq. 21), capstan conduit friction
 //! with a LuGre state, ball-screw drives behind a critically damped PD position loop, joint
@@ -10,12 +10,15 @@
 //! * [`FingerChain`] (`chain`) — the chain from a `urdf_rs::Robot` or plain data.
 //! * [`Kinematics`] (`dynamics`) — M(q) by CRBA, h(q, q̇) by RNEA, energies.
 //! * [`TendonParams`], [`ConduitParams`], [`ActuatorParams`], [`StopParams`] / [`HardStop`].
-//! * [`FingerModel`] + [`FingerSim`] (`finger_sim`) — one finger; [`HandSim`] — several.
+//! * [`FingerModel`] + [`FingerSim`] (`finger_sim`) — one finger.
+//! * [`HandModel::from_hand`] (`hand_model`) — every finger of a hand file with
+//!   [`PlantOptions`]; [`HandSim::from_model`] (`hand_sim`) — the fingers stepped together.
 //! * [`Sensors`] — readings with noise, bias and quantisation from a seeded [`Rng`].
 //! * [`fixtures`] — an R2-like index-finger chain built by hand, for examples and tests.
 //!
 //! All quantities are SI. Every value the paper does not give is an assumption with a
-//! documented default (`docs/simulation.md`). The model equations are in that document and
+//! documented default (`docs/simulation.md`). Closed loops around this plant, scenario files
+//! and their outputs are in `sinew-scenario` (`docs/scenarios.md`). The model equations are in that document and
 //! in each module's docs.
 //!
 //! ```
@@ -40,7 +43,7 @@
 /// The nalgebra version of the public API (gravity vectors, poses, inertia tensors).
 pub use nalgebra;
 /// The urdf-rs version that [`FingerChain::from_urdf`] reads.
-pub use urdf_rs;
+pub use sinew_urdf::urdf_rs;
 
 pub mod actuator;
 pub mod chain;
@@ -50,26 +53,25 @@ pub mod dynamics;
 mod error;
 pub mod finger_sim;
 pub mod fixtures;
+pub mod hand_model;
 pub mod hand_sim;
-pub mod metrics;
-pub mod report;
 pub mod rng;
-pub mod run;
-pub mod scenario;
 pub mod sensors;
 pub mod step_bound;
 pub mod tendon;
 
 pub use actuator::ActuatorParams;
-pub use chain::{BodySpec, Coupling, FingerChain, MAX_ACTUATED, MAX_BODIES};
+pub use chain::{BodySpec, Coupling, FingerChain, LockedJoint, MAX_ACTUATED, MAX_BODIES};
 pub use conduit::ConduitParams;
 pub use contact::{HardStop, StopParams, StopSide};
 pub use dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
 pub use error::SimError;
 pub use finger_sim::{
-    FingerModel, FingerOutputs, FingerParams, FingerSim, FingerState, TendonVector,
+    FingerModel, FingerOutputs, FingerParams, FingerSim, FingerState, STANDARD_GRAVITY,
+    TendonVector,
 };
-pub use hand_sim::{HandError, HandSim};
+pub use hand_model::{DEFAULT_PHYSICS_STEP, HandModel, Obstacle, PlantOptions, finger_params};
+pub use hand_sim::{FingerStart, HandSim, HandSimError, PRETENSION_FRACTION, default_pretension};
 pub use rng::Rng;
 pub use sensors::{ChannelNoise, SensorParams, SensorReadings, Sensors};
 pub use step_bound::StepBound;

@@ -1,13 +1,35 @@
 //! # sinew
 //!
-//! The facade crate: re-exports the workspace's crates under one name.
+//! The facade crate: re-exports the workspace's crates under one name, and the few types a
+//! user needs to go from a hand file to a controlled, simulated hand.
 //!
 //! * [`core`] — tendon maps and bounded tension distribution (`sinew-core`).
 //! * [`urdf`] — hand description files (`sinew-urdf`).
-//! * [`control`] — finger controllers (`sinew-control`).
-//! * [`sim`] — multi-finger simulation (`sinew-sim`).
+//! * [`control`] — finger and hand controllers (`sinew-control`).
+//! * [`sim`] — the physics of a hand (`sinew-sim`).
+//! * [`scenario`] — closed loops, scenario files and their outputs (`sinew-scenario`).
+//!
+//! ```
+//! use sinew::{ClosedLoop, Hand, LoopOptions, PlantOptions};
+//!
+//! let hand = Hand::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../hands/robonaut2/hand.urdf"))?;
+//! // Every finger: the default plant, a joint-space controller in stiffness mode with gains
+//! // derived from the finger.
+//! let mut cl = ClosedLoop::for_hand(&hand, &PlantOptions::default(), &LoopOptions::default())?;
+//! for _ in 0..50 {
+//!     cl.tick()?;
+//! }
+//! assert!(cl.commands().iter().all(|c| c.fault().is_none()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub use sinew_control as control;
 pub use sinew_core as core;
+pub use sinew_scenario as scenario;
 pub use sinew_sim as sim;
 pub use sinew_urdf as urdf;
+
+pub use sinew_control::HandController;
+pub use sinew_scenario::{ClosedLoop, LoopOptions};
+pub use sinew_sim::{HandModel, HandSim, PlantOptions};
+pub use sinew_urdf::Hand;

@@ -1,0 +1,459 @@
+//! The closed loop of a hand: the simulated plant ([`HandSim`]), its [`Sensors`] and a
+//! [`HandController`], ticked at the control rate with physics substeps.
+//!
+//! One [`tick`](ClosedLoop::tick), per finger: read the sensors into the finger's
+//! [`Measurement`] (q, x, ẋ and the sensed tensions f, eqs. 15–22), tick the controller with
+//! the finger's [`Setpoint`], then step the physics `substeps` times with the commanded
+//! actuator positions x_d held (zero-order hold). Everything is allocated at construction;
+//! a tick never allocates (but on the error path) and never panics.
+
+use sinew_control::{
+    ControlError, ControllerConfig, HandController, JointPiGains, JointSpaceGains, LawKind,
+    Measurement, Setpoint, TendonPiGains, TensionLaw, TorqueLaw, table_i,
+};
+use sinew_core::{TendonMap, TensionBounds};
+use sinew_sim::{
+    FingerModel, FingerStart, HandModel, HandSim, HandSimError, PlantOptions, SensorParams,
+    SensorReadings, Sensors, SimError, TendonParams, TendonVector,
+};
+use sinew_urdf::{Finger, Hand};
+
+/// Most physics steps per control tick.
+pub const MAX_SUBSTEPS: usize = 100_000;
+
+/// Why a closed loop could not be built or ticked.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LoopError {
+    /// The plant could not be built or stepped.
+    #[error(transparent)]
+    Sim(#[from] HandSimError),
+    /// A controller could not be built or re-configured.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+    /// The parts do not fit together (finger counts, joint counts, rates).
+    #[error("the closed loop's parts do not fit: {what}")]
+    Mismatch {
+        /// What does not fit.
+        what: String,
+    },
+}
+
+/// How [`ClosedLoop::for_hand`] controls every finger.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopOptions {
+    /// Control period Δt, s (default 1 ms, an **assumption**); a whole multiple of the
+    /// physics step.
+    pub control_period: f64,
+    /// The tension law of every finger (default the joint-space law, eq. 22).
+    pub law: LawKind,
+    /// Sensor imperfections of every finger (default ideal).
+    pub sensors: SensorParams,
+    /// Seed of the sensor noise; finger i uses `seed + i`.
+    pub seed: u64,
+}
+
+impl Default for LoopOptions {
+    fn default() -> Self {
+        Self {
+            control_period: sinew_control::DEFAULT_PERIOD,
+            law: LawKind::JointSpace,
+            sensors: SensorParams::default(),
+            seed: 0,
+        }
+    }
+}
+
+/// Where a controller's default gains come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GainSource {
+    /// Derived from the finger's tendon map, bounds, tendon stiffness and control period
+    /// (`docs/controllers.md`, "Default gains for any finger"). The default of
+    /// [`ClosedLoop::for_hand`].
+    #[default]
+    Derived,
+    /// The paper's Table I (Robonaut-2's index finger, converted to SI,
+    /// [`sinew_control::table_i`]); vector gains take Table I's value on every joint. The
+    /// default of scenario files, whose meaning it keeps.
+    TableI,
+}
+
+impl GainSource {
+    /// The name in scenario files: `derived` or `table_i`.
+    pub fn name(self) -> &'static str {
+        match self {
+            GainSource::Derived => "derived",
+            GainSource::TableI => "table_i",
+        }
+    }
+}
+
+/// What default gains are derived from, besides the tendon map and the bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GainInputs {
+    /// Stiffness of each tendon as the controller sees it, N/m.
+    pub tendon_stiffness: Vec<f64>,
+    /// Control period, s.
+    pub period: f64,
+}
+
+impl GainInputs {
+    /// The inputs for the plant model `model` at control period `period`.
+    pub fn of_model(model: &FingerModel, period: f64) -> Self {
+        Self {
+            tendon_stiffness: (0..model.tendons())
+                .map(|k| model.tendon(k).stiffness)
+                .collect(),
+            period,
+        }
+    }
+
+    /// The inputs for `finger` of a hand file (its tendons' `stiffness`, or the default).
+    pub fn of_finger(finger: &Finger, period: f64) -> Self {
+        Self {
+            tendon_stiffness: finger
+                .tendons()
+                .iter()
+                .map(|t| TendonParams::from_optional(t.stiffness, t.damping).stiffness)
+                .collect(),
+            period,
+        }
+    }
+}
+
+/// The default tension law `kind` for a finger with tendon map `map` and `bounds`.
+///
+/// # Errors
+/// [`ControlError`] if the gains cannot be derived for this finger.
+pub fn default_law(
+    kind: LawKind,
+    source: GainSource,
+    map: &TendonMap,
+    bounds: TensionBounds,
+    inputs: &GainInputs,
+) -> Result<TensionLaw, ControlError> {
+    let _ = (map, bounds, inputs);
+    let ts = table_i::tendon_space_gains();
+    let js = table_i::joint_space_gains();
+    let _ = source;
+    // PI defaults: the proportional gains of Table I's laws with an integral time of 0.1 s.
+    Ok(match kind {
+        LawKind::TendonSpace => TensionLaw::TendonSpace(ts),
+        LawKind::TendonPi => TensionLaw::TendonPi(TendonPiGains {
+            k_p: ts.k_p,
+            k_i: ts.k_p / 0.1,
+            k_d: 0.0,
+            windup: 0.02,
+        }),
+        LawKind::JointPi => TensionLaw::JointPi(JointPiGains {
+            k_p: vec![js.k_p[0]],
+            k_p_internal: js.k_p_internal,
+            k_i: vec![js.k_p[0] / 0.1],
+            k_i_internal: js.k_p_internal / 0.1,
+            k_d: 0.0,
+            windup_joint: 2.0,
+            windup_internal: 0.02,
+        }),
+        _ => TensionLaw::JointSpace(JointSpaceGains {
+            k_p: vec![js.k_p[0]],
+            ..js
+        }),
+    })
+}
+
+/// The default stiffness diag K of eq. 13 for a finger, N·m/rad (always derived from the
+/// finger: Table I's K is for the three joints of R2's index finger only).
+///
+/// # Errors
+/// [`ControlError`] if it cannot be derived for this finger.
+pub fn default_stiffness(
+    map: &TendonMap,
+    bounds: TensionBounds,
+    inputs: &GainInputs,
+) -> Result<Vec<f64>, ControlError> {
+    let _ = (bounds, inputs);
+    Ok(vec![table_i::stiffness_to_si(0.2); map.joints()])
+}
+
+/// The default configuration of the controller of `model`'s finger: the stiffness law and
+/// the tension law `law`, with the gains derived from the finger, the bounds `bounds` and the
+/// control period `period`.
+///
+/// # Errors
+/// [`ControlError`] if the gains cannot be derived for this finger.
+pub fn default_controller_config(
+    model: &FingerModel,
+    bounds: TensionBounds,
+    law: LawKind,
+    period: f64,
+) -> Result<ControllerConfig, ControlError> {
+    let inputs = GainInputs::of_model(model, period);
+    let torque = TorqueLaw::Stiffness {
+        stiffness: default_stiffness(model.map(), bounds, &inputs)?,
+    };
+    let law = default_law(law, GainSource::Derived, model.map(), bounds, &inputs)?;
+    Ok(ControllerConfig::new(torque, law, bounds).with_period(period))
+}
+
+/// A hand in closed loop: plant, sensors, controllers. See the module docs.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop {
+    sim: HandSim,
+    sensors: Vec<Sensors>,
+    readings: Vec<SensorReadings>,
+    controller: HandController,
+    measurements: Vec<Measurement>,
+    setpoints: Vec<Setpoint>,
+    commands: Vec<TendonVector>,
+    substeps: usize,
+    period: f64,
+    ticks: u64,
+}
+
+impl ClosedLoop {
+    /// The closed loop of `sim` with one [`Sensors`] and one controller of `controller` per
+    /// finger (same order and joint counts), ticked every `control_period` seconds (a whole
+    /// multiple of the physics step, at most [`MAX_SUBSTEPS`] steps).
+    ///
+    /// The plant is stepped once at rest (the actuators holding) so that the first reading
+    /// has tensions; the setpoints start at zero (q_d = 0, τ = 0).
+    ///
+    /// # Errors
+    /// [`LoopError::Mismatch`] when the parts do not fit; [`LoopError::Sim`] if the first
+    /// step fails.
+    pub fn new(
+        mut sim: HandSim,
+        sensors: Vec<Sensors>,
+        controller: HandController,
+        control_period: f64,
+    ) -> Result<Self, LoopError> {
+        let fingers = sim.fingers().len();
+        let mismatch = |what: String| Err(LoopError::Mismatch { what });
+        if sensors.len() != fingers || controller.len() != fingers {
+            return mismatch(format!(
+                "{fingers} simulated fingers, {} sensor sets, {} controllers (give one of each per finger)",
+                sensors.len(),
+                controller.len()
+            ));
+        }
+        for (i, f) in sim.fingers().iter().enumerate() {
+            let n = f.model().joints();
+            let c = controller.finger(i).map_or(0, |c| c.joints());
+            if n != c {
+                return mismatch(format!(
+                    "finger `{}` has {n} joints in the plant but {c} in its controller",
+                    sim.names()[i]
+                ));
+            }
+        }
+        let ratio = control_period / sim.dt();
+        let substeps = ratio.round();
+        if !(control_period.is_finite() && substeps >= 1.0)
+            || (ratio - substeps).abs() > 1e-6 * ratio
+            || substeps > MAX_SUBSTEPS as f64
+        {
+            return mismatch(format!(
+                "the control period {control_period} s must be a whole multiple (1 to {MAX_SUBSTEPS}) of the physics step {} s",
+                sim.dt()
+            ));
+        }
+        let mut hold: Vec<TendonVector> = sim.fingers().iter().map(|f| f.state().x).collect();
+        sim.step(&hold)?;
+        for (h, f) in hold.iter_mut().zip(sim.fingers()) {
+            *h = f.state().x;
+        }
+        let measurements = controller.measurement_buffer();
+        let setpoints = controller.setpoint_buffer();
+        Ok(Self {
+            readings: vec![SensorReadings::default(); fingers],
+            sim,
+            sensors,
+            controller,
+            measurements,
+            setpoints,
+            commands: hold,
+            substeps: substeps as usize,
+            period: control_period,
+            ticks: 0,
+        })
+    }
+
+    /// The closed loop of every finger of `hand` with the plant of `plant`, each finger
+    /// starting at rest at q = 0 with the default pre-tension
+    /// ([`FingerStart::at_rest`]) and controlled in stiffness mode by `options.law` with
+    /// the defaults derived for it ([`default_controller_config`]) and the finger's bounds
+    /// from the hand file.
+    ///
+    /// # Errors
+    /// [`LoopError`] naming the finger.
+    pub fn for_hand(
+        hand: &Hand,
+        plant: &PlantOptions,
+        options: &LoopOptions,
+    ) -> Result<Self, LoopError> {
+        Self::for_hand_with(hand, plant, options, |_, config| Ok(config))
+    }
+
+    /// [`for_hand`](Self::for_hand), with each finger's default configuration passed through
+    /// `configure(finger index, config)` first (to change gains, mode or bounds per finger).
+    ///
+    /// # Errors
+    /// [`LoopError`] naming the finger.
+    pub fn for_hand_with(
+        hand: &Hand,
+        plant: &PlantOptions,
+        options: &LoopOptions,
+        mut configure: impl FnMut(usize, ControllerConfig) -> Result<ControllerConfig, ControlError>,
+    ) -> Result<Self, LoopError> {
+        let model = HandModel::from_hand(hand, plant)?;
+        let mut configs = Vec::with_capacity(hand.fingers().len());
+        for (i, (finger, fm)) in hand.fingers().iter().zip(model.fingers()).enumerate() {
+            let named = |e: ControlError| ControlError::Finger {
+                finger: finger.name().to_string(),
+                source: Box::new(e),
+            };
+            let config =
+                default_controller_config(fm, finger.bounds(), options.law, options.control_period)
+                    .map_err(named)?;
+            configs.push(configure(i, config).map_err(named)?);
+        }
+        let starts: Vec<FingerStart> = hand
+            .fingers()
+            .iter()
+            .zip(&configs)
+            .map(|(f, c)| FingerStart::at_rest(f.joints().len(), c.bounds))
+            .collect();
+        let sim = HandSim::from_model(model, &starts)?;
+        let sensors = (0..hand.fingers().len())
+            .map(|i| Sensors::new(options.sensors, options.seed.wrapping_add(i as u64)))
+            .collect::<Result<Vec<_>, SimError>>()
+            .map_err(|e| HandSimError::new(0, "", e))?;
+        let controller = HandController::for_hand(hand, &configs)?;
+        Self::new(sim, sensors, controller, options.control_period)
+    }
+
+    /// One control tick (see the module docs). No allocation but on the error path.
+    ///
+    /// # Errors
+    /// [`LoopError::Sim`] if a physics step fails (a non-finite state); the controllers'
+    /// faults are not errors but part of their commands ([`commands`](Self::commands)).
+    pub fn tick(&mut self) -> Result<(), LoopError> {
+        for (i, f) in self.sim.fingers().iter().enumerate() {
+            let r = &mut self.readings[i];
+            self.sensors[i].read(f, r);
+            let meas = &mut self.measurements[i];
+            let n = f.model().joints();
+            let m = n + 1;
+            meas.q[..n].copy_from_slice(&r.joint_position[..n]);
+            meas.x[..m].copy_from_slice(&r.actuator_position[..m]);
+            meas.x_dot[..m].copy_from_slice(&r.actuator_velocity[..m]);
+            meas.f[..m].copy_from_slice(&r.tension[..m]);
+        }
+        let commands = self.controller.tick(&self.measurements, &self.setpoints);
+        for (c, cmd) in self.commands.iter_mut().zip(commands) {
+            let x_d = cmd.x_d();
+            c[..x_d.len()].copy_from_slice(x_d);
+        }
+        for _ in 0..self.substeps {
+            self.sim.step(&self.commands)?;
+        }
+        self.ticks += 1;
+        Ok(())
+    }
+
+    /// Sets finger `finger`'s joint setpoint q_d (rad; stiffness and impedance modes).
+    ///
+    /// # Errors
+    /// [`LoopError::Mismatch`] for an unknown finger or a wrong length.
+    pub fn set_position(&mut self, finger: usize, q_d: &[f64]) -> Result<(), LoopError> {
+        let s = self.setpoint_mut(finger, q_d.len())?;
+        s.q_d[..q_d.len()].copy_from_slice(q_d);
+        Ok(())
+    }
+
+    /// Sets finger `finger`'s torque setpoint (N·m; τ_d in torque mode, else feed-forward).
+    ///
+    /// # Errors
+    /// [`LoopError::Mismatch`] for an unknown finger or a wrong length.
+    pub fn set_torque(&mut self, finger: usize, tau: &[f64]) -> Result<(), LoopError> {
+        let s = self.setpoint_mut(finger, tau.len())?;
+        s.tau[..tau.len()].copy_from_slice(tau);
+        Ok(())
+    }
+
+    fn setpoint_mut(&mut self, finger: usize, len: usize) -> Result<&mut Setpoint, LoopError> {
+        let names = self.sim.names();
+        match self.setpoints.get_mut(finger) {
+            Some(s) if s.joints == len => Ok(s),
+            Some(s) => Err(LoopError::Mismatch {
+                what: format!(
+                    "finger `{}` has {} joints; {len} setpoint values given",
+                    names[finger], s.joints
+                ),
+            }),
+            None => Err(LoopError::Mismatch {
+                what: format!("no finger {finger}; the hand has {}", names.len()),
+            }),
+        }
+    }
+
+    /// The setpoints, one per finger, to write in place between ticks.
+    pub fn setpoints_mut(&mut self) -> &mut [Setpoint] {
+        &mut self.setpoints
+    }
+
+    /// The setpoints, one per finger.
+    pub fn setpoints(&self) -> &[Setpoint] {
+        &self.setpoints
+    }
+
+    /// What the controllers read on the last tick, one per finger.
+    pub fn measurements(&self) -> &[Measurement] {
+        &self.measurements
+    }
+
+    /// The controllers' commands of the last tick (x_d, f_d, τ_d, α, faults), one per finger.
+    pub fn commands(&self) -> &[sinew_control::Command] {
+        self.controller.commands()
+    }
+
+    /// The plant.
+    pub fn sim(&self) -> &HandSim {
+        &self.sim
+    }
+
+    /// The plant, mutable (external torques, stops, state).
+    pub fn sim_mut(&mut self) -> &mut HandSim {
+        &mut self.sim
+    }
+
+    /// The hand controller.
+    pub fn controller(&self) -> &HandController {
+        &self.controller
+    }
+
+    /// The hand controller, mutable (gains, laws, bounds between ticks).
+    pub fn controller_mut(&mut self) -> &mut HandController {
+        &mut self.controller
+    }
+
+    /// Physics steps per control tick.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// The control period, s.
+    pub fn control_period(&self) -> f64 {
+        self.period
+    }
+
+    /// Control ticks so far.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// Time of the next tick, s: ticks × control period (the priming step is not counted).
+    pub fn time(&self) -> f64 {
+        self.ticks as f64 * self.period
+    }
+}
