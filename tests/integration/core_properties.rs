@@ -104,7 +104,16 @@ proptest! {
         } else if !(init_max <= b.f_max() * (1.0 + 1e-9)) {
             prop_assert!(out.alpha < 1.0);
         }
-        // The same LP solved by microlp.
+        // The same LP solved by microlp. Where the torques move the tensions by less than
+        // the solver's tolerance (|A τ| < 1e-9 f_max), α is not determined to solver
+        // precision (microlp then returns α ≈ 0 where α = 1 is feasible); the checks above
+        // (bounds, R f = α τ, α = 1 exactly when the initial solution fits) still hold there.
+        let a_tau = (0..map.tendons())
+            .map(|k| map.a_row(k).iter().zip(&c.tau).map(|(a, t)| a * t).sum::<f64>().abs())
+            .fold(0.0, f64::max);
+        if a_tau < 1e-9 * b.f_max() {
+            return Ok(());
+        }
         if let Some((alpha, t)) = lp_reference(&map, &c.tau, b.f_min(), b.f_max()) {
             prop_assert!((alpha - out.alpha).abs() <= 1e-6 * alpha.abs().max(1e-300).max(out.alpha) || (alpha - out.alpha).abs() <= 1e-6,
                 "α: LP {alpha} vs exact {}", out.alpha);

@@ -8,6 +8,7 @@ mod control;
 mod core_distribution;
 mod core_model;
 mod core_properties;
+mod sim_hand;
 mod sim_physics;
 mod sim_scenarios;
 mod support;

@@ -160,7 +160,7 @@ pub fn plant_options(scenario: &Scenario, index: usize) -> PlantOptions {
     }
     PlantOptions {
         gravity: scenario.gravity,
-        dt: 1.0 / scenario.physics_rate_hz,
+        dt: scenario.physics_rate_hz.map(|r| 1.0 / r),
         conduit_friction: scenario.runs[index].conduit_friction,
         drive,
         limit_stops: StopParams::default(),
@@ -168,9 +168,10 @@ pub fn plant_options(scenario: &Scenario, index: usize) -> PlantOptions {
     }
 }
 
-/// The closed loop of run `index` of `scenario`, at its start state (each finger at its
-/// `initial_q_rad`, every tendon pre-tensioned to [`sinew_sim::default_pretension`] of the
-/// finger's bounds, the sensors seeded with `seed + finger index`).
+/// The closed loop of run `index` of `scenario`, at its start state: each finger at rest at
+/// its `initial_q_rad`, its tendons pre-tensioned with no joint torque, the lowest at
+/// [`sinew_sim::default_pretension`] of the finger's bounds ([`FingerStart`]), the sensors
+/// seeded with `seed + finger index`.
 ///
 /// # Errors
 /// [`RunError`] naming the run and the finger.
@@ -187,6 +188,7 @@ pub fn closed_loop(scenario: &Scenario, index: usize) -> Result<ClosedLoop, RunE
         .map(|fs| FingerStart {
             q0: fs.initial_q.clone(),
             pretension: default_pretension(fs.bounds),
+            f_max: fs.bounds.f_max(),
         })
         .collect();
     let sim = HandSim::from_model(model, &starts).map_err(|e| err(e.into()))?;

@@ -378,8 +378,9 @@ pub struct Scenario {
     pub hand: Hand,
     /// Simulated time, s.
     pub duration_s: f64,
-    /// Physics rate, Hz.
-    pub physics_rate_hz: f64,
+    /// Physics rate, Hz; `None`: 10 kHz, or 10 kHz × k with the smallest whole k that the
+    /// fingers' derived step bounds accept.
+    pub physics_rate_hz: Option<f64>,
     /// Controller rate, Hz (divides the physics rate).
     pub control_rate_hz: f64,
     /// RNG seed for sensor noise.
@@ -475,17 +476,24 @@ impl Ctx<'_> {
     }
 
     /// The top-level timing keys: duration, rates, gravity.
-    fn timing(&self, raw: &RawScenario) -> Result<(f64, f64, f64, [f64; 3]), ScenarioError> {
+    fn timing(
+        &self,
+        raw: &RawScenario,
+    ) -> Result<(f64, Option<f64>, f64, [f64; 3]), ScenarioError> {
         let duration_s = self.positive("duration_s", raw.duration_s)?;
-        let physics_rate_hz =
-            self.positive("physics_rate_hz", raw.physics_rate_hz.unwrap_or(10_000.0))?;
+        let physics_rate_hz = raw
+            .physics_rate_hz
+            .map(|r| self.positive("physics_rate_hz", r))
+            .transpose()?;
         let control_rate_hz =
             self.positive("control_rate_hz", raw.control_rate_hz.unwrap_or(1_000.0))?;
-        let ratio = physics_rate_hz / control_rate_hz;
+        // Without a physics rate the step is chosen from the fingers' bounds: 10 kHz · k.
+        let physics = physics_rate_hz.unwrap_or(1.0 / sinew_sim::DEFAULT_PHYSICS_STEP);
+        let ratio = physics / control_rate_hz;
         if ratio < 1.0 || (ratio - ratio.round()).abs() > 1e-9 {
             return Err(self.err(
                 "control_rate_hz",
-                format!("must divide physics_rate_hz ({physics_rate_hz} Hz) a whole number of times (got {control_rate_hz} Hz)"),
+                format!("must divide physics_rate_hz ({physics} Hz) a whole number of times (got {control_rate_hz} Hz)"),
             ));
         }
         let gravity = raw

@@ -362,12 +362,31 @@ impl FingerSim {
     /// newtons (actuators at x = Rᵀ q0 + f/k_s, holding there with x_d = x). Gravity defaults
     /// to −9.80665 m/s² along the base frame's z axis.
     pub fn new(model: FingerModel, q0: &[f64], pretension: f64) -> Result<Self, SimError> {
+        let tensions = [pretension; MAX_TENDONS];
+        let m = model.m;
+        Self::with_tensions(model, q0, &tensions[..m])
+    }
+
+    /// A finger at rest at joint angles `q0` with tendon k pre-tensioned to `tensions[k]`
+    /// newtons (one per tendon; actuators at x = Rᵀ q0 + f/k_s, holding there with x_d = x).
+    pub fn with_tensions(
+        model: FingerModel,
+        q0: &[f64],
+        tensions: &[f64],
+    ) -> Result<Self, SimError> {
         let n = model.n;
         check_values(q0, n, "initial joint angles", "initial joint angle")?;
-        if !(pretension >= 0.0) || !pretension.is_finite() {
+        if tensions.len() != model.m {
+            return Err(SimError::WrongLength {
+                what: "initial tensions",
+                len: tensions.len(),
+                expected: model.m,
+            });
+        }
+        if let Some(&bad) = tensions.iter().find(|f| !(**f >= 0.0) || !f.is_finite()) {
             return Err(SimError::BadParameter {
                 what: "pretension (N)".to_string(),
-                value: pretension,
+                value: bad,
                 expected: "finite and ≥ 0",
             });
         }
@@ -382,7 +401,7 @@ impl FingerSim {
         let mut e = [0.0; MAX_TENDONS];
         model.excursions(q0, &mut e);
         for k in 0..model.m {
-            state.x[k] = e[k] + pretension / model.tendons[k].stiffness;
+            state.x[k] = e[k] + tensions[k] / model.tendons[k].stiffness;
         }
         let mut out = FingerOutputs::zeroed();
         out.command = state.x;

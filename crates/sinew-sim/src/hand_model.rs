@@ -17,7 +17,9 @@ use crate::hand_sim::HandSimError;
 use crate::tendon::TendonParams;
 
 /// Default physics step, s (10 kHz). **Assumption**: well inside the derived step bound of
-/// the reference hand (≈ 2.5 · 10⁻⁴ s, `docs/simulation.md`).
+/// the reference hand (≈ 2.5 · 10⁻⁴ s, `docs/simulation.md`). A hand whose fingers need a
+/// smaller step gets [`DEFAULT_PHYSICS_STEP`] / k with the smallest whole k they accept
+/// (so that the step still divides a 1 ms control period).
 pub const DEFAULT_PHYSICS_STEP: f64 = 1e-4;
 
 /// A rigid obstacle on one joint of one finger (the "finger against a hard surface" of
@@ -44,9 +46,10 @@ pub struct PlantOptions {
     /// Gravity in the hand's root frame (the URDF root link), m/s². Default (0, 0, −g₀) with
     /// g₀ = [`STANDARD_GRAVITY`].
     pub gravity: [f64; 3],
-    /// Physics step, s (default [`DEFAULT_PHYSICS_STEP`]); checked against each finger's
-    /// derived step bound.
-    pub dt: f64,
+    /// Physics step, s, checked against each finger's derived step bound; `None` (the
+    /// default) takes [`DEFAULT_PHYSICS_STEP`] / k with the smallest whole k that every
+    /// finger's bound accepts.
+    pub dt: Option<f64>,
     /// Whether the conduits have friction (the hand file's `conduit_friction` μ and
     /// `wrap_angle` Θ as capstan(μ, Θ), or the defaults where the file gives none).
     pub conduit_friction: bool,
@@ -62,7 +65,7 @@ impl Default for PlantOptions {
     fn default() -> Self {
         Self {
             gravity: [0.0, 0.0, -STANDARD_GRAVITY],
-            dt: DEFAULT_PHYSICS_STEP,
+            dt: None,
             conduit_friction: true,
             drive: ActuatorParams::default(),
             limit_stops: StopParams::default(),
@@ -184,16 +187,30 @@ impl HandModel {
                 }));
             }
             let model = FingerModel::new(chain, finger.map().clone(), &params).map_err(err)?;
-            model.check_step(options.dt).map_err(err)?;
             names.push(finger.name().to_string());
             fingers.push(model);
             gravity.push(g);
+        }
+        let dt = options.dt.unwrap_or_else(|| {
+            let bound = fingers
+                .iter()
+                .map(|f| f.step_bound().max_step)
+                .fold(DEFAULT_PHYSICS_STEP, f64::min);
+            // The smallest whole k with DEFAULT / k within every bound (bounded, so a
+            // degenerate bound gives a clear StepTooLarge below instead of a huge k).
+            let k = (DEFAULT_PHYSICS_STEP / bound).ceil().clamp(1.0, 1e6);
+            DEFAULT_PHYSICS_STEP / k
+        });
+        for (i, model) in fingers.iter().enumerate() {
+            model
+                .check_step(dt)
+                .map_err(|e| HandSimError::new(i, &names[i], e))?;
         }
         Ok(Self {
             names,
             fingers,
             gravity,
-            dt: options.dt,
+            dt,
         })
     }
 

@@ -5,7 +5,7 @@
 //! one gravity vector in the hand's (URDF root) frame, turned into each finger's base frame.
 
 use nalgebra::Vector3;
-use sinew_core::TensionBounds;
+use sinew_core::{TendonMap, TensionBounds};
 
 use crate::SimError;
 use crate::finger_sim::{FingerSim, TendonVector};
@@ -39,22 +39,41 @@ impl HandSimError {
 /// finger starts).
 pub const PRETENSION_FRACTION: f64 = 0.1;
 
-/// How one finger starts: joint angles (the actuators at x = Rᵀ q0 + f_pre / k_s, holding,
-/// at rest) and the pre-tension f_pre on every tendon.
+/// How one finger starts: at rest at joint angles q0, the actuators holding at
+/// x = Rᵀ q0 + f / k_s, with tendon tensions f that apply no joint torque — f along the
+/// positive null vector a = W⁺ of R (eq. 3), the lowest tension f_pre:
+/// f_k = f_pre a_k / min a (lowered, if need be, so that the highest stays within f_max).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FingerStart {
     /// Initial joint angles q0, rad (one per actuated joint).
     pub q0: Vec<f64>,
-    /// Pre-tension of every tendon, N.
+    /// The lowest pre-tension f_pre, N.
     pub pretension: f64,
+    /// The highest tension the start may have, N (the upper bound f_max).
+    pub f_max: f64,
+}
+
+/// The start tensions of a finger with tendon map `map` for the lowest tension `pretension`
+/// and the upper bound `f_max`: zero joint torque (f ∝ a = W⁺), min f = pretension, max f
+/// at most f_max.
+pub fn start_tensions(map: &TendonMap, pretension: f64, f_max: f64, out: &mut [f64]) {
+    let a = map.a();
+    let lo = a.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = a.iter().copied().fold(0.0, f64::max);
+    let f_low = pretension.min(f_max * lo / hi);
+    for (o, &ak) in out.iter_mut().zip(a) {
+        *o = f_low * ak / lo;
+    }
 }
 
 impl FingerStart {
-    /// At q0 = 0 with the default pre-tension for `bounds` ([`PRETENSION_FRACTION`]).
+    /// At q0 = 0 with the default pre-tension for `bounds` ([`PRETENSION_FRACTION`]) and
+    /// f_max.
     pub fn at_rest(joints: usize, bounds: TensionBounds) -> Self {
         Self {
             q0: vec![0.0; joints],
             pretension: default_pretension(bounds),
+            f_max: bounds.f_max(),
         }
     }
 }
@@ -114,7 +133,16 @@ impl HandSim {
         let mut fingers = Vec::with_capacity(models.len());
         for (i, (model, start)) in models.into_iter().zip(starts).enumerate() {
             let err = |e| HandSimError::new(i, &names[i], e);
-            let mut sim = FingerSim::new(model, &start.q0, start.pretension).map_err(err)?;
+            let mut tensions = [0.0; sinew_core::MAX_TENDONS];
+            let m = model.tendons();
+            start_tensions(
+                model.map(),
+                start.pretension,
+                start.f_max,
+                &mut tensions[..m],
+            );
+            let mut sim =
+                FingerSim::with_tensions(model, &start.q0, &tensions[..m]).map_err(err)?;
             sim.set_gravity(gravity[i]).map_err(err)?;
             fingers.push(sim);
         }
