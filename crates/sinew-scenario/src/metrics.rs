@@ -26,6 +26,67 @@ pub struct TensionFigures {
     pub slack_ticks: usize,
 }
 
+/// Accumulates [`TensionFigures`] and the tension extremes tick by tick, without storing a
+/// trace (no allocation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TensionMeter {
+    lo: f64,
+    hi: f64,
+    slack: f64,
+    counted: usize,
+    inside: usize,
+    slack_ticks: usize,
+    min: f64,
+    max: f64,
+}
+
+impl TensionMeter {
+    /// A meter for the bounds [f_min, f_max], N.
+    pub fn new(f_min: f64, f_max: f64) -> Self {
+        Self {
+            lo: BAND_LOW * f_min,
+            hi: BAND_HIGH * f_max,
+            slack: SLACK_FRACTION * f_min,
+            counted: 0,
+            inside: 0,
+            slack_ticks: 0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Records the sensed tensions `f` (N) of the tick at time `t` (s from the start).
+    pub fn record(&mut self, t: f64, f: &[f64]) {
+        if f.iter().any(|&x| !(x >= self.slack)) {
+            self.slack_ticks += 1;
+        }
+        for &x in f {
+            self.min = self.min.min(x);
+            self.max = self.max.max(x);
+        }
+        if t >= TENSION_SETTLE_S {
+            self.counted += 1;
+            if f.iter().all(|&x| x >= self.lo && x <= self.hi) {
+                self.inside += 1;
+            }
+        }
+    }
+
+    /// The figures so far.
+    pub fn figures(&self) -> TensionFigures {
+        TensionFigures {
+            in_bounds_fraction: (self.counted > 0)
+                .then(|| self.inside as f64 / self.counted as f64),
+            slack_ticks: self.slack_ticks,
+        }
+    }
+
+    /// The lowest and highest finite tension recorded, N (`None` before any).
+    pub fn extremes(&self) -> Option<(f64, f64)> {
+        (self.min <= self.max).then_some((self.min, self.max))
+    }
+}
+
 /// The [`TensionFigures`] of the sensed tensions `f[i]` at times `t[i]` (s from the start of
 /// the run) for the bounds [f_min, f_max]. A non-finite tension is never in the band and
 /// always slack.
@@ -35,23 +96,11 @@ pub fn tension_figures<'a>(
     f_min: f64,
     f_max: f64,
 ) -> TensionFigures {
-    let (lo, hi, slack) = (BAND_LOW * f_min, BAND_HIGH * f_max, SLACK_FRACTION * f_min);
-    let (mut counted, mut inside, mut slack_ticks) = (0usize, 0usize, 0usize);
+    let mut meter = TensionMeter::new(f_min, f_max);
     for (&ti, fi) in t.iter().zip(f) {
-        if fi.iter().any(|&x| !(x >= slack)) {
-            slack_ticks += 1;
-        }
-        if ti >= TENSION_SETTLE_S {
-            counted += 1;
-            if fi.iter().all(|&x| x >= lo && x <= hi) {
-                inside += 1;
-            }
-        }
+        meter.record(ti, fi);
     }
-    TensionFigures {
-        in_bounds_fraction: (counted > 0).then(|| inside as f64 / counted as f64),
-        slack_ticks,
-    }
+    meter.figures()
 }
 
 /// Band for the settling time, as a fraction of the step size.

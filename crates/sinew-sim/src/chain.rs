@@ -579,6 +579,13 @@ impl FingerChain {
         &self.actuated_names
     }
 
+    /// The URDF limits (lower, upper) of actuated joint `i`, rad; `None` for a continuous
+    /// joint or one without a valid range.
+    pub fn joint_limits(&self, i: usize) -> Option<(f64, f64)> {
+        let name = self.actuated_names.get(i)?;
+        self.bodies.iter().find(|b| &b.joint == name)?.limits
+    }
+
     /// Index of the body carried by the joint called `joint`, if it is on the chain.
     pub fn body_index(&self, joint: &str) -> Option<usize> {
         self.bodies.iter().position(|b| b.joint == joint)

@@ -1,11 +1,13 @@
-//! Loads the reference hand file, builds one joint-space controller per finger and runs a few
-//! ticks on fake measurements.
+//! Loads a hand file (the reference hand by default), builds one joint-space controller per
+//! finger with the defaults derived for it and runs a few ticks on fake measurements.
 //!
-//! `cargo run -p sinew --example reference_hand` (from the repository's top folder).
+//! `cargo run -p sinew --example reference_hand [-- HAND]` (from the repository's top folder).
 
-use sinew::control::{ControllerConfig, HandController, TensionLaw, table_i};
+use sinew::control::{HandController, LawKind};
 use sinew::core::units::degrees_to_radians;
+use sinew::scenario::default_controller_config;
 use sinew::urdf::Hand;
+use sinew::{HandModel, PlantOptions};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()
@@ -18,32 +20,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         hand.fingers().len()
     );
 
-    // One controller per finger: Table I's stiffness and joint-space gains (eq. 22), the
-    // finger's own tension bounds from the hand file.
-    let configs: Vec<(String, ControllerConfig)> = hand
+    // One controller per finger: the stiffness law and the joint-space law (eq. 22) with gains
+    // derived from the finger (its tendon map, bounds and tendon stiffness; the default plant).
+    let plant = HandModel::from_hand(&hand, &PlantOptions::default())?;
+    let configs = hand
         .fingers()
         .iter()
-        .map(|f| {
-            let config = ControllerConfig::new(
-                table_i::stiffness_law(),
-                TensionLaw::JointSpace(table_i::joint_space_gains()),
-                f.bounds(),
-            );
-            (f.name().to_string(), config)
-        })
-        .collect();
-    let mut controller = HandController::from_configs(
-        hand.fingers()
-            .iter()
-            .zip(&configs)
-            .map(|(f, (name, c))| (name.as_str(), f.map(), c)),
-    )?;
+        .zip(plant.fingers())
+        .map(|(f, model)| default_controller_config(model, f.bounds(), LawKind::JointSpace, 1e-3))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut controller = HandController::for_hand(&hand, &configs)?;
 
-    // Setpoints: flex every finger's second and third joints by 30° and 60°.
+    // Setpoints: flex every joint of every finger by 20°.
     let mut setpoints = controller.setpoint_buffer();
     for s in &mut setpoints {
-        s.q_d[1] = degrees_to_radians(30.0);
-        s.q_d[2] = degrees_to_radians(60.0);
+        let n = s.joints;
+        s.q_d[..n].fill(degrees_to_radians(20.0));
     }
     // Fake measurements: every finger at rest at q = 0 with 12 N on each tendon.
     let mut measurements = controller.measurement_buffer();
