@@ -64,8 +64,10 @@ impl Default for LoopOptions {
     }
 }
 
-/// Where a controller's default gains come from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Where a controller's default gains come from (`gain_defaults = "derived"` or
+/// `"table_i"` in scenario files).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum GainSource {
     /// Derived from the finger's tendon map, bounds, tendon stiffness and control period
     /// (`docs/controllers.md`, "Default gains for any finger"). The default of

@@ -73,7 +73,7 @@ struct RawScenario {
     control_rate_hz: Option<f64>,
     seed: Option<u64>,
     gravity_m_s2: Option<[f64; 3]>,
-    gain_defaults: Option<String>,
+    gain_defaults: Option<GainSource>,
     #[serde(default)]
     plant: RawPlant,
     fingers: Vec<RawFinger>,
@@ -99,7 +99,7 @@ struct RawPlant {
 #[serde(deny_unknown_fields)]
 struct RawFinger {
     name: String,
-    mode: String,
+    mode: Mode,
     stiffness_nm_per_rad: Option<Vec<f64>>,
     damping_nms_per_rad: Option<Vec<f64>>,
     f_min_n: Option<f64>,
@@ -117,8 +117,19 @@ struct RawFinger {
 struct RawObstacle {
     joint: String,
     position_rad: f64,
-    /// "above": the joint cannot exceed the position; "below": cannot go under it.
-    side: Option<String>,
+    #[serde(default)]
+    side: Side,
+}
+
+/// Which side of an obstacle is blocked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Side {
+    /// The joint cannot exceed the position.
+    #[default]
+    Above,
+    /// The joint cannot go under it.
+    Below,
 }
 
 #[derive(Debug, Deserialize)]
@@ -165,7 +176,7 @@ struct RawDisturbance {
 struct RawRun {
     controller: String,
     label: Option<String>,
-    gain_defaults: Option<String>,
+    gain_defaults: Option<GainSource>,
     conduit_friction: Option<bool>,
     #[serde(default)]
     gains: RawGains,
@@ -191,8 +202,9 @@ struct RawGains {
 // ---------------------------------------------------------------------------------------
 // Validated scenario.
 
-/// What a finger's setpoints command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What a finger's setpoints command (`mode = "stiffness"` or `"torque"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Joint positions q_d through the stiffness law (eq. 13).
     Stiffness,
@@ -457,24 +469,6 @@ impl Ctx<'_> {
 }
 
 impl Ctx<'_> {
-    /// A `gain_defaults` key: `"table_i"` or `"derived"`, `default` when absent.
-    fn gain_source(
-        &self,
-        key: &str,
-        v: Option<&str>,
-        default: GainSource,
-    ) -> Result<GainSource, ScenarioError> {
-        match v {
-            None => Ok(default),
-            Some("table_i") => Ok(GainSource::TableI),
-            Some("derived") => Ok(GainSource::Derived),
-            Some(other) => Err(self.err(
-                key,
-                format!("unknown gain source `{other}`; use \"table_i\" or \"derived\""),
-            )),
-        }
-    }
-
     /// The top-level timing keys: duration, rates, gravity.
     fn timing(
         &self,
@@ -553,16 +547,7 @@ impl Ctx<'_> {
             ));
         };
         let n = finger.joints().len();
-        let mode = match rf.mode.as_str() {
-            "stiffness" => Mode::Stiffness,
-            "torque" => Mode::Torque,
-            other => {
-                return Err(self.err(
-                    key("mode"),
-                    format!("unknown mode `{other}`; use \"stiffness\" or \"torque\""),
-                ));
-            }
-        };
+        let mode = rf.mode;
         let stiffness = match (&rf.stiffness_nm_per_rad, mode) {
             (Some(k), _) => self.joint_vector(&key("stiffness_nm_per_rad"), k, n)?,
             (None, Mode::Torque) => vec![0.0; n],
@@ -631,16 +616,7 @@ impl Ctx<'_> {
             obstacles.push(Obstacle {
                 joint: joint_of(okey("joint"), &o.joint)?,
                 position_rad: self.finite(&okey("position_rad"), o.position_rad)?,
-                upper: match o.side.as_deref().unwrap_or("above") {
-                    "above" => true,
-                    "below" => false,
-                    other => {
-                        return Err(self.err(
-                            okey("side"),
-                            format!("unknown side `{other}`; use \"above\" or \"below\""),
-                        ));
-                    }
-                },
+                upper: o.side == Side::Above,
             });
         }
         let mut setpoints: Vec<Option<Waveform>> = vec![None; n];
@@ -812,11 +788,7 @@ impl Ctx<'_> {
                 ),
             ));
         };
-        let source = self.gain_source(
-            &key("gain_defaults"),
-            rr.gain_defaults.as_deref(),
-            self.gains,
-        )?;
+        let source = rr.gain_defaults.unwrap_or(self.gains);
         let mut laws = Vec::with_capacity(fingers.len());
         for f in fingers {
             let Some(finger) = hand.finger(&f.name) else {
@@ -870,16 +842,26 @@ impl Scenario {
         base: &Path,
         default_name: &str,
     ) -> Result<Scenario, ScenarioError> {
-        let raw: RawScenario = toml::from_str(text).map_err(|e| ScenarioError::Syntax {
+        let syntax = |message: String| ScenarioError::Syntax {
             path: path.to_string(),
-            message: e.to_string(),
+            message,
+        };
+        let de = toml::Deserializer::parse(text).map_err(|e| syntax(e.to_string()))?;
+        let raw: RawScenario = serde_path_to_error::deserialize(de).map_err(|e| {
+            let key = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            if key == "." || key.is_empty() {
+                syntax(inner)
+            } else {
+                syntax(format!("key `{key}`: {inner}"))
+            }
         })?;
         let mut cx = Ctx {
             path,
             period: 0.0,
             gains: GainSource::TableI,
         };
-        cx.gains = cx.gain_source("gain_defaults", raw.gain_defaults.as_deref(), cx.gains)?;
+        cx.gains = raw.gain_defaults.unwrap_or(cx.gains);
         let hand_path = base.join(&raw.hand);
         let hand = Hand::from_file(&hand_path).map_err(|source| ScenarioError::Hand {
             path: path.to_string(),
