@@ -340,6 +340,46 @@ fn main() {
         Err(e) => eprintln!("sinew-bench: sim_realtime_factor skipped: {e}"),
     }
 
+    // One ClosedLoop tick of the reference hand (sensors, both controllers, ten physics steps
+    // per finger) without recording, and the physics step per finger it implies.
+    match sinew_urdf::Hand::from_str(REFERENCE_HAND, "hand.urdf")
+        .map_err(|e| e.to_string())
+        .and_then(|hand| {
+            sinew_scenario::ClosedLoop::for_hand(
+                &hand,
+                &sinew_sim::PlantOptions::default(),
+                &sinew_scenario::LoopOptions::default(),
+            )
+            .map_err(|e| e.to_string())
+        }) {
+        Ok(mut cl) => {
+            for (i, q) in [[0.0, 0.785, 1.571], [0.0, 0.5, 1.0]].iter().enumerate() {
+                cl.set_position(i, q).ok();
+            }
+            const TICKS: usize = 1_000;
+            let ns = interleaved_medians(
+                7,
+                TICKS,
+                &mut [&mut || {
+                    for _ in 0..TICKS {
+                        black_box(cl.tick()).ok();
+                    }
+                }],
+            )[0];
+            let steps = (cl.substeps() * cl.sim().fingers().len()) as f64;
+            results.insert(
+                "closed_loop_tick".into(),
+                json!({
+                    "ns_per_call": ns,
+                    "ns_per_physics_step_per_finger": ns / steps,
+                    "fingers": cl.sim().fingers().len(),
+                    "substeps": cl.substeps(),
+                }),
+            );
+        }
+        Err(e) => eprintln!("sinew-bench: closed_loop_tick skipped: {e}"),
+    }
+
     let report = json!({
         "finger": "robonaut2 index (eq. 12), bounds [2, 40] lb",
         "points": grid.len(),
