@@ -250,6 +250,57 @@ fn energy_is_conserved_without_damping_and_matches_the_mass_matrix() {
     }
 }
 
+/// Semi-implicit Euler (the simulator's scheme: q̇ += h q̈(q, q̇), then q += h q̇) on the free
+/// chain M(q) q̈ = −h(q, q̇); returns the largest |E − E₀| / |E₀| over `seconds`.
+fn semi_implicit_drift(chain: &FingerChain, g: &Vector3<f64>, dt: f64, seconds: f64) -> f64 {
+    let n = chain.joints();
+    let (mut q, mut qd) = ([0.2, 0.5, 0.9], [0.5, -0.8, 1.0]);
+    let mut kin = Kinematics::new();
+    let mut energy = |q: &[f64], qd: &[f64]| {
+        kin.update(chain, q, qd);
+        kin.kinetic_energy(chain) + kin.potential_energy(chain, g)
+    };
+    let e0 = energy(&q, &qd);
+    let mut kin = Kinematics::new();
+    let mut worst: f64 = 0.0;
+    for step in 0..(seconds / dt).round() as usize {
+        kin.update(chain, &q, &qd);
+        let mut m: JointMatrix = Default::default();
+        let mut h: JointVector = Default::default();
+        kin.mass_matrix(chain, &mut m);
+        kin.bias(chain, g, &mut h);
+        let mut a: JointVector = Default::default();
+        for i in 0..n {
+            a[i] = -h[i];
+        }
+        cholesky_solve(&mut m, n, &mut a).expect("positive definite");
+        for i in 0..n {
+            qd[i] += dt * a[i];
+            q[i] += dt * qd[i];
+        }
+        if step % 100 == 0 {
+            worst = worst.max((energy(&q, &qd) - e0).abs() / e0.abs());
+        }
+    }
+    worst
+}
+
+/// The integrator is semi-implicit Euler. With a configuration-dependent M it is not
+/// symplectic and it is first order: its energy error halves with the step (docs/simulation.md
+/// says so and quotes these figures).
+#[test]
+fn semi_implicit_euler_energy_error_is_first_order() {
+    let chain = r2_like_chain(0.8);
+    let g = Vector3::new(0.3, -2.0, -G);
+    let coarse = semi_implicit_drift(&chain, &g, 1e-4, 1.0);
+    let fine = semi_implicit_drift(&chain, &g, 5e-5, 1.0);
+    let ratio = coarse / fine;
+    assert!(
+        coarse > 1e-6 && (1.6..2.5).contains(&ratio),
+        "energy error {coarse:.3e} at 0.1 ms, {fine:.3e} at 0.05 ms (ratio {ratio:.2})"
+    );
+}
+
 const R2_URDF: &str = r#"<?xml version="1.0"?>
 <robot name="mini_hand">
   <link name="world"/>

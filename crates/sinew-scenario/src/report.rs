@@ -17,7 +17,7 @@ fn opt(v: Option<f64>) -> Value {
     v.map_or(Value::Null, |x| json!(x))
 }
 
-/// The summary of one finger in one run (see `docs/simulation.md` for the keys).
+/// The summary of one finger in one run (the keys are listed in `docs/scenarios.md`).
 pub fn finger_summary(trace: &FingerTrace) -> Value {
     let s = &trace.samples;
     let n = trace.joints.len();

@@ -1,5 +1,5 @@
 //! Scenario files (TOML): which hand, fingers, controllers, setpoints and disturbances to
-//! simulate. See `docs/simulation.md` for the format; `hands/robonaut2/scenarios/` for
+//! simulate. The format, its keys and its errors are in `docs/scenarios.md`; `hands/robonaut2/scenarios/` for
 //! examples.
 //!
 //! Parsing is two-stage: serde reads the file into raw tables (unknown keys are errors that

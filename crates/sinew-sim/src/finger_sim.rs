@@ -2,12 +2,12 @@
 //! state and the fixed-step integrator.
 //!
 //! ## Integrator
-//! Semi-implicit (symplectic) Euler at the physics rate: velocities first, then positions
-//! from the new velocities. It is chosen over RK4 because it is one force evaluation per step
-//! (the CRBA/RNEA pass dominates the cost), it does not drift in energy for the stiff,
-//! lightly damped tendon springs (it is symplectic for the conservative part), and the
-//! pull-only tendons, one-sided stops and saturations are non-smooth, where RK4's order is
-//! lost anyway. Damping terms that can be very stiff are linearly implicit in each
+//! Semi-implicit Euler at the physics rate: velocities first, then positions from the new
+//! velocities. It is chosen over RK4 because it is one force evaluation per step (the
+//! CRBA/RNEA pass dominates the cost), and the pull-only tendons, one-sided stops and
+//! saturations are non-smooth, where RK4's order is lost anyway. It is first order and, with
+//! the configuration-dependent M, not symplectic: the energy error of the bare chain grows
+//! in proportion to the step (measured in `docs/simulation.md`). Damping terms that can be very stiff are linearly implicit in each
 //! subsystem's own velocity — joint viscous damping, smooth Coulomb joint friction and stop
 //! damping in (M + h D) q̈ = τ − h(q, q̇), the PD loop's k_d in the drive's update, the
 //! conduit state in its own update — so they never limit the step. The remaining explicit
