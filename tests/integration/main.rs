@@ -4,6 +4,7 @@
 
 mod alloc_counter;
 mod cli;
+mod closed_loop_hands;
 mod control;
 mod core_distribution;
 mod core_model;

@@ -1,0 +1,223 @@
+//! Tendons stay taut in closed loop for any valid hand, with defaults only: random
+//! controllable fingers written as hand files (n = 1..5, random radii and links, bounds
+//! satisfying eq. 9), each stepped under the default joint-space and tendon-space
+//! controllers. Also every hand shipped in `hands/`.
+//!
+//! Targets (issue "Any hand, end to end"): after the first 50 ms every sensed tension within
+//! [0.9 f_min, 1.1 f_max] on ≥ 99 % of control ticks; none below 0.5 f_min ever; all finite.
+
+use std::fmt::Write as _;
+
+use proptest::prelude::*;
+use sinew_control::LawKind;
+use sinew_scenario::metrics::{TensionFigures, TensionMeter};
+use sinew_scenario::{ClosedLoop, LoopOptions};
+use sinew_sim::PlantOptions;
+use sinew_urdf::Hand;
+
+use crate::support::cases;
+
+/// A generated finger: link lengths and masses, R (rows per joint), bounds.
+#[derive(Debug, Clone)]
+struct FingerFile {
+    lengths: Vec<f64>,
+    masses: Vec<f64>,
+    radii: Vec<Vec<f64>>,
+    f_min: f64,
+    f_max_factor: f64,
+}
+
+impl FingerFile {
+    /// The hand file (one finger called `finger`, joints `j0 … j{n-1}` about y, limits
+    /// [−0.5, 1.5] rad), or `None` if R is not tendon-controllable.
+    fn urdf(&self) -> Option<String> {
+        let n = self.lengths.len();
+        let map = sinew_core::TendonMap::new(&self.radii, None).ok()?;
+        let f_max = map.required_f_max(self.f_min) * self.f_max_factor;
+        let mut s = String::from(
+            "<?xml version=\"1.0\"?>\n<robot name=\"gen\" xmlns:sinew=\"urn:sinew:tendon:1\">\n<link name=\"base\"/>\n",
+        );
+        for (i, (&l, &m)) in self.lengths.iter().zip(&self.masses).enumerate() {
+            let (ixx, iyy) = (m * 1e-5, m * l * l / 12.0 + m * 1e-5);
+            let _ = writeln!(
+                s,
+                "<link name=\"l{i}\"><inertial><origin xyz=\"{} 0 0\"/><mass value=\"{m}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{iyy}\"/></inertial></link>",
+                l / 2.0
+            );
+            let parent = if i == 0 { "base".to_string() } else { format!("l{}", i - 1) };
+            let x = if i == 0 { 0.0 } else { self.lengths[i - 1] };
+            let _ = writeln!(
+                s,
+                "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"l{i}\"/><origin xyz=\"{x} 0 0\"/><axis xyz=\"0 1 0\"/><limit lower=\"-0.5\" upper=\"1.5\" effort=\"5\" velocity=\"5\"/><dynamics damping=\"0.001\" friction=\"0.0005\"/></joint>"
+            );
+        }
+        let joints: Vec<String> = (0..n).map(|i| format!("j{i}")).collect();
+        let _ = writeln!(
+            s,
+            "<sinew:finger name=\"finger\" joints=\"{}\">\n<sinew:tension min=\"{}\" max=\"{f_max}\"/>",
+            joints.join(" "),
+            self.f_min
+        );
+        for k in 0..=n {
+            let _ = writeln!(s, "<sinew:tendon name=\"t{k}\">");
+            for (i, row) in self.radii.iter().enumerate() {
+                if row[k] != 0.0 {
+                    let _ = writeln!(s, "<sinew:route joint=\"j{i}\" radius=\"{}\"/>", row[k]);
+                }
+            }
+            s.push_str("</sinew:tendon>\n");
+        }
+        s.push_str("</sinew:finger>\n</robot>\n");
+        Some(s)
+    }
+}
+
+/// Random fingers: a positive null vector ν, rows of R orthogonal to it with entries of a
+/// few millimetres (rounded to 0.1 mm, like a drawing), links of 2–5 cm and 5–30 g.
+fn finger() -> impl Strategy<Value = FingerFile> {
+    (1usize..=5).prop_flat_map(|n| {
+        (
+            prop::collection::vec(0.6f64..1.6, n + 1),
+            prop::collection::vec(prop::collection::vec(-1.0f64..1.0, n + 1), n),
+            prop::collection::vec(0.02f64..0.05, n),
+            prop::collection::vec(0.005f64..0.03, n),
+            2.0f64..20.0,
+            1.5f64..4.0,
+        )
+            .prop_map(|(null, rows, lengths, masses, f_min, f_max_factor)| {
+                let nn: f64 = null.iter().map(|v| v * v).sum();
+                let radii = rows
+                    .iter()
+                    .map(|v| {
+                        let d: f64 = v.iter().zip(&null).map(|(a, b)| a * b).sum::<f64>() / nn;
+                        let r: Vec<f64> = v.iter().zip(&null).map(|(a, b)| a - d * b).collect();
+                        let scale =
+                            0.012 / r.iter().map(|x| x.abs()).fold(1e-9, f64::max);
+                        r.iter()
+                            .map(|x| (x * scale * 1e4).round() / 1e4)
+                            .collect()
+                    })
+                    .collect();
+                FingerFile {
+                    lengths,
+                    masses,
+                    radii,
+                    f_min,
+                    f_max_factor,
+                }
+            })
+    })
+}
+
+/// Steps every joint of every finger of `hand` at 0.1 s to the fraction `to` of its range
+/// (0.3 rad × `to` / 0.3 for a continuous joint) under `law` with the defaults, for
+/// `seconds`; returns per finger the tension figures, the lowest tension and the largest
+/// final joint error (rad).
+fn step_run(hand: &Hand, law: LawKind, to: f64, seconds: f64) -> Vec<(TensionFigures, f64, f64)> {
+    let options = LoopOptions {
+        law,
+        ..LoopOptions::default()
+    };
+    let mut cl = ClosedLoop::for_hand(hand, &PlantOptions::default(), &options).unwrap();
+    let targets: Vec<Vec<f64>> = cl
+        .sim()
+        .fingers()
+        .iter()
+        .map(|f| {
+            let c = f.model().chain();
+            (0..c.joints())
+                .map(|i| c.joint_limits(i).map_or(to, |(lo, hi)| lo + to * (hi - lo)))
+                .collect()
+        })
+        .collect();
+    let mut meters: Vec<TensionMeter> = hand
+        .fingers()
+        .iter()
+        .map(|f| TensionMeter::new(f.bounds().f_min(), f.bounds().f_max()))
+        .collect();
+    let ticks = (seconds / cl.control_period()).round() as usize;
+    for _ in 0..ticks {
+        let t = cl.time();
+        if t >= 0.1 {
+            for (i, q) in targets.iter().enumerate() {
+                cl.set_position(i, q).unwrap();
+            }
+        }
+        cl.tick().unwrap();
+        for (meter, m) in meters.iter_mut().zip(cl.measurements()) {
+            meter.record(t, m.f());
+        }
+    }
+    cl.sim()
+        .fingers()
+        .iter()
+        .zip(&targets)
+        .zip(&meters)
+        .map(|((f, target), meter)| {
+            let q = &f.state().q;
+            assert!(q.iter().all(|x| x.is_finite()));
+            let err = target
+                .iter()
+                .zip(q)
+                .map(|(t, q)| (t - q).abs())
+                .fold(0.0, f64::max);
+            (meter.figures(), meter.extremes().map_or(f64::NAN, |e| e.0), err)
+        })
+        .collect()
+}
+
+fn check_taut(what: &str, hand: &Hand, figures: &[(TensionFigures, f64, f64)]) {
+    for (f, (fig, lowest, _)) in hand.fingers().iter().zip(figures) {
+        let b = f.bounds();
+        let inside = fig.in_bounds_fraction.unwrap_or(0.0);
+        assert!(
+            inside >= 0.99 && fig.slack_ticks == 0 && *lowest >= 0.5 * b.f_min(),
+            "{what}, finger `{}`: {:.1} % of ticks in [0.9 f_min, 1.1 f_max], {} slack ticks, lowest {lowest:.3} N (f_min {:.3} N)",
+            f.name(),
+            100.0 * inside,
+            fig.slack_ticks,
+            b.f_min()
+        );
+    }
+}
+
+#[test]
+fn every_shipped_hand_stays_taut_and_reaches_its_step() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../hands");
+    for path in [
+        "robonaut2/hand.urdf",
+        "examples/planar_2dof.urdf",
+        "examples/balanced_3dof.urdf",
+        "examples/thumb_4dof.urdf",
+    ] {
+        let hand = Hand::from_file(format!("{dir}/{path}")).unwrap();
+        for law in [LawKind::JointSpace, LawKind::TendonSpace] {
+            let figures = step_run(&hand, law, 0.3, 1.0);
+            check_taut(&format!("{path}, {law}"), &hand, &figures);
+            for (f, (_, _, err)) in hand.fingers().iter().zip(&figures) {
+                assert!(
+                    *err < 0.1,
+                    "{path}, {law}, finger `{}`: final error {err:.3} rad",
+                    f.name()
+                );
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases(12)))]
+
+    #[test]
+    fn generated_fingers_stay_taut_in_closed_loop(spec in finger(), to in 0.1f64..0.6, tendon_space in any::<bool>()) {
+        let Some(text) = spec.urdf() else { return Ok(()) };
+        let hand = match Hand::from_str(&text, "generated.urdf") {
+            Ok(h) => h,
+            // R from the rounded radii may lose controllability; not a hand to test.
+            Err(_) => return Ok(()),
+        };
+        let law = if tendon_space { LawKind::TendonSpace } else { LawKind::JointSpace };
+        let figures = step_run(&hand, law, to, 0.6);
+        check_taut(&format!("generated n = {}, {law}\n{text}", spec.lengths.len()), &hand, &figures);
+    }
+}
