@@ -536,10 +536,16 @@ fn conduit_state_sticks_between_the_capstan_bounds() {
 
 #[test]
 fn actuator_loop_tracks_a_step_critically_damped() {
-    let p = ActuatorParams::default();
+    // The PD part of the loop (integral term off): critically damped for the drive's mass.
+    let p = ActuatorParams {
+        integral_rate: 0.0,
+        ..ActuatorParams::default()
+    };
     assert!((p.kd() * p.kd() - 4.0 * p.mass * p.kp()).abs() < 1e-9 * p.kd() * p.kd());
+    let mut params = FingerParams::defaults(2);
+    params.actuators = vec![p; 2];
     // Tendons slack (so the drive is unloaded); step tendon 0's command by −2 mm.
-    let mut sim = FingerSim::new(one_joint_model(&FingerParams::defaults(2)), &[0.0], 0.0).unwrap();
+    let mut sim = FingerSim::new(one_joint_model(&params), &[0.0], 0.0).unwrap();
     let x0 = sim.state().x[0];
     let step = -0.002;
     let cmd = [x0 + step, sim.state().x[1]];
@@ -563,6 +569,91 @@ fn actuator_loop_tracks_a_step_critically_damped() {
     let t = t_settle.expect("the drive reaches the command");
     assert!(t < 0.05, "2 % settling after {t} s");
     assert!((sim.state().x[0] - x0 - step).abs() < 1e-6);
+}
+
+/// Steps a bare drive (no finger) holding x_d = 0 against a constant load `load` (N) for `t`
+/// seconds with the simulator's update (k_d implicit, integral explicit); returns x and I.
+fn bare_drive(p: &ActuatorParams, load: f64, t: f64) -> (f64, f64, f64) {
+    let dt = 1e-4;
+    let (mut x, mut v, mut i) = (0.0, 0.0, 0.0);
+    let mut v_peak: f64 = 0.0;
+    for _ in 0..(t / dt).round() as usize {
+        let d = p.motor_force(0.0, x, v, i);
+        let inv = 1.0 / (p.mass + dt * (p.viscous - d.slope));
+        v += dt * (d.force - load - p.viscous * v) * inv;
+        x += dt * v;
+        i = (i + dt * d.integral_rate).clamp(-p.force_limit, p.force_limit);
+        v_peak = v_peak.max(v.abs());
+    }
+    (x, i, v_peak)
+}
+
+#[test]
+fn drive_integral_removes_the_position_error_under_load() {
+    let pid = ActuatorParams::default();
+    assert!(pid.integral_rate > 0.0 && pid.static_stiffness().is_infinite());
+    let pd = ActuatorParams {
+        integral_rate: 0.0,
+        ..pid
+    };
+    assert_eq!(pd.static_stiffness(), pd.kp());
+    let load = 40.0;
+    // PD: the drive gives way by f / k_p (1.3 mm here) — the error the paper's laws never close.
+    let (x, _, _) = bare_drive(&pd, load, 1.0);
+    assert!(
+        (x + load / pd.kp()).abs() < 1e-3 * load / pd.kp(),
+        "PD sag {x} m"
+    );
+    // With the integral term the error vanishes and I carries the load.
+    let (x, i, v_peak) = bare_drive(&pid, load, 1.0);
+    assert!(x.abs() < 1e-6 * load / pd.kp(), "PID error {x} m");
+    assert!((i - load).abs() < 1e-6 * load, "integral {i} N");
+    assert!(v_peak <= pid.speed_limit * 1.001);
+    // A load the motor cannot hold: the force saturates at once and the integral does not wind
+    // up while it does (it stays at the few newtons it gathered before), and the drive gives way.
+    let (x, i, _) = bare_drive(&pid, 1.5 * pid.force_limit, 0.05);
+    assert!(
+        i.abs() < 0.02 * pid.force_limit,
+        "integral wound up to {i} N"
+    );
+    assert!(x < 0.0, "x {x}");
+    // Out-of-range integral corners are rejected (the bare drive is unstable for ω_i ≥ 2 ω_a).
+    for bad in [-1.0, 2.0 * pid.bandwidth, f64::NAN] {
+        let p = ActuatorParams {
+            integral_rate: bad,
+            ..pid
+        };
+        assert!(p.validate(0).is_err(), "integral_rate {bad} accepted");
+    }
+}
+
+#[test]
+fn default_drive_steps_with_bounded_overshoot_and_starts_at_rest() {
+    // Unloaded 2 mm step of the default loop (with its integral term): it settles, respects
+    // the speed limit, and overshoots by less than a third of the step (the integral's cost).
+    let mut sim = FingerSim::new(one_joint_model(&FingerParams::defaults(2)), &[0.0], 0.0).unwrap();
+    let p = *sim.model().actuator(0);
+    let x0 = sim.state().x[0];
+    let step = -0.002;
+    let cmd = [x0 + step, sim.state().x[1]];
+    let mut peak: f64 = 0.0;
+    for _ in 0..3000 {
+        sim.step(1e-4, &cmd).unwrap();
+        peak = peak.min(sim.state().x[0] - x0);
+        assert!(sim.state().xd[0].abs() <= p.speed_limit * 1.001);
+    }
+    assert!((peak - step) / step.abs() > -0.33, "overshoot {peak}");
+    assert!((sim.state().x[0] - x0 - step).abs() < 1e-5);
+    // A pre-tensioned finger held at x_d = x stays put: the drives start holding the load.
+    let mut sim =
+        FingerSim::new(one_joint_model(&FingerParams::defaults(2)), &[0.0], 20.0).unwrap();
+    assert_eq!(sim.state().drive_integral[0], 20.0);
+    let hold = [sim.state().x[0], sim.state().x[1]];
+    for _ in 0..5000 {
+        sim.step(1e-4, &hold).unwrap();
+    }
+    assert!((sim.state().x[0] - hold[0]).abs() < 1e-6);
+    assert!((sim.outputs().tension_actuator[0] - 20.0).abs() < 0.05);
 }
 
 #[test]

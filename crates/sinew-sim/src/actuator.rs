@@ -1,5 +1,6 @@
-//! Linear ball-screw drives behind an inner PD position loop (Sec. III-A: "a high-gain PD
-//! controller exists around the actuator position"; Sec. IV-B: tuned critically damped).
+//! Linear ball-screw drives behind an inner position loop (Sec. III-A: "a high-gain PD
+//! controller exists around the actuator position"; Sec. IV-B: tuned critically damped; the
+//! integral term is an addition, see below).
 //!
 //! The drive is a mass m_a (motor, gearhead and screw inertia reflected to the nut, plus the
 //! nut) with viscous friction b_a, pulled toward the finger by the actuator-side tendon
@@ -7,13 +8,30 @@
 //!
 //! m_a ẍ = F − f_a − b_a ẋ,
 //!
-//! where x is the tendon pulled in (positive) and F the motor force. The PD loop with gains
-//! k_p = m_a ω_a², k_d = 2 m_a ω_a (critically damped for the drive's mass at bandwidth ω_a) is
-//! written in its velocity form so that a speed limit fits in:
+//! where x is the tendon pulled in (positive) and F the motor force. The loop is PD with gains
+//! k_p = m_a ω_a², k_d = 2 m_a ω_a (critically damped for the drive's mass at bandwidth ω_a)
+//! plus an integral term I with k_i = k_p ω_i, written in velocity form so that the limits fit
+//! in:
 //!
-//! v_ref = clamp((k_p / k_d)(x_d − x), ±v_max),  F = clamp(k_d (v_ref − ẋ), ±F_max).
+//! v_ref = clamp((k_p / k_d)(x_d − x), ±v_max),  F = clamp(k_d (v_ref − ẋ) + I, ±F_max),
+//! İ = k_i e_c with e_c = x_d − x while the speed limit is inactive and e_c = (k_d / k_p)
+//! (v_ref − ẋ) (the velocity deficit, as a position) while it clips v_ref, and |I| ≤ F_max.
+//! Anti-windup: while F saturates the integral may only move back from the limit; while the
+//! drive slews at the speed limit it does not wind up (ẋ ≈ v_ref), yet a drive held back at
+//! the speed limit (a stall with a large error) still builds up its force.
 //!
-//! Unsaturated this is exactly F = k_p (x_d − x) − k_d ẋ. x_d is held between controller ticks.
+//! Unsaturated this is F = k_p (x_d − x) − k_d ẋ + k_i ∫ (x_d − x) dt. x_d is held between
+//! controller ticks.
+//!
+//! **Why the integral term.** A PD loop holds a tendon load f only with the position error
+//! x_d − x = f / k_p. The paper's laws feed the *measured* x forward (x_d = x + k_p,c (f_d − f),
+//! eq. 18; likewise eq. 22), so that error never closes: at equilibrium f / k_p = k_p,c (f_d −
+//! f), f = f_d · g / (1 + g) with g = k_p k_p,c — 0.64 f_d for Table I's tendon-space gain
+//! on the 0.5 kg, 40 Hz drive, 0.15 of the internal tension for its joint-space internal gain
+//! (measured: the lowest tension sat at 0–0.2 f_min). Servo drives close that error with
+//! integral action; with it the static stiffness of the drive is infinite (x → x_d), and the
+//! laws reach f = f_d. The paper's remark that the laws have steady-state error (Sec. III-A)
+//! concerns the joint angles under the stiffness law, which this does not change.
 
 use crate::SimError;
 
@@ -21,12 +39,17 @@ use crate::SimError;
 pub const DEFAULT_MASS: f64 = 0.5;
 /// Assumed inner-loop bandwidth ω_a, rad/s (2π · 40 Hz; not in the paper).
 pub const DEFAULT_BANDWIDTH: f64 = 2.0 * std::f64::consts::PI * 40.0;
-/// Assumed motor force limit, N (not in the paper; well above the 8 lbf ≈ 35.6 N of Sec. IV-C).
-pub const DEFAULT_FORCE_LIMIT: f64 = 150.0;
+/// Assumed motor force limit, N (not in the paper): above the 50 lbf ≈ 222 N tension the
+/// Robonaut-2 actuators are designed for (Sec. II-D), so that a drive can hold any tension up to
+/// the reference hand's f_max = 40 lbf ≈ 178 N and still accelerate.
+pub const DEFAULT_FORCE_LIMIT: f64 = 250.0;
 /// Assumed speed limit of the nut, m/s (not in the paper).
 pub const DEFAULT_SPEED_LIMIT: f64 = 0.2;
 /// Assumed viscous friction of the drive, N·s/m (not in the paper).
 pub const DEFAULT_VISCOUS: f64 = 1.0;
+/// Assumed integral corner ω_i = k_i / k_p of the position loop, rad/s (ω_a / 4; not in the
+/// paper). The bare drive m s³ + k_d s² + k_p s + k_i is stable for ω_i < 2 ω_a.
+pub const DEFAULT_INTEGRAL_RATE: f64 = 0.25 * DEFAULT_BANDWIDTH;
 
 /// Parameters of one drive and its inner position loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,6 +64,9 @@ pub struct ActuatorParams {
     pub speed_limit: f64,
     /// Viscous friction b_a, N·s/m (≥ 0).
     pub viscous: f64,
+    /// Integral corner ω_i of the position loop, rad/s (0 ≤ ω_i < 2 ω_a; 0: plain PD);
+    /// k_i = k_p ω_i.
+    pub integral_rate: f64,
 }
 
 impl Default for ActuatorParams {
@@ -51,6 +77,7 @@ impl Default for ActuatorParams {
             force_limit: DEFAULT_FORCE_LIMIT,
             speed_limit: DEFAULT_SPEED_LIMIT,
             viscous: DEFAULT_VISCOUS,
+            integral_rate: DEFAULT_INTEGRAL_RATE,
         }
     }
 }
@@ -58,7 +85,7 @@ impl Default for ActuatorParams {
 impl ActuatorParams {
     /// Checks the parameters; `k` is the tendon index for messages.
     pub fn validate(&self, k: usize) -> Result<(), SimError> {
-        let checks: [(&str, f64, bool, &'static str); 5] = [
+        let checks: [(&str, f64, bool, &'static str); 6] = [
             ("mass (kg)", self.mass, self.mass > 0.0, "finite and > 0 kg"),
             (
                 "bandwidth (rad/s)",
@@ -83,6 +110,12 @@ impl ActuatorParams {
                 self.viscous,
                 self.viscous >= 0.0,
                 "finite and ≥ 0 N·s/m",
+            ),
+            (
+                "integral_rate (rad/s)",
+                self.integral_rate,
+                self.integral_rate >= 0.0 && self.integral_rate < 2.0 * self.bandwidth,
+                "finite, ≥ 0 and < 2 × bandwidth rad/s (stability of the bare drive)",
             ),
         ];
         for (name, v, ok, expected) in checks {
@@ -109,19 +142,59 @@ impl ActuatorParams {
         2.0 * self.mass * self.bandwidth
     }
 
-    /// Motor force for command `x_d`, position `x`, velocity `v`, and ∂F/∂v (−k_d while the
-    /// force is unsaturated, 0 when it saturates) for the linearly implicit velocity update.
+    /// Integral gain k_i = k_p ω_i, N/(m·s).
     #[inline]
-    pub fn motor_force(&self, x_d: f64, x: f64, v: f64) -> (f64, f64) {
-        let kd = self.kd();
-        let v_ref = (0.5 * self.bandwidth * (x_d - x)).clamp(-self.speed_limit, self.speed_limit);
-        let f = kd * (v_ref - v);
-        if f > self.force_limit {
-            (self.force_limit, 0.0)
-        } else if f < -self.force_limit {
-            (-self.force_limit, 0.0)
+    pub fn ki(&self) -> f64 {
+        self.kp() * self.integral_rate
+    }
+
+    /// The drive's static stiffness against a load, N/m: k_p for a PD loop, infinite with
+    /// integral action (the integrator removes the position error under a constant load).
+    pub fn static_stiffness(&self) -> f64 {
+        if self.integral_rate > 0.0 {
+            f64::INFINITY
         } else {
-            (f, -kd)
+            self.kp()
         }
     }
+
+    /// Motor force for command `x_d`, position `x`, velocity `v` and integral term `integral`
+    /// (N), with ∂F/∂v (−k_d while the force is unsaturated, 0 when it saturates) for the
+    /// linearly implicit velocity update, and the rate İ of the integral term.
+    #[inline]
+    pub fn motor_force(&self, x_d: f64, x: f64, v: f64, integral: f64) -> DriveForce {
+        let kd = self.kd();
+        let v_cmd = 0.5 * self.bandwidth * (x_d - x);
+        let v_ref = v_cmd.clamp(-self.speed_limit, self.speed_limit);
+        let f = kd * (v_ref - v) + integral;
+        // The integrator sees the position error x_d − x = (2 / ω_a) v_cmd; while the speed
+        // limit clips the command, only the velocity deficit (2 / ω_a)(v_ref − ẋ): no windup
+        // while the drive slews at the limit, force build-up while it is held back.
+        let e_c = if v_ref == v_cmd { v_cmd } else { v_ref - v };
+        let rate = self.ki() * e_c * (2.0 / self.bandwidth);
+        let (force, slope, rate) = if f > self.force_limit {
+            (self.force_limit, 0.0, rate.min(0.0))
+        } else if f < -self.force_limit {
+            (-self.force_limit, 0.0, rate.max(0.0))
+        } else {
+            (f, -kd, rate)
+        };
+        DriveForce {
+            force,
+            slope,
+            integral_rate: rate,
+        }
+    }
+}
+
+/// The output of [`ActuatorParams::motor_force`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveForce {
+    /// Motor force F, N.
+    pub force: f64,
+    /// ∂F/∂ẋ, N·s/m: −k_d while unsaturated, 0 while the force saturates.
+    pub slope: f64,
+    /// İ, N/s: k_i e_c (see the module docs), 0 while the force saturates in the direction
+    /// the integral would push it.
+    pub integral_rate: f64,
 }

@@ -19,7 +19,8 @@
 //! 3. Tensions: finger side f_f = tendon law (pull-only), actuator side f_a = ρ f_f.
 //! 4. Joint torques τ_t = R f_f (eq. 1), stops and limits, joint damping and friction.
 //! 5. Joints: (M + h D) q̈ = τ_t + τ_stop + τ_friction − h; q̇ += h q̈; q += h q̇.
-//! 6. Drives: m_a ẍ = F(x_d, x, ẋ) − f_a − b_a ẋ (k_d implicit); ẋ += h ẍ; x += h ẋ.
+//! 6. Drives: m_a ẍ = F(x_d, x, ẋ, I) − f_a − b_a ẋ (k_d implicit); ẋ += h ẍ; x += h ẋ;
+//!    the loop's integral term I += h k_i e_c (explicit; see [`crate::actuator`]).
 //!
 //! The reported outputs (tensions, torques, contact torques, motor forces) are those that
 //! acted during the step, evaluated at the start-of-step state.
@@ -299,6 +300,8 @@ pub struct FingerState {
     pub xd: TendonVector,
     /// Conduit friction states z, m.
     pub z: TendonVector,
+    /// Integral terms I of the drives' position loops, N (see [`crate::actuator`]).
+    pub drive_integral: TendonVector,
 }
 
 /// What acted during the last step (see the module docs).
@@ -359,7 +362,9 @@ pub struct FingerSim {
 
 impl FingerSim {
     /// A finger at rest at joint angles `q0` with every tendon pre-tensioned to `pretension`
-    /// newtons (actuators at x = Rᵀ q0 + f/k_s, holding there with x_d = x). Gravity defaults
+    /// newtons (actuators at x = Rᵀ q0 + f/k_s, holding there with x_d = x; a drive with
+    /// integral action starts with I = the pre-tension, so it holds without sagging; one
+    /// without sags by f/k_p). Gravity defaults
     /// to −9.80665 m/s² along the base frame's z axis.
     pub fn new(model: FingerModel, q0: &[f64], pretension: f64) -> Result<Self, SimError> {
         let n = model.n;
@@ -377,12 +382,19 @@ impl FingerSim {
             x: [0.0; MAX_TENDONS],
             xd: [0.0; MAX_TENDONS],
             z: [0.0; MAX_TENDONS],
+            drive_integral: [0.0; MAX_TENDONS],
         };
         state.q[..n].copy_from_slice(q0);
         let mut e = [0.0; MAX_TENDONS];
         model.excursions(q0, &mut e);
         for k in 0..model.m {
             state.x[k] = e[k] + pretension / model.tendons[k].stiffness;
+            // A drive with integral action starts holding the pre-tension (the conduit ratio
+            // is 1 at z = 0), so it rests where it was put.
+            let a = &model.actuators[k];
+            if a.integral_rate > 0.0 {
+                state.drive_integral[k] = pretension.min(a.force_limit);
+            }
         }
         let mut out = FingerOutputs::zeroed();
         out.command = state.x;
@@ -627,13 +639,15 @@ impl FingerSim {
         // Drives.
         for k in 0..m {
             let p = &md.actuators[k];
-            let (f, dfdv) = p.motor_force(x_d[k], s.x[k], s.xd[k]);
-            out.motor_force[k] = f;
+            let d = p.motor_force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
+            out.motor_force[k] = d.force;
             // (f − f_a − b ẋ) / (m + h (b − ∂F/∂v)), ∂F/∂v = −k_d or 0.
-            let inv = self.drive_inv[k][usize::from(dfdv == 0.0)];
-            let acc = (f - out.tension_actuator[k] - p.viscous * s.xd[k]) * inv;
+            let inv = self.drive_inv[k][usize::from(d.slope == 0.0)];
+            let acc = (d.force - out.tension_actuator[k] - p.viscous * s.xd[k]) * inv;
             next.xd[k] = s.xd[k] + dt * acc;
             next.x[k] = s.x[k] + dt * next.xd[k];
+            next.drive_integral[k] =
+                (s.drive_integral[k] + dt * d.integral_rate).clamp(-p.force_limit, p.force_limit);
         }
 
         check_finite_used(next, n, m)
@@ -674,7 +688,10 @@ fn check_finite_used(s: &FingerState, n: usize, m: usize) -> Result<(), SimError
         ok &= s.q[i].is_finite() & s.qd[i].is_finite();
     }
     for k in 0..m {
-        ok &= s.x[k].is_finite() & s.xd[k].is_finite() & s.z[k].is_finite();
+        ok &= s.x[k].is_finite()
+            & s.xd[k].is_finite()
+            & s.z[k].is_finite()
+            & s.drive_integral[k].is_finite();
     }
     if ok { Ok(()) } else { check_finite(s) }
 }
@@ -687,16 +704,18 @@ fn check_finite(s: &FingerState) -> Result<(), SimError> {
             .chain(&s.x)
             .chain(&s.xd)
             .chain(&s.z)
+            .chain(&s.drive_integral)
             .sum();
     if sum.is_finite() {
         return Ok(());
     }
-    let groups: [(&'static str, &[f64]); 5] = [
+    let groups: [(&'static str, &[f64]); 6] = [
         ("joint angle", &s.q),
         ("joint rate", &s.qd),
         ("actuator position", &s.x),
         ("actuator velocity", &s.xd),
         ("conduit friction state", &s.z),
+        ("drive integral term", &s.drive_integral),
     ];
     for (what, vals) in groups {
         if let Some(&v) = vals.iter().find(|v| !v.is_finite()) {

@@ -3,8 +3,9 @@
 //! The physics of a simulated tendon-driven hand (issue 5; the experiment of Sec. IV of
 //! Abdallah et al.): per finger, the rigid-body dynamics of its serial chain from the URDF,
 //! pull-only tendon springs (τ = R f, eq. 1; excursion Rᵀ q, eq. 21), capstan conduit friction
-//! with a LuGre state, ball-screw drives behind a critically damped PD position loop, joint
-//! limits and rigid obstacles as stiff stops, and sensors with seeded noise. Fixed-step
+//! with a LuGre state, ball-screw drives behind a critically damped PD position loop with
+//! integral action, joint limits and rigid obstacles as stiff stops, and sensors with seeded
+//! noise. Fixed-step
 //! integration with a step bound derived from the model.
 //!
 //! * [`FingerChain`] (`chain`) — the chain from a `urdf_rs::Robot` or plain data.
@@ -60,7 +61,7 @@ pub mod sensors;
 pub mod step_bound;
 pub mod tendon;
 
-pub use actuator::ActuatorParams;
+pub use actuator::{ActuatorParams, DriveForce};
 pub use chain::{BodySpec, Coupling, FingerChain, MAX_ACTUATED, MAX_BODIES};
 pub use conduit::ConduitParams;
 pub use contact::{HardStop, StopParams, StopSide};

@@ -12,8 +12,16 @@
 //! K̃ = diag(k_s,k · e^{μ_s,k Θ_k}) (the conduit can raise the actuator-side force by at most that
 //! ratio) and C_s of the same shape with c_s in place of k_s. For a mode with ω² = λ_max(M_s⁻¹K_s)
 //! and explicit damping rate λ_c = λ_max(M_s⁻¹C_s), semi-implicit Euler on ÿ = −ω² y − λ_c ẏ
-//! is stable for h < 2 / (λ_c/2 + √(ω² + λ_c²/4)) (for λ_c = 0 the classic ω h < 2). M depends on q, so the bound is the minimum over sampled configurations (the
-//! corners and centre of the joint ranges), times the safety factor [`STEP_SAFETY`].
+//! is stable for h < 2 / (λ_c/2 + √(ω² + λ_c²/4)) (for λ_c = 0 the classic ω h < 2). M depends
+//! on q, so the bound is the minimum over sampled configurations (the corners and centre of the
+//! joint ranges), times the safety factor [`STEP_SAFETY`].
+//!
+//! The drives' integral terms are one more, explicit state per drive. Their corner ω_i is far
+//! below ω_a, but the bound checks it: for each drive alone, against a slack tendon and against
+//! a tendon tied to a locked finger (load stiffness k̃), the one-step map of (x, ẋ, I) —
+//! ẋ⁺ = (m_a ẋ + h (−(k_p + k_load) x + I)) / (m_a + h (k_d + b_a)), x⁺ = x + h ẋ⁺,
+//! I⁺ = I − h k_i x — must have spectral radius ≤ 1; the largest such h (bisection), times
+//! [`STEP_SAFETY`], caps the bound.
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
@@ -54,6 +62,7 @@ pub(crate) struct BoundInputs<'a> {
 const KIND_TENDON: &str = "tendon stiffness reflected through R into joint space";
 const KIND_ACTUATOR: &str = "actuator position loop (k_p against the drive mass)";
 const KIND_STOP: &str = "joint-limit and contact stop stiffness";
+const KIND_DRIVE_INTEGRAL: &str = "actuator position loop with its integral term";
 
 /// Derives the bound. Allocates (construction time only).
 pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
@@ -197,6 +206,18 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
             };
         }
     }
+    for (a, c) in inp.actuators.iter().zip(inp.conduits) {
+        if a.integral_rate > 0.0 {
+            let k = inp.tendons.iter().map(|t| t.stiffness).fold(0.0, f64::max) * c.max_ratio();
+            for load in [0.0, k] {
+                let h = drive_step_limit(a, load, best.max_step);
+                if h < best.max_step {
+                    best.max_step = h;
+                    best.limited_by = KIND_DRIVE_INTEGRAL;
+                }
+            }
+        }
+    }
     best.max_step *= STEP_SAFETY;
     if !best.max_step.is_finite() || !(best.max_step > 0.0) {
         return Err(SimError::NonFinite {
@@ -205,4 +226,44 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
         });
     }
     Ok(best)
+}
+
+/// Spectral radius of one drive's (x, ẋ, I) update at step `h` against a load stiffness
+/// `load` (N/m), x_d = 0 (see the module docs).
+fn drive_radius(a: &ActuatorParams, load: f64, h: f64) -> f64 {
+    let den = a.mass + h * (a.kd() + a.viscous);
+    let v = [-h * (a.kp() + load) / den, a.mass / den, h / den];
+    let m = nalgebra::Matrix3::new(
+        1.0 + h * v[0],
+        h * v[1],
+        h * v[2],
+        v[0],
+        v[1],
+        v[2],
+        -h * a.ki(),
+        0.0,
+        1.0,
+    );
+    m.complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The largest step ≤ `h_max` at which one drive's update is stable (spectral radius ≤ 1).
+fn drive_step_limit(a: &ActuatorParams, load: f64, h_max: f64) -> f64 {
+    let stable = |h: f64| drive_radius(a, load, h) <= 1.0 + 1e-12;
+    if !h_max.is_finite() || stable(h_max) {
+        return h_max;
+    }
+    let (mut lo, mut hi) = (0.0, h_max);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
