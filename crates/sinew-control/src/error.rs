@@ -93,6 +93,16 @@ pub enum ControlError {
         /// The supported maximum.
         max: usize,
     },
+    /// A plant property given to [`crate::DefaultGains::derive`] is not finite and > 0.
+    #[error("plant value `{what}`[{index}] = {value} is not valid; it must be finite and > 0")]
+    InvalidPlant {
+        /// Which value.
+        what: &'static str,
+        /// Entry index.
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
     /// Two fingers of a hand share a name.
     #[error("finger name `{name}` is used twice; finger names must be unique within a hand")]
     DuplicateFinger {

@@ -15,6 +15,8 @@
 //!   and a holding command.
 //! * [`HandController`]: one controller per finger, ticked together.
 //! * [`table_i`]: the paper's Table I gains and their conversion to SI.
+//! * [`defaults`]: default gains for any finger ([`DefaultGains`]), derived from its tendon
+//!   map, bounds, tendon stiffness and control period.
 //!
 //! All quantities are SI (m, N, N·m, rad, s). See `docs/controllers.md`.
 //!
@@ -41,6 +43,7 @@
 
 mod command;
 mod config;
+pub mod defaults;
 mod error;
 mod fault;
 mod finger;
@@ -54,6 +57,7 @@ pub use config::{
     ControllerConfig, DEFAULT_ABSURD_FACTOR, DEFAULT_NEGATIVE_ALLOWANCE, DEFAULT_PERIOD,
     SensorLimits,
 };
+pub use defaults::{DefaultGains, PlantInfo};
 pub use error::ControlError;
 pub use fault::{Fault, Signal};
 pub use finger::FingerController;
