@@ -44,7 +44,11 @@ impl FingerFile {
                 "<link name=\"l{i}\"><inertial><origin xyz=\"{} 0 0\"/><mass value=\"{m}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{iyy}\"/></inertial></link>",
                 l / 2.0
             );
-            let parent = if i == 0 { "base".to_string() } else { format!("l{}", i - 1) };
+            let parent = if i == 0 {
+                "base".to_string()
+            } else {
+                format!("l{}", i - 1)
+            };
             let x = if i == 0 { 0.0 } else { self.lengths[i - 1] };
             let _ = writeln!(
                 s,
@@ -91,11 +95,8 @@ fn finger() -> impl Strategy<Value = FingerFile> {
                     .map(|v| {
                         let d: f64 = v.iter().zip(&null).map(|(a, b)| a * b).sum::<f64>() / nn;
                         let r: Vec<f64> = v.iter().zip(&null).map(|(a, b)| a - d * b).collect();
-                        let scale =
-                            0.012 / r.iter().map(|x| x.abs()).fold(1e-9, f64::max);
-                        r.iter()
-                            .map(|x| (x * scale * 1e4).round() / 1e4)
-                            .collect()
+                        let scale = 0.012 / r.iter().map(|x| x.abs()).fold(1e-9, f64::max);
+                        r.iter().map(|x| (x * scale * 1e4).round() / 1e4).collect()
                     })
                     .collect();
                 FingerFile {
@@ -161,7 +162,11 @@ fn step_run(hand: &Hand, law: LawKind, to: f64, seconds: f64) -> Vec<(TensionFig
                 .zip(q)
                 .map(|(t, q)| (t - q).abs())
                 .fold(0.0, f64::max);
-            (meter.figures(), meter.extremes().map_or(f64::NAN, |e| e.0), err)
+            (
+                meter.figures(),
+                meter.extremes().map_or(f64::NAN, |e| e.0),
+                err,
+            )
         })
         .collect()
 }

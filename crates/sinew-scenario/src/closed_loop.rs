@@ -8,13 +8,13 @@
 //! a tick never allocates (but on the error path) and never panics.
 
 use sinew_control::{
-    ControlError, ControllerConfig, HandController, JointPiGains, JointSpaceGains, LawKind,
-    Measurement, Setpoint, TendonPiGains, TensionLaw, TorqueLaw, table_i,
+    ControlError, ControllerConfig, DefaultGains, HandController, JointPiGains, JointSpaceGains,
+    LawKind, Measurement, PlantInfo, Setpoint, TendonPiGains, TensionLaw, TorqueLaw, table_i,
 };
 use sinew_core::{TendonMap, TensionBounds};
 use sinew_sim::{
-    FingerModel, FingerStart, HandModel, HandSim, HandSimError, PlantOptions, SensorParams,
-    SensorReadings, Sensors, SimError, TendonParams, TendonVector,
+    ActuatorParams, FingerModel, FingerStart, HandModel, HandSim, HandSimError, PlantOptions,
+    SensorParams, SensorReadings, Sensors, SimError, TendonParams, TendonVector,
 };
 use sinew_urdf::{Finger, Hand};
 
@@ -93,10 +93,17 @@ impl GainSource {
 /// What default gains are derived from, besides the tendon map and the bounds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GainInputs {
-    /// Stiffness of each tendon as the controller sees it, N/m.
+    /// Stiffness of each tendon as the controller sees it, N/m: the tendon in series with the
+    /// drive's static stiffness ([`ActuatorParams::static_stiffness`]; infinite for the
+    /// default drive, whose position loop integrates).
     pub tendon_stiffness: Vec<f64>,
     /// Control period, s.
     pub period: f64,
+}
+
+/// Tendon and drive stiffness in series, N/m.
+fn series(tendon: f64, drive: f64) -> f64 {
+    1.0 / (1.0 / tendon + 1.0 / drive)
 }
 
 impl GainInputs {
@@ -104,26 +111,48 @@ impl GainInputs {
     pub fn of_model(model: &FingerModel, period: f64) -> Self {
         Self {
             tendon_stiffness: (0..model.tendons())
-                .map(|k| model.tendon(k).stiffness)
+                .map(|k| {
+                    series(
+                        model.tendon(k).stiffness,
+                        model.actuator(k).static_stiffness(),
+                    )
+                })
                 .collect(),
             period,
         }
     }
 
-    /// The inputs for `finger` of a hand file (its tendons' `stiffness`, or the default).
-    pub fn of_finger(finger: &Finger, period: f64) -> Self {
+    /// The inputs for `finger` of a hand file (its tendons' `stiffness`, or the default)
+    /// driven by `drive`.
+    pub fn of_finger(finger: &Finger, drive: &ActuatorParams, period: f64) -> Self {
         Self {
             tendon_stiffness: finger
                 .tendons()
                 .iter()
-                .map(|t| TendonParams::from_optional(t.stiffness, t.damping).stiffness)
+                .map(|t| {
+                    let k = TendonParams::from_optional(t.stiffness, t.damping).stiffness;
+                    series(k, drive.static_stiffness())
+                })
                 .collect(),
             period,
         }
     }
+
+    fn derive(&self, map: &TendonMap, bounds: TensionBounds) -> Result<DefaultGains, ControlError> {
+        DefaultGains::derive(
+            map,
+            bounds,
+            &PlantInfo {
+                tendon_stiffness: &self.tendon_stiffness,
+                period: self.period,
+            },
+        )
+    }
 }
 
-/// The default tension law `kind` for a finger with tendon map `map` and `bounds`.
+/// The default tension law `kind` for a finger with tendon map `map` and `bounds`: Table I
+/// (PI baselines: Table I's proportional gains, integral time 0.1 s) or derived
+/// ([`DefaultGains`]).
 ///
 /// # Errors
 /// [`ControlError`] if the gains cannot be derived for this finger.
@@ -134,11 +163,17 @@ pub fn default_law(
     bounds: TensionBounds,
     inputs: &GainInputs,
 ) -> Result<TensionLaw, ControlError> {
-    let _ = (map, bounds, inputs);
+    if source == GainSource::Derived {
+        let d = inputs.derive(map, bounds)?;
+        return Ok(match kind {
+            LawKind::TendonSpace => TensionLaw::TendonSpace(d.tendon_space()),
+            LawKind::TendonPi => TensionLaw::TendonPi(d.tendon_pi()),
+            LawKind::JointPi => TensionLaw::JointPi(d.joint_pi()),
+            _ => TensionLaw::JointSpace(d.joint_space()),
+        });
+    }
     let ts = table_i::tendon_space_gains();
     let js = table_i::joint_space_gains();
-    let _ = source;
-    // PI defaults: the proportional gains of Table I's laws with an integral time of 0.1 s.
     Ok(match kind {
         LawKind::TendonSpace => TensionLaw::TendonSpace(ts),
         LawKind::TendonPi => TensionLaw::TendonPi(TendonPiGains {
@@ -164,7 +199,8 @@ pub fn default_law(
 }
 
 /// The default stiffness diag K of eq. 13 for a finger, N·m/rad (always derived from the
-/// finger: Table I's K is for the three joints of R2's index finger only).
+/// finger, [`DefaultGains::stiffness`]: Table I's K is for the three joints of R2's index
+/// finger only).
 ///
 /// # Errors
 /// [`ControlError`] if it cannot be derived for this finger.
@@ -173,8 +209,7 @@ pub fn default_stiffness(
     bounds: TensionBounds,
     inputs: &GainInputs,
 ) -> Result<Vec<f64>, ControlError> {
-    let _ = (bounds, inputs);
-    Ok(vec![table_i::stiffness_to_si(0.2); map.joints()])
+    Ok(inputs.derive(map, bounds)?.stiffness().to_vec())
 }
 
 /// The default configuration of the controller of `model`'s finger: the stiffness law and

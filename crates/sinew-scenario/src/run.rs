@@ -10,8 +10,8 @@
 use sinew_control::HandController;
 use sinew_core::{MAX_JOINTS, MAX_TENDONS};
 use sinew_sim::{
-    ActuatorParams, ChannelNoise, FingerStart, HandModel, HandSim, HandSimError, Obstacle,
-    PlantOptions, SensorParams, Sensors, StopParams, StopSide, default_pretension,
+    ChannelNoise, FingerStart, HandModel, HandSim, HandSimError, Obstacle, PlantOptions,
+    SensorParams, Sensors, StopParams, StopSide, default_pretension,
 };
 
 use crate::closed_loop::{ClosedLoop, LoopError};
@@ -135,13 +135,7 @@ fn loop_error(run: &str, source: LoopError) -> RunError {
 
 /// The plant options of `scenario` for run `index`.
 pub fn plant_options(scenario: &Scenario, index: usize) -> PlantOptions {
-    let mut drive = ActuatorParams::default();
-    if let Some(mass) = scenario.drives.mass_kg {
-        drive.mass = mass;
-    }
-    if let Some(hz) = scenario.drives.bandwidth_hz {
-        drive.bandwidth = 2.0 * std::f64::consts::PI * hz;
-    }
+    let drive = scenario.drives.params();
     let mut obstacles = Vec::new();
     for fs in &scenario.fingers {
         for o in &fs.obstacles {

@@ -364,6 +364,20 @@ pub struct DriveSettings {
     pub bandwidth_hz: Option<f64>,
 }
 
+impl DriveSettings {
+    /// The drive of every tendon: the default with these overrides.
+    pub fn params(&self) -> sinew_sim::ActuatorParams {
+        let mut drive = sinew_sim::ActuatorParams::default();
+        if let Some(mass) = self.mass_kg {
+            drive.mass = mass;
+        }
+        if let Some(hz) = self.bandwidth_hz {
+            drive.bandwidth = 2.0 * std::f64::consts::PI * hz;
+        }
+        drive
+    }
+}
+
 /// One closed-loop run: a controller applied to every finger.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunScenario {
@@ -417,6 +431,8 @@ struct Ctx<'a> {
     period: f64,
     /// Where gains that a run does not give come from (top-level `gain_defaults`).
     gains: GainSource,
+    /// The drive of every tendon (`[plant]` overrides on the default), for derived gains.
+    drive: sinew_sim::ActuatorParams,
 }
 
 impl Ctx<'_> {
@@ -632,7 +648,7 @@ impl Ctx<'_> {
             setpoints[j] = Some(self.waveform(&skey, mode, rs)?);
         }
         let stiffness = if stiffness.is_empty() {
-            let inputs = GainInputs::of_finger(finger, self.period);
+            let inputs = GainInputs::of_finger(finger, &self.drive, self.period);
             crate::default_stiffness(finger.map(), bounds, &inputs)
                 .map_err(|e| self.err(key("stiffness_nm_per_rad"), e.to_string()))?
         } else {
@@ -794,7 +810,7 @@ impl Ctx<'_> {
             let Some(finger) = hand.finger(&f.name) else {
                 return Err(self.err(key("gains"), format!("no finger `{}`", f.name)));
             };
-            let inputs = GainInputs::of_finger(finger, self.period);
+            let inputs = GainInputs::of_finger(finger, &self.drive, self.period);
             let base = crate::default_law(controller, source, finger.map(), f.bounds, &inputs)
                 .map_err(|e| self.err(key("gain_defaults"), format!("finger `{}`: {e}", f.name)))?;
             laws.push(law_for(
@@ -860,6 +876,7 @@ impl Scenario {
             path,
             period: 0.0,
             gains: GainSource::TableI,
+            drive: sinew_sim::ActuatorParams::default(),
         };
         cx.gains = raw.gain_defaults.unwrap_or(cx.gains);
         let hand_path = base.join(&raw.hand);
@@ -870,6 +887,7 @@ impl Scenario {
         let (duration_s, physics_rate_hz, control_rate_hz, gravity) = cx.timing(&raw)?;
         cx.period = 1.0 / control_rate_hz;
         let (sensors, drives) = cx.plant(&raw.plant)?;
+        cx.drive = drives.params();
         if raw.fingers.is_empty() {
             return Err(cx.err(
                 "fingers",
