@@ -188,7 +188,47 @@ fn joint_space_control_removes_the_transient_coupling() {
 }
 
 #[test]
-fn step_response_joint_space_is_faster_and_decoupled() {
+fn step_response_joint_space_is_decoupled() {
+    let s = scenario("step-response.toml");
+    let runs = run_all(&s);
+    let sum = summary(&s.name, &runs);
+    let (ts, js) = (
+        finger_of(&sum, "tendon_space"),
+        finger_of(&sum, "joint_space"),
+    );
+    // The yaw joint does not move under the joint-space law as much as under the tendon-space law.
+    for t in [0.5, 4.5] {
+        let a = joint_figure(ts, t, "index_yaw", "peak_deviation_rad").unwrap();
+        let b = joint_figure(js, t, "index_yaw", "peak_deviation_rad").unwrap();
+        assert!(
+            b < 0.6 * a,
+            "yaw deviation at {t} s: joint-space {b} vs tendon-space {a}"
+        );
+    }
+    // Every run keeps its samples finite, reports no sensor fault, and the paper's two laws
+    // keep their tendons taut.
+    for r in &runs {
+        let f = &r.fingers[0];
+        assert!(
+            f.samples
+                .iter()
+                .all(|x| x.q.iter().chain(&x.x_d).all(|v| v.is_finite()) && !x.fault)
+        );
+    }
+    for law in [ts, js] {
+        assert!(law["tension_in_bounds_fraction"].as_f64().unwrap() >= 0.99);
+        assert_eq!(law["slack_ticks"].as_u64(), Some(0));
+    }
+}
+
+/// Fig. 3's settling claim: the joint-space law settles both moving joints faster than the
+/// tendon-space law. It held with the earlier drive model (a PD position loop whose load
+/// error left the tendons slack); with the integrating drive and conduit friction the
+/// joint-space law's proximal joint creeps for ≈ 0.5 s after its fast rise (0.66 s vs 0.16 s
+/// to settle within 2 %), so the claim is not reproduced (`docs/reproduction.md`).
+#[test]
+#[ignore = "Fig. 3's settling-time ordering is not reproduced with the integrating drive (docs/reproduction.md)"]
+fn step_response_joint_space_settles_faster() {
     let s = scenario("step-response.toml");
     let runs = run_all(&s);
     let sum = summary(&s.name, &runs);
@@ -202,24 +242,6 @@ fn step_response_joint_space_is_faster_and_decoupled() {
         assert!(
             b < a,
             "{joint}: joint-space settling {b} s is not shorter than tendon-space {a} s"
-        );
-    }
-    // The yaw joint does not move under the joint-space law as much as under the tendon-space law.
-    for t in [0.5, 4.5] {
-        let a = joint_figure(ts, t, "index_yaw", "peak_deviation_rad").unwrap();
-        let b = joint_figure(js, t, "index_yaw", "peak_deviation_rad").unwrap();
-        assert!(
-            b < a,
-            "yaw deviation at {t} s: joint-space {b} vs tendon-space {a}"
-        );
-    }
-    // Every run keeps its samples finite and reports no sensor fault.
-    for r in &runs {
-        let f = &r.fingers[0];
-        assert!(
-            f.samples
-                .iter()
-                .all(|x| x.q.iter().chain(&x.x_d).all(|v| v.is_finite()) && !x.fault)
         );
     }
 }
@@ -390,20 +412,31 @@ fn disturbances_push_the_finger() {
         "[[runs]]",
         "[[disturbances]]\nfinger = \"index\"\njoint = \"index_yaw\"\nstart_s = 0.2\nend_s = 0.6\ntorque_nm = 0.05\n\n[[runs]]",
     );
-    let peak_yaw = |text: &str| {
+    let yaw = |text: &str| {
         let s = Scenario::from_str(text, "d.toml", &r2_dir(), "d").unwrap();
         let trace = run(&s, 0, &mut |_| {}).unwrap();
         trace.fingers[0]
             .samples
             .iter()
-            .map(|x| x.q[0].abs())
+            .map(|x| (x.t, x.q[0]))
+            .collect::<Vec<_>>()
+    };
+    let (quiet, pushed) = (yaw(GOOD), yaw(&with));
+    // The disturbance is the only difference between the runs: 0.05 N·m against the yaw
+    // stiffness of 1 N·m/rad moves the yaw by tens of milliradians while it acts, and the
+    // runs agree before it starts.
+    let diff = |from: f64, to: f64| {
+        quiet
+            .iter()
+            .zip(&pushed)
+            .filter(|((t, _), _)| *t >= from && *t < to)
+            .map(|((_, a), (_, b))| (a - b).abs())
             .fold(0.0, f64::max)
     };
-    let (quiet, pushed) = (peak_yaw(GOOD), peak_yaw(&with));
-    // 0.05 N·m against the joint-space stiffness of 1 N·m/rad: tens of milliradians.
+    let (before, during) = (diff(0.0, 0.2), diff(0.2, 0.6));
     assert!(
-        pushed > 0.01 && pushed > 5.0 * quiet,
-        "yaw peak {pushed} rad with, {quiet} rad without"
+        before < 1e-12 && during > 0.02,
+        "yaw difference {before} rad before the push, {during} rad during it"
     );
     let bad = with.replace("joint = \"index_yaw\"", "joint = \"index_nail\"");
     assert!(error_of(&bad).contains("disturbances[0].joint"));

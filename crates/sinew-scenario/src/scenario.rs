@@ -93,6 +93,7 @@ struct RawPlant {
     joint_noise_rad: Option<f64>,
     actuator_mass_kg: Option<f64>,
     actuator_bandwidth_hz: Option<f64>,
+    actuator_integral_hz: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -362,6 +363,8 @@ pub struct DriveSettings {
     pub mass_kg: Option<f64>,
     /// Bandwidth of the inner position loop, Hz.
     pub bandwidth_hz: Option<f64>,
+    /// Rate of the position loop's integral action, Hz (0: a plain PD loop).
+    pub integral_hz: Option<f64>,
 }
 
 impl DriveSettings {
@@ -373,6 +376,9 @@ impl DriveSettings {
         }
         if let Some(hz) = self.bandwidth_hz {
             drive.bandwidth = 2.0 * std::f64::consts::PI * hz;
+        }
+        if let Some(hz) = self.integral_hz {
+            drive.integral_rate = 2.0 * std::f64::consts::PI * hz;
         }
         drive
     }
@@ -539,7 +545,22 @@ impl Ctx<'_> {
                 .actuator_bandwidth_hz
                 .map(|v| self.positive("plant.actuator_bandwidth_hz", v))
                 .transpose()?,
+            integral_hz: p
+                .actuator_integral_hz
+                .map(|v| self.non_negative("plant.actuator_integral_hz", v))
+                .transpose()?,
         };
+        let bandwidth = drives
+            .bandwidth_hz
+            .unwrap_or(sinew_sim::actuator::DEFAULT_BANDWIDTH / (2.0 * std::f64::consts::PI));
+        if let Some(i) = drives.integral_hz {
+            if i >= 2.0 * bandwidth {
+                return Err(self.err(
+                    "plant.actuator_integral_hz",
+                    format!("must be below twice the loop bandwidth ({bandwidth} Hz) for a stable drive (got {i} Hz)"),
+                ));
+            }
+        }
         Ok((sensors, drives))
     }
 
