@@ -54,11 +54,6 @@ pub use fixed_vector::FixedVector;
 pub use map_report::MapReport;
 pub use tendon_map::TendonMap;
 
-/// The README's Rust examples, compiled and run as doc tests.
-#[cfg(all(doctest, feature = "std"))]
-#[doc = include_str!("../../../README.md")]
-pub struct ReadmeDoctests;
-
 /// Largest number of joints n a finger may have.
 pub const MAX_JOINTS: usize = 8;
 /// Largest number of tendons (n + 1) a finger may have.

@@ -33,3 +33,8 @@ pub use sinew_control::HandController;
 pub use sinew_scenario::{ClosedLoop, LoopOptions};
 pub use sinew_sim::{HandModel, HandSim, PlantOptions};
 pub use sinew_urdf::Hand;
+
+/// The README's Rust examples, compiled (and run, where they need no files) as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
