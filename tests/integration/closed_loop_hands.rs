@@ -256,3 +256,88 @@ proptest! {
         );
     }
 }
+
+/// Torque mode (Sec. IV-C) against a stop on every joint of every shipped hand: the joint
+/// torque computed from the sensed tensions (eq. 1, as in the paper's Fig. 4) settles within
+/// 5 % of the scaled reference α τ_ref, and the tendons stay taut.
+#[test]
+fn every_shipped_hand_delivers_its_torque_against_a_stop() {
+    use sinew_control::TorqueLaw;
+    use sinew_sim::{Obstacle, StopParams, StopSide};
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../hands");
+    for path in [
+        "robonaut2/hand.urdf",
+        "examples/planar_2dof.urdf",
+        "examples/balanced_3dof.urdf",
+        "examples/thumb_4dof.urdf",
+    ] {
+        let hand = Hand::from_file(format!("{dir}/{path}")).unwrap();
+        // A stop 0.05 rad above the start of every joint; the reference presses into it.
+        let obstacles = hand
+            .fingers()
+            .iter()
+            .flat_map(|f| {
+                f.joints().iter().map(|j| Obstacle {
+                    finger: f.name().to_string(),
+                    joint: j.clone(),
+                    position: 0.05,
+                    side: StopSide::Upper,
+                    params: StopParams::default(),
+                })
+            })
+            .collect();
+        let plant = PlantOptions {
+            obstacles,
+            ..PlantOptions::default()
+        };
+        for law in [LawKind::JointSpace, LawKind::TendonSpace] {
+            let options = LoopOptions {
+                law,
+                ..LoopOptions::default()
+            };
+            let mut references = Vec::new();
+            let mut cl = ClosedLoop::for_hand_with(&hand, &plant, &options, |_, mut config| {
+                // 0.3 of the torque the bounds allow each joint (K is that torque per rad).
+                if let TorqueLaw::Stiffness { stiffness } = &config.torque {
+                    references.push(stiffness.iter().map(|k| 0.3 * k).collect::<Vec<f64>>());
+                }
+                config.torque = TorqueLaw::Torque;
+                Ok(config)
+            })
+            .unwrap();
+            let mut meters: Vec<TensionMeter> = hand
+                .fingers()
+                .iter()
+                .map(|f| TensionMeter::new(f.bounds().f_min(), f.bounds().f_max()))
+                .collect();
+            for (i, tau) in references.iter().enumerate() {
+                cl.set_torque(i, tau).unwrap();
+            }
+            for _ in 0..1500 {
+                let t = cl.time();
+                cl.tick().unwrap();
+                for (meter, m) in meters.iter_mut().zip(cl.measurements()) {
+                    meter.record(t, m.f());
+                }
+            }
+            for (i, f) in hand.fingers().iter().enumerate() {
+                let (meas, cmd) = (&cl.measurements()[i], &cl.commands()[i]);
+                let mut tau = vec![0.0; f.joints().len()];
+                f.map().apply(meas.f(), &mut tau);
+                for (j, (&sensed, &reference)) in tau.iter().zip(&references[i]).enumerate() {
+                    let want = cmd.alpha() * reference;
+                    assert!(
+                        (sensed - want).abs() <= 0.05 * want.abs(),
+                        "{path}, {law}, finger `{}`, joint {j}: sensed {sensed:.4} N·m, α τ_ref {want:.4} N·m",
+                        f.name()
+                    );
+                }
+            }
+            let figures: Vec<_> = meters
+                .iter()
+                .map(|m| (m.figures(), m.extremes().map_or(f64::NAN, |e| e.0), 0.0))
+                .collect();
+            check_taut(&format!("{path}, {law}, torque mode"), &hand, &figures);
+        }
+    }
+}
