@@ -39,12 +39,12 @@ fn joint_figure(finger: &Value, t_start: f64, joint: &str, key: &str) -> Option<
         .as_f64()
 }
 
-fn finger_of<'a>(summary: &'a Value, controller: &str) -> &'a Value {
+fn finger_of<'a>(summary: &'a Value, label: &str) -> &'a Value {
     let run = summary["runs"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|r| r["controller"] == controller)
+        .find(|r| r["label"] == label)
         .unwrap();
     &run["fingers"][0]
 }
@@ -63,6 +63,7 @@ fn shipped_scenarios_load() {
             (LawKind::JointPi, true),
             (LawKind::JointPi, false),
             (LawKind::JointSpace, false),
+            (LawKind::TendonSpace, false),
         ]
     );
     assert_eq!(s.fingers[0].mode, Mode::Stiffness);
@@ -218,6 +219,33 @@ fn step_response_joint_space_is_decoupled() {
     for law in [ts, js] {
         assert!(law["tension_in_bounds_fraction"].as_f64().unwrap() >= 0.99);
         assert_eq!(law["slack_ticks"].as_u64(), Some(0));
+    }
+}
+
+/// Fig. 3 without conduit friction: the joint-space law settles the proximal joint faster than
+/// the tendon-space law, on both steps, and its yaw barely moves.
+#[test]
+fn without_conduit_friction_joint_space_settles_the_proximal_joint_faster() {
+    let s = scenario("step-response.toml");
+    let runs = run_all(&s);
+    let sum = summary(&s.name, &runs);
+    let (ts, js) = (
+        finger_of(&sum, "tendon_space_no_friction"),
+        finger_of(&sum, "joint_space_no_friction"),
+    );
+    for t in [0.5, 4.5] {
+        let a = joint_figure(ts, t, "index_proximal", "settling_time_s").unwrap();
+        let b = joint_figure(js, t, "index_proximal", "settling_time_s").unwrap();
+        assert!(
+            b < 0.85 * a,
+            "proximal settling at {t} s: joint-space {b} s, tendon-space {a} s"
+        );
+        let a = joint_figure(ts, t, "index_yaw", "peak_deviation_rad").unwrap();
+        let b = joint_figure(js, t, "index_yaw", "peak_deviation_rad").unwrap();
+        assert!(
+            b < 0.2 * a,
+            "yaw deviation at {t} s: joint-space {b}, tendon-space {a}"
+        );
     }
 }
 
