@@ -163,15 +163,45 @@ impl ActuatorParams {
     /// linearly implicit velocity update, and the rate İ of the integral term.
     #[inline]
     pub fn motor_force(&self, x_d: f64, x: f64, v: f64, integral: f64) -> DriveForce {
-        let kd = self.kd();
-        let v_cmd = 0.5 * self.bandwidth * (x_d - x);
+        DriveStepper::new(self).force(x_d, x, v, integral)
+    }
+}
+
+/// The constants of [`ActuatorParams::motor_force`], derived once per model so that the
+/// step multiplies only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DriveStepper {
+    kd: f64,
+    half_bandwidth: f64,
+    /// k_i · 2 / ω_a: the integral rate per unit of velocity command.
+    integral_gain: f64,
+    speed_limit: f64,
+    force_limit: f64,
+}
+
+impl DriveStepper {
+    pub(crate) fn new(p: &ActuatorParams) -> Self {
+        Self {
+            kd: p.kd(),
+            half_bandwidth: 0.5 * p.bandwidth,
+            integral_gain: p.ki() * (2.0 / p.bandwidth),
+            speed_limit: p.speed_limit,
+            force_limit: p.force_limit,
+        }
+    }
+
+    /// [`ActuatorParams::motor_force`].
+    #[inline]
+    pub(crate) fn force(&self, x_d: f64, x: f64, v: f64, integral: f64) -> DriveForce {
+        let kd = self.kd;
+        let v_cmd = self.half_bandwidth * (x_d - x);
         let v_ref = v_cmd.clamp(-self.speed_limit, self.speed_limit);
         let f = kd * (v_ref - v) + integral;
         // The integrator sees the position error x_d − x = (2 / ω_a) v_cmd; while the speed
         // limit clips the command, only the velocity deficit (2 / ω_a)(v_ref − ẋ): no windup
         // while the drive slews at the limit, force build-up while it is held back.
         let e_c = if v_ref == v_cmd { v_cmd } else { v_ref - v };
-        let rate = self.ki() * e_c * (2.0 / self.bandwidth);
+        let rate = self.integral_gain * e_c;
         let (force, slope, rate) = if f > self.force_limit {
             (self.force_limit, 0.0, rate.min(0.0))
         } else if f < -self.force_limit {

@@ -29,7 +29,7 @@ use nalgebra::Vector3;
 use sinew_core::{MAX_TENDONS, TendonMap};
 
 use crate::SimError;
-use crate::actuator::ActuatorParams;
+use crate::actuator::{ActuatorParams, DriveStepper};
 use crate::chain::{FingerChain, MAX_ACTUATED, MAX_BODIES};
 use crate::conduit::{ConduitParams, ConduitStepper};
 use crate::contact::{HardStop, StopParams, StopSide};
@@ -101,6 +101,8 @@ pub struct FingerModel {
     conduits: [ConduitParams; MAX_TENDONS],
     /// The conduits' step constants, derived once.
     conduit_steppers: [ConduitStepper; MAX_TENDONS],
+    /// The drives' step constants, derived once.
+    drive_steppers: [DriveStepper; MAX_TENDONS],
     actuators: [ActuatorParams; MAX_TENDONS],
     limit_stops: StopParams,
     /// 1 / ω_f.
@@ -213,6 +215,7 @@ impl FingerModel {
             internal_row,
             tendons,
             conduit_steppers: conduits.map(|c| ConduitStepper::new(&c)),
+            drive_steppers: actuators.map(|a| DriveStepper::new(&a)),
             conduits,
             actuators,
             limit_stops: params.limit_stops,
@@ -658,7 +661,7 @@ impl FingerSim {
         // Drives.
         for k in 0..m {
             let p = &md.actuators[k];
-            let d = p.motor_force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
+            let d = md.drive_steppers[k].force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
             out.motor_force[k] = d.force;
             // (f − f_a − b ẋ) / (m + h (b − ∂F/∂v)), ∂F/∂v = −k_d or 0.
             let inv = self.drive_inv[k][usize::from(d.slope == 0.0)];
