@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 
 use proptest::prelude::*;
 use sinew_control::LawKind;
-use sinew_scenario::metrics::{TensionFigures, TensionMeter};
+use sinew_scenario::metrics::TensionFigures;
 use sinew_scenario::{ClosedLoop, LoopOptions};
 use sinew_sim::PlantOptions;
 use sinew_urdf::Hand;
@@ -139,22 +139,8 @@ fn step_run(hand: &Hand, law: LawKind, to: f64, seconds: f64) -> Vec<(TensionFig
         ..LoopOptions::default()
     };
     let mut cl = ClosedLoop::for_hand(hand, &PlantOptions::default(), &options).unwrap();
-    let targets: Vec<Vec<f64>> = cl
-        .sim()
-        .fingers()
-        .iter()
-        .map(|f| {
-            let c = f.model().chain();
-            (0..c.joints())
-                .map(|i| c.joint_limits(i).map_or(to, |(lo, hi)| lo + to * (hi - lo)))
-                .collect()
-        })
-        .collect();
-    let mut meters: Vec<TensionMeter> = hand
-        .fingers()
-        .iter()
-        .map(|f| TensionMeter::new(f.bounds().f_min(), f.bounds().f_max()))
-        .collect();
+    let targets = cl.range_targets(to);
+    let mut meters = cl.tension_meters();
     let ticks = (seconds / cl.control_period()).round() as usize;
     for _ in 0..ticks {
         let t = cl.time();
@@ -164,9 +150,7 @@ fn step_run(hand: &Hand, law: LawKind, to: f64, seconds: f64) -> Vec<(TensionFig
             }
         }
         cl.tick().unwrap();
-        for (meter, m) in meters.iter_mut().zip(cl.measurements()) {
-            meter.record(t, m.f());
-        }
+        cl.record_tensions(t, &mut meters);
     }
     cl.sim()
         .fingers()
@@ -205,16 +189,22 @@ fn check_taut(what: &str, hand: &Hand, figures: &[(TensionFigures, f64, f64)]) {
     }
 }
 
+/// Every hand file in `hands/`.
+const SHIPPED: [&str; 4] = [
+    "robonaut2/hand.urdf",
+    "examples/planar_2dof.urdf",
+    "examples/balanced_3dof.urdf",
+    "examples/thumb_4dof.urdf",
+];
+
+fn shipped(path: &str) -> Hand {
+    Hand::from_file(format!("{}/../hands/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
 #[test]
 fn every_shipped_hand_stays_taut_and_reaches_its_step() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../hands");
-    for path in [
-        "robonaut2/hand.urdf",
-        "examples/planar_2dof.urdf",
-        "examples/balanced_3dof.urdf",
-        "examples/thumb_4dof.urdf",
-    ] {
-        let hand = Hand::from_file(format!("{dir}/{path}")).unwrap();
+    for path in SHIPPED {
+        let hand = shipped(path);
         for law in [LawKind::JointSpace, LawKind::TendonSpace] {
             let figures = step_run(&hand, law, 0.3, 1.0);
             check_taut(&format!("{path}, {law}"), &hand, &figures);
@@ -282,14 +272,8 @@ proptest! {
 fn every_shipped_hand_delivers_its_torque_against_a_stop() {
     use sinew_control::TorqueLaw;
     use sinew_sim::{Obstacle, StopParams, StopSide};
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../hands");
-    for path in [
-        "robonaut2/hand.urdf",
-        "examples/planar_2dof.urdf",
-        "examples/balanced_3dof.urdf",
-        "examples/thumb_4dof.urdf",
-    ] {
-        let hand = Hand::from_file(format!("{dir}/{path}")).unwrap();
+    for path in SHIPPED {
+        let hand = shipped(path);
         // A stop 0.05 rad above the start of every joint; the reference presses into it.
         let obstacles = hand
             .fingers()
@@ -323,20 +307,14 @@ fn every_shipped_hand_delivers_its_torque_against_a_stop() {
                 Ok(config)
             })
             .unwrap();
-            let mut meters: Vec<TensionMeter> = hand
-                .fingers()
-                .iter()
-                .map(|f| TensionMeter::new(f.bounds().f_min(), f.bounds().f_max()))
-                .collect();
+            let mut meters = cl.tension_meters();
             for (i, tau) in references.iter().enumerate() {
                 cl.set_torque(i, tau).unwrap();
             }
             for _ in 0..1500 {
                 let t = cl.time();
                 cl.tick().unwrap();
-                for (meter, m) in meters.iter_mut().zip(cl.measurements()) {
-                    meter.record(t, m.f());
-                }
+                cl.record_tensions(t, &mut meters);
             }
             for (i, f) in hand.fingers().iter().enumerate() {
                 let (meas, cmd) = (&cl.measurements()[i], &cl.commands()[i]);

@@ -18,6 +18,8 @@ use sinew_sim::{
 };
 use sinew_urdf::{Finger, Hand};
 
+use crate::metrics::TensionMeter;
+
 /// Most physics steps per control tick.
 pub const MAX_SUBSTEPS: usize = 100_000;
 
@@ -396,6 +398,44 @@ impl ClosedLoop {
         }
         self.ticks += 1;
         Ok(())
+    }
+
+    /// Per finger, a setpoint for every joint at `fraction` of its way from its lower to its
+    /// upper URDF limit, or `fraction` rad for a continuous joint (or one without a range).
+    pub fn range_targets(&self, fraction: f64) -> Vec<Vec<f64>> {
+        self.sim
+            .fingers()
+            .iter()
+            .map(|f| {
+                let chain = f.model().chain();
+                (0..chain.joints())
+                    .map(|i| {
+                        chain
+                            .joint_limits(i)
+                            .map_or(fraction, |(lo, hi)| lo + fraction * (hi - lo))
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// One [`TensionMeter`] per finger, for the bounds its controller distributes within.
+    pub fn tension_meters(&self) -> Vec<TensionMeter> {
+        (0..self.controller.len())
+            .filter_map(|i| self.controller.finger(i))
+            .map(|c| {
+                let b = c.distributor().bounds();
+                TensionMeter::new(b.f_min(), b.f_max())
+            })
+            .collect()
+    }
+
+    /// Records the tensions read on the last tick, at time `t`, into `meters` (one per
+    /// finger, [`tension_meters`](Self::tension_meters)). No allocation.
+    pub fn record_tensions(&self, t: f64, meters: &mut [TensionMeter]) {
+        for (meter, m) in meters.iter_mut().zip(&self.measurements) {
+            meter.record(t, m.f());
+        }
     }
 
     /// Sets finger `finger`'s joint setpoint q_d (rad; stiffness and impedance modes).

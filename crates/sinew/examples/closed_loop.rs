@@ -8,7 +8,6 @@
 //! `cargo run --release -p sinew --example closed_loop -- HAND [--seconds S]`
 
 use serde_json::json;
-use sinew::scenario::metrics::TensionMeter;
 use sinew::{ClosedLoop, Hand, LoopOptions, PlantOptions};
 
 /// When the step is applied, s.
@@ -25,26 +24,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let (path, seconds) = parse_args()?;
     let hand = Hand::from_file(&path)?;
     let mut cl = ClosedLoop::for_hand(&hand, &PlantOptions::default(), &LoopOptions::default())?;
-    let targets: Vec<Vec<f64>> = cl
-        .sim()
-        .fingers()
-        .iter()
-        .map(|f| {
-            let chain = f.model().chain();
-            (0..chain.joints())
-                .map(|i| {
-                    chain
-                        .joint_limits(i)
-                        .map_or(0.3, |(lo, hi)| lo + 0.3 * (hi - lo))
-                })
-                .collect()
-        })
-        .collect();
-    let mut meters: Vec<TensionMeter> = hand
-        .fingers()
-        .iter()
-        .map(|f| TensionMeter::new(f.bounds().f_min(), f.bounds().f_max()))
-        .collect();
+    let targets = cl.range_targets(0.3);
+    let mut meters = cl.tension_meters();
     let ticks = (seconds / cl.control_period()).round() as u64;
     for _ in 0..ticks {
         let t = cl.time();
@@ -54,9 +35,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         cl.tick()?;
-        for (meter, m) in meters.iter_mut().zip(cl.measurements()) {
-            meter.record(t, m.f());
-        }
+        cl.record_tensions(t, &mut meters);
     }
     let fingers: Vec<_> = cl
         .sim()
