@@ -190,11 +190,12 @@ fn check_taut(what: &str, hand: &Hand, figures: &[(TensionFigures, f64, f64)]) {
 }
 
 /// Every hand file in `hands/`.
-const SHIPPED: [&str; 4] = [
+const SHIPPED: [&str; 5] = [
     "robonaut2/hand.urdf",
     "examples/planar_2dof.urdf",
     "examples/balanced_3dof.urdf",
     "examples/thumb_4dof.urdf",
+    "examples/gripper_3finger.urdf",
 ];
 
 fn shipped(path: &str) -> Hand {

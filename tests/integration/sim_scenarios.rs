@@ -469,3 +469,29 @@ fn disturbances_push_the_finger() {
     let bad = with.replace("joint = \"index_yaw\"", "joint = \"index_nail\"");
     assert!(error_of(&bad).contains("disturbances[0].joint"));
 }
+
+/// The gripper's step scenario (a hand that is not R2, three fingers of n = 2, 1 and 4, derived
+/// defaults): every finger of both paper laws keeps its tendons taut.
+#[test]
+fn gripper_step_keeps_every_tendon_taut() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../hands/examples/scenarios/gripper-step.toml"
+    );
+    let s = Scenario::from_file(path).unwrap();
+    assert_eq!(s.fingers.len(), 3);
+    let runs = run_all(&s);
+    let sum = summary(&s.name, &runs);
+    for run in sum["runs"].as_array().unwrap() {
+        for f in run["fingers"].as_array().unwrap() {
+            let inside = f["tension_in_bounds_fraction"].as_f64().unwrap();
+            assert!(
+                inside >= 0.99 && f["slack_ticks"] == 0,
+                "{} / {}: {inside} in the band, {} slack ticks",
+                run["label"],
+                f["name"],
+                f["slack_ticks"]
+            );
+        }
+    }
+}
