@@ -523,3 +523,24 @@ fn the_real_binary_if_built() {
     assert!(out.stdout.is_empty());
     assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1);
 }
+
+/// Issue "Hardening": `check` formatted its tables with a width as long as the longest name,
+/// and the formatter panics for widths of 65 536 and more.
+#[test]
+fn check_prints_a_hand_with_a_very_long_tendon_name() {
+    let name = "t".repeat(70_000);
+    let text = std::fs::read_to_string(format!(
+        "{}/../hands/examples/planar_2dof.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("planar_t1", &name);
+    let dir = std::env::temp_dir().join(format!("sinew-long-name-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("long.urdf");
+    std::fs::write(&path, text).unwrap();
+    let o = sinew(&["check", path.to_str().unwrap()]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.stdout.contains(&name));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -151,6 +151,16 @@ fn bad_scenarios_name_the_key() {
             "fingers[0].f_max_n",
         ),
         ("duration_s = 1.0", "duration_s = 1.0\nbogus = 3", "bogus"),
+        // Limits checked before anything is allocated: no tick, a trace too large to record,
+        // too many physics steps per tick.
+        ("duration_s = 1.0", "duration_s = 1e-4", "duration_s"),
+        ("duration_s = 1.0", "duration_s = 1e4", "duration_s"),
+        ("duration_s = 1.0", "duration_s = 1e308", "duration_s"),
+        (
+            "duration_s = 1.0",
+            "duration_s = 1.0\nphysics_rate_hz = 1e308",
+            "physics_rate_hz",
+        ),
         ("hand = \"hand.urdf\"", "hand = \"missing.urdf\"", "hand"),
     ];
     for (from, to, key) in cases {

@@ -108,7 +108,10 @@ pub fn report_json(hand: &Hand, units: Units) -> Value {
 fn write_matrix(out: &mut dyn Write, rows: &[Vec<f64>], labels: &[String]) -> std::io::Result<()> {
     let width = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
     for (row, label) in rows.iter().zip(labels) {
-        write!(out, "    {label:<width$} [")?;
+        // Padded by hand: `{:<width$}` panics for widths of 65 536 and more (a name that
+        // long is valid in a hand file).
+        let pad = width - label.chars().count();
+        write!(out, "    {label}{} [", " ".repeat(pad))?;
         for x in row {
             write!(out, " {x:>11.6}")?;
         }

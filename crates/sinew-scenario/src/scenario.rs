@@ -200,6 +200,19 @@ struct RawGains {
     integrator_limit_nm: Option<f64>,
 }
 
+/// A number for a message: plain when moderate, else in scientific notation with 4 digits.
+fn short(v: f64) -> String {
+    if v != 0.0 && !(1e-3..1e6).contains(&v.abs()) {
+        format!("{v:.3e}")
+    } else {
+        format!("{}", (v * 1e4).round() / 1e4)
+    }
+}
+
+/// Most memory one run's recorded trace may take, bytes (2 GiB: about 4 · 10⁶ control ticks of
+/// one finger, over an hour at 1 kHz). Checked when the scenario is read.
+pub const MAX_TRACE_BYTES: u64 = 2 << 30;
+
 // ---------------------------------------------------------------------------------------
 // Validated scenario.
 
@@ -510,6 +523,42 @@ impl Ctx<'_> {
             return Err(self.err(
                 "control_rate_hz",
                 format!("must divide physics_rate_hz ({physics} Hz) a whole number of times (got {control_rate_hz} Hz)"),
+            ));
+        }
+        // Limits checked before anything is allocated (docs/scenarios.md, "Limits").
+        let ticks = (duration_s * control_rate_hz).round();
+        if !(ticks >= 1.0) {
+            return Err(self.err(
+                "duration_s",
+                format!(
+                    "gives no control tick at {control_rate_hz} Hz; make it at least one control period ({} s)",
+                    1.0 / control_rate_hz
+                ),
+            ));
+        }
+        let substeps = (physics / control_rate_hz).round();
+        if substeps > crate::closed_loop::MAX_SUBSTEPS as f64 {
+            return Err(self.err(
+                "physics_rate_hz",
+                format!(
+                    "gives {} physics steps per control tick; at most {} are allowed",
+                    short(substeps),
+                    crate::closed_loop::MAX_SUBSTEPS
+                ),
+            ));
+        }
+        let fingers = raw.fingers.len().max(1) as f64;
+        let bytes = ticks * fingers * std::mem::size_of::<crate::run::Sample>() as f64;
+        if bytes > MAX_TRACE_BYTES as f64 {
+            return Err(self.err(
+                "duration_s",
+                format!(
+                    "a run of {} s at {} Hz would record {} GiB of samples; the limit is {} GiB (shorten the run or lower control_rate_hz)",
+                    short(duration_s),
+                    short(control_rate_hz),
+                    short(bytes / (1u64 << 30) as f64),
+                    MAX_TRACE_BYTES >> 30
+                ),
             ));
         }
         let gravity = raw
