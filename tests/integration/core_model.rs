@@ -285,3 +285,23 @@ fn apply_and_invert_are_inverse() {
         assert!((back[j] - tau[j]).abs() < 1e-12);
     }
 }
+
+/// Issue "Hardening": radii of about 1e-154 m passed and made `distribute` print NaN. A map
+/// whose radii are all below 1 µm (or one above 1 km) is refused, naming the scale.
+#[test]
+fn radii_far_from_a_finger_scale_are_refused() {
+    use sinew_core::{MAX_RADIUS, MIN_RADIUS};
+    for scale in [1e-154, 1e-7, 1e4] {
+        let r = [[scale, -scale]];
+        match TendonMap::new(&r, None) {
+            Err(ModelError::RadiusScale { largest, min, max }) => {
+                assert_eq!((largest, min, max), (scale, MIN_RADIUS, MAX_RADIUS));
+            }
+            other => panic!("radius {scale}: {other:?}"),
+        }
+    }
+    // The limits themselves are accepted.
+    for scale in [MIN_RADIUS, MAX_RADIUS] {
+        assert!(TendonMap::new(&[[scale, -scale]], None).is_ok());
+    }
+}

@@ -198,13 +198,16 @@ pub fn sweep_rows(
                 continue;
             }
             let (mut f_lo, mut f_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            let mut inside = true;
             for &f in buf.tensions() {
                 f_lo = f_lo.min(f);
                 f_hi = f_hi.max(f);
+                // A non-finite tension is never in bounds (min/max would skip a NaN).
+                inside &= f >= lo && f <= hi;
             }
             tally.max_tension = tally.max_tension.max(f_hi);
             tally.min_tension = tally.min_tension.min(f_lo);
-            tally.out_of_bounds += u64::from(f_hi > hi || f_lo < lo);
+            tally.out_of_bounds += u64::from(!inside);
             tally.scaled += u64::from(buf.scaled());
         }
         tally.points += k;

@@ -45,6 +45,19 @@ pub enum ModelError {
         /// The value found.
         value: f64,
     },
+    /// The radii are all too small, or one is too large, to be a finger's (in metres).
+    #[error(
+        "the largest radius of R is {largest:e} m, outside [{min:e}, {max:e}] m; radii are in \
+         metres (a 10 mm radius is 0.01)"
+    )]
+    RadiusScale {
+        /// The largest |radius| given, m.
+        largest: f64,
+        /// The smallest accepted largest radius, m.
+        min: f64,
+        /// The largest accepted radius, m.
+        max: f64,
+    },
     /// R is not of full row rank n.
     #[error(
         "the tendon map R is rank-deficient (singular values {singular_values:.6e}; the smallest \

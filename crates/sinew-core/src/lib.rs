@@ -52,7 +52,7 @@ pub use error::{BoundsError, DistributionError, ModelError};
 pub use fixed_vector::FixedVector;
 #[cfg(feature = "std")]
 pub use map_report::MapReport;
-pub use tendon_map::TendonMap;
+pub use tendon_map::{MAX_RADIUS, MIN_RADIUS, TendonMap};
 
 /// Largest number of joints n a finger may have.
 pub const MAX_JOINTS: usize = 8;

@@ -68,8 +68,22 @@ fn load_radii<Row: AsRef<[f64]>>(rows: &[Row]) -> Result<(usize, Radii), ModelEr
             r[i][k] = v;
         }
     }
+    let largest = r.iter().flatten().fold(0.0_f64, |m, &x| m.max(abs(x)));
+    if largest > 0.0 && !(MIN_RADIUS..=MAX_RADIUS).contains(&largest) {
+        return Err(ModelError::RadiusScale {
+            largest,
+            min: MIN_RADIUS,
+            max: MAX_RADIUS,
+        });
+    }
     Ok((n, r))
 }
+
+/// Smallest largest-radius of a tendon map, m (1 µm). A map whose radii are all smaller is no
+/// finger, and its pseudoinverse (≈ 1/r) would overflow for any torque.
+pub const MIN_RADIUS: f64 = 1e-6;
+/// Largest radius of a tendon map, m (1 km: radii are metres, not millimetres).
+pub const MAX_RADIUS: f64 = 1e3;
 
 /// Checks the length and finiteness of W.
 fn load_internal(w: &[f64], m: usize) -> Result<[f64; MAX_TENDONS], ModelError> {
