@@ -269,6 +269,12 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
         sweep("1,2", "many", &[]),
         sweep("1,2", "100000", &[]),
         sweep("1,2", "3", &["--tolerance", "nan"]),
+        // Issue "Hardening": negative numbers reach the check that names them, a range whose
+        // width overflows and a K that cannot be allocated are refused up front.
+        sweep("1,2", "3", &["--tolerance", "-1"]),
+        sweep("1,2", "-1", &[]),
+        sweep("-1e308,1e308", "5", &[]),
+        sweep("1,2", "4294967295", &[]),
         plain(&["check", &missing]),
         plain(&["check", &h, "--units", "cubits"]),
         plain(&["frobnicate"]),
@@ -281,6 +287,14 @@ fn bad_input_gives_one_line_and_a_non_zero_exit() {
         assert_eq!(o.stderr.lines().count(), 1, "{args:?}: {}", o.stderr);
         assert!(o.stderr.contains("error"), "{args:?}: {}", o.stderr);
     }
+    // The argument is named, not reported as an unexpected argument.
+    let o = sinew(
+        &sweep("1,2", "3", &["--tolerance", "-1"])
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert!(o.stderr.contains("--tolerance"), "{}", o.stderr);
     // The eq. 9 message gives the required value in the units of the input.
     let o = sinew(&[
         "distribute",

@@ -22,6 +22,8 @@ use crate::{Context, FingerArgs, Subcommand, Units, find_finger, load_hand, num,
 
 /// Largest grid the sweep accepts (points).
 pub const MAX_POINTS: u64 = 10_000_000_000;
+/// Largest number of grid points per joint (K); the K values are kept in memory.
+pub const MAX_POINTS_PER_JOINT: u32 = 1_000_000;
 
 /// Default relative tolerance (× f_max) beyond which a tension counts as out of bounds.
 pub const OUT_OF_BOUNDS_TOLERANCE: f64 = 1e-9;
@@ -46,12 +48,12 @@ pub struct SweepArgs {
         num_args = 1
     )]
     pub torque_range: Vec<f64>,
-    /// Grid points K per joint (K ≥ 2, LO and HI included); the grid has K^n points.
-    #[arg(long)]
+    /// Grid points K per joint (2 ≤ K ≤ 10⁶, LO and HI included); the grid has K^n points.
+    #[arg(long, allow_hyphen_values = true)]
     pub points: u32,
     /// Count a tension as out of bounds only beyond this margin (N, or lbf with --units
     /// imperial); default 1e-9 · f_max.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
 }
 
@@ -76,8 +78,18 @@ impl Grid {
         if !(lo < hi) {
             anyhow::bail!("the torque range must have LO < HI; got LO = {lo}, HI = {hi}");
         }
+        if !(hi - lo).is_finite() {
+            anyhow::bail!(
+                "the torque range {lo:e},{hi:e} is too wide: HI − LO overflows; use a range whose width is a finite number"
+            );
+        }
         if k < 2 {
             anyhow::bail!("--points must be at least 2 (LO and HI are both grid points); got {k}");
+        }
+        if k > MAX_POINTS_PER_JOINT {
+            anyhow::bail!(
+                "--points {k} exceeds the limit of {MAX_POINTS_PER_JOINT} points per joint; use fewer --points"
+            );
         }
         if joints == 0 || joints > MAX_JOINTS {
             anyhow::bail!("a grid needs 1 to {MAX_JOINTS} joints; got {joints}");
