@@ -962,3 +962,25 @@ fn truncated_and_mutated_hand_files_never_panic() {
     // Truncations of a file can only load once the whole file is there.
     assert!(rejected > tried / 2, "{rejected} of {tried} rejected");
 }
+
+/// Issue "Hardening": with CR-only line endings every position was on line 1; lines now end
+/// at `\n`, `\r\n` or a lone `\r` alike.
+#[test]
+fn positions_count_lines_with_any_line_ending() {
+    for eol in ["\n", "\r\n", "\r"] {
+        let text = [
+            r#"<?xml version="1.0"?>"#,
+            r#"<robot name="r" xmlns:sinew="urn:sinew:tendon:1">"#,
+            r#"<link name="base"/>"#,
+            r#"<sinew:finger name="f" joints="nope">"#,
+            r#"</sinew:finger>"#,
+            r#"</robot>"#,
+        ]
+        .join(eol);
+        let Err(HandError::Invalid { problems }) = Hand::from_str(&text, "eol.urdf") else {
+            panic!("accepted with {eol:?}");
+        };
+        let l = &problems[0].location;
+        assert_eq!((l.line, l.column), (4, 24), "{eol:?}: {problems:?}");
+    }
+}

@@ -12,6 +12,23 @@ pub(crate) struct Source<'a, 'input> {
     pub(crate) file: &'a str,
     pub(crate) doc: &'a Document<'input>,
     pub(crate) problems: Vec<LoadError>,
+    /// Byte offset of the start of every line (after `\n`, `\r\n` or a lone `\r`), so that
+    /// a position costs a binary search instead of a scan from the start of the text.
+    line_starts: Vec<usize>,
+}
+
+/// The byte offsets at which lines start in `text`: 0, then after every `\n`, `\r\n` or lone
+/// `\r` (CR-only files, from old Mac editors, are lines too).
+fn line_starts(text: &str) -> Vec<usize> {
+    let bytes = text.as_bytes();
+    let mut starts = vec![0];
+    for (i, &b) in bytes.iter().enumerate() {
+        let lone_cr = b == b'\r' && bytes.get(i + 1) != Some(&b'\n');
+        if b == b'\n' || lone_cr {
+            starts.push(i + 1);
+        }
+    }
+    starts
 }
 
 impl<'a, 'input> Source<'a, 'input> {
@@ -20,16 +37,32 @@ impl<'a, 'input> Source<'a, 'input> {
             file,
             doc,
             problems: Vec::new(),
+            line_starts: line_starts(doc.input_text()),
         }
+    }
+
+    /// The 1-based (line, column) of byte offset `pos`, the column counted in characters.
+    fn position(&self, pos: usize) -> (u32, u32) {
+        let text = self.doc.input_text();
+        let pos = pos.min(text.len());
+        let line = self.line_starts.partition_point(|&s| s <= pos).max(1);
+        let start = self.line_starts[line - 1];
+        let column = text
+            .get(start..pos)
+            .map_or(pos - start, |s| s.chars().count());
+        (
+            u32::try_from(line).unwrap_or(u32::MAX),
+            u32::try_from(column + 1).unwrap_or(u32::MAX),
+        )
     }
 
     /// The location of byte offset `pos`.
     pub(crate) fn at(&self, pos: usize) -> Location {
-        let p = self.doc.text_pos_at(pos);
+        let (line, column) = self.position(pos);
         Location {
             file: self.file.to_owned(),
-            line: p.row,
-            column: p.col,
+            line,
+            column,
         }
     }
 
@@ -45,7 +78,7 @@ impl<'a, 'input> Source<'a, 'input> {
 
     /// The 1-based line of a node.
     pub(crate) fn line(&self, node: Node<'_, '_>) -> u32 {
-        self.doc.text_pos_at(node.range().start).row
+        self.position(node.range().start).0
     }
 
     /// Records a problem.
