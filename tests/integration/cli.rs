@@ -558,3 +558,17 @@ fn check_prints_a_hand_with_a_very_long_tendon_name() {
     assert!(o.stdout.contains(&name));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Issue "Hardening": the cause of an error was printed two or three times.
+#[test]
+fn an_error_says_its_cause_once() {
+    let dir = hands_dir();
+    let o = sinew(&["simulate", dir.to_str().unwrap()]);
+    assert_ne!(o.code, 0);
+    assert_eq!(
+        o.stderr.matches("not a regular file").count(),
+        1,
+        "{}",
+        o.stderr
+    );
+}

@@ -984,3 +984,28 @@ fn positions_count_lines_with_any_line_ending() {
         assert_eq!((l.line, l.column), (4, 24), "{eol:?}: {problems:?}");
     }
 }
+
+/// Issue "Hardening": a device, FIFO or directory given as a hand file blocked or read
+/// forever; UTF-16 and other non-UTF-8 files said only "stream did not contain valid UTF-8".
+#[test]
+fn only_regular_utf8_files_are_read_and_bad_ones_are_named() {
+    for path in ["/dev/urandom", "/dev/null", "/"] {
+        if std::path::Path::new(path).exists() {
+            let err = Hand::from_file(path).unwrap_err();
+            assert!(matches!(err, HandError::Io { .. }));
+            assert!(err.to_string().contains("not a regular file"), "{err}");
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("sinew-encoding-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (bytes, want) in [
+        (&b"\xff\xfe<\x00r\x00"[..], "UTF-16"),
+        (&b"<robot>\xe9</robot>"[..], "byte 7"),
+    ] {
+        let path = dir.join("bad.urdf");
+        std::fs::write(&path, bytes).unwrap();
+        let err = Hand::from_file(&path).unwrap_err().to_string();
+        assert!(err.contains(want), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

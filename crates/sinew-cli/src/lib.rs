@@ -163,7 +163,7 @@ where
             if let Some(hand) = e.downcast_ref::<HandError>() {
                 let _ = writeln!(ctx.err, "{hand}");
             } else {
-                let _ = writeln!(ctx.err, "error: {}", one_line(&format!("{e:#}")));
+                let _ = writeln!(ctx.err, "error: {}", one_line(&without_repeats(&e)));
             }
             EXIT_FAILURE
         }
@@ -178,6 +178,22 @@ pub fn num(x: f64) -> String {
     } else {
         s
     }
+}
+
+/// The error and its causes, each cause left out when the text so far already says it (the
+/// library errors include their cause in their own message).
+fn without_repeats(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if text.is_empty() || part.contains(&text) {
+            text = part;
+        } else if !text.contains(&part) {
+            text.push_str(": ");
+            text.push_str(&part);
+        }
+    }
+    text
 }
 
 fn one_line(s: &str) -> String {

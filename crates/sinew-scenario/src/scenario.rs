@@ -908,7 +908,7 @@ impl Scenario {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
         let path = path.as_ref();
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        let text = sinew_urdf::read_text_file(path).map_err(|source| ScenarioError::Io {
             path: shown.clone(),
             source,
         })?;

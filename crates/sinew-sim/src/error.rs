@@ -144,9 +144,9 @@ pub enum SimError {
     },
     /// The time step exceeds the model's stability bound.
     #[error(
-        "time step {dt} s exceeds the largest stable step {max_stable} s of this model (limited \
-         by the {limited_by}); use a physics step of at most {max_stable} s, e.g. a higher \
-         physics rate"
+        "time step {dt} s exceeds the largest stable step {max_stable:.3e} s of this model \
+         (limited by the {limited_by}); use a physics step of at most {max_stable:.3e} s (a \
+         physics rate of at least {:.0} Hz)", (1.0 / max_stable).ceil()
     )]
     StepTooLarge {
         /// The step requested.

@@ -20,12 +20,13 @@ impl Hand {
     /// Reads and validates the hand file at `path`.
     ///
     /// # Errors
-    /// [`HandError::Io`] when the file cannot be read as UTF-8 text, otherwise
+    /// [`HandError::Io`] when the file cannot be read as UTF-8 text (or is not a regular file,
+    /// or is over [`crate::MAX_FILE_BYTES`]), otherwise
     /// [`HandError::Invalid`] listing every problem found, as in [`Hand::from_str`].
     pub fn from_file(path: impl AsRef<Path>) -> Result<Hand, HandError> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        match std::fs::read_to_string(path) {
+        match crate::text_file::read_text_file(path) {
             Ok(text) => Self::from_str(&text, &name),
             Err(source) => Err(HandError::Io { path: name, source }),
         }

@@ -75,11 +75,13 @@ mod finger;
 mod hand;
 mod kinematics;
 mod source;
+mod text_file;
 
 pub use error::{HandError, LoadError, Location, Problem};
 pub use finger::{Finger, Tendon};
 pub use hand::{Hand, MAX_DEPTH};
 pub use source::SINEW_NS;
+pub use text_file::{MAX_FILE_BYTES, read_text_file};
 
 /// Re-export of urdf-rs, whose [`Robot`](urdf_rs::Robot) [`Hand::robot`] returns.
 pub use urdf_rs;
