@@ -9,6 +9,7 @@ mod control;
 mod core_distribution;
 mod core_model;
 mod core_properties;
+mod mutations;
 mod sim_hand;
 mod sim_physics;
 mod sim_scenarios;
