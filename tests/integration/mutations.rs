@@ -113,11 +113,11 @@ fn mutate(text: &str, s: &mut Stream) -> String {
             while !text.is_char_boundary(from) {
                 from -= 1;
             }
-            if let Some(i) = text[from..].find("name=\"").map(|i| i + from + 6) {
-                if let Some(j) = text[i..].find('"').map(|j| j + i) {
-                    let long = "n".repeat(70_000 + s.below(1000));
-                    return format!("{}{long}{}", &text[..i], &text[j..]);
-                }
+            if let Some(i) = text[from..].find("name=\"").map(|i| i + from + 6)
+                && let Some(j) = text[i..].find('"').map(|j| j + i)
+            {
+                let long = "n".repeat(70_000 + s.below(1000));
+                return format!("{}{long}{}", &text[..i], &text[j..]);
             }
         }
     }
