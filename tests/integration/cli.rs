@@ -572,3 +572,32 @@ fn an_error_says_its_cause_once() {
         o.stderr
     );
 }
+
+/// Issue "Hardening": a run in which every control tick faulted exited 0. It is an error now;
+/// a run with some faulted ticks warns on stderr.
+#[test]
+fn a_run_that_only_faulted_is_an_error_and_some_faults_warn() {
+    let dir = std::env::temp_dir().join(format!("sinew-faults-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let hand = hands_dir().join("robonaut2/hand.urdf");
+    let scenario = |noise: f64| {
+        format!(
+            "hand = {:?}\nduration_s = 0.2\n[plant]\ntension_noise_n = {noise:e}\n[[fingers]]\nname = \"index\"\nmode = \"stiffness\"\n[[runs]]\ncontroller = \"joint_space\"\n",
+            hand.display().to_string()
+        )
+    };
+    let out = dir.join("out");
+    for (noise, code, text) in [(1e308, 1, "every one"), (30.0, 0, "warning:")] {
+        let path = dir.join("s.toml");
+        std::fs::write(&path, scenario(noise)).unwrap();
+        let o = sinew(&[
+            "simulate",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.code, code, "noise {noise}: {}", o.stderr);
+        assert!(o.stderr.contains(text), "noise {noise}: {}", o.stderr);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -161,6 +161,12 @@ fn bad_scenarios_name_the_key() {
             "duration_s = 1.0\nphysics_rate_hz = 1e308",
             "physics_rate_hz",
         ),
+        // A finite but absurd gravity is named at its key, not as a non-finite joint angle.
+        (
+            "duration_s = 1.0",
+            "duration_s = 1.0\ngravity_m_s2 = [1e308, 0, 0]",
+            "gravity_m_s2",
+        ),
         ("hand = \"hand.urdf\"", "hand = \"missing.urdf\"", "hand"),
     ];
     for (from, to, key) in cases {
@@ -504,4 +510,28 @@ fn gripper_step_keeps_every_tendon_taut() {
             );
         }
     }
+}
+
+/// Issue "Hardening": a setpoint beyond its joint's limits and a step after the end of the
+/// run gave no warning.
+#[test]
+fn setpoints_beyond_limits_or_after_the_end_warn() {
+    let ok = Scenario::from_str(GOOD, "good.toml", &r2_dir(), "good").unwrap();
+    assert!(ok.warnings.is_empty(), "{:?}", ok.warnings);
+    let beyond = GOOD.replace("steps = [[0.1, 0.5]]", "steps = [[0.1, 3.0]]");
+    let s = Scenario::from_str(&beyond, "b.toml", &r2_dir(), "b").unwrap();
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("index_medial") && w.contains("limits")),
+        "{:?}",
+        s.warnings
+    );
+    let late = GOOD.replace("steps = [[0.1, 0.5]]", "steps = [[2.0, 0.5]]");
+    let s = Scenario::from_str(&late, "l.toml", &r2_dir(), "l").unwrap();
+    assert!(
+        s.warnings.iter().any(|w| w.contains("after the run ends")),
+        "{:?}",
+        s.warnings
+    );
 }

@@ -34,6 +34,34 @@ pub struct Simulated {
     pub summary: Value,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// Warnings for a person: fingers whose controller faulted on some ticks.
+    pub warnings: Vec<String>,
+}
+
+/// Faulted control ticks: a warning per finger that had some, an error if a finger faulted
+/// on every tick (its controller only ever held the actuators: the run says nothing).
+fn fault_report(runs: &[RunTrace]) -> anyhow::Result<Vec<String>> {
+    let mut warnings = Vec::new();
+    for r in runs {
+        for f in &r.fingers {
+            let faults = f.samples.iter().filter(|x| x.fault).count();
+            let ticks = f.samples.len();
+            if faults > 0 && faults == ticks {
+                anyhow::bail!(
+                    "run `{}`, finger `{}`: the controller faulted on every one of its {ticks} control ticks (implausible or non-finite sensor readings), so it only held the actuators; check the [plant] sensor settings",
+                    r.label,
+                    f.name
+                );
+            }
+            if faults > 0 {
+                warnings.push(format!(
+                    "run `{}`, finger `{}`: the controller faulted on {faults} of {ticks} control ticks (it held the actuators there)",
+                    r.label, f.name
+                ));
+            }
+        }
+    }
+    Ok(warnings)
 }
 
 /// Loads, runs and writes one scenario. `progress` draws a bar on stderr.
@@ -69,11 +97,14 @@ pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Resu
     let files = report::write_outputs(&dir, &scenario.name, &runs)
         .map_err(|e| anyhow::anyhow!("writing outputs: {e}"))?;
     let summary = report::summary(&scenario.name, &runs);
+    let mut warnings = scenario.warnings.clone();
+    warnings.extend(fault_report(&runs)?);
     Ok(Simulated {
         scenario,
         runs,
         summary,
         files,
+        warnings,
     })
 }
 
@@ -107,10 +138,14 @@ pub fn print_summary(
             let t_max = f["tension_max_n"].as_f64().map(|x| units.force_from_si(x));
             writeln!(
                 out,
-                "  finger {}: tensions {} .. {} {fu}, off-axis torque peak {} {tu}",
+                "  finger {}: tensions {} .. {} {fu} ({} % of ticks after 50 ms in [0.9 f_min, 1.1 f_max], {} below 0.5 f_min), off-axis torque peak {} {tu}",
                 f["name"].as_str().unwrap_or("?"),
                 t_min.map_or("—".into(), num),
                 t_max.map_or("—".into(), num),
+                f["tension_in_bounds_fraction"]
+                    .as_f64()
+                    .map_or("—".into(), |x| num((1000.0 * x).round() / 10.0)),
+                f["slack_ticks"],
                 f["offaxis_torque_peak_nm"]
                     .as_f64()
                     .map_or("—".into(), |x| num(units.torque_from_si(x))),
@@ -156,6 +191,9 @@ pub fn print_summary(
 impl Subcommand for SimulateArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
         let done = simulate(Path::new(&self.scenario), self.out.as_deref(), ctx.progress)?;
+        for w in &done.warnings {
+            writeln!(ctx.err, "warning: {w}")?;
+        }
         if ctx.json {
             writeln!(ctx.out, "{}", serde_json::to_string_pretty(&done.summary)?)?;
         } else {

@@ -209,6 +209,9 @@ fn short(v: f64) -> String {
     }
 }
 
+/// Largest gravity magnitude a scenario may give, m/s² (about 100 g).
+pub const MAX_GRAVITY: f64 = 1000.0;
+
 /// Most memory one run's recorded trace may take, bytes (2 GiB: about 4 · 10⁶ control ticks of
 /// one finger, over an hour at 1 kHz). Checked when the scenario is read.
 pub const MAX_TRACE_BYTES: u64 = 2 << 30;
@@ -442,6 +445,9 @@ pub struct Scenario {
     pub runs: Vec<RunScenario>,
     /// External torques.
     pub disturbances: Vec<Disturbance>,
+    /// What a person should know but that does not stop the run (a setpoint beyond its
+    /// joint's limits, a signal that changes after the run ends), each naming its key.
+    pub warnings: Vec<String>,
 }
 
 struct Ctx<'a> {
@@ -566,6 +572,16 @@ impl Ctx<'_> {
             .unwrap_or([0.0, 0.0, -sinew_sim::STANDARD_GRAVITY]);
         for (i, g) in gravity.iter().enumerate() {
             self.finite(&format!("gravity_m_s2[{i}]"), *g)?;
+        }
+        let g_norm = gravity.iter().map(|g| g * g).sum::<f64>().sqrt();
+        if g_norm > MAX_GRAVITY {
+            return Err(self.err(
+                "gravity_m_s2",
+                format!(
+                    "has a magnitude of {} m/s²; at most {MAX_GRAVITY} m/s² (about 100 g) is simulated",
+                    short(g_norm)
+                ),
+            ));
         }
         Ok((duration_s, physics_rate_hz, control_rate_hz, gravity))
     }
@@ -995,6 +1011,7 @@ impl Scenario {
             .map(|(ri, rr)| cx.run(&hand, &fingers, ri, rr, friction_default))
             .collect::<Result<Vec<_>, _>>()?;
 
+        let warnings = setpoint_warnings(&hand, &fingers, duration_s);
         Ok(Scenario {
             name: raw.name.unwrap_or_else(|| default_name.to_string()),
             description: raw.description.unwrap_or_default(),
@@ -1010,6 +1027,7 @@ impl Scenario {
             fingers,
             runs,
             disturbances,
+            warnings,
         })
     }
 
@@ -1030,6 +1048,64 @@ impl Scenario {
             .with_method(f.method)
             .with_period(1.0 / self.control_rate_hz)
     }
+}
+
+/// Setpoints beyond their joint's URDF limits (stiffness mode) and signals that change only
+/// after the run ends, as messages naming the key.
+fn setpoint_warnings(hand: &Hand, fingers: &[FingerScenario], duration_s: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    for (fi, f) in fingers.iter().enumerate() {
+        for (j, w) in f.setpoints.iter().enumerate() {
+            let Some(w) = w else { continue };
+            let key = format!("fingers[{fi}] setpoint of `{}`", f.joints[j]);
+            let (values, first_change): (Vec<f64>, f64) = match w {
+                Waveform::Steps(steps) => (
+                    steps.iter().map(|s| s.1).collect(),
+                    steps.first().map_or(0.0, |s| s.0),
+                ),
+                Waveform::Ramp {
+                    start_s, from, to, ..
+                } => (vec![*from, *to], *start_s),
+                Waveform::Triangle {
+                    start_s,
+                    peak,
+                    base,
+                    ..
+                } => (vec![*peak, *base], *start_s),
+            };
+            if first_change >= duration_s {
+                out.push(format!(
+                    "{key}: it first changes at {} s, after the run ends ({} s)",
+                    short(first_change),
+                    short(duration_s)
+                ));
+            }
+            if f.mode != Mode::Stiffness {
+                continue;
+            }
+            let limits = hand
+                .robot()
+                .joints
+                .iter()
+                .find(|u| u.name == f.joints[j])
+                .filter(|u| {
+                    u.joint_type == sinew_urdf::urdf_rs::JointType::Revolute
+                        && u.limit.lower < u.limit.upper
+                })
+                .map(|u| (u.limit.lower, u.limit.upper));
+            if let Some((lo, hi)) = limits
+                && let Some(v) = values.iter().find(|v| **v < lo || **v > hi)
+            {
+                out.push(format!(
+                    "{key}: q_d = {} rad is beyond the joint's limits [{}, {}] rad; the joint-limit stops will hold it short",
+                    short(*v),
+                    short(lo),
+                    short(hi)
+                ));
+            }
+        }
+    }
+    out
 }
 
 /// The tension law `base` with the gains the file gives in place of its own (every key is

@@ -22,6 +22,10 @@ use crate::tendon::TendonParams;
 /// (so that the step still divides a 1 ms control period).
 pub const DEFAULT_PHYSICS_STEP: f64 = 1e-4;
 
+/// Largest gravity magnitude of a plant, m/s² (about 100 g; beyond it the joint-limit stops
+/// no longer hold a finger and the state overflows).
+pub const MAX_GRAVITY: f64 = 1000.0;
+
 /// A rigid obstacle on one joint of one finger (the "finger against a hard surface" of
 /// Sec. IV-C), named as in the hand file.
 #[derive(Debug, Clone, PartialEq)]
