@@ -205,6 +205,7 @@ fn construction_rejects_bad_configurations() {
     let c = ok.clone().with_sensor_limits(SensorLimits {
         min_tension: 0.0,
         max_tension: lbf(7.0),
+        ..SensorLimits::for_bounds(bounds(2.0, 40.0))
     });
     assert!(matches!(
         FingerController::new(&map, &c),
@@ -745,10 +746,10 @@ fn bad_setpoints_and_overflow_fault_too() {
             ..
         })
     ));
-    // Finite but extreme: K (q_d − q) overflows to infinity.
+    // Finite but extreme: K (q_d − q) overflows to infinity (q itself plausible).
     let s = Setpoint::position(&[f64::MAX, -f64::MAX, 0.0]).unwrap();
     let mut m2 = m;
-    m2.q[0] = -f64::MAX;
+    m2.q[0] = -1.0;
     let cmd = c.tick(&m2, &s);
     assert_eq!(cmd.fault(), Some(Fault::Overflow));
     assert!(cmd.x_d().iter().all(|x| x.is_finite()));
@@ -891,7 +892,8 @@ fn measurement(f_max: f64) -> impl Strategy<Value = Measurement> {
 fn wide_measurement(f_max: f64) -> impl Strategy<Value = Measurement> {
     (
         proptest::collection::vec(-100.0f64..100.0, 3),
-        proptest::collection::vec(-10.0f64..10.0, 4),
+        // Actuator positions and velocities within the plausibility limits (1 m, 10 m/s).
+        proptest::collection::vec(-1.0f64..1.0, 4),
         proptest::collection::vec(-10.0f64..10.0, 4),
         proptest::collection::vec(-0.02 * f_max..=2.0 * f_max, 4),
         proptest::option::of(proptest::collection::vec(-100.0f64..100.0, 3)),
@@ -1074,5 +1076,39 @@ fn tick_into_writes_the_same_command_as_tick() {
         assert_eq!(a.fault_ticks(), b.fault_ticks());
         assert_eq!(a.fault_events(), b.fault_events());
         assert!(b.fault_events() > 1);
+    }
+}
+
+/// Issue "Hardening": finite but absurd readings (x or ẋ = 1e300) gave x_d ≈ −1e298 m with no
+/// fault, for every law. Positions and velocities now have plausibility limits too.
+#[test]
+fn absurd_positions_and_velocities_fault_and_hold() {
+    let laws = [joint_law(), tendon_law()];
+    for law in laws {
+        let mut c = r2(table_i::stiffness_law(), law);
+        let s = Setpoint::position(&[0.0, 0.5, 1.0]).unwrap();
+        for (what, edit) in [
+            (
+                "x",
+                &(|m: &mut Measurement| m.x[1] = 1e300) as &dyn Fn(&mut Measurement),
+            ),
+            ("x_dot", &|m: &mut Measurement| m.x_dot[2] = -1e300),
+            ("q", &|m: &mut Measurement| m.q[0] = 1e300),
+        ] {
+            let mut m = resting();
+            edit(&mut m);
+            let cmd = c.tick(&m, &s);
+            match cmd.fault() {
+                Some(Fault::OutOfRange { signal, .. }) => assert_eq!(signal.name(), what),
+                other => panic!("{what}: {other:?}"),
+            }
+            assert!(
+                cmd.x_d().iter().all(|x| x.abs() <= 1.0),
+                "{what}: {:?}",
+                cmd.x_d()
+            );
+        }
+        // A plausible reading clears the fault.
+        assert!(c.tick(&resting(), &s).fault().is_none());
     }
 }

@@ -16,32 +16,57 @@ pub const DEFAULT_NEGATIVE_ALLOWANCE: f64 = 0.02;
 /// reading above twice the upper bound is a sensor failure, not a tension.
 pub const DEFAULT_ABSURD_FACTOR: f64 = 2.0;
 
-/// Plausibility limits on tension readings (N). A reading outside them (or a non-finite one)
-/// puts the controller in a fault state; see [`crate::Fault`].
+/// Default largest plausible |x| of an actuator position reading, m. **Assumption**: a finger
+/// drive's stroke is centimetres; a metre is far beyond any.
+pub const DEFAULT_MAX_ACTUATOR_POSITION: f64 = 1.0;
+/// Default largest plausible |ẋ| of an actuator velocity reading, m/s. **Assumption**: fifty
+/// times the simulated drive's 0.2 m/s speed limit.
+pub const DEFAULT_MAX_ACTUATOR_VELOCITY: f64 = 10.0;
+/// Default largest plausible |q| of a joint angle reading, rad. **Assumption**: about 16
+/// turns; a finger joint turns less than one.
+pub const DEFAULT_MAX_JOINT_POSITION: f64 = 100.0;
+
+/// Plausibility limits on the readings. A reading outside them (or a non-finite one) puts the
+/// controller in a fault state; see [`crate::Fault`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorLimits {
-    /// Lowest plausible reading, N (≤ f_min).
+    /// Lowest plausible tension reading, N (≤ f_min).
     pub min_tension: f64,
-    /// Highest plausible reading, N (≥ f_max).
+    /// Highest plausible tension reading, N (≥ f_max).
     pub max_tension: f64,
+    /// Largest plausible |x| of an actuator position, m (> 0).
+    pub max_actuator_position: f64,
+    /// Largest plausible |ẋ| of an actuator velocity, m/s (> 0).
+    pub max_actuator_velocity: f64,
+    /// Largest plausible |q| of a joint angle (and |q̇| of a sensed joint rate, rad/s), rad
+    /// (> 0).
+    pub max_joint_position: f64,
 }
 
 impl SensorLimits {
-    /// The defaults for `bounds`: [−0.02 f_max, 2 f_max] (see [`DEFAULT_NEGATIVE_ALLOWANCE`]
-    /// and [`DEFAULT_ABSURD_FACTOR`]).
+    /// The defaults for `bounds`: tensions in [−0.02 f_max, 2 f_max] (see
+    /// [`DEFAULT_NEGATIVE_ALLOWANCE`] and [`DEFAULT_ABSURD_FACTOR`]), |x| ≤ 1 m, |ẋ| ≤ 10 m/s,
+    /// |q| ≤ 100 rad.
     pub fn for_bounds(bounds: TensionBounds) -> Self {
         Self {
             min_tension: -DEFAULT_NEGATIVE_ALLOWANCE * bounds.f_max(),
             max_tension: DEFAULT_ABSURD_FACTOR * bounds.f_max(),
+            max_actuator_position: DEFAULT_MAX_ACTUATOR_POSITION,
+            max_actuator_velocity: DEFAULT_MAX_ACTUATOR_VELOCITY,
+            max_joint_position: DEFAULT_MAX_JOINT_POSITION,
         }
     }
 
-    /// Checks that the limits are finite and contain `bounds`.
+    /// Checks that the limits are finite, contain `bounds` and are positive.
     pub fn validate(&self, bounds: TensionBounds) -> Result<(), ControlError> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
         let ok = self.min_tension.is_finite()
             && self.max_tension.is_finite()
             && self.min_tension <= bounds.f_min()
-            && self.max_tension >= bounds.f_max();
+            && self.max_tension >= bounds.f_max()
+            && positive(self.max_actuator_position)
+            && positive(self.max_actuator_velocity)
+            && positive(self.max_joint_position);
         if ok {
             Ok(())
         } else {

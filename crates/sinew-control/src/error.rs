@@ -56,7 +56,8 @@ pub enum ControlError {
     /// The sensor plausibility limits do not contain the tension bounds or are not finite.
     #[error(
         "sensor limits [{min_tension}, {max_tension}] N are not valid: they must be finite and \
-         contain the tension bounds [{f_min}, {f_max}] N (min_tension ≤ f_min, max_tension ≥ f_max)"
+         contain the tension bounds [{f_min}, {f_max}] N (min_tension ≤ f_min, max_tension ≥ \
+         f_max), and the position and velocity limits finite and > 0"
     )]
     InvalidSensorLimits {
         /// Lowest plausible tension reading given.

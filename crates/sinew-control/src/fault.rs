@@ -80,6 +80,21 @@ pub enum Fault {
         /// Highest plausible reading.
         max: f64,
     },
+    /// A position or velocity reading is outside its plausibility limit (finite but absurd).
+    #[error(
+        "{}[{index}] = {value} is beyond the plausible magnitude {limit} (SensorLimits)",
+        signal.name()
+    )]
+    OutOfRange {
+        /// The input.
+        signal: Signal,
+        /// Entry index.
+        index: usize,
+        /// The value found.
+        value: f64,
+        /// The largest plausible magnitude.
+        limit: f64,
+    },
     /// The law produced a non-finite torque or position (inputs so large that the arithmetic
     /// overflowed).
     #[error("the control law overflowed (finite but extreme inputs); holding position")]

@@ -479,21 +479,26 @@ impl Engine {
         cmd: &mut Command,
     ) {
         // 1. Validate every input (one pass, no early exits; diagnosis is off the fast path).
-        let (lo, hi) = (self.limits.min_tension, self.limits.max_tension);
+        let l = &self.limits;
+        let (lo, hi) = (l.min_tension, l.max_tension);
         let mut ok = ms.joints == N && sp.joints == N;
+        // `|v| <= limit` is false for NaN: one comparison checks finiteness and plausibility.
         for i in 0..N {
-            ok &= ms.q[i].is_finite()
+            ok &= (ms.q[i].abs() <= l.max_joint_position)
                 & sp.q_d[i].is_finite()
                 & sp.q_dot_d[i].is_finite()
                 & sp.tau[i].is_finite();
         }
         if let Some(q_dot) = &ms.q_dot {
             for v in &q_dot[..N] {
-                ok &= v.is_finite();
+                ok &= v.abs() <= l.max_joint_position;
             }
         }
         for k in 0..M {
-            ok &= ms.x[k].is_finite() & ms.x_dot[k].is_finite() & (ms.f[k] >= lo) & (ms.f[k] <= hi);
+            ok &= (ms.x[k].abs() <= l.max_actuator_position)
+                & (ms.x_dot[k].abs() <= l.max_actuator_velocity)
+                & (ms.f[k] >= lo)
+                & (ms.f[k] <= hi);
         }
         if !ok {
             let fault = self.diagnose(ms, sp);
@@ -685,6 +690,32 @@ impl Engine {
                 value,
             };
         }
+        let l = &self.limits;
+        let ranges: [(Signal, &[f64], f64); 4] = [
+            (Signal::JointPosition, &ms.q[..n], l.max_joint_position),
+            (Signal::JointVelocity, &q_dot[..n], l.max_joint_position),
+            (
+                Signal::ActuatorPosition,
+                &ms.x[..n + 1],
+                l.max_actuator_position,
+            ),
+            (
+                Signal::ActuatorVelocity,
+                &ms.x_dot[..n + 1],
+                l.max_actuator_velocity,
+            ),
+        ];
+        for (signal, values, limit) in ranges {
+            if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| v.abs() > limit)
+            {
+                return Fault::OutOfRange {
+                    signal,
+                    index,
+                    value,
+                    limit,
+                };
+            }
+        }
         let (min, max) = (self.limits.min_tension, self.limits.max_tension);
         match ms.f[..n + 1]
             .iter()
@@ -710,7 +741,8 @@ impl Engine {
         let m = self.n + 1;
         let size_ok = ms.joints == self.n;
         for k in 0..m {
-            if size_ok && ms.x[k].is_finite() {
+            // A plausible x is held; an absurd or non-finite one keeps the last plausible x.
+            if size_ok && ms.x[k].abs() <= self.limits.max_actuator_position {
                 self.last_x[k] = ms.x[k];
             }
         }

@@ -54,8 +54,9 @@ pub mod table_i;
 
 pub use command::Command;
 pub use config::{
-    ControllerConfig, DEFAULT_ABSURD_FACTOR, DEFAULT_NEGATIVE_ALLOWANCE, DEFAULT_PERIOD,
-    SensorLimits,
+    ControllerConfig, DEFAULT_ABSURD_FACTOR, DEFAULT_MAX_ACTUATOR_POSITION,
+    DEFAULT_MAX_ACTUATOR_VELOCITY, DEFAULT_MAX_JOINT_POSITION, DEFAULT_NEGATIVE_ALLOWANCE,
+    DEFAULT_PERIOD, SensorLimits,
 };
 pub use defaults::{DefaultGains, PlantInfo};
 pub use error::ControlError;
