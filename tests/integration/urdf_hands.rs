@@ -598,21 +598,24 @@ fn model_problems_from_the_core() {
         .find(|p| {
             matches!(
                 p.problem,
-                Problem::Model {
+                Problem::NotTendonControllable {
                     source: ModelError::NotTendonControllable { .. },
                     ..
                 }
             )
         })
         .expect("not tendon-controllable");
-    // Reported at the offending tendon's element.
-    let Problem::Model {
+    // Reported at the offending tendon's element, named by its name.
+    let Problem::NotTendonControllable {
+        tendon: name,
         source: ModelError::NotTendonControllable { tendon, .. },
         ..
     } = &p.problem
     else {
         unreachable!()
     };
+    assert_eq!(name, &format!("t{}", tendon + 1));
+    assert!(p.to_string().contains(&format!("tendon `{name}`")), "{p}");
     assert_eq!(
         p.location.line,
         line_of(&text, &format!("name=\"t{}\"", tendon + 1))
@@ -1008,4 +1011,47 @@ fn only_regular_utf8_files_are_read_and_bad_ones_are_named() {
         assert!(err.contains(want), "{err}");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Issue "Hardening": a missing `xmlns:sinew` declaration said only "unknown namespace
+/// prefix 'sinew'".
+#[test]
+fn an_undeclared_sinew_prefix_says_what_to_declare() {
+    let text = std::fs::read_to_string(format!(
+        "{}/../hands/examples/planar_2dof.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(r#" xmlns:sinew="urn:sinew:tendon:1""#, "");
+    let err = Hand::from_str(&text, "nons.urdf").unwrap_err().to_string();
+    assert!(err.contains(r#"xmlns:sinew="urn:sinew:tendon:1""#), "{err}");
+}
+
+/// Issue "Hardening": a zero or NaN `<axis>` was silently replaced by the x axis; the loader
+/// (and so `check`) reports it at the axis element.
+#[test]
+fn a_zero_or_nan_axis_is_reported_at_the_axis() {
+    let good = std::fs::read_to_string(format!(
+        "{}/../hands/examples/planar_2dof.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    for bad in ["0 0 0", "NaN 1 0", "1 0", "x y z"] {
+        let text = good.replacen(
+            r#"<axis xyz="0 1 0"/>"#,
+            &format!(r#"<axis xyz="{bad}"/>"#),
+            1,
+        );
+        let Err(HandError::Invalid { problems }) = Hand::from_str(&text, "axis.urdf") else {
+            panic!("axis {bad:?} accepted");
+        };
+        let p = problems
+            .iter()
+            .find(|p| matches!(p.problem, Problem::BadAxis { .. }))
+            .unwrap_or_else(|| panic!("axis {bad:?}: {problems:?}"));
+        assert_eq!(
+            p.location.line,
+            line_of(&text, &format!(r#"<axis xyz="{bad}"/>"#))
+        );
+    }
 }

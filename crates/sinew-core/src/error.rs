@@ -172,7 +172,8 @@ pub enum BoundsError {
     /// f_max below the existence bound of eq. 9 for this finger.
     #[error(
         "f_max = {f_max} N is below the existence bound of eq. 9 for this finger: with f_min = \
-         {f_min} N it must be at least {required} N (f_min · max a / min a = f_min · {ratio:.6})"
+         {f_min} N it must be at least {required:.4} N (f_min · max a / min a = f_min · \
+         {ratio:.6})"
     )]
     BelowExistenceBound {
         /// Lower bound.

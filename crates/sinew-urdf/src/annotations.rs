@@ -355,13 +355,24 @@ fn read_finger(
                     .unwrap_or_else(|| location.clone()),
                 _ => location.clone(),
             };
-            src.report(
-                at,
-                Problem::Model {
+            let problem = match &source {
+                ModelError::NotTendonControllable { tendon, .. } => {
+                    Problem::NotTendonControllable {
+                        finger: name.clone(),
+                        tendon: tendons
+                            .get(*tendon)
+                            .and_then(|(tn, _)| tn.attribute("name"))
+                            .unwrap_or("?")
+                            .to_owned(),
+                        source,
+                    }
+                }
+                _ => Problem::Model {
                     finger: name.clone(),
                     source,
                 },
-            );
+            };
+            src.report(at, problem);
             return None;
         }
     };

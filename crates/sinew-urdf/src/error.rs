@@ -30,7 +30,10 @@ impl fmt::Display for Location {
 #[non_exhaustive]
 pub enum Problem {
     /// The text is not well-formed XML (or uses an undeclared namespace prefix).
-    #[error("malformed XML: {message}; the file must be a well-formed XML document")]
+    #[error(
+        "malformed XML: {message}; the file must be a well-formed XML document{}",
+        namespace_hint(message)
+    )]
     MalformedXml {
         /// The XML parser's description.
         message: String,
@@ -333,6 +336,28 @@ pub enum Problem {
         /// The finger.
         finger: String,
     },
+    /// The finger is not tendon-controllable; names the first tendon that cannot be pulled
+    /// against the others.
+    #[error("finger `{finger}`: tendon `{tendon}` cannot be pulled against the others — {source}")]
+    NotTendonControllable {
+        /// The finger.
+        finger: String,
+        /// The tendon the core pointed at (its column of R).
+        tendon: String,
+        /// The core's reason, with the null vector.
+        source: ModelError,
+    },
+    /// A movable joint's `<axis xyz>` is zero, not finite or not three numbers.
+    #[error(
+        "joint `{joint}` has axis xyz=\"{xyz}\", which is not a non-zero vector of three finite \
+         numbers; give the joint's axis, e.g. xyz=\"0 1 0\" (it is normalised)"
+    )]
+    BadAxis {
+        /// The joint.
+        joint: String,
+        /// The `xyz` attribute as written.
+        xyz: String,
+    },
     /// The core rejected the finger's tendon map (rank, controllability, W).
     #[error("finger `{finger}`: {source}")]
     Model {
@@ -396,4 +421,14 @@ impl HandError {
 fn list(problems: &[LoadError]) -> String {
     let lines: Vec<String> = problems.iter().map(ToString::to_string).collect();
     lines.join("\n")
+}
+
+/// The fix for an undeclared `sinew:` prefix, the usual cause of that XML error.
+fn namespace_hint(message: &str) -> &'static str {
+    if message.contains("namespace prefix") && message.contains("sinew") {
+        " (declare the tendon namespace on the root element: <robot name=\"…\" \
+         xmlns:sinew=\"urn:sinew:tendon:1\">)"
+    } else {
+        ""
+    }
 }

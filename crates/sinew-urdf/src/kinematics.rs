@@ -132,6 +132,30 @@ pub(crate) fn check(src: &mut Source<'_, '_>, robot: Node<'_, '_>) -> JointTable
                 }
             }
         }
+        // A movable joint's axis must be a non-zero finite vector (urdf-rs accepts any).
+        if matches!(
+            joint.attribute("type"),
+            Some("revolute" | "continuous" | "prismatic")
+        ) && let Some(axis) = joint.children().find(|n| is_urdf(*n, "axis"))
+            && let Some(xyz) = axis.attribute("xyz")
+        {
+            let v: Vec<f64> = xyz
+                .split_whitespace()
+                .map(|t| t.parse::<f64>().unwrap_or(f64::NAN))
+                .collect();
+            let usable = v.len() == 3
+                && v.iter().all(|x| x.is_finite())
+                && v.iter().map(|x| x * x).sum::<f64>() > 1e-24;
+            if !usable {
+                src.report(
+                    src.node(axis),
+                    Problem::BadAxis {
+                        joint: name.into(),
+                        xyz: xyz.into(),
+                    },
+                );
+            }
+        }
         let mimic = joint
             .children()
             .find(|n| is_urdf(*n, "mimic"))
