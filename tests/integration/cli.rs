@@ -539,9 +539,10 @@ fn the_real_binary_if_built() {
 }
 
 /// Issue "Hardening": `check` formatted its tables with a width as long as the longest name,
-/// and the formatter panics for widths of 65 536 and more.
+/// and the formatter panics for widths of 65 536 and more. Names are limited to 256
+/// characters now, and the refusal is a located error.
 #[test]
-fn check_prints_a_hand_with_a_very_long_tendon_name() {
+fn a_very_long_tendon_name_is_a_located_error_not_a_panic() {
     let name = "t".repeat(70_000);
     let text = std::fs::read_to_string(format!(
         "{}/../hands/examples/planar_2dof.urdf",
@@ -554,8 +555,20 @@ fn check_prints_a_hand_with_a_very_long_tendon_name() {
     let path = dir.join("long.urdf");
     std::fs::write(&path, text).unwrap();
     let o = sinew(&["check", path.to_str().unwrap()]);
+    assert_eq!(o.code, 1, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("70000 characters") && o.stderr.contains(":56:"),
+        "{}",
+        o.stderr
+    );
+    // At the limit the tables are printed.
+    let at_limit = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace(&name, &"t".repeat(sinew_urdf::MAX_NAME_LEN));
+    std::fs::write(&path, at_limit).unwrap();
+    let o = sinew(&["check", path.to_str().unwrap()]);
     assert_eq!(o.code, 0, "{}", o.stderr);
-    assert!(o.stdout.contains(&name));
+    assert!(o.stdout.contains(&"t".repeat(sinew_urdf::MAX_NAME_LEN)));
     std::fs::remove_dir_all(&dir).ok();
 }
 

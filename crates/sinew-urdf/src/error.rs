@@ -347,6 +347,18 @@ pub enum Problem {
         /// The core's reason, with the null vector.
         source: ModelError,
     },
+    /// A name is longer than [`crate::MAX_NAME_LEN`] characters.
+    #[error(
+        "the `{attribute}` attribute names something {len} characters long; names may have at most {max} characters"
+    )]
+    NameTooLong {
+        /// The attribute (`name`, `joint`, `link` or `joints`).
+        attribute: String,
+        /// Characters in the longest name.
+        len: usize,
+        /// The limit.
+        max: usize,
+    },
     /// A movable joint's `<axis xyz>` is zero, not finite or not three numbers.
     #[error(
         "joint `{joint}` has axis xyz=\"{xyz}\", which is not a non-zero vector of three finite \

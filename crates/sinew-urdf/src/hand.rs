@@ -7,6 +7,9 @@ use roxmltree::{Document, Node};
 use crate::source::Source;
 use crate::{Finger, HandError, Problem, annotations, kinematics};
 
+/// Longest name (of a link, joint, finger or tendon) a hand file may use, characters.
+pub const MAX_NAME_LEN: usize = 256;
+
 /// A hand loaded from one annotated URDF file: the kinematic model as parsed by urdf-rs and
 /// one validated tendon model per finger.
 #[derive(Debug, Clone)]
@@ -61,6 +64,33 @@ impl Hand {
             }
         };
         let mut src = Source::new(source_name, &doc);
+        for node in doc.descendants().filter(|n| n.is_element()) {
+            for attr in node.attributes() {
+                // `joints` lists names; every other of these attributes is one name.
+                let len = attr
+                    .value()
+                    .split_whitespace()
+                    .map(|n| n.chars().count())
+                    .max()
+                    .unwrap_or(0)
+                    .max(if attr.name() == "joints" {
+                        0
+                    } else {
+                        attr.value().chars().count()
+                    });
+                if matches!(attr.name(), "name" | "joint" | "link" | "joints") && len > MAX_NAME_LEN
+                {
+                    src.report(
+                        src.attr(&attr),
+                        Problem::NameTooLong {
+                            attribute: attr.name().to_owned(),
+                            len,
+                            max: MAX_NAME_LEN,
+                        },
+                    );
+                }
+            }
+        }
         let root = doc.root_element();
         let fingers = if is_robot(root) {
             let joints = kinematics::check(&mut src, root);

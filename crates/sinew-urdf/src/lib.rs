@@ -79,7 +79,7 @@ mod text_file;
 
 pub use error::{HandError, LoadError, Location, Problem};
 pub use finger::{Finger, Tendon};
-pub use hand::{Hand, MAX_DEPTH};
+pub use hand::{Hand, MAX_DEPTH, MAX_NAME_LEN};
 pub use source::SINEW_NS;
 pub use text_file::{MAX_FILE_BYTES, read_text_file};
 
