@@ -380,6 +380,25 @@ fn main() {
         Err(e) => eprintln!("sinew-bench: closed_loop_tick skipped: {e}"),
     }
 
+    // Loading a hand file of 20 000 extra links (positions from a line table: linear time; a
+    // scan from the start per element took about 20 s here).
+    {
+        let extra: String = (0..20_000)
+            .map(|i| {
+                format!(
+                    "<link name=\"x{i}\"/><joint name=\"xj{i}\" type=\"fixed\"><parent link=\"palm\"/><child link=\"x{i}\"/></joint>\n"
+                )
+            })
+            .collect();
+        let big = REFERENCE_HAND.replacen("</robot>", &format!("{extra}</robot>"), 1);
+        let t = Instant::now();
+        let loaded = sinew_urdf::Hand::from_str(&big, "big.urdf").is_ok();
+        results.insert(
+            "load_hand_20k_links".into(),
+            json!({ "seconds": t.elapsed().as_secs_f64(), "loaded": loaded, "bytes": big.len() }),
+        );
+    }
+
     let report = json!({
         "finger": "robonaut2 index (eq. 12), bounds [2, 40] lb",
         "points": grid.len(),
