@@ -318,7 +318,7 @@ fn main() {
                 trace = sinew_scenario::run::run_reusing(&sim, 0, trace.take(), &mut |_| {}).ok();
                 black_box(&trace);
                 if trace.is_some() {
-                    factors.push(sim.duration_s / t.elapsed().as_secs_f64());
+                    factors.push(sim.duration_s() / t.elapsed().as_secs_f64());
                 }
             }
             factors.sort_by(f64::total_cmp);
@@ -330,10 +330,10 @@ fn main() {
                     "factor": factor,
                     "factor_best": best,
                     "timed_runs": factors.len(),
-                    "fingers": sim.fingers.len(),
-                    "simulated_s": sim.duration_s,
-                    "physics_rate_hz": sim.physics_rate_hz,
-                    "control_rate_hz": sim.control_rate_hz,
+                    "fingers": sim.fingers().len(),
+                    "simulated_s": sim.duration_s(),
+                    "physics_rate_hz": sim.physics_rate_hz(),
+                    "control_rate_hz": sim.control_rate_hz(),
                 }),
             );
         }

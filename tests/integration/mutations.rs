@@ -152,9 +152,9 @@ fn exercise_scenario(text: &str, dir: &Path) {
     let Ok(mut s) = Scenario::from_str(text, "mutant.toml", dir, "mutant") else {
         return;
     };
-    s.duration_s = s.duration_s.min(0.02);
-    s.runs.truncate(2);
-    for i in 0..s.runs.len() {
+    s.set_duration(s.duration_s().min(0.02)).unwrap();
+    s.truncate_runs(2);
+    for i in 0..s.runs().len() {
         if let Ok(trace) = sinew_scenario::run::run(&s, i, &mut |_| {}) {
             for f in &trace.fingers {
                 assert!(
@@ -163,7 +163,7 @@ fn exercise_scenario(text: &str, dir: &Path) {
                         .all(|x| x.x_d.iter().all(|v| v.is_finite()))
                 );
             }
-            let _ = sinew_scenario::report::summary(&s.name, &[trace]);
+            let _ = sinew_scenario::report::summary(s.name(), &[trace]);
         }
     }
 }

@@ -21,8 +21,8 @@ fn scenario(name: &str) -> Scenario {
 }
 
 fn run_all(s: &Scenario) -> Vec<RunTrace> {
-    (0..s.runs.len())
-        .map(|i| run(s, i, &mut |_| {}).unwrap_or_else(|e| panic!("{}: {e}", s.name)))
+    (0..s.runs().len())
+        .map(|i| run(s, i, &mut |_| {}).unwrap_or_else(|e| panic!("{}: {e}", s.name())))
         .collect()
 }
 
@@ -53,7 +53,7 @@ fn finger_of<'a>(summary: &'a Value, label: &str) -> &'a Value {
 fn shipped_scenarios_load() {
     let s = scenario("step-response.toml");
     assert_eq!(
-        s.runs
+        s.runs()
             .iter()
             .map(|r| (r.controller, r.conduit_friction))
             .collect::<Vec<_>>(),
@@ -66,18 +66,18 @@ fn shipped_scenarios_load() {
             (LawKind::TendonSpace, false),
         ]
     );
-    assert_eq!(s.fingers[0].mode, Mode::Stiffness);
+    assert_eq!(s.fingers()[0].mode, Mode::Stiffness);
     // q_d = (0, 45, 90) degrees after 0.5 s, back to 0 at 4.5 s.
-    let medial = s.fingers[0].setpoints[2].as_ref().unwrap();
+    let medial = s.fingers()[0].setpoints[2].as_ref().unwrap();
     assert!((medial.at(1.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     assert_eq!(medial.at(5.0), 0.0);
     let t = scenario("torque-ramp.toml");
-    assert_eq!(t.fingers[0].mode, Mode::Torque);
-    assert!((t.fingers[0].bounds.f_min() - lbf_to_newtons(1.0)).abs() < 1e-5);
-    assert!((t.fingers[0].bounds.f_max() - lbf_to_newtons(8.0)).abs() < 1e-5);
-    let peak = t.fingers[0].setpoints[1].as_ref().unwrap().at(5.5);
+    assert_eq!(t.fingers()[0].mode, Mode::Torque);
+    assert!((t.fingers()[0].bounds.f_min() - lbf_to_newtons(1.0)).abs() < 1e-5);
+    assert!((t.fingers()[0].bounds.f_max() - lbf_to_newtons(8.0)).abs() < 1e-5);
+    let peak = t.fingers()[0].setpoints[1].as_ref().unwrap().at(5.5);
     assert!((peak - inch_lbf_to_newton_metres(3.1)).abs() < 1e-12);
-    assert_eq!(scenario("coupling.toml").runs.len(), 2);
+    assert_eq!(scenario("coupling.toml").runs().len(), 2);
 }
 
 /// Loads a scenario text with the R2 hand; returns the error message.
@@ -186,7 +186,7 @@ fn bad_scenarios_name_the_key() {
 fn joint_space_control_removes_the_transient_coupling() {
     let s = scenario("coupling.toml");
     let runs = run_all(&s);
-    let sum = summary(&s.name, &runs);
+    let sum = summary(s.name(), &runs);
     let ts = finger_of(&sum, "tendon_space");
     let js = finger_of(&sum, "joint_space");
     // The medial joint steps at 0.5 s and back at 3.5 s; the proximal joint should stay put.
@@ -208,7 +208,7 @@ fn joint_space_control_removes_the_transient_coupling() {
 fn step_response_joint_space_is_decoupled() {
     let s = scenario("step-response.toml");
     let runs = run_all(&s);
-    let sum = summary(&s.name, &runs);
+    let sum = summary(s.name(), &runs);
     let (ts, js) = (
         finger_of(&sum, "tendon_space"),
         finger_of(&sum, "joint_space"),
@@ -244,7 +244,7 @@ fn step_response_joint_space_is_decoupled() {
 fn without_conduit_friction_joint_space_settles_the_proximal_joint_faster() {
     let s = scenario("step-response.toml");
     let runs = run_all(&s);
-    let sum = summary(&s.name, &runs);
+    let sum = summary(s.name(), &runs);
     let (ts, js) = (
         finger_of(&sum, "tendon_space_no_friction"),
         finger_of(&sum, "joint_space_no_friction"),
@@ -275,7 +275,7 @@ fn without_conduit_friction_joint_space_settles_the_proximal_joint_faster() {
 fn step_response_joint_space_settles_faster() {
     let s = scenario("step-response.toml");
     let runs = run_all(&s);
-    let sum = summary(&s.name, &runs);
+    let sum = summary(s.name(), &runs);
     let (ts, js) = (
         finger_of(&sum, "tendon_space"),
         finger_of(&sum, "joint_space"),
@@ -294,7 +294,7 @@ fn step_response_joint_space_settles_faster() {
 fn torque_ramp_saturates_without_coupling() {
     let s = scenario("torque-ramp.toml");
     let runs = run_all(&s);
-    let sum = summary(&s.name, &runs);
+    let sum = summary(s.name(), &runs);
     let f = finger_of(&sum, "joint_space");
     let (lo, hi) = (
         f["tension_min_n"].as_f64().unwrap(),
@@ -324,10 +324,10 @@ fn the_closed_loop_does_not_allocate_per_tick() {
     // run() allocates its traces up front (capacity for every tick) and nothing per tick, so
     // the allocation count must not grow with the duration.
     let mut s = scenario("coupling.toml");
-    s.runs.truncate(1);
-    s.duration_s = 0.5;
+    s.truncate_runs(1);
+    s.set_duration(0.5).unwrap();
     let (_, short) = count(|| run(&s, 0, &mut |_| {}).unwrap());
-    s.duration_s = 2.0;
+    s.set_duration(2.0).unwrap();
     let (_, long) = count(|| run(&s, 0, &mut |_| {}).unwrap());
     assert_eq!(
         short, long,
@@ -338,12 +338,12 @@ fn the_closed_loop_does_not_allocate_per_tick() {
 #[test]
 fn a_run_reusing_an_earlier_trace_records_the_same_samples() {
     let mut s = scenario("coupling.toml");
-    s.runs.truncate(1);
-    s.duration_s = 0.3;
+    s.truncate_runs(1);
+    s.set_duration(0.3).unwrap();
     let fresh = run(&s, 0, &mut |_| {}).unwrap();
     // A longer earlier trace: its buffers are reused, its samples must not leak through.
     let mut longer = s.clone();
-    longer.duration_s = 0.6;
+    longer.set_duration(0.6).unwrap();
     let previous = run(&longer, 0, &mut |_| {}).unwrap();
     let capacity = previous.fingers[0].samples.capacity();
     let reused = run_reusing(&s, 0, Some(previous), &mut |_| {}).unwrap();
@@ -495,9 +495,9 @@ fn gripper_step_keeps_every_tendon_taut() {
         "/../hands/examples/scenarios/gripper-step.toml"
     );
     let s = Scenario::from_file(path).unwrap();
-    assert_eq!(s.fingers.len(), 3);
+    assert_eq!(s.fingers().len(), 3);
     let runs = run_all(&s);
-    let sum = summary(&s.name, &runs);
+    let sum = summary(s.name(), &runs);
     for run in sum["runs"].as_array().unwrap() {
         for f in run["fingers"].as_array().unwrap() {
             let inside = f["tension_in_bounds_fraction"].as_f64().unwrap();
@@ -517,21 +517,23 @@ fn gripper_step_keeps_every_tendon_taut() {
 #[test]
 fn setpoints_beyond_limits_or_after_the_end_warn() {
     let ok = Scenario::from_str(GOOD, "good.toml", &r2_dir(), "good").unwrap();
-    assert!(ok.warnings.is_empty(), "{:?}", ok.warnings);
+    assert!(ok.warnings().is_empty(), "{:?}", ok.warnings());
     let beyond = GOOD.replace("steps = [[0.1, 0.5]]", "steps = [[0.1, 3.0]]");
     let s = Scenario::from_str(&beyond, "b.toml", &r2_dir(), "b").unwrap();
     assert!(
-        s.warnings
+        s.warnings()
             .iter()
             .any(|w| w.contains("index_medial") && w.contains("limits")),
         "{:?}",
-        s.warnings
+        s.warnings()
     );
     let late = GOOD.replace("steps = [[0.1, 0.5]]", "steps = [[2.0, 0.5]]");
     let s = Scenario::from_str(&late, "l.toml", &r2_dir(), "l").unwrap();
     assert!(
-        s.warnings.iter().any(|w| w.contains("after the run ends")),
+        s.warnings()
+            .iter()
+            .any(|w| w.contains("after the run ends")),
         "{:?}",
-        s.warnings
+        s.warnings()
     );
 }

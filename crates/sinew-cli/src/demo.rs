@@ -110,7 +110,8 @@ impl Subcommand for DemoArgs {
             let _ = writeln!(
                 md,
                 "\n## Scenario `{}`\n\n{}\n",
-                done.scenario.name, done.scenario.description
+                done.scenario.name(),
+                done.scenario.description()
             );
             let mut text = Vec::new();
             crate::simulate::print_summary(&mut text, &done.summary, Units::Si)?;

@@ -68,13 +68,17 @@ fn fault_report(runs: &[RunTrace]) -> anyhow::Result<Vec<String>> {
 pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Result<Simulated> {
     let scenario = Scenario::from_file(path)?;
     let mut runs = Vec::new();
-    for i in 0..scenario.runs.len() {
+    for i in 0..scenario.runs().len() {
         let bar = if progress {
             let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
             if let Ok(style) = ProgressStyle::with_template("{msg:24} [{bar:40}] {percent:>3}%") {
                 bar.set_style(style.progress_chars("=> "));
             }
-            bar.set_message(format!("{} / {}", scenario.name, scenario.runs[i].label));
+            bar.set_message(format!(
+                "{} / {}",
+                scenario.name(),
+                scenario.runs()[i].label
+            ));
             Some(bar)
         } else {
             None
@@ -85,7 +89,7 @@ pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Resu
             }
         };
         let trace = run(&scenario, i, &mut tick)
-            .with_context(|| format!("run `{}`", scenario.runs[i].label))?;
+            .with_context(|| format!("run `{}`", scenario.runs()[i].label))?;
         if let Some(bar) = bar {
             bar.finish_and_clear();
         }
@@ -93,11 +97,11 @@ pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Resu
     }
     let dir = out
         .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join(report::slug(&scenario.name)));
-    let files = report::write_outputs(&dir, &scenario.name, &runs)
+        .unwrap_or_else(|| Path::new("out").join(report::slug(scenario.name())));
+    let files = report::write_outputs(&dir, scenario.name(), &runs)
         .map_err(|e| anyhow::anyhow!("writing outputs: {e}"))?;
-    let summary = report::summary(&scenario.name, &runs);
-    let mut warnings = scenario.warnings.clone();
+    let summary = report::summary(scenario.name(), &runs);
+    let mut warnings = scenario.warnings().to_vec();
     warnings.extend(fault_report(&runs)?);
     Ok(Simulated {
         scenario,

@@ -417,37 +417,137 @@ pub struct RunScenario {
 #[derive(Debug, Clone)]
 pub struct Scenario {
     /// Scenario name (default: the file stem).
-    pub name: String,
+    pub(crate) name: String,
     /// Free text.
-    pub description: String,
+    pub(crate) description: String,
     /// The hand file, resolved relative to the scenario file.
-    pub hand_path: PathBuf,
+    pub(crate) hand_path: PathBuf,
     /// The loaded hand.
-    pub hand: Hand,
+    pub(crate) hand: Hand,
     /// Simulated time, s.
-    pub duration_s: f64,
+    pub(crate) duration_s: f64,
     /// Physics rate, Hz; `None`: 10 kHz, or 10 kHz × k with the smallest whole k that the
     /// fingers' derived step bounds accept.
-    pub physics_rate_hz: Option<f64>,
+    pub(crate) physics_rate_hz: Option<f64>,
     /// Controller rate, Hz (divides the physics rate).
-    pub control_rate_hz: f64,
+    pub(crate) control_rate_hz: f64,
     /// RNG seed for sensor noise.
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// Gravity in the hand's base frame, m/s².
-    pub gravity: [f64; 3],
+    pub(crate) gravity: [f64; 3],
     /// Sensor imperfections.
-    pub sensors: SensorSettings,
+    pub(crate) sensors: SensorSettings,
     /// Drive overrides.
-    pub drives: DriveSettings,
+    pub(crate) drives: DriveSettings,
     /// The simulated fingers.
-    pub fingers: Vec<FingerScenario>,
+    pub(crate) fingers: Vec<FingerScenario>,
     /// The runs, each simulated from the same initial state.
-    pub runs: Vec<RunScenario>,
+    pub(crate) runs: Vec<RunScenario>,
     /// External torques.
-    pub disturbances: Vec<Disturbance>,
+    pub(crate) disturbances: Vec<Disturbance>,
     /// What a person should know but that does not stop the run (a setpoint beyond its
     /// joint's limits, a signal that changes after the run ends), each naming its key.
-    pub warnings: Vec<String>,
+    pub(crate) warnings: Vec<String>,
+}
+
+impl Scenario {
+    /// Scenario name (default: the file stem).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Free text.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    /// The hand file, resolved relative to the scenario file.
+    pub fn hand_path(&self) -> &Path {
+        &self.hand_path
+    }
+
+    /// The loaded hand.
+    pub fn hand(&self) -> &Hand {
+        &self.hand
+    }
+
+    /// Simulated time, s.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// Physics rate, Hz; `None`: chosen from the fingers' step bounds (10 kHz · k).
+    pub fn physics_rate_hz(&self) -> Option<f64> {
+        self.physics_rate_hz
+    }
+
+    /// Controller rate, Hz.
+    pub fn control_rate_hz(&self) -> f64 {
+        self.control_rate_hz
+    }
+
+    /// RNG seed for sensor noise.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Gravity in the hand's root frame, m/s².
+    pub fn gravity(&self) -> [f64; 3] {
+        self.gravity
+    }
+
+    /// Sensor imperfections.
+    pub fn sensors(&self) -> SensorSettings {
+        self.sensors
+    }
+
+    /// Drive overrides.
+    pub fn drives(&self) -> DriveSettings {
+        self.drives
+    }
+
+    /// The simulated fingers.
+    pub fn fingers(&self) -> &[FingerScenario] {
+        &self.fingers
+    }
+
+    /// The runs, each simulated from the same initial state.
+    pub fn runs(&self) -> &[RunScenario] {
+        &self.runs
+    }
+
+    /// External torques.
+    pub fn disturbances(&self) -> &[Disturbance] {
+        &self.disturbances
+    }
+
+    /// Warnings for a person (setpoints beyond limits, signals after the end).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Changes the simulated time, s, with the checks the file's `duration_s` gets (at least
+    /// one control tick, a trace within [`MAX_TRACE_BYTES`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming `duration_s`.
+    pub fn set_duration(&mut self, duration_s: f64) -> Result<(), ScenarioError> {
+        let cx = Ctx {
+            path: "(set_duration)",
+            period: 1.0 / self.control_rate_hz,
+            gains: GainSource::TableI,
+            drive: sinew_sim::ActuatorParams::default(),
+        };
+        let d = cx.positive("duration_s", duration_s)?;
+        cx.trace_limits(d, self.control_rate_hz, self.fingers.len())?;
+        self.duration_s = d;
+        Ok(())
+    }
+
+    /// Keeps only the first `runs` runs (at least one).
+    pub fn truncate_runs(&mut self, runs: usize) {
+        self.runs.truncate(runs.max(1));
+    }
 }
 
 struct Ctx<'a> {
@@ -510,6 +610,40 @@ impl Ctx<'_> {
 }
 
 impl Ctx<'_> {
+    /// At least one control tick, and a trace within [`MAX_TRACE_BYTES`].
+    fn trace_limits(
+        &self,
+        duration_s: f64,
+        control_rate_hz: f64,
+        fingers: usize,
+    ) -> Result<(), ScenarioError> {
+        let ticks = (duration_s * control_rate_hz).round();
+        if !(ticks >= 1.0) {
+            return Err(self.err(
+                "duration_s",
+                format!(
+                    "gives no control tick at {control_rate_hz} Hz; make it at least one control period ({} s)",
+                    1.0 / control_rate_hz
+                ),
+            ));
+        }
+        let bytes =
+            ticks * fingers.max(1) as f64 * std::mem::size_of::<crate::run::Sample>() as f64;
+        if bytes > MAX_TRACE_BYTES as f64 {
+            return Err(self.err(
+                "duration_s",
+                format!(
+                    "a run of {} s at {} Hz would record {} GiB of samples; the limit is {} GiB (shorten the run or lower control_rate_hz)",
+                    short(duration_s),
+                    short(control_rate_hz),
+                    short(bytes / (1u64 << 30) as f64),
+                    MAX_TRACE_BYTES >> 30
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// The top-level timing keys: duration, rates, gravity.
     fn timing(
         &self,
@@ -532,16 +666,7 @@ impl Ctx<'_> {
             ));
         }
         // Limits checked before anything is allocated (docs/scenarios.md, "Limits").
-        let ticks = (duration_s * control_rate_hz).round();
-        if !(ticks >= 1.0) {
-            return Err(self.err(
-                "duration_s",
-                format!(
-                    "gives no control tick at {control_rate_hz} Hz; make it at least one control period ({} s)",
-                    1.0 / control_rate_hz
-                ),
-            ));
-        }
+        self.trace_limits(duration_s, control_rate_hz, raw.fingers.len())?;
         let substeps = (physics / control_rate_hz).round();
         if substeps > crate::closed_loop::MAX_SUBSTEPS as f64 {
             return Err(self.err(
@@ -550,20 +675,6 @@ impl Ctx<'_> {
                     "gives {} physics steps per control tick; at most {} are allowed",
                     short(substeps),
                     crate::closed_loop::MAX_SUBSTEPS
-                ),
-            ));
-        }
-        let fingers = raw.fingers.len().max(1) as f64;
-        let bytes = ticks * fingers * std::mem::size_of::<crate::run::Sample>() as f64;
-        if bytes > MAX_TRACE_BYTES as f64 {
-            return Err(self.err(
-                "duration_s",
-                format!(
-                    "a run of {} s at {} Hz would record {} GiB of samples; the limit is {} GiB (shorten the run or lower control_rate_hz)",
-                    short(duration_s),
-                    short(control_rate_hz),
-                    short(bytes / (1u64 << 30) as f64),
-                    MAX_TRACE_BYTES >> 30
                 ),
             ));
         }
