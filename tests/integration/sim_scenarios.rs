@@ -204,11 +204,20 @@ fn joint_space_control_removes_the_transient_coupling() {
     }
 }
 
+/// The step-response scenario's runs and summary, computed once for the tests below.
+fn step_response() -> &'static (Vec<RunTrace>, Value) {
+    static RUNS: std::sync::OnceLock<(Vec<RunTrace>, Value)> = std::sync::OnceLock::new();
+    RUNS.get_or_init(|| {
+        let s = scenario("step-response.toml");
+        let runs = run_all(&s);
+        let sum = summary(s.name(), &runs);
+        (runs, sum)
+    })
+}
+
 #[test]
 fn step_response_joint_space_is_decoupled() {
-    let s = scenario("step-response.toml");
-    let runs = run_all(&s);
-    let sum = summary(s.name(), &runs);
+    let (runs, sum) = step_response();
     let (ts, js) = (
         finger_of(&sum, "tendon_space"),
         finger_of(&sum, "joint_space"),
@@ -224,7 +233,7 @@ fn step_response_joint_space_is_decoupled() {
     }
     // Every run keeps its samples finite, reports no sensor fault, and the paper's two laws
     // keep their tendons taut.
-    for r in &runs {
+    for r in runs {
         let f = &r.fingers[0];
         assert!(
             f.samples
@@ -242,9 +251,7 @@ fn step_response_joint_space_is_decoupled() {
 /// the tendon-space law, on both steps, and its yaw barely moves.
 #[test]
 fn without_conduit_friction_joint_space_settles_the_proximal_joint_faster() {
-    let s = scenario("step-response.toml");
-    let runs = run_all(&s);
-    let sum = summary(s.name(), &runs);
+    let (_, sum) = step_response();
     let (ts, js) = (
         finger_of(&sum, "tendon_space_no_friction"),
         finger_of(&sum, "joint_space_no_friction"),
@@ -273,9 +280,7 @@ fn without_conduit_friction_joint_space_settles_the_proximal_joint_faster() {
 #[test]
 #[ignore = "Fig. 3's settling-time ordering is not reproduced with the integrating drive (docs/reproduction.md)"]
 fn step_response_joint_space_settles_faster() {
-    let s = scenario("step-response.toml");
-    let runs = run_all(&s);
-    let sum = summary(s.name(), &runs);
+    let (_, sum) = step_response();
     let (ts, js) = (
         finger_of(&sum, "tendon_space"),
         finger_of(&sum, "joint_space"),
