@@ -219,8 +219,8 @@ fn step_response() -> &'static (Vec<RunTrace>, Value) {
 fn step_response_joint_space_is_decoupled() {
     let (runs, sum) = step_response();
     let (ts, js) = (
-        finger_of(&sum, "tendon_space"),
-        finger_of(&sum, "joint_space"),
+        finger_of(sum, "tendon_space"),
+        finger_of(sum, "joint_space"),
     );
     // The yaw joint does not move under the joint-space law as much as under the tendon-space law.
     for t in [0.5, 4.5] {
@@ -253,8 +253,8 @@ fn step_response_joint_space_is_decoupled() {
 fn without_conduit_friction_joint_space_settles_the_proximal_joint_faster() {
     let (_, sum) = step_response();
     let (ts, js) = (
-        finger_of(&sum, "tendon_space_no_friction"),
-        finger_of(&sum, "joint_space_no_friction"),
+        finger_of(sum, "tendon_space_no_friction"),
+        finger_of(sum, "joint_space_no_friction"),
     );
     for t in [0.5, 4.5] {
         let a = joint_figure(ts, t, "index_proximal", "settling_time_s").unwrap();
@@ -282,8 +282,8 @@ fn without_conduit_friction_joint_space_settles_the_proximal_joint_faster() {
 fn step_response_joint_space_settles_faster() {
     let (_, sum) = step_response();
     let (ts, js) = (
-        finger_of(&sum, "tendon_space"),
-        finger_of(&sum, "joint_space"),
+        finger_of(sum, "tendon_space"),
+        finger_of(sum, "joint_space"),
     );
     for joint in ["index_proximal", "index_medial"] {
         let a = joint_figure(ts, 0.5, joint, "settling_time_s").unwrap();
