@@ -171,7 +171,19 @@ fn register_font() {
 type PlotResult = Result<(), String>;
 
 /// One plotted line: label, points (t, value), dashed.
-type Line = (String, Vec<(f64, f64)>, bool);
+/// How a line is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pen {
+    /// Solid, in the next colour of the palette.
+    Solid,
+    /// Dashed, in the colour of the `i`-th solid line of the panel (a setpoint beside its
+    /// signal).
+    Dashed(usize),
+    /// A reference line (bounds, a shared setpoint): dark, dashed, drawn over the data.
+    Reference,
+}
+
+type Line = (String, Vec<(f64, f64)>, Pen);
 
 fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -193,15 +205,18 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(90, 90, 90),
 ];
 
-/// One panel of lines `(label, points, dashed)` with a title and axis labels.
+/// One panel of lines `(label, points, pen)` with a title and axis labels; `y_range` fixes
+/// the vertical range (else it fits the data).
 fn panel(
     area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
     title: &str,
     y_label: &str,
     t_max: f64,
     lines: &[Line],
+    y_range: Option<(f64, f64)>,
 ) -> PlotResult {
-    let (lo, hi) = range_of(lines.iter().flat_map(|(_, p, _)| p.iter().map(|x| x.1)));
+    let (lo, hi) = y_range
+        .unwrap_or_else(|| range_of(lines.iter().flat_map(|(_, p, _)| p.iter().map(|x| x.1))));
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 18))
         .margin(8)
@@ -216,16 +231,41 @@ fn panel(
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| e.to_string())?;
-    for (i, (label, points, dashed)) in lines.iter().enumerate() {
-        let color = COLORS[i % COLORS.len()];
+    // Data first, reference lines last so that they stay visible over the data.
+    let order = lines
+        .iter()
+        .filter(|l| l.2 != Pen::Reference)
+        .chain(lines.iter().filter(|l| l.2 == Pen::Reference));
+    let mut solid = 0;
+    for (label, points, pen) in order {
+        let (color, width, dashed) = match *pen {
+            Pen::Solid => {
+                solid += 1;
+                (COLORS[(solid - 1) % COLORS.len()], 2, false)
+            }
+            Pen::Dashed(i) => (COLORS[i % COLORS.len()], 2, true),
+            Pen::Reference => (RGBColor(30, 30, 30), 2, true),
+        };
         let style = ShapeStyle {
             color: color.to_rgba(),
             filled: false,
-            stroke_width: if *dashed { 1 } else { 2 },
+            stroke_width: width,
         };
-        let series = if *dashed {
-            // Dashed by thinning: draw every other short segment.
-            let segments: Vec<Vec<(f64, f64)>> = points
+        let series = if dashed {
+            // Dashed by thinning: draw every other short segment (a two-point line is
+            // resampled first so that it has segments to thin).
+            let dense: Vec<(f64, f64)> = if points.len() == 2 {
+                let ((t0, y0), (t1, y1)) = (points[0], points[1]);
+                (0..=400)
+                    .map(|i| {
+                        let a = f64::from(i) / 400.0;
+                        (t0 + a * (t1 - t0), y0 + a * (y1 - y0))
+                    })
+                    .collect()
+            } else {
+                points.clone()
+            };
+            let segments: Vec<Vec<(f64, f64)>> = dense
                 .chunks(8)
                 .enumerate()
                 .filter(|(k, _)| k % 2 == 0)
@@ -277,7 +317,7 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
         angle_lines.push((
             format!("q {}", trace.joints[j]),
             s.iter().map(|x| (x.t, x.q[j] * deg)).collect(),
-            false,
+            Pen::Solid,
         ));
     }
     if trace.mode == Mode::Stiffness {
@@ -285,37 +325,44 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
             angle_lines.push((
                 format!("q_d {}", trace.joints[j]),
                 s.iter().map(|x| (x.t, x.q_d[j] * deg)).collect(),
-                true,
+                Pen::Dashed(j),
             ));
         }
     }
-    panel(&areas[0], "joint angles", "deg", t_max, &angle_lines)?;
+    panel(&areas[0], "joint angles", "deg", t_max, &angle_lines, None)?;
     let mut tension_lines: Vec<Line> = (0..m)
         .map(|k| {
             (
                 format!("f {}", trace.tendons[k]),
                 s.iter().map(|x| (x.t, x.f[k])).collect(),
-                false,
+                Pen::Solid,
             )
         })
         .collect();
     tension_lines.push((
         "f_min".into(),
         vec![(0.0, trace.f_min), (t_max, trace.f_min)],
-        true,
+        Pen::Reference,
     ));
     tension_lines.push((
         "f_max".into(),
         vec![(0.0, trace.f_max), (t_max, trace.f_max)],
-        true,
+        Pen::Reference,
     ));
-    panel(&areas[1], "tensions (sensed)", "N", t_max, &tension_lines)?;
+    panel(
+        &areas[1],
+        "tensions (sensed)",
+        "N",
+        t_max,
+        &tension_lines,
+        None,
+    )?;
     let mut torque_lines: Vec<Line> = (0..n)
         .map(|j| {
             (
                 format!("τ {}", trace.joints[j]),
                 s.iter().map(|x| (x.t, x.tau[j])).collect(),
-                false,
+                Pen::Solid,
             )
         })
         .collect();
@@ -325,7 +372,7 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
                 torque_lines.push((
                     format!("τ_ref {}", trace.joints[j]),
                     s.iter().map(|x| (x.t, x.tau_ref[j])).collect(),
-                    true,
+                    Pen::Dashed(j),
                 ));
             }
         }
@@ -336,6 +383,7 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
         "N·m",
         t_max,
         &torque_lines,
+        None,
     )?;
     panel(
         &areas[3],
@@ -345,8 +393,10 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
         &[(
             "α".into(),
             s.iter().map(|x| (x.t, x.alpha)).collect(),
-            false,
+            Pen::Solid,
         )],
+        // α ∈ (0, 1]: a fixed range, so that a constant α = 1 is a line, not eleven "1.0"s.
+        Some((0.0, 1.05)),
     )?;
     root.present().map_err(|e| e.to_string())?;
     Ok(())
@@ -376,7 +426,7 @@ pub fn plot_comparison(path: &Path, title: &str, runs: &[RunTrace], finger: usiz
                 (
                     r.label.clone(),
                     f.samples.iter().map(|x| (x.t, x.q[j] * deg)).collect(),
-                    false,
+                    Pen::Solid,
                 )
             })
             .collect();
@@ -388,7 +438,7 @@ pub fn plot_comparison(path: &Path, title: &str, runs: &[RunTrace], finger: usiz
                     .iter()
                     .map(|x| (x.t, x.q_d[j] * deg))
                     .collect(),
-                true,
+                Pen::Reference,
             ));
         }
         panel(
@@ -397,6 +447,7 @@ pub fn plot_comparison(path: &Path, title: &str, runs: &[RunTrace], finger: usiz
             "deg",
             t_max,
             &lines,
+            None,
         )?;
     }
     root.present().map_err(|e| e.to_string())?;
