@@ -614,3 +614,37 @@ fn a_run_that_only_faulted_is_an_error_and_some_faults_warn() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Issue "What a person reads": `check --json` on an invalid hand printed nothing on stdout;
+/// `simulate --units imperial` printed SI values under an SI label.
+#[test]
+fn check_json_reports_problems_and_simulate_refuses_units_it_ignores() {
+    let bad = std::env::temp_dir().join(format!("sinew-bad-{}.urdf", std::process::id()));
+    let text = std::fs::read_to_string(hands_dir().join("examples/planar_2dof.urdf"))
+        .unwrap()
+        .replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 0"/>"#);
+    std::fs::write(&bad, text).unwrap();
+    let o = sinew(&["check", bad.to_str().unwrap(), "--json"]);
+    assert_eq!(o.code, 1);
+    let v: Value = serde_json::from_str(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", o.stdout));
+    assert_eq!(v["valid"], false);
+    let problems = v["problems"].as_array().unwrap();
+    assert_eq!(problems.len(), 2, "{v}");
+    for p in problems {
+        assert!(p["line"].as_u64().unwrap() > 0 && p["column"].as_u64().unwrap() > 0);
+        assert!(p["message"].as_str().unwrap().contains("axis"));
+    }
+    std::fs::remove_file(&bad).ok();
+    let ok = sinew(&["check", &r2(), "--json"]);
+    assert_eq!(json(&ok)["valid"], true);
+
+    let scenario = hands_dir().join("robonaut2/scenarios/coupling.toml");
+    let o = sinew(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--units",
+        "imperial",
+    ]);
+    assert_ne!(o.code, 0);
+    assert!(o.stderr.contains("--units imperial"), "{}", o.stderr);
+}

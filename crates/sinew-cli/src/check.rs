@@ -4,7 +4,7 @@
 use std::io::Write;
 
 use serde_json::{Value, json};
-use sinew_urdf::{Finger, Hand};
+use sinew_urdf::{Finger, Hand, HandError};
 
 use crate::{Context, Subcommand, Units, load_hand};
 
@@ -17,7 +17,17 @@ pub struct CheckArgs {
 
 impl Subcommand for CheckArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
-        let hand = load_hand(&self.hand)?;
+        let hand = match load_hand(&self.hand) {
+            Ok(hand) => hand,
+            Err(e) => {
+                // With --json the problems go to stdout as JSON too (the exit stays non-zero).
+                if ctx.json {
+                    let v = problems_json(&self.hand, e.downcast_ref::<HandError>());
+                    writeln!(ctx.out, "{}", serde_json::to_string_pretty(&v)?)?;
+                }
+                return Err(e);
+            }
+        };
         if ctx.json {
             let v = report_json(&hand, ctx.units);
             writeln!(ctx.out, "{}", serde_json::to_string_pretty(&v)?)?;
@@ -26,6 +36,31 @@ impl Subcommand for CheckArgs {
         }
         Ok(())
     }
+}
+
+/// `{"hand_file", "valid": false, "problems": [{"file", "line", "column", "message"}]}` for a
+/// hand file that did not load (line and column null when the file could not be read).
+pub fn problems_json(path: &str, error: Option<&HandError>) -> Value {
+    let problems: Vec<Value> = match error {
+        Some(HandError::Invalid { problems }) => problems
+            .iter()
+            .map(|p| {
+                json!({
+                    "file": p.location.file,
+                    "line": p.location.line,
+                    "column": p.location.column,
+                    "message": p.problem.to_string(),
+                })
+            })
+            .collect(),
+        other => vec![json!({
+            "file": path,
+            "line": Value::Null,
+            "column": Value::Null,
+            "message": other.map_or_else(|| "cannot load the hand file".to_string(), ToString::to_string),
+        })],
+    };
+    json!({ "hand_file": path, "valid": false, "problems": problems })
 }
 
 /// The figures `check` reports for one finger, in display units.
@@ -102,7 +137,7 @@ pub fn report_json(hand: &Hand, units: Units) -> Value {
             })
         })
         .collect();
-    json!({ "hand": hand.name(), "units": units.name(), "fingers": fingers })
+    json!({ "hand": hand.name(), "valid": true, "units": units.name(), "fingers": fingers })
 }
 
 fn write_matrix(out: &mut dyn Write, rows: &[Vec<f64>], labels: &[String]) -> std::io::Result<()> {
@@ -156,9 +191,10 @@ fn write_text(out: &mut dyn Write, hand: &Hand, path: &str, units: Units) -> std
         write_matrix(out, std::slice::from_ref(&fig.a), &["a".to_owned()])?;
         writeln!(
             out,
-            "  balanced (eq. 11): {} (imbalance max a / min a = {:.6})",
+            "  balanced (eq. 11): {} (imbalance max a / min a − 1 = {:.3e}; balanced means ≤ {:e})",
             if fig.balanced { "yes" } else { "no" },
-            fig.imbalance
+            fig.imbalance - 1.0,
+            sinew_core::tendon_map::BALANCE_TOLERANCE
         )?;
         writeln!(out, "  condition number of R: {:.6}", fig.condition_number)?;
         writeln!(

@@ -194,6 +194,12 @@ pub fn print_summary(
 
 impl Subcommand for SimulateArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
+        if ctx.units != Units::Si {
+            anyhow::bail!(
+                "--units {} does not apply to `simulate`: its summary, CSV files and plots are in SI (s, rad, N, N·m, m; angles plotted in degrees); drop --units",
+                ctx.units.name()
+            );
+        }
         let done = simulate(Path::new(&self.scenario), self.out.as_deref(), ctx.progress)?;
         for w in &done.warnings {
             writeln!(ctx.err, "warning: {w}")?;
