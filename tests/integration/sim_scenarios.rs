@@ -542,3 +542,43 @@ fn setpoints_beyond_limits_or_after_the_end_warn() {
         s.warnings()
     );
 }
+
+/// Issue "What a person reads": a ramp became one `steps` entry per tick, and a joint that
+/// never got near its setpoint was reported as settled.
+#[test]
+fn ramps_are_one_segment_and_unreached_setpoints_say_so() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../hands/examples");
+    let text = r#"
+hand = "planar_2dof.urdf"
+duration_s = 1.5
+gain_defaults = "derived"
+[[fingers]]
+name = "finger"
+mode = "stiffness"
+  [[fingers.setpoints]]
+  joint = "joint1"
+  ramp = { start_s = 0.2, end_s = 1.0, from = 0.0, to = 0.6 }
+  [[fingers.setpoints]]
+  joint = "joint2"
+  steps = [[0.1, 3.0]]
+[[runs]]
+controller = "joint_space"
+"#;
+    let s = Scenario::from_str(text, "ramp.toml", &dir, "ramp").unwrap();
+    // joint2's setpoint is beyond its 1.6 rad limit: a warning, and the joint stops short.
+    assert!(s.warnings().iter().any(|w| w.contains("joint2")));
+    let runs = run_all(&s);
+    let sum = summary(s.name(), &runs);
+    let f = &sum["runs"][0]["fingers"][0];
+    assert_eq!(f["steps"].as_array().unwrap().len(), 2, "{}", f["steps"]);
+    let ramps = f["ramps"].as_array().unwrap();
+    assert_eq!(ramps.len(), 1);
+    let j1 = &ramps[0]["joints"][0];
+    let lag = j1["lag_s"].as_f64().unwrap();
+    // Behind, and by less than the ramp lasts (joint2 pressing on its limit scales α down).
+    assert!(lag > 0.0 && lag < 0.8, "lag {lag}");
+    assert!(j1["rms_error_rad"].as_f64().unwrap() <= j1["peak_error_rad"].as_f64().unwrap());
+    let j2 = &f["steps"][1]["joints"][1];
+    assert_eq!(j2["reached_setpoint"], false, "{j2}");
+    assert!(j2["steady_state_error_rad"].as_f64().unwrap() > 1.0);
+}

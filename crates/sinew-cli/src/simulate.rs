@@ -174,6 +174,13 @@ pub fn print_summary(
                             j["name"].as_str().unwrap_or("?"),
                             fmt_opt(&j["peak_deviation_rad"], 1.0)
                         )?;
+                    } else if j["reached_setpoint"] == false {
+                        writeln!(
+                            out,
+                            "      {:<18} did not reach its setpoint: {} rad short at the end of the segment",
+                            j["name"].as_str().unwrap_or("?"),
+                            fmt_opt(&j["steady_state_error_rad"], 1.0),
+                        )?;
                     } else {
                         writeln!(
                             out,
@@ -185,6 +192,24 @@ pub fn print_summary(
                             fmt_opt(&j["steady_state_error_rad"], 1.0),
                         )?;
                     }
+                }
+            }
+            for r in f["ramps"].as_array().into_iter().flatten() {
+                writeln!(
+                    out,
+                    "    ramp from t = {} s to {} s",
+                    fmt_opt(&r["t_start_s"], 1.0),
+                    fmt_opt(&r["t_end_s"], 1.0)
+                )?;
+                for j in r["joints"].as_array().into_iter().flatten() {
+                    writeln!(
+                        out,
+                        "      {:<18} tracking error RMS {} rad, peak {} rad, lag {} s",
+                        j["name"].as_str().unwrap_or("?"),
+                        fmt_opt(&j["rms_error_rad"], 1.0),
+                        fmt_opt(&j["peak_error_rad"], 1.0),
+                        fmt_opt(&j["lag_s"], 1.0),
+                    )?;
                 }
             }
         }

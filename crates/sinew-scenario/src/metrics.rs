@@ -186,20 +186,114 @@ pub fn joint_step_metrics(
     }
 }
 
-/// Indices where any component of the setpoint changes by more than `min_step` from the
-/// previous sample: the starts of the step segments (index 0 is always a start).
-pub fn step_starts(setpoints: &[Vec<f64>], min_step: f64) -> Vec<usize> {
-    let mut starts = vec![0];
-    for i in 1..setpoints.len() {
-        let changed = setpoints[i]
-            .iter()
-            .zip(&setpoints[i - 1])
-            .any(|(a, b)| (a - b).abs() > min_step);
-        if changed {
-            starts.push(i);
+/// A joint counts as having reached its setpoint when its steady-state error is at most this
+/// fraction of the step (10 %).
+pub const REACH_BAND: f64 = 0.1;
+
+/// The segments of a setpoint signal: where it jumps (a step) and where it moves on
+/// consecutive samples (a ramp or a triangle's flank).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Segments {
+    /// Indices of the step segments' first samples (0 always: the start of the run).
+    pub steps: Vec<usize>,
+    /// Index ranges `[start, end)` over which the setpoint moves sample after sample.
+    pub ramps: Vec<(usize, usize)>,
+}
+
+impl Segments {
+    /// Every boundary (step starts, ramp starts and ends), sorted.
+    pub fn boundaries(&self) -> Vec<usize> {
+        let mut b: Vec<usize> = self.steps.clone();
+        for &(a, e) in &self.ramps {
+            b.push(a);
+            b.push(e);
+        }
+        b.sort_unstable();
+        b.dedup();
+        b
+    }
+}
+
+/// Splits a setpoint signal (one vector per sample) into step and ramp segments: a change of
+/// more than `min_step` on one sample alone is a step; changes on consecutive samples are a
+/// ramp.
+pub fn segments(setpoints: &[Vec<f64>], min_step: f64) -> Segments {
+    let n = setpoints.len();
+    let changed: Vec<bool> = (0..n)
+        .map(|i| {
+            i > 0
+                && setpoints[i]
+                    .iter()
+                    .zip(&setpoints[i - 1])
+                    .any(|(a, b)| (a - b).abs() > min_step)
+        })
+        .collect();
+    let mut out = Segments {
+        steps: if n > 0 { vec![0] } else { Vec::new() },
+        ramps: Vec::new(),
+    };
+    let mut i = 1;
+    while i < n {
+        if !changed[i] {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < n && changed[i] {
+            i += 1;
+        }
+        if i - start == 1 {
+            out.steps.push(start);
+        } else {
+            // The ramp moves from the sample before its first change to its last change.
+            out.ramps.push((start - 1, i));
         }
     }
-    starts
+    out
+}
+
+/// Indices of the step segments' starts ([`segments`]; index 0 is always a start).
+pub fn step_starts(setpoints: &[Vec<f64>], min_step: f64) -> Vec<usize> {
+    segments(setpoints, min_step).steps
+}
+
+/// How one joint tracked a moving setpoint over one ramp segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RampMetrics {
+    /// RMS of q_d − q, rad.
+    pub rms_error_rad: f64,
+    /// Largest |q_d − q|, rad.
+    pub peak_error_rad: f64,
+    /// The mean error divided by the mean setpoint rate: how far behind in time the joint
+    /// follows, s (`None` where the setpoint of this joint does not move).
+    pub lag_s: Option<f64>,
+}
+
+/// [`RampMetrics`] of samples `t`, `q`, `q_d` of one joint over one ramp segment.
+pub fn ramp_metrics(t: &[f64], q: &[f64], q_d: &[f64]) -> RampMetrics {
+    let k = t.len().min(q.len()).min(q_d.len());
+    if k == 0 {
+        return RampMetrics {
+            rms_error_rad: 0.0,
+            peak_error_rad: 0.0,
+            lag_s: None,
+        };
+    }
+    let e: Vec<f64> = (0..k).map(|i| q_d[i] - q[i]).collect();
+    let rms = (e.iter().map(|x| x * x).sum::<f64>() / k as f64).sqrt();
+    let peak = e.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let span = t[k - 1] - t[0];
+    let rate = if span > 0.0 {
+        (q_d[k - 1] - q_d[0]) / span
+    } else {
+        0.0
+    };
+    let mean_e = e.iter().sum::<f64>() / k as f64;
+    RampMetrics {
+        rms_error_rad: rms,
+        peak_error_rad: peak,
+        lag_s: (rate.abs() > 1e-12).then(|| mean_e / rate),
+    }
 }
 
 /// The first sample at which α < 1 (scaling began), with the torque reference component of
@@ -282,6 +376,33 @@ mod tests {
         assert_eq!(fig.in_bounds_fraction, Some(0.25));
         let none = tension_figures(&t[..1], f.iter().map(|x| &x[..]), 10.0, 100.0);
         assert_eq!(none.in_bounds_fraction, None);
+    }
+
+    #[test]
+    fn ramps_are_one_segment_and_steps_their_own() {
+        // 0 … 0, a step to 1 at i = 3, a ramp 1 → 2 over i = 6..=10, then constant.
+        let sp: Vec<Vec<f64>> = (0..15)
+            .map(|i| {
+                let v = match i {
+                    0..=2 => 0.0,
+                    3..=5 => 1.0,
+                    6..=10 => 1.0 + 0.2 * f64::from(i - 5),
+                    _ => 2.0,
+                };
+                vec![v]
+            })
+            .collect();
+        let seg = segments(&sp, 1e-9);
+        assert_eq!(seg.steps, vec![0, 3]);
+        assert_eq!(seg.ramps, vec![(5, 11)]);
+        assert_eq!(seg.boundaries(), vec![0, 3, 5, 11]);
+        // A joint following the ramp 0.1 s late: lag 0.1 s, constant error 0.1 rad/s · 0.1 s.
+        let t: Vec<f64> = (0..11).map(|i| f64::from(i) * 0.1).collect();
+        let q_d: Vec<f64> = t.iter().map(|t| 0.1 * t).collect();
+        let q: Vec<f64> = t.iter().map(|t| 0.1 * (t - 0.1)).collect();
+        let r = ramp_metrics(&t, &q, &q_d);
+        assert!((r.lag_s.unwrap() - 0.1).abs() < 1e-9);
+        assert!((r.rms_error_rad - 0.01).abs() < 1e-9 && (r.peak_error_rad - 0.01).abs() < 1e-9);
     }
 
     #[test]

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use serde_json::{Value, json};
 
-use crate::metrics::{joint_step_metrics, scaling_onset, step_starts, tension_figures};
+use crate::metrics::{
+    REACH_BAND, joint_step_metrics, ramp_metrics, scaling_onset, segments, tension_figures,
+};
 use crate::run::{FingerTrace, RunTrace};
 use crate::scenario::Mode;
 
@@ -24,22 +26,26 @@ pub fn finger_summary(trace: &FingerTrace) -> Value {
     let m = trace.tendons.len();
     let t: Vec<f64> = s.iter().map(|x| x.t).collect();
     let q_d: Vec<Vec<f64>> = s.iter().map(|x| x.q_d[..n].to_vec()).collect();
-    let starts = if s.is_empty() {
-        Vec::new()
-    } else {
-        step_starts(&q_d, MIN_STEP)
-    };
+    let seg = segments(&q_d, MIN_STEP);
+    let bounds = seg.boundaries();
+    let next_boundary = |i: usize| bounds.iter().copied().find(|&b| b > i).unwrap_or(s.len());
     let mut steps = Vec::new();
-    for (si, &start) in starts.iter().enumerate() {
-        let end = starts.get(si + 1).copied().unwrap_or(s.len());
+    for &start in &seg.steps {
+        let end = next_boundary(start);
         let mut joints = Vec::new();
         for j in 0..n {
             let q: Vec<f64> = s[start..end].iter().map(|x| x.q[j]).collect();
             let to = s[start].q_d[j];
             let from = if start == 0 { to } else { s[start - 1].q_d[j] };
             let mm = joint_step_metrics(&t[start..end], &q, from, to, MIN_STEP);
+            // Reached: steady-state error within REACH_BAND of the step (joints that moved).
+            let reached = match (mm.peak_deviation_rad, mm.steady_state_error_rad) {
+                (None, Some(e)) => Some(e <= REACH_BAND * (to - from).abs()),
+                _ => None,
+            };
             joints.push(json!({
                 "name": trace.joints[j],
+                "reached_setpoint": reached,
                 "settling_time_s": opt(mm.settling_time_s),
                 "overshoot": opt(mm.overshoot),
                 "rise_time_s": opt(mm.rise_time_s),
@@ -48,6 +54,27 @@ pub fn finger_summary(trace: &FingerTrace) -> Value {
             }));
         }
         steps.push(json!({ "t_start_s": t[start], "joints": joints }));
+    }
+    let mut ramps = Vec::new();
+    for &(start, end) in &seg.ramps {
+        let joints: Vec<Value> = (0..n)
+            .map(|j| {
+                let q: Vec<f64> = s[start..end].iter().map(|x| x.q[j]).collect();
+                let qd: Vec<f64> = s[start..end].iter().map(|x| x.q_d[j]).collect();
+                let r = ramp_metrics(&t[start..end], &q, &qd);
+                json!({
+                    "name": trace.joints[j],
+                    "rms_error_rad": r.rms_error_rad,
+                    "peak_error_rad": r.peak_error_rad,
+                    "lag_s": opt(r.lag_s),
+                })
+            })
+            .collect();
+        ramps.push(json!({
+            "t_start_s": t[start],
+            "t_end_s": t[end - 1],
+            "joints": joints,
+        }));
     }
     let (mut f_lo, mut f_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for x in s {
@@ -89,6 +116,7 @@ pub fn finger_summary(trace: &FingerTrace) -> Value {
     json!({
         "name": trace.name,
         "steps": steps,
+        "ramps": ramps,
         "tension_min_n": if f_lo.is_finite() { json!(f_lo) } else { Value::Null },
         "tension_max_n": if f_hi.is_finite() { json!(f_hi) } else { Value::Null },
         "f_min_n": trace.f_min,
