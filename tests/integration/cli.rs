@@ -648,3 +648,39 @@ fn check_json_reports_problems_and_simulate_refuses_units_it_ignores() {
     assert_ne!(o.code, 0);
     assert!(o.stderr.contains("--units imperial"), "{}", o.stderr);
 }
+
+/// Issue "What a person reads": `sinew demo` printed only where it wrote the report. It now
+/// prints each headline figure beside the paper's, and the report has paper-vs-measured
+/// tables in the paper's units with the plots embedded.
+#[test]
+fn demo_prints_the_headline_figures_beside_the_papers() {
+    let out = std::env::temp_dir().join(format!("sinew-demo-{}", std::process::id()));
+    let o = sinew(&[
+        "demo",
+        "--hands",
+        hands_dir().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    for needle in [
+        "Sec. II-D, first scaled solution",
+        "(paper: < 2 %, 41.1 / 1.2 lb)",
+        "Fig. 3, proximal settling",
+        "(paper: 2.2, 1.7)",
+        "Fig. 4: scaling begins at 2.240 in·lb (paper: about 2.3)",
+    ] {
+        assert!(
+            o.stdout.contains(needle),
+            "missing `{needle}` in:\n{}",
+            o.stdout
+        );
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| Fig. 4 figure | paper | sinew |"));
+    assert!(report.contains("| proximal peak deviation (deg) |"));
+    assert!(report.contains(
+        "![torque-ramp-joint_space-index.png](torque-ramp/torque-ramp-joint_space-index.png)"
+    ));
+    std::fs::remove_dir_all(&out).ok();
+}

@@ -102,6 +102,28 @@ impl Subcommand for DemoArgs {
         }
         md.push_str("\nThe paper reports, for the first scaled solution, < 2 % of points out of bounds with extremes 41.1 / 1.2 lb, and with one iteration 0 % with 40.2 / 2.0 lb.\n");
 
+        let first = &sweep["methods"]["paper_first"];
+        let capped = &sweep["methods"]["paper_capped"];
+        let pct = |m: &Value| {
+            m["out_of_bounds_fraction"]
+                .as_f64()
+                .map_or_else(|| "—".into(), |x| format!("{:.2} %", 100.0 * x))
+        };
+        let mut headline = vec![
+            format!(
+                "Sec. II-D, first scaled solution: {} out of bounds, extremes {} / {} lb (paper: < 2 %, 41.1 / 1.2 lb)",
+                pct(first),
+                figure(first, "max_tension"),
+                figure(first, "min_tension")
+            ),
+            format!(
+                "Sec. II-D, capped at one iteration: {} out of bounds, extremes {} / {} lb (paper: 0 %, 40.2 / 2.0 lb)",
+                pct(capped),
+                figure(capped, "max_tension"),
+                figure(capped, "min_tension")
+            ),
+        ];
+
         for file in SCENARIOS {
             let path = r2.join("scenarios").join(file);
             let stem = file.trim_end_matches(".toml");
@@ -113,21 +135,21 @@ impl Subcommand for DemoArgs {
                 done.scenario.name(),
                 done.scenario.description()
             );
-            let mut text = Vec::new();
-            crate::simulate::print_summary(&mut text, &done.summary, Units::Si)?;
-            md.push_str("```text\n");
-            md.push_str(&String::from_utf8_lossy(&text));
-            md.push_str("```\n\n");
+            let (table, lines) = paper_table(stem, &done.summary);
+            md.push_str(&table);
+            headline.extend(lines);
+            md.push_str("\nEvery figure of every run, in SI, is in ");
+            let _ = writeln!(md, "`{stem}/{stem}-summary.json`.\n");
             for f in &done.files {
-                if f.extension().is_some_and(|e| e == "png") {
-                    if let Some(name) = f.file_name() {
-                        let _ = writeln!(
-                            md,
-                            "![{}]({stem}/{})\n",
-                            name.to_string_lossy(),
-                            name.to_string_lossy()
-                        );
-                    }
+                if f.extension().is_some_and(|e| e == "png")
+                    && let Some(name) = f.file_name()
+                {
+                    let _ = writeln!(
+                        md,
+                        "![{}]({stem}/{})\n",
+                        name.to_string_lossy(),
+                        name.to_string_lossy()
+                    );
                 }
             }
         }
@@ -140,8 +162,169 @@ impl Subcommand for DemoArgs {
                 serde_json::json!({ "report": report.display().to_string(), "sweep": sweep })
             )?;
         } else {
+            for line in &headline {
+                writeln!(ctx.out, "{line}")?;
+            }
             writeln!(ctx.out, "wrote {}", report.display())?;
         }
         Ok(())
     }
+}
+
+/// The finger summary of the run labelled `label`.
+fn run_finger<'a>(summary: &'a Value, label: &str) -> &'a Value {
+    summary["runs"]
+        .as_array()
+        .and_then(|runs| runs.iter().find(|r| r["label"] == label))
+        .map_or(&Value::Null, |r| &r["fingers"][0])
+}
+
+/// `key` of joint `joint` in the step segment starting at `t` (s).
+fn step_figure(finger: &Value, t: f64, joint: &str, key: &str) -> Option<f64> {
+    finger["steps"]
+        .as_array()?
+        .iter()
+        .find(|s| (s["t_start_s"].as_f64().unwrap_or(-1.0) - t).abs() < 1e-6)?["joints"]
+        .as_array()?
+        .iter()
+        .find(|j| j["name"] == joint)?[key]
+        .as_f64()
+}
+
+fn show(v: Option<f64>, scale: f64, digits: usize) -> String {
+    v.map_or_else(|| "—".into(), |x| format!("{:.*}", digits, x * scale))
+}
+
+/// The scenario's section of the report: the paper's figures beside the measured ones, in the
+/// paper's units (s, degrees, lb, in·lb), and the headline lines for stdout.
+fn paper_table(stem: &str, summary: &Value) -> (String, Vec<String>) {
+    const DEG: f64 = 180.0 / std::f64::consts::PI;
+    let lb = 1.0 / sinew_core::units::NEWTONS_PER_LBF;
+    let inlb = 1.0 / sinew_core::units::NEWTON_METRES_PER_INCH_LBF;
+    let mut md = String::new();
+    let mut lines = Vec::new();
+    match stem {
+        "step-response" => {
+            let (ts, js) = (
+                run_finger(summary, "tendon_space"),
+                run_finger(summary, "joint_space"),
+            );
+            let (tsf, jsf) = (
+                run_finger(summary, "tendon_space_no_friction"),
+                run_finger(summary, "joint_space_no_friction"),
+            );
+            md.push_str("| Fig. 3 figure | paper, tendon-space | paper, joint-space | sinew, tendon-space | sinew, joint-space | frictionless conduits: tendon-space / joint-space |\n|---|---|---|---|---|---|\n");
+            for (what, joint, paper) in [
+                (
+                    "medial settling, step up (s)",
+                    "index_medial",
+                    ("1.3", "0.97"),
+                ),
+                (
+                    "proximal settling, step up (s)",
+                    "index_proximal",
+                    ("2.2", "1.7"),
+                ),
+            ] {
+                let f = |v: &Value| show(step_figure(v, 0.5, joint, "settling_time_s"), 1.0, 3);
+                let _ = writeln!(
+                    md,
+                    "| {what} | {} | {} | {} | {} | {} / {} |",
+                    paper.0,
+                    paper.1,
+                    f(ts),
+                    f(js),
+                    f(tsf),
+                    f(jsf)
+                );
+                lines.push(format!(
+                    "Fig. 3, {what}: tendon-space {}, joint-space {} (paper: {}, {}); without conduit friction {}, {}",
+                    f(ts),
+                    f(js),
+                    paper.0,
+                    paper.1,
+                    f(tsf),
+                    f(jsf)
+                ));
+            }
+            let yaw = |v: &Value| {
+                show(
+                    step_figure(v, 0.5, "index_yaw", "peak_deviation_rad"),
+                    DEG,
+                    2,
+                )
+            };
+            let _ = writeln!(
+                md,
+                "| yaw peak deviation, step up (deg) | visible coupling | none | {} | {} | {} / {} |",
+                yaw(ts),
+                yaw(js),
+                yaw(tsf),
+                yaw(jsf)
+            );
+            lines.push(format!(
+                "Fig. 3, yaw coupling (peak deviation): tendon-space {} deg, joint-space {} deg (paper: coupled vs decoupled)",
+                yaw(ts),
+                yaw(js)
+            ));
+        }
+        "coupling" => {
+            let (ts, js) = (
+                run_finger(summary, "tendon_space"),
+                run_finger(summary, "joint_space"),
+            );
+            md.push_str("| proximal peak deviation (deg) | paper | tendon-space | joint-space |\n|---|---|---|---|\n");
+            for (what, t) in [("medial step up", 0.5), ("medial step down", 3.5)] {
+                let f = |v: &Value| {
+                    show(
+                        step_figure(v, t, "index_proximal", "peak_deviation_rad"),
+                        DEG,
+                        2,
+                    )
+                };
+                let _ = writeln!(
+                    md,
+                    "| {what} | coupled (tendon-space) vs decoupled (joint-space) | {} | {} |",
+                    f(ts),
+                    f(js)
+                );
+                lines.push(format!(
+                    "Coupling, {what}: proximal moves {} deg under tendon-space, {} deg under joint-space control",
+                    f(ts),
+                    f(js)
+                ));
+            }
+        }
+        "torque-ramp" => {
+            let f = run_finger(summary, "joint_space");
+            let onset = f["scaling_onset"]["reference_torque_nm"].as_f64();
+            let (lo, hi) = (f["tension_min_n"].as_f64(), f["tension_max_n"].as_f64());
+            md.push_str("| Fig. 4 figure | paper | sinew |\n|---|---|---|\n");
+            let _ = writeln!(
+                md,
+                "| scaling begins at (proximal reference, in·lb) | about 2.3 | {} |",
+                show(onset, inlb, 3)
+            );
+            let _ = writeln!(
+                md,
+                "| tensions (lb) | within [1, 8] | {} … {} |",
+                show(lo, lb, 2),
+                show(hi, lb, 2)
+            );
+            let _ = writeln!(
+                md,
+                "| medial and yaw torques through saturation (peak, in·lb) | near zero | {} |",
+                show(f["offaxis_torque_peak_nm"].as_f64(), inlb, 3)
+            );
+            lines.push(format!(
+                "Fig. 4: scaling begins at {} in·lb (paper: about 2.3), tensions {} … {} lb (paper: [1, 8]), off-axis torque peak {} in·lb (paper: near zero)",
+                show(onset, inlb, 3),
+                show(lo, lb, 2),
+                show(hi, lb, 2),
+                show(f["offaxis_torque_peak_nm"].as_f64(), inlb, 3)
+            ));
+        }
+        _ => {}
+    }
+    (md, lines)
 }
