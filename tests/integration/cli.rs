@@ -684,3 +684,52 @@ fn demo_prints_the_headline_figures_beside_the_papers() {
     ));
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// Issue "What a person reads": a sweep could not list the points that left the bounds. The
+/// CSV has one row per such point and method, and its count agrees with the summary.
+#[test]
+fn sweep_writes_the_points_that_left_the_bounds() {
+    let csv = std::env::temp_dir().join(format!("sinew-oob-{}.csv", std::process::id()));
+    let h = r2();
+    let o = sinew(&[
+        "sweep",
+        &h,
+        "--finger",
+        "index",
+        "--units",
+        "imperial",
+        "--torque-range=-50,100",
+        "--points",
+        "31",
+        "--f-min",
+        "2",
+        "--f-max",
+        "40",
+        "--json",
+        "--out-of-bounds-csv",
+        csv.to_str().unwrap(),
+    ]);
+    let v = json(&o);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("method,tau_index_yaw_inlbf")
+    );
+    let rows: Vec<&str> = lines.collect();
+    for (name, _) in sinew_cli::sweep::METHODS {
+        let want = v["methods"][name]["out_of_bounds"].as_u64().unwrap();
+        let got = rows
+            .iter()
+            .filter(|r| r.starts_with(&format!("{name},")))
+            .count() as u64;
+        assert_eq!(got, want, "{name}");
+    }
+    assert!(
+        rows.iter().any(|r| r.starts_with("paper_first,")),
+        "the first scaled solution leaves the bounds somewhere"
+    );
+    std::fs::remove_file(&csv).ok();
+}

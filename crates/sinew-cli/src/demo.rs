@@ -37,6 +37,7 @@ fn sweep_json(hand: &Path) -> anyhow::Result<Value> {
         torque_range: vec![-50.0, 100.0],
         points: 151,
         tolerance: None,
+        out_of_bounds_csv: None,
     };
     let (mut out, mut err) = (Vec::new(), Vec::new());
     let mut ctx = Context {

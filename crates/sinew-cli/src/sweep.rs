@@ -9,7 +9,9 @@
 //! the first joint, with a per-thread [`Distribution`] buffer filled by
 //! [`TensionDistributor::distribute_into`], so the walk allocates nothing per point.
 
+use std::io::Write as _;
 use std::ops::Range;
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
@@ -55,6 +57,10 @@ pub struct SweepArgs {
     /// imperial); default 1e-9 · f_max.
     #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
+    /// Write every point that left the bounds to this CSV file: method, the joint torques
+    /// and the tensions, in the units of --units.
+    #[arg(long, value_name = "FILE")]
+    pub out_of_bounds_csv: Option<PathBuf>,
 }
 
 /// A K^n grid of joint torques: the same K values (N·m) on every joint.
@@ -255,6 +261,51 @@ pub fn sweep(
         .reduce(Tally::default, Tally::merge)
 }
 
+/// Writes every point of `grid` that `dist` leaves out of bounds (beyond `tol`) as CSV rows
+/// `method,τ…,f…` into `out`, in `units`. Sequential; returns the rows written.
+pub fn write_out_of_bounds(
+    out: &mut dyn std::io::Write,
+    method: &str,
+    dist: &TensionDistributor,
+    grid: &Grid,
+    tol: f64,
+    units: Units,
+) -> std::io::Result<u64> {
+    let n = grid.joints;
+    let k = grid.values.len() as u64;
+    let bounds = dist.bounds();
+    let (lo, hi) = (bounds.f_min() - tol, bounds.f_max() + tol);
+    let mut buf = Distribution::zeroed(n + 1);
+    let mut tau = [0.0; MAX_JOINTS];
+    let mut written = 0;
+    for row in 0..grid.rows() {
+        let mut r = row;
+        for t in tau[1..n].iter_mut() {
+            *t = grid.values[(r % k) as usize];
+            r /= k;
+        }
+        for &t0 in &grid.values {
+            tau[0] = t0;
+            if dist.distribute_into(&tau[..n], &mut buf).is_err() {
+                continue;
+            }
+            if buf.tensions().iter().all(|&f| f >= lo && f <= hi) {
+                continue;
+            }
+            write!(out, "{method}")?;
+            for &t in &tau[..n] {
+                write!(out, ",{}", units.torque_from_si(t))?;
+            }
+            for &f in buf.tensions() {
+                write!(out, ",{}", units.force_from_si(f))?;
+            }
+            writeln!(out)?;
+            written += 1;
+        }
+    }
+    Ok(written)
+}
+
 /// The three methods of the study, by report name.
 pub const METHODS: [(&str, Method); 3] = [
     ("paper_first", Method::Paper { iterations: 0 }),
@@ -323,6 +374,49 @@ impl Subcommand for SweepArgs {
             Some(t) if t.is_finite() && t >= 0.0 => units.force_to_si(t),
             Some(t) => anyhow::bail!("--tolerance must be a finite number ≥ 0; got {t}"),
         };
+        // Warm-up: every method once over the first rows (threads started, caches warm), so
+        // that no method's time is biased by running first; its throughput estimates the
+        // run's time for a large grid.
+        let warm_rows = grid.rows().min(256);
+        let warm = Instant::now();
+        for (_, method) in METHODS {
+            let dist = TensionDistributor::new(finger.map(), bounds, method)?;
+            let mut tally = Tally::default();
+            let mut buf = Distribution::zeroed(finger.joints().len() + 1);
+            sweep_rows(&dist, &grid, tol, 0..warm_rows, &mut tally, &mut buf);
+        }
+        let per_point = warm.elapsed().as_secs_f64()
+            / (warm_rows * grid.values().len() as u64 * METHODS.len() as u64).max(1) as f64;
+        let estimate = per_point * grid.points() as f64 * METHODS.len() as f64
+            / rayon::current_num_threads().max(1) as f64;
+        if estimate > 10.0 {
+            writeln!(
+                ctx.err,
+                "sweep: {} points × {} methods, about {} s (estimated from a warm-up on {} threads)",
+                grid.points(),
+                METHODS.len(),
+                num(estimate.round()),
+                rayon::current_num_threads()
+            )?;
+        }
+        let mut csv = match &self.out_of_bounds_csv {
+            Some(path) => {
+                let mut f = std::io::BufWriter::new(
+                    std::fs::File::create(path)
+                        .with_context(|| format!("--out-of-bounds-csv {}", path.display()))?,
+                );
+                write!(f, "method")?;
+                for j in finger.joints() {
+                    write!(f, ",tau_{j}_{}", units.torque_unit().replace('·', ""))?;
+                }
+                for t in finger.tendons() {
+                    write!(f, ",f_{}_{}", t.name, units.force_unit())?;
+                }
+                writeln!(f)?;
+                Some(f)
+            }
+            None => None,
+        };
         let mut results = Vec::with_capacity(METHODS.len());
         for (name, method) in METHODS {
             let dist = TensionDistributor::new(finger.map(), bounds, method)?;
@@ -339,7 +433,13 @@ impl Subcommand for SweepArgs {
                     tally.errors
                 );
             }
+            if let Some(f) = csv.as_mut() {
+                write_out_of_bounds(f, name, &dist, &grid, tol, units)?;
+            }
             results.push((name, MethodResult { tally, elapsed_s }));
+        }
+        if let Some(mut f) = csv {
+            f.flush()?;
         }
         let fu = units.force_unit();
         let tu = units.torque_unit();
