@@ -733,3 +733,13 @@ fn sweep_writes_the_points_that_left_the_bounds() {
     );
     std::fs::remove_file(&csv).ok();
 }
+
+/// Issue "What a person reads": long run names wrapped the progress bars' line.
+#[test]
+fn progress_labels_fit_their_width() {
+    use sinew_cli::simulate::fit;
+    assert_eq!(fit("short", 24), "short");
+    let long = fit("a-very-long-scenario-name / joint_space_no_friction", 24);
+    assert_eq!(long.chars().count(), 24);
+    assert!(long.starts_with('…') && long.ends_with("joint_space_no_friction"));
+}

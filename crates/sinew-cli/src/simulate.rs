@@ -74,11 +74,10 @@ pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Resu
             if let Ok(style) = ProgressStyle::with_template("{msg:24} [{bar:40}] {percent:>3}%") {
                 bar.set_style(style.progress_chars("=> "));
             }
-            bar.set_message(format!(
-                "{} / {}",
-                scenario.name(),
-                scenario.runs()[i].label
-            ));
+            // At most 24 characters, so that a long name cannot wrap the bar's line (which
+            // leaves cursor artefacts): the end of the label is kept, it tells runs apart.
+            let full = format!("{} / {}", scenario.name(), scenario.runs()[i].label);
+            bar.set_message(fit(&full, 24));
             Some(bar)
         } else {
             None
@@ -110,6 +109,17 @@ pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Resu
         files,
         warnings,
     })
+}
+
+/// `text` in at most `width` characters: as is, or "…" and its last `width − 1` characters.
+pub fn fit(text: &str, width: usize) -> String {
+    let n = text.chars().count();
+    if n <= width {
+        text.to_owned()
+    } else {
+        let tail: String = text.chars().skip(n + 1 - width).collect();
+        format!("…{tail}")
+    }
 }
 
 fn fmt_opt(v: &Value, scale: f64) -> String {

@@ -350,7 +350,7 @@ fn progress_bar(rows: u64, name: &str) -> ProgressBar {
     {
         pb.set_style(style.progress_chars("=> "));
     }
-    pb.set_prefix(name.to_owned());
+    pb.set_prefix(crate::simulate::fit(name, 12));
     pb
 }
 
