@@ -616,9 +616,9 @@ fn a_run_that_only_faulted_is_an_error_and_some_faults_warn() {
 }
 
 /// Issue "What a person reads": `check --json` on an invalid hand printed nothing on stdout;
-/// `simulate --units imperial` printed SI values under an SI label.
+/// `simulate --units imperial` printed SI values under an SI label; it honours the flag now.
 #[test]
-fn check_json_reports_problems_and_simulate_refuses_units_it_ignores() {
+fn check_json_reports_problems_and_simulate_honours_units() {
     let bad = std::env::temp_dir().join(format!("sinew-bad-{}.urdf", std::process::id()));
     let text = std::fs::read_to_string(hands_dir().join("examples/planar_2dof.urdf"))
         .unwrap()
@@ -638,15 +638,34 @@ fn check_json_reports_problems_and_simulate_refuses_units_it_ignores() {
     let ok = sinew(&["check", &r2(), "--json"]);
     assert_eq!(json(&ok)["valid"], true);
 
+    // simulate honours --units: the summary's forces and torques in lbf and in·lbf, their keys
+    // saying so, and the same run's SI figures converted.
     let scenario = hands_dir().join("robonaut2/scenarios/coupling.toml");
-    let o = sinew(&[
-        "simulate",
-        scenario.to_str().unwrap(),
-        "--units",
-        "imperial",
-    ]);
-    assert_ne!(o.code, 0);
-    assert!(o.stderr.contains("--units imperial"), "{}", o.stderr);
+    let out = std::env::temp_dir().join(format!("sinew-units-{}", std::process::id()));
+    let run = |units: &str| {
+        json(&sinew(&[
+            "simulate",
+            scenario.to_str().unwrap(),
+            "--units",
+            units,
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ]))
+    };
+    let (si, imp) = (run("si"), run("imperial"));
+    assert!(imp["units"].as_str().unwrap().starts_with("imperial"));
+    let (f_si, f_imp) = (&si["runs"][0]["fingers"][0], &imp["runs"][0]["fingers"][0]);
+    let n = f_si["tension_max_n"].as_f64().unwrap();
+    let lbf = f_imp["tension_max_lbf"].as_f64().unwrap();
+    assert!(
+        (n / sinew_core::units::NEWTONS_PER_LBF - lbf).abs() < 1e-9 * n,
+        "{n} N vs {lbf} lbf"
+    );
+    assert!(f_imp.get("tension_max_n").is_none());
+    let csv = std::fs::read_to_string(out.join("coupling-joint_space-index.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("_lbf"));
+    std::fs::remove_dir_all(&out).ok();
 }
 
 /// Issue "What a person reads": `sinew demo` printed only where it wrote the report. It now

@@ -66,6 +66,24 @@ fn fault_report(runs: &[RunTrace]) -> anyhow::Result<Vec<String>> {
 
 /// Loads, runs and writes one scenario. `progress` draws a bar on stderr.
 pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Result<Simulated> {
+    simulate_in(path, out, progress, report::OutputUnits::Si)
+}
+
+/// The report units of `units`.
+pub fn output_units(units: Units) -> report::OutputUnits {
+    match units {
+        Units::Si => report::OutputUnits::Si,
+        Units::Imperial => report::OutputUnits::Imperial,
+    }
+}
+
+/// [`simulate`] with the summary, CSV files and plots in `units` (`--units`).
+pub fn simulate_in(
+    path: &Path,
+    out: Option<&Path>,
+    progress: bool,
+    units: report::OutputUnits,
+) -> anyhow::Result<Simulated> {
     let scenario = Scenario::from_file(path)?;
     let mut runs = Vec::new();
     for i in 0..scenario.runs().len() {
@@ -97,9 +115,9 @@ pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Resu
     let dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new("out").join(report::slug(scenario.name())));
-    let files = report::write_outputs(&dir, scenario.name(), &runs)
+    let files = report::write_outputs_in(&dir, scenario.name(), &runs, units)
         .map_err(|e| anyhow::anyhow!("writing outputs: {e}"))?;
-    let summary = report::summary(scenario.name(), &runs);
+    let summary = report::summary_in(scenario.name(), &runs, units);
     let mut warnings = scenario.warnings().to_vec();
     warnings.extend(fault_report(&runs)?);
     Ok(Simulated {
@@ -229,20 +247,21 @@ pub fn print_summary(
 
 impl Subcommand for SimulateArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
-        if ctx.units != Units::Si {
-            anyhow::bail!(
-                "--units {} does not apply to `simulate`: its summary, CSV files and plots are in SI (s, rad, N, N·m, m; angles plotted in degrees); drop --units",
-                ctx.units.name()
-            );
-        }
-        let done = simulate(Path::new(&self.scenario), self.out.as_deref(), ctx.progress)?;
+        let done = simulate_in(
+            Path::new(&self.scenario),
+            self.out.as_deref(),
+            ctx.progress,
+            output_units(ctx.units),
+        )?;
         for w in &done.warnings {
             writeln!(ctx.err, "warning: {w}")?;
         }
         if ctx.json {
             writeln!(ctx.out, "{}", serde_json::to_string_pretty(&done.summary)?)?;
         } else {
-            print_summary(ctx.out, &done.summary, ctx.units)?;
+            // The text is printed from the SI summary, converted as it is printed.
+            let si = report::summary(done.scenario.name(), &done.runs);
+            print_summary(ctx.out, &si, ctx.units)?;
             if let Some(dir) = done.files.first().and_then(|f| f.parent()) {
                 writeln!(
                     ctx.out,

@@ -12,6 +12,82 @@ use crate::metrics::{
 use crate::run::{FingerTrace, RunTrace};
 use crate::scenario::Mode;
 
+/// The units of a scenario's outputs. Angles are radians in the summary and CSV in both, and
+/// degrees in the plots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutputUnits {
+    /// N, N·m, m.
+    #[default]
+    Si,
+    /// The paper's: lbf, in·lbf, in.
+    Imperial,
+}
+
+impl OutputUnits {
+    /// (factor from N, unit) of forces.
+    fn force(self) -> (f64, &'static str) {
+        match self {
+            OutputUnits::Si => (1.0, "N"),
+            OutputUnits::Imperial => (1.0 / sinew_core::units::NEWTONS_PER_LBF, "lbf"),
+        }
+    }
+    /// (factor from N·m, unit) of torques.
+    fn torque(self) -> (f64, &'static str) {
+        match self {
+            OutputUnits::Si => (1.0, "N·m"),
+            OutputUnits::Imperial => (
+                1.0 / sinew_core::units::NEWTON_METRES_PER_INCH_LBF,
+                "in·lbf",
+            ),
+        }
+    }
+    /// (factor from m, unit) of lengths.
+    fn length(self) -> (f64, &'static str) {
+        match self {
+            OutputUnits::Si => (1.0, "m"),
+            OutputUnits::Imperial => (1.0 / sinew_core::units::METRES_PER_INCH, "in"),
+        }
+    }
+    /// The summary's `units` string.
+    pub fn describe(self) -> &'static str {
+        match self {
+            OutputUnits::Si => "SI (s, rad, N, N·m, m)",
+            OutputUnits::Imperial => "imperial (s, rad, lbf, in·lbf, in)",
+        }
+    }
+}
+
+/// `v` with every value under a key ending in `_n` (N) or `_nm` (N·m) converted to `units`,
+/// the key renamed to `_lbf` / `_inlbf`.
+fn convert_keys(v: Value, units: OutputUnits) -> Value {
+    if units == OutputUnits::Si {
+        return v;
+    }
+    let (fk, _) = units.force();
+    let (tk, _) = units.torque();
+    match v {
+        Value::Object(map) => Value::Object(
+            map.into_iter()
+                .map(|(k, v)| {
+                    let scaled = |v: Value, f: f64| match v {
+                        Value::Number(n) => n.as_f64().map_or(Value::Null, |x| json!(x * f)),
+                        other => convert_keys(other, units),
+                    };
+                    if let Some(stem) = k.strip_suffix("_nm") {
+                        (format!("{stem}_inlbf"), scaled(v, tk))
+                    } else if let Some(stem) = k.strip_suffix("_n") {
+                        (format!("{stem}_lbf"), scaled(v, fk))
+                    } else {
+                        (k, convert_keys(v, units))
+                    }
+                })
+                .collect(),
+        ),
+        Value::Array(a) => Value::Array(a.into_iter().map(|x| convert_keys(x, units)).collect()),
+        other => other,
+    }
+}
+
 /// Setpoint changes smaller than this (rad or N·m) do not start a new step.
 const MIN_STEP: f64 = 1e-9;
 
@@ -132,6 +208,12 @@ pub fn finger_summary(trace: &FingerTrace) -> Value {
 /// The summary of a whole scenario: `{"scenario": …, "runs": [{"controller", "label",
 /// "conduit_friction", "fingers": [...]}]}`.
 pub fn summary(scenario: &str, runs: &[RunTrace]) -> Value {
+    summary_in(scenario, runs, OutputUnits::Si)
+}
+
+/// [`summary`] in `units`: forces and torques converted, their keys renamed (`_n` → `_lbf`,
+/// `_nm` → `_inlbf`), `units` saying which.
+pub fn summary_in(scenario: &str, runs: &[RunTrace], units: OutputUnits) -> Value {
     let runs: Vec<Value> = runs
         .iter()
         .map(|r| {
@@ -143,28 +225,55 @@ pub fn summary(scenario: &str, runs: &[RunTrace]) -> Value {
             })
         })
         .collect();
-    json!({ "scenario": scenario, "units": "SI (s, rad, N, N·m, m)", "runs": runs })
+    convert_keys(
+        json!({ "scenario": scenario, "units": units.describe(), "runs": runs }),
+        units,
+    )
 }
 
 /// The time series of one finger as CSV: t, then per joint q, q_d, tau, tau_d, then per
 /// tendon f, f_d, x, x_d, then alpha (SI units; header names carry the joint/tendon names).
 pub fn csv(trace: &FingerTrace) -> String {
+    csv_in(trace, OutputUnits::Si)
+}
+
+/// [`csv`] in `units` (the header names carry the units: `_nm`/`_inlbf`, `_n`/`_lbf`,
+/// `_m`/`_in`).
+pub fn csv_in(trace: &FingerTrace, units: OutputUnits) -> String {
+    let (fk, fu) = units.force();
+    let (tk, tu) = units.torque();
+    let (lk, lu) = units.length();
+    let (fu, tu) = (fu.to_lowercase(), tu.replace('·', "").to_lowercase());
     let mut out = String::from("t_s");
     for j in &trace.joints {
-        let _ = write!(out, ",q_{j}_rad,q_d_{j}_rad,tau_{j}_nm,tau_d_{j}_nm");
+        let _ = write!(out, ",q_{j}_rad,q_d_{j}_rad,tau_{j}_{tu},tau_d_{j}_{tu}");
     }
     for k in &trace.tendons {
-        let _ = write!(out, ",f_{k}_n,f_d_{k}_n,x_{k}_m,x_d_{k}_m");
+        let _ = write!(out, ",f_{k}_{fu},f_d_{k}_{fu},x_{k}_{lu},x_d_{k}_{lu}");
     }
     out.push_str(",alpha\n");
     let (n, m) = (trace.joints.len(), trace.tendons.len());
     for s in &trace.samples {
         let _ = write!(out, "{}", s.t);
         for j in 0..n {
-            let _ = write!(out, ",{},{},{},{}", s.q[j], s.q_d[j], s.tau[j], s.tau_d[j]);
+            let _ = write!(
+                out,
+                ",{},{},{},{}",
+                s.q[j],
+                s.q_d[j],
+                s.tau[j] * tk,
+                s.tau_d[j] * tk
+            );
         }
         for k in 0..m {
-            let _ = write!(out, ",{},{},{},{}", s.f[k], s.f_d[k], s.x[k], s.x_d[k]);
+            let _ = write!(
+                out,
+                ",{},{},{},{}",
+                s.f[k] * fk,
+                s.f_d[k] * fk,
+                s.x[k] * lk,
+                s.x_d[k] * lk
+            );
         }
         let _ = writeln!(out, ",{}", s.alpha);
     }
@@ -329,6 +438,18 @@ fn panel(
 /// Plots one finger of one run: joint angles with setpoints, tensions with the bounds, joint
 /// torques, and α.
 pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult {
+    plot_finger_in(path, title, trace, OutputUnits::Si)
+}
+
+/// [`plot_finger`] with tensions and torques in `units` (angles in degrees either way).
+pub fn plot_finger_in(
+    path: &Path,
+    title: &str,
+    trace: &FingerTrace,
+    units: OutputUnits,
+) -> PlotResult {
+    let (fk, fu) = units.force();
+    let (tk, tu) = units.torque();
     register_font();
     let s = &trace.samples;
     let t_max = s.last().map_or(1.0, |x| x.t).max(1e-3);
@@ -362,25 +483,25 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
         .map(|k| {
             (
                 format!("f {}", trace.tendons[k]),
-                s.iter().map(|x| (x.t, x.f[k])).collect(),
+                s.iter().map(|x| (x.t, x.f[k] * fk)).collect(),
                 Pen::Solid,
             )
         })
         .collect();
     tension_lines.push((
         "f_min".into(),
-        vec![(0.0, trace.f_min), (t_max, trace.f_min)],
+        vec![(0.0, trace.f_min * fk), (t_max, trace.f_min * fk)],
         Pen::Reference,
     ));
     tension_lines.push((
         "f_max".into(),
-        vec![(0.0, trace.f_max), (t_max, trace.f_max)],
+        vec![(0.0, trace.f_max * fk), (t_max, trace.f_max * fk)],
         Pen::Reference,
     ));
     panel(
         &areas[1],
         "tensions (sensed)",
-        "N",
+        fu,
         t_max,
         &tension_lines,
         None,
@@ -389,7 +510,7 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
         .map(|j| {
             (
                 format!("τ {}", trace.joints[j]),
-                s.iter().map(|x| (x.t, x.tau[j])).collect(),
+                s.iter().map(|x| (x.t, x.tau[j] * tk)).collect(),
                 Pen::Solid,
             )
         })
@@ -399,7 +520,7 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
             if s.iter().any(|x| x.tau_ref[j] != 0.0) {
                 torque_lines.push((
                     format!("τ_ref {}", trace.joints[j]),
-                    s.iter().map(|x| (x.t, x.tau_ref[j])).collect(),
+                    s.iter().map(|x| (x.t, x.tau_ref[j] * tk)).collect(),
                     Pen::Dashed(j),
                 ));
             }
@@ -408,7 +529,7 @@ pub fn plot_finger(path: &Path, title: &str, trace: &FingerTrace) -> PlotResult 
     panel(
         &areas[2],
         "joint torques from sensed tensions (eq. 1)",
-        "N·m",
+        tu,
         t_max,
         &torque_lines,
         None,
@@ -488,6 +609,16 @@ pub fn write_outputs(
     scenario: &str,
     runs: &[RunTrace],
 ) -> Result<Vec<PathBuf>, String> {
+    write_outputs_in(dir, scenario, runs, OutputUnits::Si)
+}
+
+/// [`write_outputs`] in `units` (summary, CSV and plots alike).
+pub fn write_outputs_in(
+    dir: &Path,
+    scenario: &str,
+    runs: &[RunTrace],
+    units: OutputUnits,
+) -> Result<Vec<PathBuf>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut written = Vec::new();
     let base = slug(scenario);
@@ -495,14 +626,15 @@ pub fn write_outputs(
         for trace in &run.fingers {
             let stem = format!("{base}-{}-{}", slug(&run.label), slug(&trace.name));
             let csv_path = dir.join(format!("{stem}.csv"));
-            std::fs::write(&csv_path, csv(trace))
+            std::fs::write(&csv_path, csv_in(trace, units))
                 .map_err(|e| format!("{}: {e}", csv_path.display()))?;
             written.push(csv_path);
             let png = dir.join(format!("{stem}.png"));
-            plot_finger(
+            plot_finger_in(
                 &png,
                 &format!("{scenario}: {} — finger {}", run.label, trace.name),
                 trace,
+                units,
             )
             .map_err(|e| format!("{}: {e}", png.display()))?;
             written.push(png);
@@ -529,7 +661,8 @@ pub fn write_outputs(
         }
     }
     let summary_path = dir.join(format!("{base}-summary.json"));
-    let text = serde_json::to_string_pretty(&summary(scenario, runs)).map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&summary_in(scenario, runs, units))
+        .map_err(|e| e.to_string())?;
     std::fs::write(&summary_path, text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
     written.push(summary_path);
     Ok(written)
