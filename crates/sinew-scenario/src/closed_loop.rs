@@ -166,13 +166,7 @@ pub fn default_law(
     inputs: &GainInputs,
 ) -> Result<TensionLaw, ControlError> {
     if source == GainSource::Derived {
-        let d = inputs.derive(map, bounds)?;
-        return Ok(match kind {
-            LawKind::TendonSpace => TensionLaw::TendonSpace(d.tendon_space()),
-            LawKind::TendonPi => TensionLaw::TendonPi(d.tendon_pi()),
-            LawKind::JointPi => TensionLaw::JointPi(d.joint_pi()),
-            _ => TensionLaw::JointSpace(d.joint_space()),
-        });
+        return Ok(derived_law(&inputs.derive(map, bounds)?, kind));
     }
     let ts = table_i::tendon_space_gains();
     let js = table_i::joint_space_gains();
@@ -198,6 +192,16 @@ pub fn default_law(
             ..js
         }),
     })
+}
+
+/// The law `kind` with the derived gains `d`.
+fn derived_law(d: &DefaultGains, kind: LawKind) -> TensionLaw {
+    match kind {
+        LawKind::TendonSpace => TensionLaw::TendonSpace(d.tendon_space()),
+        LawKind::TendonPi => TensionLaw::TendonPi(d.tendon_pi()),
+        LawKind::JointPi => TensionLaw::JointPi(d.joint_pi()),
+        _ => TensionLaw::JointSpace(d.joint_space()),
+    }
 }
 
 /// The default stiffness diag K of eq. 13 for a finger, N·m/rad (always derived from the
@@ -226,12 +230,11 @@ pub fn default_controller_config(
     law: LawKind,
     period: f64,
 ) -> Result<ControllerConfig, ControlError> {
-    let inputs = GainInputs::of_model(model, period);
+    let d = GainInputs::of_model(model, period).derive(model.map(), bounds)?;
     let torque = TorqueLaw::Stiffness {
-        stiffness: default_stiffness(model.map(), bounds, &inputs)?,
+        stiffness: d.stiffness().to_vec(),
     };
-    let law = default_law(law, GainSource::Derived, model.map(), bounds, &inputs)?;
-    Ok(ControllerConfig::new(torque, law, bounds).with_period(period))
+    Ok(ControllerConfig::new(torque, derived_law(&d, law), bounds).with_period(period))
 }
 
 /// A hand in closed loop: plant, sensors, controllers. See the module docs.
@@ -296,11 +299,9 @@ impl ClosedLoop {
                 sim.dt()
             ));
         }
-        let mut hold: Vec<TendonVector> = sim.fingers().iter().map(|f| f.state().x).collect();
+        // The holding command is also the command buffer the ticks overwrite.
+        let hold: Vec<TendonVector> = sim.fingers().iter().map(|f| f.state().x).collect();
         sim.step(&hold)?;
-        for (h, f) in hold.iter_mut().zip(sim.fingers()) {
-            *h = f.state().x;
-        }
         let measurements = controller.measurement_buffer();
         let setpoints = controller.setpoint_buffer();
         Ok(Self {

@@ -122,6 +122,9 @@ pub struct JointStepMetrics {
     pub steady_state_error_rad: Option<f64>,
     /// For a joint whose setpoint did not change: the largest |q(t) − q(t_start)|, rad.
     pub peak_deviation_rad: Option<f64>,
+    /// For a joint whose setpoint changed: whether its steady-state error is within
+    /// [`REACH_BAND`] of the step.
+    pub reached_setpoint: Option<bool>,
 }
 
 /// Figures of one joint over samples `t[i]`, `q[i]` (one segment), where the setpoint moved
@@ -183,6 +186,7 @@ pub fn joint_step_metrics(
         rise_time_s,
         steady_state_error_rad: Some(steady),
         peak_deviation_rad: None,
+        reached_setpoint: Some(steady <= REACH_BAND * step.abs()),
     }
 }
 

@@ -6,9 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use serde_json::{Value, json};
 
-use crate::metrics::{
-    REACH_BAND, joint_step_metrics, ramp_metrics, scaling_onset, segments, tension_figures,
-};
+use crate::metrics::{joint_step_metrics, ramp_metrics, scaling_onset, segments, tension_figures};
 use crate::run::{FingerTrace, RunTrace};
 use crate::scenario::Mode;
 
@@ -114,14 +112,9 @@ pub fn finger_summary(trace: &FingerTrace) -> Value {
             let to = s[start].q_d[j];
             let from = if start == 0 { to } else { s[start - 1].q_d[j] };
             let mm = joint_step_metrics(&t[start..end], &q, from, to, MIN_STEP);
-            // Reached: steady-state error within REACH_BAND of the step (joints that moved).
-            let reached = match (mm.peak_deviation_rad, mm.steady_state_error_rad) {
-                (None, Some(e)) => Some(e <= REACH_BAND * (to - from).abs()),
-                _ => None,
-            };
             joints.push(json!({
                 "name": trace.joints[j],
-                "reached_setpoint": reached,
+                "reached_setpoint": mm.reached_setpoint,
                 "settling_time_s": opt(mm.settling_time_s),
                 "overshoot": opt(mm.overshoot),
                 "rise_time_s": opt(mm.rise_time_s),

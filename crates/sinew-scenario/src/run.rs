@@ -11,7 +11,7 @@ use sinew_control::HandController;
 use sinew_core::{MAX_JOINTS, MAX_TENDONS};
 use sinew_sim::{
     ChannelNoise, FingerStart, HandModel, HandSim, HandSimError, Obstacle, PlantOptions,
-    SensorParams, Sensors, StopParams, StopSide, default_pretension,
+    SensorParams, Sensors, StopParams, StopSide,
 };
 
 use crate::closed_loop::{ClosedLoop, LoopError};
@@ -179,11 +179,7 @@ pub fn closed_loop(scenario: &Scenario, index: usize) -> Result<ClosedLoop, RunE
     let starts: Vec<FingerStart> = scenario
         .fingers
         .iter()
-        .map(|fs| FingerStart {
-            q0: fs.initial_q.clone(),
-            pretension: default_pretension(fs.bounds),
-            f_max: fs.bounds.f_max(),
-        })
+        .map(|fs| FingerStart::at(fs.initial_q.clone(), fs.bounds))
         .collect();
     let sim = HandSim::from_model(model, &starts).map_err(|e| err(e.into()))?;
     let s = scenario.sensors;

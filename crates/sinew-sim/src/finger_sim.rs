@@ -7,8 +7,8 @@
 //! CRBA/RNEA pass dominates the cost), and the pull-only tendons, one-sided stops and
 //! saturations are non-smooth, where RK4's order is lost anyway. It is first order and, with
 //! the configuration-dependent M, not symplectic: the energy error of the bare chain grows
-//! in proportion to the step (measured in `docs/simulation.md`). Damping terms that can be very stiff are linearly implicit in each
-//! subsystem's own velocity — joint viscous damping, smooth Coulomb joint friction and stop
+//! in proportion to the step (measured in `docs/simulation.md`). Damping terms that can be
+//! very stiff are linearly implicit in each subsystem's own velocity — joint viscous damping, smooth Coulomb joint friction and stop
 //! damping in (M + h D) q̈ = τ − h(q, q̇), the PD loop's k_d in the drive's update, the
 //! conduit state in its own update — so they never limit the step. The remaining explicit
 //! terms give the step bound of [`crate::step_bound`].

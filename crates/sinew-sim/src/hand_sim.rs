@@ -70,8 +70,13 @@ impl FingerStart {
     /// At q0 = 0 with the default pre-tension for `bounds` ([`PRETENSION_FRACTION`]) and
     /// f_max.
     pub fn at_rest(joints: usize, bounds: TensionBounds) -> Self {
+        Self::at(vec![0.0; joints], bounds)
+    }
+
+    /// At `q0` with the default pre-tension for `bounds` and f_max.
+    pub fn at(q0: Vec<f64>, bounds: TensionBounds) -> Self {
         Self {
-            q0: vec![0.0; joints],
+            q0,
             pretension: default_pretension(bounds),
             f_max: bounds.f_max(),
         }
