@@ -38,31 +38,6 @@ pub struct Simulated {
     pub warnings: Vec<String>,
 }
 
-/// Faulted control ticks: a warning per finger that had some, an error if a finger faulted
-/// on every tick (its controller only ever held the actuators: the run says nothing).
-fn fault_report(runs: &[RunTrace]) -> anyhow::Result<Vec<String>> {
-    let mut warnings = Vec::new();
-    for r in runs {
-        for f in &r.fingers {
-            let faults = f.samples.iter().filter(|x| x.fault).count();
-            let ticks = f.samples.len();
-            if faults > 0 && faults == ticks {
-                anyhow::bail!(
-                    "run `{}`, finger `{}`: the controller faulted on every one of its {ticks} control ticks (implausible or non-finite sensor readings), so it only held the actuators; check the [plant] sensor settings",
-                    r.label,
-                    f.name
-                );
-            }
-            if faults > 0 {
-                warnings.push(format!(
-                    "run `{}`, finger `{}`: the controller faulted on {faults} of {ticks} control ticks (it held the actuators there)",
-                    r.label, f.name
-                ));
-            }
-        }
-    }
-    Ok(warnings)
-}
 
 /// Loads, runs and writes one scenario. `progress` draws a bar on stderr.
 pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Result<Simulated> {
@@ -119,7 +94,7 @@ pub fn simulate_in(
         .map_err(|e| anyhow::anyhow!("writing outputs: {e}"))?;
     let summary = report::summary_in(scenario.name(), &runs, units);
     let mut warnings = scenario.warnings().to_vec();
-    warnings.extend(fault_report(&runs)?);
+    warnings.extend(report::fault_report(&runs).map_err(anyhow::Error::msg)?);
     Ok(Simulated {
         scenario,
         runs,

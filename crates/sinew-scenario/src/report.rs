@@ -23,14 +23,14 @@ pub enum OutputUnits {
 
 impl OutputUnits {
     /// (factor from N, unit) of forces.
-    fn force(self) -> (f64, &'static str) {
+    pub fn force(self) -> (f64, &'static str) {
         match self {
             OutputUnits::Si => (1.0, "N"),
             OutputUnits::Imperial => (1.0 / sinew_core::units::NEWTONS_PER_LBF, "lbf"),
         }
     }
     /// (factor from N·m, unit) of torques.
-    fn torque(self) -> (f64, &'static str) {
+    pub fn torque(self) -> (f64, &'static str) {
         match self {
             OutputUnits::Si => (1.0, "N·m"),
             OutputUnits::Imperial => (
@@ -40,7 +40,7 @@ impl OutputUnits {
         }
     }
     /// (factor from m, unit) of lengths.
-    fn length(self) -> (f64, &'static str) {
+    pub fn length(self) -> (f64, &'static str) {
         match self {
             OutputUnits::Si => (1.0, "m"),
             OutputUnits::Imperial => (1.0 / sinew_core::units::METRES_PER_INCH, "in"),
@@ -659,4 +659,33 @@ pub fn write_outputs_in(
     std::fs::write(&summary_path, text).map_err(|e| format!("{}: {e}", summary_path.display()))?;
     written.push(summary_path);
     Ok(written)
+}
+
+/// Faulted control ticks: a warning per finger that had some, or an error if a finger
+/// faulted on every tick (its controller only ever held the actuators: the run says
+/// nothing). What `sinew simulate` and the Python `sinew.simulate` report.
+///
+/// # Errors
+/// The message for the first finger that faulted on every tick.
+pub fn fault_report(runs: &[RunTrace]) -> Result<Vec<String>, String> {
+    let mut warnings = Vec::new();
+    for r in runs {
+        for f in &r.fingers {
+            let faults = f.samples.iter().filter(|x| x.fault).count();
+            let ticks = f.samples.len();
+            if faults > 0 && faults == ticks {
+                return Err(format!(
+                    "run `{}`, finger `{}`: the controller faulted on every one of its {ticks} control ticks (implausible or non-finite sensor readings), so it only held the actuators; check the [plant] sensor settings",
+                    r.label, f.name
+                ));
+            }
+            if faults > 0 {
+                warnings.push(format!(
+                    "run `{}`, finger `{}`: the controller faulted on {faults} of {ticks} control ticks (it held the actuators there)",
+                    r.label, f.name
+                ));
+            }
+        }
+    }
+    Ok(warnings)
 }

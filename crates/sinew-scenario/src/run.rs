@@ -224,6 +224,50 @@ pub fn closed_loop(scenario: &Scenario, index: usize) -> Result<ClosedLoop, RunE
     ClosedLoop::new(sim, sensors, controller, 1.0 / scenario.control_rate_hz).map_err(err)
 }
 
+/// Writes the inputs of run `index` of `scenario` at time `t` (s) into `cl`: each finger's
+/// setpoint from its waveforms (q_d in stiffness mode, τ_ref in torque mode; joints without
+/// a waveform get 0) and the external torque of the disturbances active at `t`. This is what
+/// [`run`] does before every tick; a loop stepped by hand ([`closed_loop`]) calls it to
+/// follow the file. No allocation.
+///
+/// # Errors
+/// [`RunError::Loop`] if a disturbance torque is not finite (the file's validation prevents
+/// it).
+pub fn apply_inputs(
+    scenario: &Scenario,
+    index: usize,
+    cl: &mut ClosedLoop,
+    t: f64,
+) -> Result<(), RunError> {
+    let label = scenario.runs.get(index).map_or("", |r| r.label.as_str());
+    let mut external = [0.0; MAX_JOINTS];
+    for (fi, fs) in scenario.fingers.iter().enumerate() {
+        let n = fs.joints.len();
+        let Some(setpoint) = cl.setpoints_mut().get_mut(fi) else {
+            continue;
+        };
+        for (j, w) in fs.setpoints.iter().enumerate().take(n) {
+            let v = w.as_ref().map_or(0.0, |w| w.at(t));
+            match fs.mode {
+                Mode::Stiffness => setpoint.q_d[j] = v,
+                Mode::Torque => setpoint.tau[j] = v,
+            }
+        }
+        external[..n].fill(0.0);
+        for d in scenario.disturbances.iter().filter(|d| d.finger == fi) {
+            if t >= d.start_s && t < d.end_s {
+                external[d.joint] += d.torque_nm;
+            }
+        }
+        if let Some(finger) = cl.sim_mut().fingers_mut().get_mut(fi) {
+            finger
+                .set_external_torque(&external[..n])
+                .map_err(|e| loop_error(label, HandSimError::new(fi, &fs.name, e).into()))?;
+        }
+    }
+    Ok(())
+}
+
 /// Runs run `index` of `scenario`. `progress` is called with the fraction done (0..=1) about
 /// a hundred times.
 pub fn run(
@@ -270,37 +314,19 @@ pub fn run_reusing(
     }
 
     let report_every = (ticks / 100).max(1);
-    let mut external = [0.0; MAX_JOINTS];
     for tick in 0..ticks {
         let t = tick as f64 * dt_control;
+        apply_inputs(scenario, index, &mut cl, t)?;
         for (fi, (fs, trace)) in scenario.fingers.iter().zip(traces.iter_mut()).enumerate() {
             let n = fs.joints.len();
             let m = n + 1;
-            let setpoint = &mut cl.setpoints_mut()[fi];
+            let setpoint = &cl.setpoints()[fi];
             let mut sample = Sample::zeroed(t);
-            for (j, w) in fs.setpoints.iter().enumerate() {
-                let v = w.as_ref().map_or(0.0, |w| w.at(t));
-                match fs.mode {
-                    Mode::Stiffness => {
-                        sample.q_d[j] = v;
-                        setpoint.q_d[j] = v;
-                    }
-                    Mode::Torque => {
-                        sample.tau_ref[j] = v;
-                        setpoint.tau[j] = v;
-                    }
-                }
+            match fs.mode {
+                Mode::Stiffness => sample.q_d[..n].copy_from_slice(&setpoint.q_d[..n]),
+                Mode::Torque => sample.tau_ref[..n].copy_from_slice(&setpoint.tau[..n]),
             }
-            external[..n].fill(0.0);
-            for d in scenario.disturbances.iter().filter(|d| d.finger == fi) {
-                if t >= d.start_s && t < d.end_s {
-                    external[d.joint] += d.torque_nm;
-                }
-            }
-            let finger = &mut cl.sim_mut().fingers_mut()[fi];
-            finger
-                .set_external_torque(&external[..n])
-                .map_err(|e| loop_error(&spec.label, HandSimError::new(fi, &fs.name, e).into()))?;
+            let finger = &cl.sim().fingers()[fi];
             let state = finger.state();
             sample.q[..n].copy_from_slice(&state.q[..n]);
             sample.x[..m].copy_from_slice(&state.x[..m]);

@@ -1,0 +1,204 @@
+"""sinew: robot fingers driven by n + 1 pull-only tendons, from Python.
+
+Hand files (URDF with tendon annotations) load into validated fingers (``Hand.load``); each
+finger's tendon map R, W, A = R⁺ and a = W⁺ are numpy arrays. ``Distributor`` distributes
+joint torques to tensions within [f_min, f_max] without linear programming (Sec. II of
+Abdallah et al.), one vector or a whole batch at a time. ``FingerController`` and
+``HandController`` run the paper's tendon-space and joint-space laws (Sec. III).
+``ClosedLoop`` steps a simulated hand tick by tick; ``simulate`` runs a scenario file.
+
+Everything is SI (m, N, N·m, rad, s); ``sinew.units`` converts the paper's inches and pounds.
+See ``docs/python.md`` in the repository."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+
+from . import units
+from ._sinew import (
+    MAX_JOINTS,
+    ClosedLoop,
+    Command,
+    Distributor,
+    Fault,
+    Finger,
+    FingerController,
+    Hand,
+    HandController,
+    __version__,
+    simulate_raw,
+)
+from .errors import (
+    ControlError,
+    DistributionError,
+    HandError,
+    ModelError,
+    ScenarioError,
+    SimulationError,
+    SinewError,
+)
+
+#: Per-sample trace columns holding one value per joint.
+JOINT_COLUMNS = ("q", "q_d", "tau", "tau_d", "tau_ref")
+#: Per-sample trace columns holding one value per tendon.
+TENDON_COLUMNS = ("f", "f_finger", "f_d", "x", "x_d")
+
+
+@dataclass
+class Trace:
+    """One finger's time series from a scenario run, SI (or the units ``simulate`` was asked
+    for), one row per control tick.
+
+    ``t`` (N,) s; ``q``, ``q_d`` (N, n) rad; ``tau`` (R f of the sensed tensions), ``tau_d``,
+    ``tau_ref`` (N, n) N·m; ``f`` (sensed), ``f_finger`` (at the finger), ``f_d`` (N, n+1) N;
+    ``x``, ``x_d`` (N, n+1) m; ``alpha`` (N,); ``fault`` (N,) bool."""
+
+    name: str
+    joints: List[str]
+    tendons: List[str]
+    mode: str
+    f_min: float
+    f_max: float
+    t: np.ndarray
+    q: np.ndarray
+    q_d: np.ndarray
+    tau: np.ndarray
+    tau_d: np.ndarray
+    tau_ref: np.ndarray
+    f: np.ndarray
+    f_finger: np.ndarray
+    f_d: np.ndarray
+    x: np.ndarray
+    x_d: np.ndarray
+    alpha: np.ndarray
+    fault: np.ndarray
+
+    def to_frame(self) -> Any:
+        """The trace as a pandas DataFrame indexed by ``t``, one column per joint or tendon
+        and quantity (``q[mcp]``, ``f[flexor]``, …). Needs pandas (``pip install pandas``)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError(
+                "Trace.to_frame needs pandas, which is not installed: pip install pandas"
+            ) from e
+        columns: Dict[str, np.ndarray] = {}
+        for name in JOINT_COLUMNS:
+            values = getattr(self, name)
+            for j, joint in enumerate(self.joints):
+                columns[f"{name}[{joint}]"] = values[:, j]
+        for name in TENDON_COLUMNS:
+            values = getattr(self, name)
+            for k, tendon in enumerate(self.tendons):
+                columns[f"{name}[{tendon}]"] = values[:, k]
+        columns["alpha"] = self.alpha
+        columns["fault"] = self.fault
+        return pd.DataFrame(columns, index=pd.Index(self.t, name="t"))
+
+
+@dataclass
+class Run:
+    """One run of a scenario: its label, whether conduit friction was on, and one trace per
+    finger by name."""
+
+    label: str
+    controller: str
+    conduit_friction: bool
+    traces: Dict[str, Trace] = field(default_factory=dict)
+
+
+@dataclass
+class Simulation:
+    """What ``simulate`` returns: the summary (the same dict as ``sinew simulate --json``
+    prints), the runs in file order, and the scenario's warnings."""
+
+    summary: Dict[str, Any]
+    runs: List[Run]
+    warnings: List[str]
+
+    def run(self, key: Union[int, str] = 0) -> Run:
+        """A run by index or label."""
+        if isinstance(key, int):
+            return self.runs[key]
+        for r in self.runs:
+            if r.label == key:
+                return r
+        labels = ", ".join(r.label for r in self.runs)
+        raise KeyError(f"no run labelled {key!r}; the runs are: {labels}")
+
+    def trace(self, run: Union[int, str] = 0, finger: Union[int, str] = 0) -> Trace:
+        """One finger's trace of one run (each by index or name)."""
+        r = self.run(run)
+        if isinstance(finger, int):
+            return list(r.traces.values())[finger]
+        try:
+            return r.traces[finger]
+        except KeyError:
+            names = ", ".join(r.traces)
+            raise KeyError(f"no finger {finger!r} in run {r.label!r}; the fingers are: {names}") from None
+
+    def frame(self, run: Union[int, str] = 0, finger: Union[int, str] = 0) -> Any:
+        """``trace(run, finger).to_frame()``: a pandas DataFrame (needs pandas)."""
+        return self.trace(run, finger).to_frame()
+
+
+def simulate(
+    path: Union[str, "os.PathLike[str]"],
+    *,
+    duration: Optional[float] = None,
+    units: str = "si",
+    out_dir: Union[None, str, "os.PathLike[str]"] = None,
+) -> Simulation:
+    """Runs every run of a scenario file, as ``sinew simulate`` does.
+
+    ``duration`` (s) overrides the file's; ``units="imperial"`` gives the summary and traces in
+    lbf, in·lbf and in (as ``--units imperial``); ``out_dir`` also writes the CLI's outputs
+    there (summary.json, one CSV and one PNG per finger and run). Returns a ``Simulation``:
+    ``.summary`` (dict), ``.runs`` (traces as numpy arrays), ``.frame(run, finger)`` (a pandas
+    DataFrame, if pandas is installed). Raises ``ScenarioError``, ``HandError`` or
+    ``SimulationError``."""
+    summary_json, raw_runs, warnings = simulate_raw(
+        os.fspath(path),
+        duration,
+        units,
+        None if out_dir is None else os.fspath(out_dir),
+    )
+    import json
+
+    runs = []
+    for r in raw_runs:
+        run = Run(label=r["label"], controller=r["controller"], conduit_friction=r["conduit_friction"])
+        for tr in r["fingers"]:
+            run.traces[tr["name"]] = Trace(**tr)
+        runs.append(run)
+    return Simulation(summary=json.loads(summary_json), runs=runs, warnings=list(warnings))
+
+
+__all__ = [
+    "MAX_JOINTS",
+    "ClosedLoop",
+    "Command",
+    "ControlError",
+    "DistributionError",
+    "Distributor",
+    "Fault",
+    "Finger",
+    "FingerController",
+    "Hand",
+    "HandController",
+    "HandError",
+    "ModelError",
+    "Run",
+    "ScenarioError",
+    "Simulation",
+    "SimulationError",
+    "SinewError",
+    "Trace",
+    "__version__",
+    "simulate",
+    "units",
+]

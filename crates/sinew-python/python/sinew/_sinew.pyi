@@ -1,0 +1,388 @@
+"""Type stubs of the compiled part of sinew (``sinew._sinew``); everything here is
+re-exported by ``sinew``. All quantities are SI: m, N, N·m, rad, s."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Iterator, Literal, Mapping, Optional, Sequence, Union
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+FingerKey = Union[int, str]
+LawName = Literal["tendon_space", "joint_space", "tendon_space_pi", "joint_space_pi"]
+ModeName = Literal["stiffness", "impedance", "torque"]
+MethodName = Literal["exact", "paper"]
+
+__version__: str
+MAX_JOINTS: int
+METRES_PER_INCH: float
+NEWTONS_PER_LBF: float
+NEWTON_METRES_PER_INCH_LBF: float
+RADIANS_PER_DEGREE: float
+STANDARD_GRAVITY: float
+
+# The exceptions are Python classes: see sinew/errors.py.
+
+class Finger:
+    """One finger: n joints, n + 1 tendons, the validated tendon map and default bounds.
+
+    From a hand (``hand["index"]``) or from a matrix (``Finger.from_matrix``)."""
+
+    @staticmethod
+    def from_matrix(
+        R: ArrayLike,
+        f_min: float,
+        f_max: float,
+        W: Optional[ArrayLike] = None,
+        name: str = "finger",
+    ) -> Finger:
+        """A finger from its tendon map R (n × (n+1), signed radii in m, τ = R f), optional
+        internal-tension row W (default: the positive unit null vector of R) and tension bounds
+        (N). Joints are named ``q0…``, tendons ``t0…``. Raises ``ModelError``."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def joints(self) -> list[str]:
+        """Joint names, in the order of R's rows."""
+    @property
+    def tendons(self) -> list[str]:
+        """Tendon names, in the order of R's columns."""
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+    @property
+    def R(self) -> Array:
+        """Tendon map R, shape (n, n+1), m (eq. 1)."""
+    @property
+    def W(self) -> Array:
+        """Internal-tension row W, shape (n+1,)."""
+    @property
+    def A(self) -> Array:
+        """A = R⁺ of P⁻¹ = [A a], shape (n+1, n), 1/m (eq. 3)."""
+    @property
+    def a(self) -> Array:
+        """a = W⁺, shape (n+1,), all positive (eq. 3)."""
+    @property
+    def balanced(self) -> bool:
+        """Whether the finger is in a balanced configuration (eq. 11)."""
+    @property
+    def imbalance(self) -> float:
+        """max a / min a − 1 (0 when balanced)."""
+    @property
+    def condition_number(self) -> float:
+        """Ratio of the largest to the smallest singular value of R."""
+    @property
+    def singular_values(self) -> Array: ...
+    @property
+    def f_min(self) -> float:
+        """Default lower tension bound, N (from the hand file)."""
+    @property
+    def f_max(self) -> float:
+        """Default upper tension bound, N."""
+    @property
+    def bounds(self) -> tuple[float, float]:
+        """(f_min, f_max), N."""
+    @property
+    def tendon_stiffness(self) -> list[Optional[float]]:
+        """Each tendon's ``stiffness`` attribute, N/m, or None where the file gives none."""
+    def required_f_max(self, f_min: float) -> float:
+        """The least f_max for which every torque direction is feasible at f_min (eq. 9), N."""
+    def apply(self, f: ArrayLike) -> tuple[Array, float]:
+        """(τ = R f, t = W f) for tensions f (N): joint torques (N·m) and internal tension."""
+
+class Hand:
+    """A hand file: its fingers by name, each a validated n + 1 tendon finger."""
+
+    @staticmethod
+    def load(path: Union[str, os.PathLike[str]]) -> Hand:
+        """Loads and validates a hand file (URDF with ``urn:sinew:tendon:1`` annotations).
+        Raises ``HandError`` with ``.problems``."""
+    @staticmethod
+    def from_string(text: str, name: str = "<string>") -> Hand:
+        """Loads a hand from URDF text; ``name`` is used as the file name in problems."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def source(self) -> str:
+        """The file name or source name given."""
+    @property
+    def finger_names(self) -> list[str]:
+        """Finger names, in file order."""
+    @property
+    def fingers(self) -> dict[str, Finger]:
+        """Fingers by name (in file order)."""
+    def __getitem__(self, key: FingerKey) -> Finger: ...
+    def __len__(self) -> int: ...
+    def __iter__(self) -> Iterator[Finger]: ...
+    def __contains__(self, name: str) -> bool: ...
+
+class Distributor:
+    """Tension distribution for one finger within [f_min, f_max] (Sec. II), no LP.
+
+    ``method="exact"``: the closed-form optimum (maximise α, then minimise t), always within
+    bounds; ``"paper"``: the paper's algorithm with ``iterations`` re-solves of eq. 8 (1 = the
+    paper's cap, 0 = stop after the first scaled solution). Bounds default to the finger's.
+    Raises ``ModelError`` when the bounds fail eq. 9."""
+
+    def __init__(
+        self,
+        finger: Finger,
+        f_min: Optional[float] = None,
+        f_max: Optional[float] = None,
+        method: MethodName = "exact",
+        iterations: int = 1,
+    ) -> None: ...
+    @property
+    def f_min(self) -> float: ...
+    @property
+    def f_max(self) -> float: ...
+    @property
+    def method(self) -> str: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    def distribute(self, tau: ArrayLike) -> tuple[Array, float, float]:
+        """(tensions (n+1,), α, t) for joint torques τ (n,), N·m: f = α A τ + a t, the torques
+        produced are α τ. Raises ``DistributionError`` for a wrong length or a NaN torque."""
+    def distribute_batch(
+        self, taus: ArrayLike, threads: Optional[int] = None
+    ) -> tuple[Array, Array, Array]:
+        """``distribute`` for every row of an (N, n) array: (tensions (N, n+1), α (N,), t (N,)).
+        Releases the GIL; splits the rows over ``threads`` (default: all cores). Raises
+        ``DistributionError`` naming the first bad row."""
+
+class Fault:
+    """Why a tick produced a holding command instead of the law's (bad sensor data or
+    setpoint). The next tick with valid inputs resumes control."""
+
+    @property
+    def kind(self) -> str:
+        """``wrong_size``, ``non_finite``, ``tension_out_of_range``, ``out_of_range``,
+        ``overflow`` or ``other``."""
+    @property
+    def signal(self) -> Optional[str]:
+        """The input it was found in (``q``, ``x``, ``x_dot``, ``f``, ``q_d``, …), if any."""
+    @property
+    def index(self) -> Optional[int]:
+        """Entry index in that input, if any."""
+    @property
+    def value(self) -> Optional[float]:
+        """The offending value, if any."""
+    @property
+    def message(self) -> str: ...
+
+class Command:
+    """One controller tick's output for one finger."""
+
+    @property
+    def x_d(self) -> Array:
+        """Commanded actuator positions, m (n+1,)."""
+    @property
+    def f_d(self) -> Array:
+        """Desired tensions, N (n+1,), within the bounds."""
+    @property
+    def tau_d(self) -> Array:
+        """Desired joint torques before scaling, N·m (n,)."""
+    @property
+    def correction(self) -> Array:
+        """x_d − x, m (n+1,)."""
+    @property
+    def error(self) -> Array:
+        """The law's error vector (tendon-space: f_d − f, N; joint-space: τ̄_d − τ̄)."""
+    @property
+    def alpha(self) -> float:
+        """Torque scale α ∈ (0, 1] of eq. 7 (< 1: the request was saturated)."""
+    @property
+    def t_d(self) -> float:
+        """Internal tension of the distribution, N."""
+    @property
+    def fault(self) -> Optional[Fault]: ...
+    @property
+    def fault_ticks(self) -> int:
+        """Consecutive faulty ticks so far (0 when healthy)."""
+
+class FingerController:
+    """A finger's controller (Sec. III): a torque law (``mode``) and a tension ``law``.
+
+    Gains default to the ones derived from the finger (as ``ClosedLoop.for_hand`` in Rust):
+    stiffness K from the tendon map and bounds, the law's gains from R, the bounds, the tendon
+    stiffness (the file's, else the default) and ``period``. ``gains`` overrides entries of
+    the law's gains by name (``k_p``, ``k_d``, ``k_p_internal``, ``k_i``, ``k_i_internal``,
+    ``windup``, ``windup_joint``, ``windup_internal``, ``integrator_k_i``,
+    ``integrator_limit``); ``gains="table_i"`` takes the paper's Table I instead.
+    ``mode="impedance"`` needs ``damping`` (sinew has no default D). Raises ``ControlError``
+    (law, mode, gains) or ``ModelError`` (bounds)."""
+
+    def __init__(
+        self,
+        finger: Finger,
+        law: LawName = "joint_space",
+        mode: ModeName = "stiffness",
+        *,
+        period: float = 1e-3,
+        f_min: Optional[float] = None,
+        f_max: Optional[float] = None,
+        method: MethodName = "exact",
+        iterations: int = 1,
+        stiffness: Optional[ArrayLike] = None,
+        damping: Optional[ArrayLike] = None,
+        gains: Union[None, str, Mapping[str, Any]] = None,
+    ) -> None: ...
+    @property
+    def law(self) -> str: ...
+    @property
+    def mode(self) -> str: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def period(self) -> float: ...
+    @property
+    def f_min(self) -> float: ...
+    @property
+    def f_max(self) -> float: ...
+    @property
+    def stiffness(self) -> Array:
+        """Diagonal of K, N·m/rad (zeros in torque mode)."""
+    @property
+    def gains(self) -> dict[str, Any]:
+        """The tension law's gains, SI."""
+    @property
+    def fault_events(self) -> int: ...
+    @property
+    def fault_ticks(self) -> int: ...
+    @property
+    def last_command(self) -> Command: ...
+    def tick(
+        self,
+        q: ArrayLike,
+        x: ArrayLike,
+        f: ArrayLike,
+        x_dot: Optional[ArrayLike] = None,
+        *,
+        q_dot: Optional[ArrayLike] = None,
+        q_d: Optional[ArrayLike] = None,
+        q_dot_d: Optional[ArrayLike] = None,
+        tau: Optional[ArrayLike] = None,
+    ) -> tuple[Command, Optional[Fault]]:
+        """One tick: joint positions q (n, rad), actuator positions x and velocities ẋ
+        (n+1, m and m/s; ẋ default 0), sensed tensions f (n+1, N); setpoint q_d (rad), q̇_d
+        and τ (N·m: feed-forward, or τ_d in torque mode), each default 0. Returns the
+        command and its fault (None when healthy); a fault (a NaN or implausible reading) is a
+        value, never an exception. Raises ``ControlError`` only for an array of the wrong
+        length, ``TypeError``/``ValueError`` for one that is not a 1-D array of numbers."""
+    def set_stiffness(self, stiffness: ArrayLike) -> None: ...
+    def set_k_d(self, k_d: float) -> None: ...
+    def set_bounds(self, f_min: float, f_max: float) -> None: ...
+    def reset(self) -> None:
+        """Clears integrators, the fault state and the last command."""
+
+class HandController:
+    """One ``FingerController`` per finger of a hand, in file order; ``fingers`` overrides
+    the keyword arguments per finger by name (``{"thumb": {"mode": "torque"}}``)."""
+
+    def __init__(
+        self,
+        hand: Hand,
+        law: LawName = "joint_space",
+        mode: ModeName = "stiffness",
+        *,
+        period: float = 1e-3,
+        method: MethodName = "exact",
+        gains: Union[None, str, Mapping[str, Any]] = None,
+        fingers: Optional[Mapping[str, Mapping[str, Any]]] = None,
+    ) -> None: ...
+    @property
+    def finger_names(self) -> list[str]: ...
+    def __len__(self) -> int: ...
+    def __getitem__(self, key: FingerKey) -> FingerController:
+        """A copy of that finger's controller (for reading its configuration)."""
+    def tick(
+        self,
+        q: Sequence[ArrayLike],
+        x: Sequence[ArrayLike],
+        f: Sequence[ArrayLike],
+        x_dot: Optional[Sequence[ArrayLike]] = None,
+        *,
+        q_d: Optional[Sequence[ArrayLike]] = None,
+        tau: Optional[Sequence[ArrayLike]] = None,
+    ) -> list[tuple[Command, Optional[Fault]]]:
+        """One tick of every finger; each argument has one array per finger, in order."""
+
+class ClosedLoop:
+    """A hand in closed loop: the simulated plant (dynamics from the URDF, tendons, conduit
+    friction, drives), its sensors and a controller per finger. ``tick`` advances one control
+    period: read the sensors, tick the controllers, step the physics ``substeps`` times.
+
+    Built for a hand with the defaults (every finger at rest at q = 0, pre-tensioned,
+    stiffness mode, gains derived from the finger), or from a scenario file's run
+    (``ClosedLoop.from_scenario``), which is then stepped exactly as ``sinew simulate`` does."""
+
+    def __init__(
+        self,
+        hand: Hand,
+        law: LawName = "joint_space",
+        *,
+        control_period: float = 1e-3,
+        dt: Optional[float] = None,
+        gravity: ArrayLike = (0.0, 0.0, 0.0),
+        conduit_friction: bool = True,
+        seed: int = 0,
+    ) -> None: ...
+    @staticmethod
+    def from_scenario(
+        path: Union[str, os.PathLike[str]], run: Optional[FingerKey] = None
+    ) -> ClosedLoop:
+        """The closed loop of run ``run`` (index or label; default the first) of a scenario
+        file, at its start
+        state. Its setpoints start at zero: set them each tick (``set_position``,
+        ``set_torque``), or use ``scenario_setpoints`` to follow the file's waveforms."""
+    @property
+    def finger_names(self) -> list[str]: ...
+    @property
+    def time(self) -> float:
+        """Time of the next tick, s."""
+    @property
+    def ticks(self) -> int: ...
+    @property
+    def control_period(self) -> float: ...
+    @property
+    def dt(self) -> float:
+        """Physics step, s."""
+    @property
+    def substeps(self) -> int: ...
+    def finger_index(self, key: FingerKey) -> int: ...
+    def joints(self, finger: FingerKey) -> int: ...
+    def tick(self, ticks: int = 1) -> None:
+        """Advances ``ticks`` control periods with the setpoints held (GIL released)."""
+    def set_position(self, finger: FingerKey, q_d: ArrayLike) -> None: ...
+    def set_torque(self, finger: FingerKey, tau: ArrayLike) -> None: ...
+    def set_external_torque(self, finger: FingerKey, tau: ArrayLike) -> None:
+        """A torque on the joints (N·m) from outside (disturbance), held until changed."""
+    def scenario_setpoints(self) -> None:
+        """Sets every finger's setpoint and disturbance from the scenario's waveforms at the
+        current time (``from_scenario`` loops only; what ``sinew simulate`` does each tick)."""
+    def q(self, finger: FingerKey) -> Array:
+        """True joint positions, rad (n,)."""
+    def q_dot(self, finger: FingerKey) -> Array: ...
+    def x(self, finger: FingerKey) -> Array:
+        """True actuator positions, m (n+1,)."""
+    def tensions(self, finger: FingerKey) -> Array:
+        """Tensions sensed on the last tick (what the controller read), N (n+1,)."""
+    def finger_tensions(self, finger: FingerKey) -> Array:
+        """True tensions at the finger (after conduit friction), N (n+1,)."""
+    def measured_q(self, finger: FingerKey) -> Array:
+        """Joint positions the controller read on the last tick, rad."""
+    def command(self, finger: FingerKey) -> Command:
+        """The controller's command of the last tick."""
+    def torques(self, finger: FingerKey) -> Array:
+        """R f of the sensed tensions, N·m (n,)."""
+
+def simulate_raw(
+    path: str, duration: Optional[float] = None, units: str = "si", out_dir: Optional[str] = None
+) -> tuple[str, list[dict[str, Any]], list[str]]:
+    """Runs a scenario file: (summary JSON text, one dict per run of label, conduit_friction
+    and fingers (each with names, bounds and the trace as arrays), warnings). Use
+    ``sinew.simulate``."""

@@ -1,0 +1,313 @@
+//! `sinew.ClosedLoop`: a simulated hand with its sensors and controllers, stepped from
+//! Python (the Rust `ClosedLoop`; `tick` releases the GIL).
+
+use std::sync::Arc;
+
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
+use pyo3::prelude::*;
+use sinew_control::LawKind;
+use sinew_scenario::run::{apply_inputs, closed_loop};
+use sinew_scenario::scenario::Scenario;
+use sinew_scenario::{ClosedLoop, LoopOptions};
+use sinew_sim::PlantOptions;
+
+use crate::arrays::{out1, to_vec};
+use crate::control::PyCommand;
+use crate::errors::{control_error, scenario_error, simulation_error};
+use crate::hand::{PyHand, finger_index};
+
+/// A hand in closed loop.
+#[pyclass(module = "sinew", name = "ClosedLoop")]
+#[derive(Debug, Clone)]
+pub struct PyClosedLoop {
+    cl: ClosedLoop,
+    scenario: Option<(Arc<Scenario>, usize)>,
+    names: Vec<String>,
+}
+
+impl PyClosedLoop {
+    fn of(cl: ClosedLoop, scenario: Option<(Arc<Scenario>, usize)>) -> Self {
+        let names = cl.sim().names().to_vec();
+        Self {
+            cl,
+            scenario,
+            names,
+        }
+    }
+
+    fn index(&self, key: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        finger_index(&names, key)
+    }
+
+    fn n(&self, i: usize) -> usize {
+        self.cl.sim().fingers()[i].model().joints()
+    }
+}
+
+#[pymethods]
+impl PyClosedLoop {
+    #[new]
+    #[pyo3(signature = (hand, law="joint_space", *, control_period=1e-3, dt=None, gravity=(0.0, 0.0, 0.0), conduit_friction=true, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        hand: &PyHand,
+        law: &str,
+        control_period: f64,
+        dt: Option<f64>,
+        gravity: (f64, f64, f64),
+        conduit_friction: bool,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let law = LawKind::from_name(law).ok_or_else(|| {
+            control_error(
+                py,
+                format!(
+                    "unknown law {law:?}: use one of {}",
+                    LawKind::ALL.map(LawKind::name).join(", ")
+                ),
+            )
+        })?;
+        let plant = PlantOptions {
+            gravity: [gravity.0, gravity.1, gravity.2],
+            dt,
+            conduit_friction,
+            ..PlantOptions::default()
+        };
+        let options = LoopOptions {
+            control_period,
+            law,
+            seed,
+            ..LoopOptions::default()
+        };
+        let cl = ClosedLoop::for_hand(&hand.hand, &plant, &options)
+            .map_err(|e| simulation_error(py, e))?;
+        Ok(Self::of(cl, None))
+    }
+
+    /// The closed loop of run `run` (index or label) of a scenario file, at its start.
+    #[staticmethod]
+    #[pyo3(signature = (path, run=None))]
+    fn from_scenario(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        run: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let scenario = py
+            .detach(|| Scenario::from_file(&path))
+            .map_err(|e| scenario_error(py, &e))?;
+        let labels: Vec<&str> = scenario.runs().iter().map(|r| r.label.as_str()).collect();
+        let index = match run {
+            None => 0,
+            Some(key) => finger_index(&labels, key).map_err(|_| {
+                pyo3::exceptions::PyKeyError::new_err(format!(
+                    "no run {key}; the runs are: {}",
+                    labels.join(", ")
+                ))
+            })?,
+        };
+        let cl = closed_loop(&scenario, index).map_err(|e| simulation_error(py, e))?;
+        Ok(Self::of(cl, Some((Arc::new(scenario), index))))
+    }
+
+    /// Finger names, in order.
+    #[getter]
+    fn finger_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+    /// Time of the next tick, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.cl.time()
+    }
+    /// Control ticks so far.
+    #[getter]
+    fn ticks(&self) -> u64 {
+        self.cl.ticks()
+    }
+    /// Control period, s.
+    #[getter]
+    fn control_period(&self) -> f64 {
+        self.cl.control_period()
+    }
+    /// Physics step, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.cl.sim().dt()
+    }
+    /// Physics steps per control tick.
+    #[getter]
+    fn substeps(&self) -> usize {
+        self.cl.substeps()
+    }
+
+    /// The index of a finger given by index or name.
+    fn finger_index(&self, key: &Bound<'_, PyAny>) -> PyResult<usize> {
+        self.index(key)
+    }
+
+    /// Number of joints of a finger.
+    fn joints(&self, finger: &Bound<'_, PyAny>) -> PyResult<usize> {
+        Ok(self.n(self.index(finger)?))
+    }
+
+    /// Advances `ticks` control periods with the setpoints held (GIL released).
+    #[pyo3(signature = (ticks=1))]
+    fn tick(&mut self, py: Python<'_>, ticks: u64) -> PyResult<()> {
+        let cl = &mut self.cl;
+        py.detach(|| -> Result<(), sinew_scenario::LoopError> {
+            for _ in 0..ticks {
+                cl.tick()?;
+            }
+            Ok(())
+        })
+        .map_err(|e| simulation_error(py, e))
+    }
+
+    /// Sets a finger's joint setpoint q_d, rad.
+    fn set_position(
+        &mut self,
+        py: Python<'_>,
+        finger: &Bound<'_, PyAny>,
+        q_d: PyArrayLike1<'_, f64, AllowTypeChange>,
+    ) -> PyResult<()> {
+        let i = self.index(finger)?;
+        let v = to_vec(&q_d);
+        self.cl
+            .set_position(i, &v)
+            .map_err(|e| control_error(py, e))
+    }
+
+    /// Sets a finger's torque setpoint, N·m.
+    fn set_torque(
+        &mut self,
+        py: Python<'_>,
+        finger: &Bound<'_, PyAny>,
+        tau: PyArrayLike1<'_, f64, AllowTypeChange>,
+    ) -> PyResult<()> {
+        let i = self.index(finger)?;
+        let v = to_vec(&tau);
+        self.cl.set_torque(i, &v).map_err(|e| control_error(py, e))
+    }
+
+    /// An external torque on a finger's joints, N·m, held until changed.
+    fn set_external_torque(
+        &mut self,
+        py: Python<'_>,
+        finger: &Bound<'_, PyAny>,
+        tau: PyArrayLike1<'_, f64, AllowTypeChange>,
+    ) -> PyResult<()> {
+        let i = self.index(finger)?;
+        let v = to_vec(&tau);
+        self.cl.sim_mut().fingers_mut()[i]
+            .set_external_torque(&v)
+            .map_err(|e| simulation_error(py, format!("finger `{}`: {e}", self.names[i])))
+    }
+
+    /// Sets every setpoint and disturbance from the scenario's waveforms at the current time.
+    fn scenario_setpoints(&mut self, py: Python<'_>) -> PyResult<()> {
+        let Some((scenario, index)) = &self.scenario else {
+            return Err(control_error(
+                py,
+                "scenario_setpoints needs a loop built by ClosedLoop.from_scenario",
+            ));
+        };
+        let t = self.cl.time();
+        apply_inputs(scenario, *index, &mut self.cl, t).map_err(|e| simulation_error(py, e))
+    }
+
+    /// True joint positions, rad.
+    fn q<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.index(finger)?;
+        Ok(out1(py, &self.cl.sim().fingers()[i].state().q[..self.n(i)]))
+    }
+    /// True joint velocities, rad/s.
+    fn q_dot<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.index(finger)?;
+        Ok(out1(
+            py,
+            &self.cl.sim().fingers()[i].state().qd[..self.n(i)],
+        ))
+    }
+    /// True actuator positions, m.
+    fn x<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.index(finger)?;
+        Ok(out1(
+            py,
+            &self.cl.sim().fingers()[i].state().x[..self.n(i) + 1],
+        ))
+    }
+    /// Tensions sensed on the last tick, N.
+    fn tensions<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.index(finger)?;
+        Ok(out1(py, self.cl.measurements()[i].f()))
+    }
+    /// True tensions at the finger, N.
+    fn finger_tensions<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.index(finger)?;
+        let f = &self.cl.sim().fingers()[i];
+        Ok(out1(py, &f.outputs().tension_finger[..self.n(i) + 1]))
+    }
+    /// Joint positions the controller read on the last tick, rad.
+    fn measured_q<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.index(finger)?;
+        Ok(out1(py, self.cl.measurements()[i].q()))
+    }
+    /// The controller's command of the last tick.
+    fn command(&self, finger: &Bound<'_, PyAny>) -> PyResult<PyCommand> {
+        let i = self.index(finger)?;
+        Ok(PyCommand {
+            cmd: self.cl.commands()[i],
+        })
+    }
+    /// R f of the sensed tensions, N·m.
+    fn torques<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.index(finger)?;
+        let n = self.n(i);
+        let mut tau = vec![0.0; n];
+        self.cl.sim().fingers()[i]
+            .model()
+            .map()
+            .apply(self.cl.measurements()[i].f(), &mut tau);
+        Ok(out1(py, &tau))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ClosedLoop(fingers={:?}, control_period={} s, dt={} s, t={} s)",
+            self.names,
+            self.cl.control_period(),
+            self.cl.sim().dt(),
+            self.cl.time()
+        )
+    }
+}

@@ -1,0 +1,935 @@
+//! `sinew.FingerController`, `sinew.HandController`, `sinew.Command`, `sinew.Fault`: the
+//! controllers of `sinew-control` (Sec. III) with the defaults `ClosedLoop::for_hand` uses.
+//! A tick's faults are values (`Command.fault`), never exceptions.
+
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use sinew_control::{
+    Command, ControllerConfig, Fault, FingerController, HandController, JointSpaceGains, LawKind,
+    LimitedIntegrator, Measurement, Setpoint, TensionLaw, TorqueLaw,
+};
+use sinew_core::{MAX_JOINTS, TensionBounds};
+use sinew_scenario::{GainInputs, GainSource, default_law, default_stiffness};
+use sinew_sim::{ActuatorParams, TendonParams};
+
+use crate::arrays::{out1, with_slice};
+use crate::distribution::method;
+use crate::errors::{control_error, model_error};
+use crate::hand::{FingerData, PyFinger, PyHand, finger_index};
+
+/// The names of the torque laws.
+const MODES: [&str; 3] = ["stiffness", "impedance", "torque"];
+
+/// The keyword arguments that configure one finger's controller.
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub law: String,
+    pub mode: String,
+    pub period: f64,
+    pub f_min: Option<f64>,
+    pub f_max: Option<f64>,
+    pub method: String,
+    pub iterations: i64,
+    pub stiffness: Option<Vec<f64>>,
+    pub damping: Option<Vec<f64>>,
+    pub table_i: bool,
+    pub gains: Vec<(String, GainValue)>,
+}
+
+/// One gain override: a number, or one number per joint.
+#[derive(Debug, Clone)]
+pub enum GainValue {
+    Scalar(f64),
+    Vector(Vec<f64>),
+}
+
+impl GainValue {
+    fn scalar(&self, py: Python<'_>, key: &str) -> PyResult<f64> {
+        match self {
+            GainValue::Scalar(x) => Ok(*x),
+            GainValue::Vector(_) => Err(control_error(
+                py,
+                format!("gain `{key}` takes one number, not a list"),
+            )),
+        }
+    }
+
+    fn vector(&self) -> Vec<f64> {
+        match self {
+            GainValue::Scalar(x) => vec![*x],
+            GainValue::Vector(v) => v.clone(),
+        }
+    }
+}
+
+impl Options {
+    /// Default options for `law` and `mode`.
+    pub fn new(law: &str, mode: &str, period: f64, method: &str) -> Self {
+        Self {
+            law: law.to_string(),
+            mode: mode.to_string(),
+            period,
+            f_min: None,
+            f_max: None,
+            method: method.to_string(),
+            iterations: 1,
+            stiffness: None,
+            damping: None,
+            table_i: false,
+            gains: Vec::new(),
+        }
+    }
+
+    /// Reads `gains` (None, "table_i", "derived" or a dict of overrides).
+    pub fn set_gains(&mut self, py: Python<'_>, gains: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let Some(g) = gains else {
+            return Ok(());
+        };
+        if g.is_none() {
+            return Ok(());
+        }
+        if let Ok(s) = g.cast::<PyString>() {
+            let s = s.to_str()?;
+            return match s {
+                "table_i" => {
+                    self.table_i = true;
+                    Ok(())
+                }
+                "derived" => {
+                    self.table_i = false;
+                    Ok(())
+                }
+                other => Err(control_error(
+                    py,
+                    format!(
+                        "gains={other:?} is not a gain source: use \"derived\" (the default), \"table_i\" or a dict of gains"
+                    ),
+                )),
+            };
+        }
+        let d = g.cast::<PyDict>().map_err(|_| {
+            control_error(
+                py,
+                "gains must be \"derived\", \"table_i\" or a dict {name: value}",
+            )
+        })?;
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| control_error(py, "gain names must be strings"))?;
+            let value = if let Ok(x) = v.extract::<f64>() {
+                GainValue::Scalar(x)
+            } else {
+                GainValue::Vector(crate::hand::vector(py, &v, &format!("gain `{key}`"))?)
+            };
+            self.gains.push((key, value));
+        }
+        Ok(())
+    }
+
+    /// Applies per-finger keyword overrides from a dict.
+    pub fn update(&mut self, py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<()> {
+        for (k, v) in d.iter() {
+            let key: String = k.extract()?;
+            match key.as_str() {
+                "law" => self.law = v.extract()?,
+                "mode" => self.mode = v.extract()?,
+                "period" => self.period = v.extract()?,
+                "f_min" => self.f_min = v.extract()?,
+                "f_max" => self.f_max = v.extract()?,
+                "method" => self.method = v.extract()?,
+                "iterations" => self.iterations = v.extract()?,
+                "stiffness" => self.stiffness = Some(crate::hand::vector(py, &v, "stiffness")?),
+                "damping" => self.damping = Some(crate::hand::vector(py, &v, "damping")?),
+                "gains" => self.set_gains(py, Some(&v))?,
+                other => {
+                    return Err(control_error(
+                        py,
+                        format!(
+                            "unknown finger option `{other}`: use law, mode, period, f_min, f_max, method, iterations, stiffness, damping or gains"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The controller configuration for finger `d`.
+    pub fn config(&self, py: Python<'_>, d: &FingerData) -> PyResult<ControllerConfig> {
+        let kind = LawKind::from_name(&self.law).ok_or_else(|| {
+            control_error(
+                py,
+                format!(
+                    "unknown law {:?}: use one of {}",
+                    self.law,
+                    LawKind::ALL.map(LawKind::name).join(", ")
+                ),
+            )
+        })?;
+        if !MODES.contains(&self.mode.as_str()) {
+            return Err(control_error(
+                py,
+                format!(
+                    "unknown mode {:?}: use one of {}",
+                    self.mode,
+                    MODES.join(", ")
+                ),
+            ));
+        }
+        if !(self.period.is_finite() && self.period > 0.0) {
+            return Err(control_error(
+                py,
+                format!(
+                    "period must be a positive number of seconds, not {}",
+                    self.period
+                ),
+            ));
+        }
+        let bounds = TensionBounds::new(
+            self.f_min.unwrap_or(d.bounds.f_min()),
+            self.f_max.unwrap_or(d.bounds.f_max()),
+        )
+        .map_err(|e| model_error(py, e))?;
+        d.map
+            .check_bounds(&bounds)
+            .map_err(|e| model_error(py, e))?;
+        let method = method(py, &self.method, self.iterations)?;
+        let inputs = gain_inputs(d, self.period);
+        let source = if self.table_i {
+            GainSource::TableI
+        } else {
+            GainSource::Derived
+        };
+        let named =
+            |e: sinew_control::ControlError| control_error(py, format!("finger `{}`: {e}", d.name));
+        let mut law = default_law(kind, source, &d.map, bounds, &inputs).map_err(named)?;
+        for (key, value) in &self.gains {
+            set_gain(py, &mut law, key, value)?;
+        }
+        let stiffness = match &self.stiffness {
+            Some(k) => k.clone(),
+            None => default_stiffness(&d.map, bounds, &inputs).map_err(named)?,
+        };
+        let torque = match self.mode.as_str() {
+            "torque" => TorqueLaw::Torque,
+            "impedance" => TorqueLaw::Impedance {
+                stiffness,
+                damping: self.damping.clone().ok_or_else(|| {
+                    control_error(
+                        py,
+                        format!(
+                            "finger `{}`: impedance mode needs damping=[D_1, …] (N·m·s/rad per joint, or one value): sinew has no default for D",
+                            d.name
+                        ),
+                    )
+                })?,
+            },
+            _ => TorqueLaw::Stiffness { stiffness },
+        };
+        Ok(ControllerConfig::new(torque, law, bounds)
+            .with_method(method)
+            .with_period(self.period))
+    }
+}
+
+/// What the derived gains are computed from: the file's tendon stiffness (or the default) in
+/// series with the default drive, and the control period (as `GainInputs::of_finger`).
+fn gain_inputs(d: &FingerData, period: f64) -> GainInputs {
+    let drive = ActuatorParams::default().static_stiffness();
+    GainInputs {
+        tendon_stiffness: d
+            .tendon_stiffness
+            .iter()
+            .map(|k| {
+                let k = TendonParams::from_optional(*k, None).stiffness;
+                1.0 / (1.0 / k + 1.0 / drive)
+            })
+            .collect(),
+        period,
+    }
+}
+
+/// Sets gain `key` of `law`.
+fn set_gain(py: Python<'_>, law: &mut TensionLaw, key: &str, v: &GainValue) -> PyResult<()> {
+    let name = law.name();
+    let unknown = |valid: &str| {
+        Err(control_error(
+            py,
+            format!("the {name} law has no gain `{key}`: its gains are {valid}"),
+        ))
+    };
+    match law {
+        TensionLaw::TendonSpace(g) => match key {
+            "k_p" => g.k_p = v.scalar(py, key)?,
+            "k_d" => g.k_d = v.scalar(py, key)?,
+            _ => return unknown("k_p, k_d"),
+        },
+        TensionLaw::JointSpace(g) => match key {
+            "k_p" => g.k_p = v.vector(),
+            "k_p_internal" => g.k_p_internal = v.scalar(py, key)?,
+            "k_d" => g.k_d = v.scalar(py, key)?,
+            "integrator_k_i" | "integrator_limit" => {
+                let x = v.scalar(py, key)?;
+                let i = g.integrator.get_or_insert(LimitedIntegrator {
+                    k_i: 0.0,
+                    limit: 0.0,
+                });
+                if key == "integrator_k_i" {
+                    i.k_i = x;
+                } else {
+                    i.limit = x;
+                }
+            }
+            _ => return unknown("k_p, k_p_internal, k_d, integrator_k_i, integrator_limit"),
+        },
+        TensionLaw::TendonPi(g) => match key {
+            "k_p" => g.k_p = v.scalar(py, key)?,
+            "k_i" => g.k_i = v.scalar(py, key)?,
+            "k_d" => g.k_d = v.scalar(py, key)?,
+            "windup" => g.windup = v.scalar(py, key)?,
+            _ => return unknown("k_p, k_i, k_d, windup"),
+        },
+        TensionLaw::JointPi(g) => match key {
+            "k_p" => g.k_p = v.vector(),
+            "k_p_internal" => g.k_p_internal = v.scalar(py, key)?,
+            "k_i" => g.k_i = v.vector(),
+            "k_i_internal" => g.k_i_internal = v.scalar(py, key)?,
+            "k_d" => g.k_d = v.scalar(py, key)?,
+            "windup_joint" => g.windup_joint = v.scalar(py, key)?,
+            "windup_internal" => g.windup_internal = v.scalar(py, key)?,
+            _ => {
+                return unknown(
+                    "k_p, k_p_internal, k_i, k_i_internal, k_d, windup_joint, windup_internal",
+                );
+            }
+        },
+        _ => return unknown("none"),
+    }
+    Ok(())
+}
+
+/// The gains of `law` as a dict.
+fn gains_dict<'py>(py: Python<'py>, law: &TensionLaw) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    match law {
+        TensionLaw::TendonSpace(g) => {
+            d.set_item("k_p", g.k_p)?;
+            d.set_item("k_d", g.k_d)?;
+        }
+        TensionLaw::JointSpace(JointSpaceGains {
+            k_p,
+            k_p_internal,
+            k_d,
+            integrator,
+        }) => {
+            d.set_item("k_p", k_p.clone())?;
+            d.set_item("k_p_internal", *k_p_internal)?;
+            d.set_item("k_d", *k_d)?;
+            if let Some(i) = integrator {
+                d.set_item("integrator_k_i", i.k_i)?;
+                d.set_item("integrator_limit", i.limit)?;
+            }
+        }
+        TensionLaw::TendonPi(g) => {
+            d.set_item("k_p", g.k_p)?;
+            d.set_item("k_i", g.k_i)?;
+            d.set_item("k_d", g.k_d)?;
+            d.set_item("windup", g.windup)?;
+        }
+        TensionLaw::JointPi(g) => {
+            d.set_item("k_p", g.k_p.clone())?;
+            d.set_item("k_p_internal", g.k_p_internal)?;
+            d.set_item("k_i", g.k_i.clone())?;
+            d.set_item("k_i_internal", g.k_i_internal)?;
+            d.set_item("k_d", g.k_d)?;
+            d.set_item("windup_joint", g.windup_joint)?;
+            d.set_item("windup_internal", g.windup_internal)?;
+        }
+        _ => {}
+    }
+    Ok(d)
+}
+
+/// Why a tick held the actuators.
+#[pyclass(module = "sinew", name = "Fault", frozen)]
+#[derive(Debug, Clone, Copy)]
+pub struct PyFault {
+    fault: Fault,
+}
+
+#[pymethods]
+impl PyFault {
+    /// `wrong_size`, `non_finite`, `tension_out_of_range`, `out_of_range`, `overflow` or
+    /// `other`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.fault {
+            Fault::WrongSize { .. } => "wrong_size",
+            Fault::NonFinite { .. } => "non_finite",
+            Fault::TensionOutOfRange { .. } => "tension_out_of_range",
+            Fault::OutOfRange { .. } => "out_of_range",
+            Fault::Overflow => "overflow",
+            _ => "other",
+        }
+    }
+
+    /// The input it was found in, if any.
+    #[getter]
+    fn signal(&self) -> Option<&'static str> {
+        match self.fault {
+            Fault::NonFinite { signal, .. } | Fault::OutOfRange { signal, .. } => {
+                Some(signal.name())
+            }
+            Fault::TensionOutOfRange { .. } => Some("f"),
+            _ => None,
+        }
+    }
+
+    /// Entry index, if any.
+    #[getter]
+    fn index(&self) -> Option<usize> {
+        match self.fault {
+            Fault::NonFinite { index, .. } | Fault::OutOfRange { index, .. } => Some(index),
+            Fault::TensionOutOfRange { tendon, .. } => Some(tendon),
+            _ => None,
+        }
+    }
+
+    /// The offending value, if any.
+    #[getter]
+    fn value(&self) -> Option<f64> {
+        match self.fault {
+            Fault::NonFinite { value, .. }
+            | Fault::OutOfRange { value, .. }
+            | Fault::TensionOutOfRange { value, .. } => Some(value),
+            _ => None,
+        }
+    }
+
+    /// The fault's message.
+    #[getter]
+    fn message(&self) -> String {
+        self.fault.to_string()
+    }
+
+    fn __str__(&self) -> String {
+        self.fault.to_string()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Fault({:?}, {:?})", self.kind(), self.fault.to_string())
+    }
+}
+
+/// One tick's output for one finger.
+#[pyclass(module = "sinew", name = "Command", frozen)]
+#[derive(Debug, Clone, Copy)]
+pub struct PyCommand {
+    pub cmd: Command,
+}
+
+impl PyCommand {
+    /// The fault as a Python value (None when healthy).
+    pub fn fault_value(&self) -> Option<PyFault> {
+        self.cmd.fault().map(|fault| PyFault { fault })
+    }
+}
+
+#[pymethods]
+impl PyCommand {
+    /// Commanded actuator positions, m.
+    #[getter]
+    fn x_d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, self.cmd.x_d())
+    }
+    /// Desired tensions, N.
+    #[getter]
+    fn f_d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, self.cmd.f_d())
+    }
+    /// Desired joint torques before scaling, N·m.
+    #[getter]
+    fn tau_d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, self.cmd.tau_d())
+    }
+    /// x_d − x, m.
+    #[getter]
+    fn correction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, self.cmd.correction())
+    }
+    /// The law's error vector.
+    #[getter]
+    fn error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, self.cmd.error())
+    }
+    /// Torque scale α ∈ (0, 1].
+    #[getter]
+    fn alpha(&self) -> f64 {
+        self.cmd.alpha()
+    }
+    /// Internal tension of the distribution, N.
+    #[getter]
+    fn t_d(&self) -> f64 {
+        self.cmd.t_d()
+    }
+    /// The fault, or None.
+    #[getter]
+    fn fault(&self) -> Option<PyFault> {
+        self.fault_value()
+    }
+    /// Consecutive faulty ticks.
+    #[getter]
+    fn fault_ticks(&self) -> u64 {
+        self.cmd.fault_ticks()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Command(x_d={:?}, f_d={:?}, alpha={}, fault={:?})",
+            self.cmd.x_d(),
+            self.cmd.f_d(),
+            self.cmd.alpha(),
+            self.cmd.fault().map(|f| f.to_string())
+        )
+    }
+}
+
+type Arr<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
+
+/// Copies `src` into `dst[..len]` after checking its length; names the argument.
+fn fill(py: Python<'_>, what: &str, src: &Arr<'_>, dst: &mut [f64], len: usize) -> PyResult<()> {
+    with_slice(src, |s| {
+        if s.len() != len {
+            return Err(control_error(
+                py,
+                format!("{what} has {} entries; this finger needs {len}", s.len()),
+            ));
+        }
+        dst[..len].copy_from_slice(s);
+        Ok(())
+    })
+}
+
+/// Writes one finger's tick inputs into its measurement and setpoint buffers.
+#[allow(clippy::too_many_arguments)]
+fn load_inputs(
+    py: Python<'_>,
+    n: usize,
+    meas: &mut Measurement,
+    sp: &mut Setpoint,
+    q: &Arr<'_>,
+    x: &Arr<'_>,
+    f: &Arr<'_>,
+    x_dot: Option<&Arr<'_>>,
+    q_dot: Option<&Arr<'_>>,
+    q_d: Option<&Arr<'_>>,
+    q_dot_d: Option<&Arr<'_>>,
+    tau: Option<&Arr<'_>>,
+) -> PyResult<()> {
+    let m = n + 1;
+    fill(py, "q", q, &mut meas.q, n)?;
+    fill(py, "x", x, &mut meas.x, m)?;
+    fill(py, "f", f, &mut meas.f, m)?;
+    match x_dot {
+        Some(a) => fill(py, "x_dot", a, &mut meas.x_dot, m)?,
+        None => meas.x_dot[..m].fill(0.0),
+    }
+    meas.q_dot = match q_dot {
+        Some(a) => {
+            let mut v = [0.0; MAX_JOINTS];
+            fill(py, "q_dot", a, &mut v, n)?;
+            Some(v)
+        }
+        None => None,
+    };
+    for (name, a, dst) in [
+        ("q_d", q_d, &mut sp.q_d),
+        ("q_dot_d", q_dot_d, &mut sp.q_dot_d),
+        ("tau", tau, &mut sp.tau),
+    ] {
+        match a {
+            Some(a) => fill(py, name, a, dst, n)?,
+            None => dst[..n].fill(0.0),
+        }
+    }
+    Ok(())
+}
+
+/// A finger's controller.
+#[pyclass(module = "sinew", name = "FingerController")]
+#[derive(Debug, Clone)]
+pub struct PyFingerController {
+    ctl: FingerController,
+    config: ControllerConfig,
+    mode: String,
+    meas: Measurement,
+    sp: Setpoint,
+}
+
+impl PyFingerController {
+    fn build(py: Python<'_>, d: &FingerData, o: &Options) -> PyResult<Self> {
+        let config = o.config(py, d)?;
+        let ctl = FingerController::new(&d.map, &config)
+            .map_err(|e| control_error(py, format!("finger `{}`: {e}", d.name)))?;
+        let n = d.n();
+        Ok(Self {
+            ctl,
+            config,
+            mode: o.mode.clone(),
+            meas: Measurement::zeroed(n),
+            sp: Setpoint::zeroed(n),
+        })
+    }
+}
+
+#[pymethods]
+impl PyFingerController {
+    #[new]
+    #[pyo3(signature = (finger, law="joint_space", mode="stiffness", *, period=1e-3, f_min=None, f_max=None, method="exact", iterations=1, stiffness=None, damping=None, gains=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        finger: &PyFinger,
+        law: &str,
+        mode: &str,
+        period: f64,
+        f_min: Option<f64>,
+        f_max: Option<f64>,
+        method: &str,
+        iterations: i64,
+        stiffness: Option<&Bound<'_, PyAny>>,
+        damping: Option<&Bound<'_, PyAny>>,
+        gains: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let mut o = Options::new(law, mode, period, method);
+        o.f_min = f_min;
+        o.f_max = f_max;
+        o.iterations = iterations;
+        o.stiffness = stiffness
+            .map(|s| crate::hand::vector(py, s, "stiffness"))
+            .transpose()?;
+        o.damping = damping
+            .map(|s| crate::hand::vector(py, s, "damping"))
+            .transpose()?;
+        o.set_gains(py, gains)?;
+        Self::build(py, &finger.data, &o)
+    }
+
+    /// The tension law's name.
+    #[getter]
+    fn law(&self) -> &'static str {
+        self.ctl.law_name()
+    }
+    /// The torque law's name (mode).
+    #[getter]
+    fn mode(&self) -> &str {
+        &self.mode
+    }
+    /// Number of joints n.
+    #[getter]
+    fn n(&self) -> usize {
+        self.ctl.joints()
+    }
+    /// Control period, s.
+    #[getter]
+    fn period(&self) -> f64 {
+        self.ctl.period()
+    }
+    /// Lower tension bound, N.
+    #[getter]
+    fn f_min(&self) -> f64 {
+        self.ctl.distributor().bounds().f_min()
+    }
+    /// Upper tension bound, N.
+    #[getter]
+    fn f_max(&self) -> f64 {
+        self.ctl.distributor().bounds().f_max()
+    }
+    /// Diagonal of K, N·m/rad (zeros in torque mode).
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let n = self.ctl.joints();
+        let k = match &self.config.torque {
+            TorqueLaw::Stiffness { stiffness } | TorqueLaw::Impedance { stiffness, .. } => {
+                if stiffness.len() == 1 {
+                    vec![stiffness[0]; n]
+                } else {
+                    stiffness.clone()
+                }
+            }
+            _ => vec![0.0; n],
+        };
+        out1(py, &k)
+    }
+    /// The tension law's gains, SI.
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        gains_dict(py, &self.config.law)
+    }
+    /// Ticks on which a fault started.
+    #[getter]
+    fn fault_events(&self) -> u64 {
+        self.ctl.fault_events()
+    }
+    /// Faulty ticks in all.
+    #[getter]
+    fn fault_ticks(&self) -> u64 {
+        self.ctl.fault_ticks()
+    }
+    /// The last tick's command.
+    #[getter]
+    fn last_command(&self) -> PyCommand {
+        PyCommand {
+            cmd: *self.ctl.last_command(),
+        }
+    }
+
+    /// One tick; returns (command, fault or None).
+    #[pyo3(signature = (q, x, f, x_dot=None, *, q_dot=None, q_d=None, q_dot_d=None, tau=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn tick(
+        &mut self,
+        py: Python<'_>,
+        q: Arr<'_>,
+        x: Arr<'_>,
+        f: Arr<'_>,
+        x_dot: Option<Arr<'_>>,
+        q_dot: Option<Arr<'_>>,
+        q_d: Option<Arr<'_>>,
+        q_dot_d: Option<Arr<'_>>,
+        tau: Option<Arr<'_>>,
+    ) -> PyResult<(PyCommand, Option<PyFault>)> {
+        let n = self.ctl.joints();
+        load_inputs(
+            py,
+            n,
+            &mut self.meas,
+            &mut self.sp,
+            &q,
+            &x,
+            &f,
+            x_dot.as_ref(),
+            q_dot.as_ref(),
+            q_d.as_ref(),
+            q_dot_d.as_ref(),
+            tau.as_ref(),
+        )?;
+        let cmd = PyCommand {
+            cmd: *self.ctl.tick(&self.meas, &self.sp),
+        };
+        let fault = cmd.fault_value();
+        Ok((cmd, fault))
+    }
+
+    /// Sets the diagonal of K (N·m/rad; one value or one per joint).
+    fn set_stiffness(&mut self, py: Python<'_>, stiffness: Arr<'_>) -> PyResult<()> {
+        let k = crate::arrays::to_vec(&stiffness);
+        self.ctl
+            .set_stiffness(&k)
+            .map_err(|e| control_error(py, e))?;
+        match &mut self.config.torque {
+            TorqueLaw::Stiffness { stiffness } | TorqueLaw::Impedance { stiffness, .. } => {
+                *stiffness = k;
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Sets the law's k_d, s.
+    fn set_k_d(&mut self, py: Python<'_>, k_d: f64) -> PyResult<()> {
+        self.ctl.set_k_d(k_d).map_err(|e| control_error(py, e))?;
+        match &mut self.config.law {
+            TensionLaw::TendonSpace(g) => g.k_d = k_d,
+            TensionLaw::JointSpace(g) => g.k_d = k_d,
+            TensionLaw::TendonPi(g) => g.k_d = k_d,
+            TensionLaw::JointPi(g) => g.k_d = k_d,
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Sets the tension bounds, N.
+    fn set_bounds(&mut self, py: Python<'_>, f_min: f64, f_max: f64) -> PyResult<()> {
+        let b = TensionBounds::new(f_min, f_max).map_err(|e| model_error(py, e))?;
+        self.ctl.set_bounds(b).map_err(|e| model_error(py, e))?;
+        self.config.bounds = b;
+        Ok(())
+    }
+
+    /// Clears integrators, the fault state and the last command.
+    fn reset(&mut self) {
+        self.ctl.reset();
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "FingerController(n={}, law={:?}, mode={:?}, period={} s)",
+            self.ctl.joints(),
+            self.ctl.law_name(),
+            self.mode,
+            self.ctl.period()
+        )
+    }
+}
+
+/// One controller per finger of a hand.
+#[pyclass(module = "sinew", name = "HandController")]
+#[derive(Debug, Clone)]
+pub struct PyHandController {
+    ctl: HandController,
+    fingers: Vec<PyFingerController>,
+    names: Vec<String>,
+    meas: Vec<Measurement>,
+    sp: Vec<Setpoint>,
+}
+
+#[pymethods]
+impl PyHandController {
+    #[new]
+    #[pyo3(signature = (hand, law="joint_space", mode="stiffness", *, period=1e-3, method="exact", gains=None, fingers=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        hand: &PyHand,
+        law: &str,
+        mode: &str,
+        period: f64,
+        method: &str,
+        gains: Option<&Bound<'_, PyAny>>,
+        fingers: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let mut base = Options::new(law, mode, period, method);
+        base.set_gains(py, gains)?;
+        let names: Vec<String> = hand.fingers.iter().map(|f| f.data.name.clone()).collect();
+        if let Some(fs) = fingers {
+            for k in fs.keys() {
+                let k: String = k.extract()?;
+                if !names.contains(&k) {
+                    return Err(control_error(
+                        py,
+                        format!(
+                            "fingers: no finger named {k:?}; the fingers are: {}",
+                            names.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        let mut built = Vec::with_capacity(names.len());
+        let mut configs = Vec::with_capacity(names.len());
+        for f in &hand.fingers {
+            let mut o = base.clone();
+            if let Some(fs) = fingers
+                && let Some(d) = fs.get_item(&f.data.name)?
+            {
+                let d = d.cast::<PyDict>().map_err(|_| {
+                    control_error(py, format!("fingers[{:?}] must be a dict", f.data.name))
+                })?;
+                o.update(py, d)?;
+            }
+            let c = PyFingerController::build(py, &f.data, &o)?;
+            configs.push(c.config.clone());
+            built.push(c);
+        }
+        let ctl =
+            HandController::for_hand(&hand.hand, &configs).map_err(|e| control_error(py, e))?;
+        let meas = ctl.measurement_buffer();
+        let sp = ctl.setpoint_buffer();
+        Ok(Self {
+            ctl,
+            fingers: built,
+            names,
+            meas,
+            sp,
+        })
+    }
+
+    /// Finger names, in file order.
+    #[getter]
+    fn finger_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    fn __len__(&self) -> usize {
+        self.names.len()
+    }
+
+    /// A copy of one finger's controller, with its current state.
+    fn __getitem__(&self, key: &Bound<'_, PyAny>) -> PyResult<PyFingerController> {
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        let i = finger_index(&names, key)?;
+        let mut c = self.fingers[i].clone();
+        if let Some(live) = self.ctl.finger(i) {
+            c.ctl = live.clone();
+        }
+        Ok(c)
+    }
+
+    /// One tick of every finger; one array per finger in each argument.
+    #[pyo3(signature = (q, x, f, x_dot=None, *, q_d=None, tau=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn tick(
+        &mut self,
+        py: Python<'_>,
+        q: Vec<Arr<'_>>,
+        x: Vec<Arr<'_>>,
+        f: Vec<Arr<'_>>,
+        x_dot: Option<Vec<Arr<'_>>>,
+        q_d: Option<Vec<Arr<'_>>>,
+        tau: Option<Vec<Arr<'_>>>,
+    ) -> PyResult<Vec<(PyCommand, Option<PyFault>)>> {
+        let k = self.names.len();
+        let lists: [(&str, Option<usize>); 6] = [
+            ("q", Some(q.len())),
+            ("x", Some(x.len())),
+            ("f", Some(f.len())),
+            ("x_dot", x_dot.as_ref().map(Vec::len)),
+            ("q_d", q_d.as_ref().map(Vec::len)),
+            ("tau", tau.as_ref().map(Vec::len)),
+        ];
+        for (name, len) in lists {
+            if let Some(len) = len
+                && len != k
+            {
+                return Err(control_error(
+                    py,
+                    format!("{name} has {len} arrays; the hand has {k} fingers (one per finger)"),
+                ));
+            }
+        }
+        for i in 0..k {
+            let n = self.meas[i].joints;
+            load_inputs(
+                py,
+                n,
+                &mut self.meas[i],
+                &mut self.sp[i],
+                &q[i],
+                &x[i],
+                &f[i],
+                x_dot.as_ref().map(|v| &v[i]),
+                None,
+                q_d.as_ref().map(|v| &v[i]),
+                None,
+                tau.as_ref().map(|v| &v[i]),
+            )
+            .map_err(|e| control_error(py, format!("finger `{}`: {e}", self.names[i])))?;
+        }
+        let commands = self.ctl.tick(&self.meas, &self.sp);
+        Ok(commands
+            .iter()
+            .map(|c| {
+                let c = PyCommand { cmd: *c };
+                let fault = c.fault_value();
+                (c, fault)
+            })
+            .collect())
+    }
+
+    fn __repr__(&self) -> String {
+        format!("HandController(fingers={:?})", self.names)
+    }
+}

@@ -1,0 +1,393 @@
+//! `sinew.Hand` and `sinew.Finger`: a hand file's validated fingers, their tendon maps as
+//! numpy arrays (eqs. 1–3, 9, 11).
+
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
+use pyo3::exceptions::{PyIndexError, PyKeyError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use sinew_core::{MapReport, TendonMap, TensionBounds};
+use sinew_urdf::Hand;
+
+use crate::arrays::{out1, out2};
+use crate::errors::{hand_error, model_error};
+
+/// What a finger is, whether it came from a hand file or from a matrix.
+#[derive(Debug)]
+pub struct FingerData {
+    pub name: String,
+    pub joints: Vec<String>,
+    pub tendons: Vec<String>,
+    pub map: TendonMap,
+    pub bounds: TensionBounds,
+    /// Each tendon's `stiffness` attribute, N/m.
+    pub tendon_stiffness: Vec<Option<f64>>,
+    pub report: MapReport,
+}
+
+impl FingerData {
+    fn from_finger(f: &sinew_urdf::Finger) -> Self {
+        Self {
+            name: f.name().to_string(),
+            joints: f.joints().to_vec(),
+            tendons: f.tendons().iter().map(|t| t.name.clone()).collect(),
+            map: f.map().clone(),
+            bounds: f.bounds(),
+            tendon_stiffness: f.tendons().iter().map(|t| t.stiffness).collect(),
+            report: f.map().report(),
+        }
+    }
+
+    /// Number of joints n.
+    pub fn n(&self) -> usize {
+        self.map.joints()
+    }
+}
+
+/// One finger: n joints, n + 1 tendons, the validated tendon map and default bounds.
+#[pyclass(module = "sinew", name = "Finger", frozen)]
+#[derive(Debug, Clone)]
+pub struct PyFinger {
+    pub data: Arc<FingerData>,
+}
+
+#[pymethods]
+impl PyFinger {
+    /// A finger from its tendon map R (n × (n+1), m), optional W and bounds (N).
+    #[staticmethod]
+    #[pyo3(signature = (R, f_min, f_max, W=None, name="finger"))]
+    #[allow(non_snake_case)]
+    fn from_matrix(
+        py: Python<'_>,
+        R: &Bound<'_, PyAny>,
+        f_min: f64,
+        f_max: f64,
+        W: Option<&Bound<'_, PyAny>>,
+        name: &str,
+    ) -> PyResult<Self> {
+        let rows = matrix_rows(py, R)?;
+        let w: Option<Vec<f64>> = match W {
+            None => None,
+            Some(w) => Some(vector(py, w, "W")?),
+        };
+        let map = TendonMap::new(&rows, w.as_deref()).map_err(|e| model_error(py, e))?;
+        let bounds = TensionBounds::new(f_min, f_max).map_err(|e| model_error(py, e))?;
+        map.check_bounds(&bounds).map_err(|e| model_error(py, e))?;
+        let n = map.joints();
+        let report = map.report();
+        Ok(Self {
+            data: Arc::new(FingerData {
+                name: name.to_string(),
+                joints: (0..n).map(|i| format!("q{i}")).collect(),
+                tendons: (0..=n).map(|k| format!("t{k}")).collect(),
+                map,
+                bounds,
+                tendon_stiffness: vec![None; n + 1],
+                report,
+            }),
+        })
+    }
+
+    /// The finger's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.data.name
+    }
+
+    /// Joint names, in the order of R's rows.
+    #[getter]
+    fn joints(&self) -> Vec<String> {
+        self.data.joints.clone()
+    }
+
+    /// Tendon names, in the order of R's columns.
+    #[getter]
+    fn tendons(&self) -> Vec<String> {
+        self.data.tendons.clone()
+    }
+
+    /// Number of joints n.
+    #[getter]
+    fn n(&self) -> usize {
+        self.data.n()
+    }
+
+    /// Tendon map R, shape (n, n+1), m (eq. 1).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn R<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (n, map) = (self.data.n(), &self.data.map);
+        let v: Vec<f64> = (0..n).flat_map(|i| map.radii(i).to_vec()).collect();
+        out2(py, v, n, n + 1)
+    }
+
+    /// Internal-tension row W, shape (n+1,).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn W<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, self.data.map.internal_row())
+    }
+
+    /// A of P⁻¹ = [A a], shape (n+1, n), 1/m (eq. 3).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn A<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (n, map) = (self.data.n(), &self.data.map);
+        let v: Vec<f64> = (0..=n).flat_map(|k| map.a_row(k).to_vec()).collect();
+        out2(py, v, n + 1, n)
+    }
+
+    /// a of P⁻¹ = [A a], shape (n+1,), all positive (eq. 3).
+    #[getter]
+    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, self.data.map.a())
+    }
+
+    /// Whether the finger is in a balanced configuration (eq. 11).
+    #[getter]
+    fn balanced(&self) -> bool {
+        self.data.map.is_balanced()
+    }
+
+    /// max a / min a − 1 (0 when balanced).
+    #[getter]
+    fn imbalance(&self) -> f64 {
+        self.data.map.imbalance()
+    }
+
+    /// Ratio of the largest to the smallest singular value of R.
+    #[getter]
+    fn condition_number(&self) -> f64 {
+        self.data.report.condition_number
+    }
+
+    /// Singular values of R, largest first.
+    #[getter]
+    fn singular_values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, &self.data.report.singular_values)
+    }
+
+    /// Default lower tension bound, N.
+    #[getter]
+    fn f_min(&self) -> f64 {
+        self.data.bounds.f_min()
+    }
+
+    /// Default upper tension bound, N.
+    #[getter]
+    fn f_max(&self) -> f64 {
+        self.data.bounds.f_max()
+    }
+
+    /// (f_min, f_max), N.
+    #[getter]
+    fn bounds(&self) -> (f64, f64) {
+        (self.data.bounds.f_min(), self.data.bounds.f_max())
+    }
+
+    /// Each tendon's `stiffness` attribute, N/m, or None.
+    #[getter]
+    fn tendon_stiffness(&self) -> Vec<Option<f64>> {
+        self.data.tendon_stiffness.clone()
+    }
+
+    /// The least f_max for which every torque direction is feasible at f_min (eq. 9), N.
+    fn required_f_max(&self, f_min: f64) -> f64 {
+        self.data.map.required_f_max(f_min)
+    }
+
+    /// (τ = R f, t = W f) for tensions f, N.
+    fn apply<'py>(
+        &self,
+        py: Python<'py>,
+        f: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        let f = vector(py, f, "f")?;
+        let m = self.data.n() + 1;
+        if f.len() != m {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "f has {} entries, but finger `{}` has {m} tendons",
+                f.len(),
+                self.data.name
+            )));
+        }
+        let mut tau = vec![0.0; self.data.n()];
+        let t = self.data.map.apply(&f, &mut tau);
+        Ok((out1(py, &tau), t))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Finger({:?}, joints={:?}, tendons={:?}, f_min={} N, f_max={} N)",
+            self.data.name,
+            self.data.joints,
+            self.data.tendons,
+            self.data.bounds.f_min(),
+            self.data.bounds.f_max()
+        )
+    }
+}
+
+/// The rows of a 2-D float array-like.
+fn matrix_rows(py: Python<'_>, r: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (r, "float64"))
+        .map_err(|e| model_error(py, format!("R must be a 2-D array of numbers: {e}")))?;
+    let arr: PyReadonlyArray2<'_, f64> = arr
+        .extract()
+        .map_err(|_| model_error(py, "R must be a 2-D array (n rows, n + 1 columns)"))?;
+    let view = arr.as_array();
+    Ok(view.rows().into_iter().map(|row| row.to_vec()).collect())
+}
+
+/// A 1-D float array-like as a vector.
+pub fn vector(py: Python<'_>, v: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let np = py.import("numpy")?;
+    let arr = np.call_method1("asarray", (v, "float64")).map_err(|e| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what} must be a 1-D array of numbers: {e}"
+        ))
+    })?;
+    let arr: numpy::PyReadonlyArray1<'_, f64> = arr.extract().map_err(|_| {
+        pyo3::exceptions::PyValueError::new_err(format!("{what} must be a 1-D array of numbers"))
+    })?;
+    Ok(crate::arrays::to_vec(&arr))
+}
+
+/// A hand file: its fingers by name.
+#[pyclass(module = "sinew", name = "Hand", frozen)]
+#[derive(Debug, Clone)]
+pub struct PyHand {
+    pub hand: Arc<Hand>,
+    pub fingers: Vec<PyFinger>,
+}
+
+impl PyHand {
+    fn new(hand: Hand) -> Self {
+        let fingers = hand
+            .fingers()
+            .iter()
+            .map(|f| PyFinger {
+                data: Arc::new(FingerData::from_finger(f)),
+            })
+            .collect();
+        Self {
+            hand: Arc::new(hand),
+            fingers,
+        }
+    }
+
+    /// The index of the finger `key` (index or name).
+    pub fn index(&self, key: &Bound<'_, PyAny>) -> PyResult<usize> {
+        finger_index(
+            &self
+                .fingers
+                .iter()
+                .map(|f| f.data.name.as_str())
+                .collect::<Vec<_>>(),
+            key,
+        )
+    }
+}
+
+/// Resolves a finger key (an int, negative from the end, or a name) against `names`.
+pub fn finger_index(names: &[&str], key: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if let Ok(i) = key.extract::<i64>() {
+        let len = names.len() as i64;
+        let j = if i < 0 { i + len } else { i };
+        if (0..len).contains(&j) {
+            return Ok(j as usize);
+        }
+        return Err(PyIndexError::new_err(format!(
+            "finger index {i} is out of range: the hand has {len} fingers"
+        )));
+    }
+    if let Ok(name) = key.extract::<String>() {
+        return names.iter().position(|n| *n == name).ok_or_else(|| {
+            PyKeyError::new_err(format!(
+                "no finger named {name:?}; the fingers are: {}",
+                names.join(", ")
+            ))
+        });
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "a finger is given by index (int) or name (str), not {}",
+        key.get_type().name()?
+    )))
+}
+
+#[pymethods]
+impl PyHand {
+    /// Loads and validates a hand file. Raises `HandError` with `.problems`.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let hand = py
+            .detach(|| Hand::from_file(&path))
+            .map_err(|e| hand_error(py, &e))?;
+        Ok(Self::new(hand))
+    }
+
+    /// Loads a hand from URDF text; `name` is the file name used in problems.
+    #[staticmethod]
+    #[pyo3(signature = (text, name="<string>"))]
+    fn from_string(py: Python<'_>, text: &str, name: &str) -> PyResult<Self> {
+        let hand = Hand::from_str(text, name).map_err(|e| hand_error(py, &e))?;
+        Ok(Self::new(hand))
+    }
+
+    /// The hand's (robot's) name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.hand.name()
+    }
+
+    /// The file or source name given.
+    #[getter]
+    fn source(&self) -> &str {
+        self.hand.source()
+    }
+
+    /// Finger names, in file order.
+    #[getter]
+    fn finger_names(&self) -> Vec<String> {
+        self.fingers.iter().map(|f| f.data.name.clone()).collect()
+    }
+
+    /// Fingers by name, in file order.
+    #[getter]
+    fn fingers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for f in &self.fingers {
+            d.set_item(&f.data.name, f.clone())?;
+        }
+        Ok(d)
+    }
+
+    fn __getitem__(&self, key: &Bound<'_, PyAny>) -> PyResult<PyFinger> {
+        Ok(self.fingers[self.index(key)?].clone())
+    }
+
+    fn __len__(&self) -> usize {
+        self.fingers.len()
+    }
+
+    fn __contains__(&self, name: &str) -> bool {
+        self.fingers.iter().any(|f| f.data.name == name)
+    }
+
+    fn __iter__(slf: PyRef<'_, Self>) -> PyResult<Bound<'_, PyAny>> {
+        let py = slf.py();
+        let list = pyo3::types::PyList::new(py, slf.fingers.clone())?;
+        list.into_any().try_iter().map(Bound::into_any)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Hand({:?}, fingers={:?})",
+            self.hand.name(),
+            self.finger_names()
+        )
+    }
+}
