@@ -38,7 +38,6 @@ pub struct Simulated {
     pub warnings: Vec<String>,
 }
 
-
 /// Loads, runs and writes one scenario. `progress` draws a bar on stderr.
 pub fn simulate(path: &Path, out: Option<&Path>, progress: bool) -> anyhow::Result<Simulated> {
     simulate_in(path, out, progress, report::OutputUnits::Si)
