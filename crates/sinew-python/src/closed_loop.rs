@@ -202,7 +202,7 @@ impl PyClosedLoop {
         let v = to_vec(&tau);
         self.cl.sim_mut().fingers_mut()[i]
             .set_external_torque(&v)
-            .map_err(|e| simulation_error(py, format!("finger `{}`: {e}", self.names[i])))
+            .map_err(|e| control_error(py, format!("finger `{}`: {e}", self.names[i])))
     }
 
     /// Sets every setpoint and disturbance from the scenario's waveforms at the current time.

@@ -162,9 +162,11 @@ impl PyDistributor {
             return Err(distribution_error(py, &e, None));
         }
         let owned;
-        let input: &[f64] = match taus.as_slice() {
-            Ok(s) => s,
-            Err(_) => {
+        // In place only for row-major data (ndarray gives a slice for the standard layout
+        // only; numpy's `as_slice` would also accept column-major memory).
+        let input: &[f64] = match view.as_slice() {
+            Some(s) => s,
+            None => {
                 owned = view.iter().copied().collect::<Vec<f64>>();
                 &owned
             }

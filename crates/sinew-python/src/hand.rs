@@ -150,7 +150,7 @@ impl PyFinger {
         self.data.map.is_balanced()
     }
 
-    /// max a / min a − 1 (0 when balanced).
+    /// max a / min a (1 when balanced, larger the more biased).
     #[getter]
     fn imbalance(&self) -> f64 {
         self.data.map.imbalance()

@@ -69,7 +69,7 @@ class Finger:
         """Whether the finger is in a balanced configuration (eq. 11)."""
     @property
     def imbalance(self) -> float:
-        """max a / min a − 1 (0 when balanced)."""
+        """max a / min a (1 when balanced, larger the more biased)."""
     @property
     def condition_number(self) -> float:
         """Ratio of the largest to the smallest singular value of R."""
