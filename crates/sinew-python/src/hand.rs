@@ -279,6 +279,29 @@ impl PyHand {
         }
     }
 
+    /// The chain of finger `key` and `q` checked against it.
+    fn chain_at(
+        &self,
+        py: Python<'_>,
+        key: &Bound<'_, PyAny>,
+        q: &Bound<'_, PyAny>,
+    ) -> PyResult<(sinew_sim::FingerChain, usize, Vec<f64>)> {
+        let i = self.index(key)?;
+        let finger = &self.hand.fingers()[i];
+        let chain = sinew_sim::FingerChain::from_finger(&self.hand, finger)
+            .map_err(|e| model_error(py, format!("finger `{}`: {e}", finger.name())))?;
+        let n = chain.joints();
+        let q = vector(py, q, "q")?;
+        if q.len() != n || q.iter().any(|x| !x.is_finite()) {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "q must hold {n} finite joint angles (rad) for finger `{}`, got {:?}",
+                finger.name(),
+                q
+            )));
+        }
+        Ok((chain, n, q))
+    }
+
     /// The index of the finger `key` (index or name).
     pub fn index(&self, key: &Bound<'_, PyAny>) -> PyResult<usize> {
         finger_index(
@@ -381,6 +404,55 @@ impl PyHand {
         let py = slf.py();
         let list = pyo3::types::PyList::new(py, slf.fingers.clone())?;
         list.into_any().try_iter().map(Bound::into_any)
+    }
+
+    /// The joint-space mass matrix M(q) of a finger's chain (actuated joints, in the order of
+    /// R's rows; mimic joints and locked branches folded in), kg·m², shape (n, n).
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (chain, n, q) = self.chain_at(py, finger, q)?;
+        let mut kin = sinew_sim::Kinematics::new();
+        kin.update(&chain, &q, &vec![0.0; n]);
+        let mut m = [[0.0; sinew_sim::MAX_ACTUATED]; sinew_sim::MAX_ACTUATED];
+        kin.mass_matrix(&chain, &mut m);
+        let v: Vec<f64> = (0..n).flat_map(|i| m[i][..n].to_vec()).collect();
+        out2(py, v, n, n)
+    }
+
+    /// The bias torques h(q, q̇) = C(q, q̇) q̇ + g(q) of a finger's chain, N·m (n,), with
+    /// `gravity` the gravity acceleration in the hand's base frame, m/s² (default 0).
+    #[pyo3(signature = (finger, q, q_dot=None, gravity=(0.0, 0.0, 0.0)))]
+    fn bias<'py>(
+        &self,
+        py: Python<'py>,
+        finger: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        q_dot: Option<&Bound<'py, PyAny>>,
+        gravity: (f64, f64, f64),
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (chain, n, q) = self.chain_at(py, finger, q)?;
+        let qd = match q_dot {
+            Some(v) => vector(py, v, "q_dot")?,
+            None => vec![0.0; n],
+        };
+        if qd.len() != n {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "q_dot has {} entries; the finger has {n} joints",
+                qd.len()
+            )));
+        }
+        let mut kin = sinew_sim::Kinematics::new();
+        kin.update(&chain, &q, &qd);
+        let mut h = [0.0; sinew_sim::MAX_ACTUATED];
+        // The chain's base frame is the finger's; rotate the hand-frame gravity into it.
+        let g = chain.base_pose().rotation.inverse()
+            * sinew_sim::nalgebra::Vector3::new(gravity.0, gravity.1, gravity.2);
+        kin.bias(&chain, &g, &mut h);
+        Ok(out1(py, &h[..n]))
     }
 
     fn __repr__(&self) -> String {

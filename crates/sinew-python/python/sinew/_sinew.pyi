@@ -113,6 +113,19 @@ class Hand:
     @property
     def fingers(self) -> dict[str, Finger]:
         """Fingers by name (in file order)."""
+    def mass_matrix(self, finger: FingerKey, q: ArrayLike) -> Array:
+        """The joint-space mass matrix M(q) of a finger's chain, kg·m², shape (n, n): the
+        actuated joints in the order of R's rows, mimic joints and locked branches folded in
+        (what the simulator integrates)."""
+    def bias(
+        self,
+        finger: FingerKey,
+        q: ArrayLike,
+        q_dot: Optional[ArrayLike] = None,
+        gravity: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    ) -> Array:
+        """The bias torques h = C(q, q̇) q̇ + g(q), N·m (n,), with ``gravity`` (m/s²) in the
+        hand's root frame."""
     def __getitem__(self, key: FingerKey) -> Finger: ...
     def __len__(self) -> int: ...
     def __iter__(self) -> Iterator[Finger]: ...
