@@ -193,3 +193,37 @@ fn distribution_never_allocates() {
     assert!(sink.is_finite());
     assert_eq!(allocs, 0, "distribute must not allocate");
 }
+
+#[test]
+fn the_largest_upper_bound_keeps_every_output_finite() {
+    // f_max = MAX_TENSION is accepted; above it is refused with the limit in the message.
+    // (With f_max = 1e308 the products overflowed and tensions came out NaN.)
+    let map = r2_index();
+    let err = TensionBounds::new(1.0, 1e308).unwrap_err();
+    assert!(err.to_string().contains("1000000000"), "{err}");
+    assert!(TensionBounds::new(1.0, sinew_core::MAX_TENSION * 1.000_001).is_err());
+    let bounds = TensionBounds::new(0.0, sinew_core::MAX_TENSION).unwrap();
+    for method in [
+        Method::Exact,
+        Method::PAPER,
+        Method::Paper { iterations: 0 },
+    ] {
+        let dist = TensionDistributor::new(&map, bounds, method).unwrap();
+        for tau in [
+            [1e308, 0.0, 0.0],
+            [-1e308, 1e308, -1e308],
+            [f64::MAX, f64::MAX, f64::MAX],
+            [1e-308, -1e9, 1e9],
+        ] {
+            let d = dist.distribute(&tau).unwrap();
+            assert!(
+                d.alpha.is_finite() && d.internal.is_finite(),
+                "{method:?} {tau:?}"
+            );
+            for &f in d.tensions() {
+                assert!(f.is_finite(), "{method:?} {tau:?}: {:?}", d.tensions());
+                assert!((-1e-6..=sinew_core::MAX_TENSION * (1.0 + 1e-9)).contains(&f));
+            }
+        }
+    }
+}

@@ -2,7 +2,12 @@
 
 use crate::BoundsError;
 
-/// Lower and upper tension bounds in newtons, with 0 ≤ f_min < f_max, both finite.
+/// The largest upper bound accepted, N (10⁹ N, a million times any finger's tendon). Beyond
+/// it the products of tensions, radii and A's entries could overflow to ±∞ and the
+/// distribution could then produce NaN; no tendon comes near it.
+pub const MAX_TENSION: f64 = 1e9;
+
+/// Lower and upper tension bounds in newtons, with 0 ≤ f_min < f_max ≤ [`MAX_TENSION`].
 ///
 /// Whether f_max is high enough for a given finger (eq. 9) is checked when the bounds are
 /// paired with a map, in [`crate::TensionDistributor::new`] or
@@ -14,7 +19,7 @@ pub struct TensionBounds {
 }
 
 impl TensionBounds {
-    /// Validates `0 ≤ f_min < f_max` (newtons), both finite.
+    /// Validates `0 ≤ f_min < f_max ≤` [`MAX_TENSION`] (newtons), both finite.
     pub fn new(f_min: f64, f_max: f64) -> Result<Self, BoundsError> {
         if !f_min.is_finite() {
             return Err(BoundsError::NonFinite {
@@ -33,6 +38,12 @@ impl TensionBounds {
         }
         if f_max <= f_min {
             return Err(BoundsError::MaxNotAboveMin { f_min, f_max });
+        }
+        if f_max > MAX_TENSION {
+            return Err(BoundsError::TooLarge {
+                f_max,
+                max: MAX_TENSION,
+            });
         }
         Ok(Self { f_min, f_max })
     }

@@ -169,6 +169,17 @@ pub enum BoundsError {
         /// Upper bound.
         f_max: f64,
     },
+    /// f_max above [`crate::MAX_TENSION`].
+    #[error(
+        "f_max = {f_max} N is above the largest tension bound sinew accepts, {max} N; give the \
+         tendon's real limit in newtons"
+    )]
+    TooLarge {
+        /// Upper bound given.
+        f_max: f64,
+        /// The limit.
+        max: f64,
+    },
     /// f_max below the existence bound of eq. 9 for this finger.
     #[error(
         "f_max = {f_max} N is below the existence bound of eq. 9 for this finger: with f_min = \

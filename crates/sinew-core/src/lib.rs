@@ -46,7 +46,7 @@ mod map_report;
 pub mod tendon_map;
 pub mod units;
 
-pub use bounds::TensionBounds;
+pub use bounds::{MAX_TENSION, TensionBounds};
 pub use distribution::{Distribution, Method, TensionDistributor};
 pub use error::{BoundsError, DistributionError, ModelError};
 pub use fixed_vector::FixedVector;
