@@ -91,7 +91,8 @@ impl Command {
         self.fault
     }
 
-    /// Ticks spent in a fault since construction or the last reset.
+    /// Ticks spent in a fault since the controller was built ([`crate::FingerController::reset`]
+    /// keeps the count).
     pub fn fault_ticks(&self) -> u64 {
         self.fault_ticks
     }

@@ -15,7 +15,7 @@ use sinew_sim::{ActuatorParams, TendonParams};
 
 use crate::arrays::{out1, with_slice};
 use crate::distribution::method;
-use crate::errors::{control_error, model_error};
+use crate::errors::control_error;
 use crate::hand::{FingerData, PyFinger, PyHand, finger_index};
 
 /// The names of the torque laws.
@@ -191,11 +191,12 @@ impl Options {
             self.f_min.unwrap_or(d.bounds.f_min()),
             self.f_max.unwrap_or(d.bounds.f_max()),
         )
-        .map_err(|e| model_error(py, e))?;
+        .map_err(|e| control_error(py, e))?;
         d.map
             .check_bounds(&bounds)
-            .map_err(|e| model_error(py, e))?;
-        let method = method(py, &self.method, self.iterations)?;
+            .map_err(|e| control_error(py, e))?;
+        let method = method(py, &self.method, self.iterations)
+            .map_err(|e| control_error(py, e.value(py).to_string()))?;
         let inputs = gain_inputs(d, self.period);
         let source = if self.table_i {
             GainSource::TableI
@@ -311,8 +312,16 @@ fn set_gain(py: Python<'_>, law: &mut TensionLaw, key: &str, v: &GainValue) -> P
 }
 
 /// The gains of `law` as a dict.
-fn gains_dict<'py>(py: Python<'py>, law: &TensionLaw) -> PyResult<Bound<'py, PyDict>> {
+fn gains_dict<'py>(py: Python<'py>, law: &TensionLaw, n: usize) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    // A per-joint gain given as one value applies to every joint: show it per joint.
+    let per_joint = |v: &Vec<f64>| {
+        if v.len() == 1 {
+            vec![v[0]; n]
+        } else {
+            v.clone()
+        }
+    };
     match law {
         TensionLaw::TendonSpace(g) => {
             d.set_item("k_p", g.k_p)?;
@@ -324,7 +333,7 @@ fn gains_dict<'py>(py: Python<'py>, law: &TensionLaw) -> PyResult<Bound<'py, PyD
             k_d,
             integrator,
         }) => {
-            d.set_item("k_p", k_p.clone())?;
+            d.set_item("k_p", per_joint(k_p))?;
             d.set_item("k_p_internal", *k_p_internal)?;
             d.set_item("k_d", *k_d)?;
             if let Some(i) = integrator {
@@ -339,9 +348,9 @@ fn gains_dict<'py>(py: Python<'py>, law: &TensionLaw) -> PyResult<Bound<'py, PyD
             d.set_item("windup", g.windup)?;
         }
         TensionLaw::JointPi(g) => {
-            d.set_item("k_p", g.k_p.clone())?;
+            d.set_item("k_p", per_joint(&g.k_p))?;
             d.set_item("k_p_internal", g.k_p_internal)?;
-            d.set_item("k_i", g.k_i.clone())?;
+            d.set_item("k_i", per_joint(&g.k_i))?;
             d.set_item("k_i_internal", g.k_i_internal)?;
             d.set_item("k_d", g.k_d)?;
             d.set_item("windup_joint", g.windup_joint)?;
@@ -454,7 +463,7 @@ impl PyCommand {
     fn tau_d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         out1(py, self.cmd.tau_d())
     }
-    /// x_d − x, m.
+    /// The law's feedback correction Δx, m.
     #[getter]
     fn correction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         out1(py, self.cmd.correction())
@@ -479,7 +488,7 @@ impl PyCommand {
     fn fault(&self) -> Option<PyFault> {
         self.fault_value()
     }
-    /// Consecutive faulty ticks.
+    /// Ticks spent in a fault since the controller was built (`reset` keeps it).
     #[getter]
     fn fault_ticks(&self) -> u64 {
         self.cmd.fault_ticks()
@@ -666,7 +675,7 @@ impl PyFingerController {
     /// The tension law's gains, SI.
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        gains_dict(py, &self.config.law)
+        gains_dict(py, &self.config.law, self.ctl.joints())
     }
     /// Ticks on which a fault started.
     #[getter]
@@ -753,13 +762,13 @@ impl PyFingerController {
 
     /// Sets the tension bounds, N.
     fn set_bounds(&mut self, py: Python<'_>, f_min: f64, f_max: f64) -> PyResult<()> {
-        let b = TensionBounds::new(f_min, f_max).map_err(|e| model_error(py, e))?;
-        self.ctl.set_bounds(b).map_err(|e| model_error(py, e))?;
+        let b = TensionBounds::new(f_min, f_max).map_err(|e| control_error(py, e))?;
+        self.ctl.set_bounds(b).map_err(|e| control_error(py, e))?;
         self.config.bounds = b;
         Ok(())
     }
 
-    /// Clears integrators, the fault state and the last command.
+    /// Clears the integrators and re-engages the PI baselines; the fault counters are kept.
     fn reset(&mut self) {
         self.ctl.reset();
     }

@@ -38,20 +38,18 @@ fn distribution_error(py: Python<'_>, e: &DistributionError, row: Option<usize>)
 
 /// The method called `name`.
 pub fn method(py: Python<'_>, name: &str, iterations: i64) -> PyResult<Method> {
+    let iterations = u8::try_from(iterations)
+        .ok()
+        .filter(|i| *i <= 100)
+        .ok_or_else(|| {
+            model_error(
+                py,
+                format!("iterations must be an integer from 0 to 100, not {iterations}"),
+            )
+        })?;
     match name {
         "exact" => Ok(Method::Exact),
-        "paper" => {
-            let iterations = u8::try_from(iterations)
-                .ok()
-                .filter(|i| *i <= 100)
-                .ok_or_else(|| {
-                    model_error(
-                        py,
-                        format!("iterations must be an integer from 0 to 100, not {iterations}"),
-                    )
-                })?;
-            Ok(Method::Paper { iterations })
-        }
+        "paper" => Ok(Method::Paper { iterations }),
         other => Err(model_error(
             py,
             format!("unknown method {other:?}: use \"exact\" or \"paper\""),

@@ -68,12 +68,11 @@ fn problem_list<'py>(py: Python<'py>, e: &sinew_urdf::HandError) -> PyResult<Bou
 pub fn scenario_error(py: Python<'_>, e: &sinew_scenario::scenario::ScenarioError) -> PyErr {
     use sinew_scenario::scenario::ScenarioError as E;
     let build = || -> PyResult<PyErr> {
-        let (key, problems) = match e {
-            E::Invalid { key, .. } => (Some(key.clone()), PyList::empty(py).into_any()),
-            E::Hand { source, .. } => (Some("hand".to_string()), problem_list(py, source)?),
-            _ => (None, PyList::empty(py).into_any()),
+        let problems = match e {
+            E::Hand { source, .. } => problem_list(py, source)?,
+            _ => PyList::empty(py).into_any(),
         };
-        let key = key.into_pyobject(py)?.into_any();
+        let key = e.key().into_pyobject(py)?.into_any();
         Ok(raise(
             py,
             "ScenarioError",

@@ -8,7 +8,7 @@ use sinew_scenario::report::{self, OutputUnits};
 use sinew_scenario::run::{FingerTrace, RunTrace, run};
 use sinew_scenario::scenario::{Mode, Scenario};
 
-use crate::errors::{control_error, scenario_error, simulation_error};
+use crate::errors::{scenario_error, simulation_error};
 
 /// A (samples, width) array of `get(sample)[..width] * scale`.
 fn column<'py>(
@@ -82,10 +82,9 @@ pub fn simulate_raw<'py>(
         "si" => OutputUnits::Si,
         "imperial" => OutputUnits::Imperial,
         other => {
-            return Err(control_error(
-                py,
-                format!("units={other:?}: use \"si\" or \"imperial\""),
-            ));
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "units={other:?}: use \"si\" or \"imperial\""
+            )));
         }
     };
     let mut scenario = py

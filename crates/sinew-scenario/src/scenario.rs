@@ -20,6 +20,8 @@ use sinew_urdf::Hand;
 use crate::closed_loop::{GainInputs, GainSource};
 
 /// Why a scenario was rejected. Every variant names the key.
+///
+/// [`ScenarioError::key`] gives the key path where there is one.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ScenarioError {
@@ -36,6 +38,8 @@ pub enum ScenarioError {
     Syntax {
         /// The scenario path.
         path: String,
+        /// The key path the reader stopped at (`fingers[0].mode`), when it names one.
+        key: Option<String>,
         /// The TOML parser's message, with line, column and key.
         message: String,
     },
@@ -57,6 +61,19 @@ pub enum ScenarioError {
         /// The loader's errors.
         source: sinew_urdf::HandError,
     },
+}
+
+impl ScenarioError {
+    /// The key path of the offending value (`runs[0].gains.k_p_m_per_n`, `hand`), if the
+    /// error has one.
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            ScenarioError::Syntax { key, .. } => key.as_deref(),
+            ScenarioError::Invalid { key, .. } => Some(key),
+            ScenarioError::Hand { .. } => Some("hand"),
+            ScenarioError::Io { .. } => None,
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1055,18 +1072,19 @@ impl Scenario {
         base: &Path,
         default_name: &str,
     ) -> Result<Scenario, ScenarioError> {
-        let syntax = |message: String| ScenarioError::Syntax {
+        let syntax = |key: Option<String>, message: String| ScenarioError::Syntax {
             path: path.to_string(),
+            key,
             message,
         };
-        let de = toml::Deserializer::parse(text).map_err(|e| syntax(e.to_string()))?;
+        let de = toml::Deserializer::parse(text).map_err(|e| syntax(None, e.to_string()))?;
         let raw: RawScenario = serde_path_to_error::deserialize(de).map_err(|e| {
             let key = e.path().to_string();
             let inner = e.into_inner().to_string();
             if key == "." || key.is_empty() {
-                syntax(inner)
+                syntax(None, inner)
             } else {
-                syntax(format!("key `{key}`: {inner}"))
+                syntax(Some(key.clone()), format!("key `{key}`: {inner}"))
             }
         })?;
         let mut cx = Ctx {
