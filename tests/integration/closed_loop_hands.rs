@@ -190,12 +190,13 @@ fn check_taut(what: &str, hand: &Hand, figures: &[(TensionFigures, f64, f64)]) {
 }
 
 /// Every hand file in `hands/`.
-const SHIPPED: [&str; 5] = [
+const SHIPPED: [&str; 6] = [
     "robonaut2/hand.urdf",
     "examples/planar_2dof.urdf",
     "examples/balanced_3dof.urdf",
     "examples/thumb_4dof.urdf",
     "examples/gripper_3finger.urdf",
+    "grasp/hand.urdf",
 ];
 
 fn shipped(path: &str) -> Hand {

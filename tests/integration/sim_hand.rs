@@ -102,6 +102,7 @@ fn the_joint_order_comes_from_the_finger() {
         "examples/planar_2dof.urdf",
         "examples/thumb_4dof.urdf",
         "examples/balanced_3dof.urdf",
+        "grasp/hand.urdf",
     ] {
         let h = hand(path);
         let model = HandModel::from_hand(&h, &PlantOptions::default()).unwrap();

@@ -517,6 +517,38 @@ fn gripper_step_keeps_every_tendon_taut() {
     }
 }
 
+/// The grasp hand's closing scenario (`hands/grasp/scenarios/close.toml`): every finger ramps
+/// from open to the grasp posture under the joint-space law, keeps its tendons taut and ends
+/// within 0.05 rad of the posture on every joint.
+#[test]
+fn grasp_close_keeps_every_tendon_taut_and_reaches_the_posture() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../hands/grasp/scenarios/close.toml"
+    );
+    let s = Scenario::from_file(path).unwrap();
+    assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+    assert_eq!(s.fingers().len(), 3);
+    let runs = run_all(&s);
+    let sum = summary(s.name(), &runs);
+    for f in sum["runs"][0]["fingers"].as_array().unwrap() {
+        let inside = f["tension_in_bounds_fraction"].as_f64().unwrap();
+        assert!(
+            inside >= 0.99 && f["slack_ticks"] == 0 && f["fault_ticks"] == 0,
+            "{}: {inside} in the band, {} slack ticks",
+            f["name"],
+            f["slack_ticks"]
+        );
+    }
+    for f in &runs[0].fingers {
+        let last = f.samples.last().unwrap();
+        let n = f.joints.len();
+        for (name, (q, q_d)) in f.joints.iter().zip(last.q[..n].iter().zip(&last.q_d[..n])) {
+            assert!((q - q_d).abs() < 0.05, "{name}: q {q} rad, q_d {q_d} rad");
+        }
+    }
+}
+
 /// Issue "Hardening": a setpoint beyond its joint's limits and a step after the end of the
 /// run gave no warning.
 #[test]

@@ -144,6 +144,61 @@ fn example_hands_have_the_documented_shapes() {
     assert!(f.tendons().iter().all(|t| t.stiffness.is_none()));
 }
 
+/// `grasp/hand.urdf` (grasp/README.md): two three-joint fingers and a two-joint thumb, all
+/// balanced, each joint able to take at least 0.1 N·m alone within the bounds; a collision
+/// shape (box or cylinder) on the palm and on every phalanx, and physically valid inertias.
+#[test]
+fn grasp_hand_has_the_documented_shape() {
+    use sinew_core::{Method, TensionDistributor};
+    let hand = Hand::from_file(hands_dir().join("grasp/hand.urdf")).unwrap();
+    assert_eq!(hand.name(), "grasp_hand");
+    let shapes: Vec<(&str, usize, usize)> = hand
+        .fingers()
+        .iter()
+        .map(|f| (f.name(), f.joints().len(), f.tendons().len()))
+        .collect();
+    assert_eq!(shapes, [("index", 3, 4), ("middle", 3, 4), ("thumb", 2, 3)]);
+    for f in hand.fingers() {
+        let (map, b) = (f.map(), f.bounds());
+        assert!(map.is_balanced(), "{}", f.name());
+        assert!((map.required_f_max(b.f_min()) - b.f_min()).abs() < 1e-9);
+        let dist = TensionDistributor::new(map, b, Method::Exact).unwrap();
+        for j in 0..f.joints().len() {
+            let mut tau = vec![0.0; f.joints().len()];
+            tau[j] = 0.1;
+            let out = dist.distribute(&tau).unwrap();
+            assert!(
+                out.alpha >= 1.0 - 1e-9,
+                "{} joint {j}: α {}",
+                f.name(),
+                out.alpha
+            );
+        }
+    }
+    for link in &hand.robot().links {
+        if link.inertial.mass.value == 0.0 {
+            continue; // the massless fingertip frames
+        }
+        assert!(!link.visual.is_empty(), "{}", link.name);
+        assert!(
+            !link.collision.is_empty()
+                && link.collision.iter().all(|c| matches!(
+                    c.geometry,
+                    urdf_rs::Geometry::Box { .. } | urdf_rs::Geometry::Cylinder { .. }
+                )),
+            "{}: no box or cylinder collision",
+            link.name
+        );
+        let i = &link.inertial.inertia;
+        let (a, b, c) = (i.ixx, i.iyy, i.izz);
+        assert!(
+            a > 0.0 && b > 0.0 && c > 0.0 && a + b >= c && b + c >= a && a + c >= b,
+            "{}: inertia ({a}, {b}, {c})",
+            link.name
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // Error paths. Each bad hand is a small inline URDF; the expected line is found from a
 // needle in the text, so each assertion checks the reported position.
