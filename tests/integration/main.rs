@@ -9,6 +9,7 @@ mod control;
 mod core_distribution;
 mod core_model;
 mod core_properties;
+mod mjcf_export;
 mod mutations;
 mod sim_hand;
 mod sim_physics;

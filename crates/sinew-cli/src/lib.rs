@@ -10,6 +10,7 @@
 //!   of Sec. II-D on a K^n torque grid, in parallel.
 //! * `sinew simulate SCENARIO [--out DIR]` — closed-loop simulation of a scenario file.
 //! * `sinew demo` — the sweep and the three Robonaut-2 scenarios with a Markdown report.
+//! * `sinew export mjcf HAND [-o FILE]` — an MJCF model of the hand for MuJoCo.
 //!
 //! Every command takes `--units si|imperial` and `--json`. Adding a subcommand is one
 //! [`Command`] variant and one file with its `Args` type implementing [`Subcommand`].
@@ -24,6 +25,7 @@ use sinew_urdf::{Finger, Hand, HandError};
 pub mod check;
 pub mod demo;
 pub mod distribute;
+pub mod export;
 pub mod simulate;
 pub mod sweep;
 pub mod units;
@@ -35,7 +37,7 @@ pub use units::Units;
 #[command(
     name = "sinew",
     version,
-    about = "Tendon-driven fingers: check hand files, distribute tensions, sweep torque grids, simulate"
+    about = "Tendon-driven fingers: check hand files, distribute tensions, sweep torque grids, simulate, export to MuJoCo"
 )]
 pub struct Cli {
     /// Units of inputs and outputs: si (N, m, N·m) or imperial (lbf, in, in·lbf).
@@ -62,6 +64,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Reproduce the paper on the reference hand: the Sec. II-D sweep and three scenarios.
     Demo(demo::DemoArgs),
+    /// Export the hand to another format (MJCF for MuJoCo).
+    Export(export::ExportArgs),
 }
 
 impl Command {
@@ -72,6 +76,7 @@ impl Command {
             Command::Sweep(a) => a,
             Command::Simulate(a) => a,
             Command::Demo(a) => a,
+            Command::Export(a) => a,
         }
     }
 }

@@ -8,6 +8,7 @@
 //! * [`control`] — finger and hand controllers (`sinew-control`).
 //! * [`sim`] — the physics of a hand (`sinew-sim`).
 //! * [`scenario`] — closed loops, scenario files and their outputs (`sinew-scenario`).
+//! * [`mjcf`] — MJCF export of a hand for MuJoCo (`sinew-mjcf`).
 //!
 //! ```
 //! use sinew::{ClosedLoop, Hand, LoopOptions, PlantOptions};
@@ -25,6 +26,7 @@
 
 pub use sinew_control as control;
 pub use sinew_core as core;
+pub use sinew_mjcf as mjcf;
 pub use sinew_scenario as scenario;
 pub use sinew_sim as sim;
 pub use sinew_urdf as urdf;
