@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyReadonlyArray1, PyReadwriteArray1};
 use pyo3::prelude::*;
 use sinew_control::LawKind;
 use sinew_scenario::run::{apply_inputs, closed_loop};
@@ -14,6 +14,14 @@ use sinew_sim::PlantOptions;
 use crate::arrays::{out1, to_vec};
 use crate::control::PyCommand;
 use crate::errors::{control_error, scenario_error, simulation_error};
+
+/// A setter's error: the mismatch itself (which finger, how many values), else the error.
+fn setter_error(py: Python<'_>, e: sinew_scenario::LoopError) -> PyErr {
+    match e {
+        sinew_scenario::LoopError::Mismatch { what } => control_error(py, what),
+        other => control_error(py, other),
+    }
+}
 use crate::hand::{PyHand, finger_index};
 
 /// A hand in closed loop.
@@ -23,6 +31,19 @@ pub struct PyClosedLoop {
     cl: ClosedLoop,
     scenario: Option<(Arc<Scenario>, usize)>,
     names: Vec<String>,
+    /// Co-simulation maps (`attach`): per finger, the other engine's qpos, qvel and ctrl
+    /// indices of its joints and tendons.
+    coupling: Option<Coupling>,
+}
+
+/// Where each finger's joints and tendons are in another engine's arrays.
+#[derive(Debug, Clone)]
+struct Coupling {
+    qpos: Vec<Vec<usize>>,
+    qvel: Vec<Vec<usize>>,
+    ctrl: Vec<Vec<usize>>,
+    /// The largest index into each array, checked against the arrays' lengths per call.
+    max: [usize; 3],
 }
 
 impl PyClosedLoop {
@@ -32,6 +53,7 @@ impl PyClosedLoop {
             cl,
             scenario,
             names,
+            coupling: None,
         }
     }
 
@@ -174,9 +196,7 @@ impl PyClosedLoop {
     ) -> PyResult<()> {
         let i = self.index(finger)?;
         let v = to_vec(&q_d);
-        self.cl
-            .set_position(i, &v)
-            .map_err(|e| control_error(py, e))
+        self.cl.set_position(i, &v).map_err(|e| setter_error(py, e))
     }
 
     /// Sets a finger's torque setpoint, N·m.
@@ -188,7 +208,7 @@ impl PyClosedLoop {
     ) -> PyResult<()> {
         let i = self.index(finger)?;
         let v = to_vec(&tau);
-        self.cl.set_torque(i, &v).map_err(|e| control_error(py, e))
+        self.cl.set_torque(i, &v).map_err(|e| setter_error(py, e))
     }
 
     /// An external torque on a finger's joints, N·m, held until changed.
@@ -299,6 +319,136 @@ impl PyClosedLoop {
             .map()
             .apply(self.cl.measurements()[i].f(), &mut tau);
         Ok(out1(py, &tau))
+    }
+
+    /// The control half of a tick: read the sensors and tick the controllers (the commands
+    /// are then held for the plant steps). For co-simulation; ``tick`` does it all.
+    fn control(&mut self) {
+        self.cl.control();
+    }
+
+    /// Counts one control tick done by hand (``control`` and ``substeps`` plant steps).
+    fn count_tick(&mut self) {
+        self.cl.count_tick();
+    }
+
+    /// Attaches another engine's state arrays for co-simulation: per finger (in order), the
+    /// indices of its joints in that engine's qpos and qvel arrays and of its tendons' force
+    /// inputs in its ctrl array.
+    fn attach(
+        &mut self,
+        py: Python<'_>,
+        qpos_index: Vec<Vec<usize>>,
+        qvel_index: Vec<Vec<usize>>,
+        ctrl_index: Vec<Vec<usize>>,
+    ) -> PyResult<()> {
+        let k = self.names.len();
+        for (what, v, per) in [
+            ("qpos_index", &qpos_index, 0),
+            ("qvel_index", &qvel_index, 0),
+            ("ctrl_index", &ctrl_index, 1),
+        ] {
+            if v.len() != k {
+                return Err(control_error(
+                    py,
+                    format!("{what} has {} lists; the hand has {k} fingers", v.len()),
+                ));
+            }
+            for (i, idx) in v.iter().enumerate() {
+                let want = self.n(i) + per;
+                if idx.len() != want {
+                    return Err(control_error(
+                        py,
+                        format!(
+                            "{what}[{i}] has {} indices; finger `{}` needs {want}",
+                            idx.len(),
+                            self.names[i]
+                        ),
+                    ));
+                }
+            }
+        }
+        let max = |v: &Vec<Vec<usize>>| v.iter().flatten().copied().max().unwrap_or(0);
+        self.coupling = Some(Coupling {
+            max: [max(&qpos_index), max(&qvel_index), max(&ctrl_index)],
+            qpos: qpos_index,
+            qvel: qvel_index,
+            ctrl: ctrl_index,
+        });
+        Ok(())
+    }
+
+    /// Copies the joint positions and velocities of the attached engine into the plant's
+    /// state (its tendons and drives keep theirs).
+    fn sync_joints(
+        &mut self,
+        py: Python<'_>,
+        qpos: PyReadonlyArray1<'_, f64>,
+        qvel: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<()> {
+        let qpos = qpos.as_array();
+        let qvel = qvel.as_array();
+        let Some(c) = &self.coupling else {
+            return Err(control_error(py, "call attach(...) first"));
+        };
+        if c.max[0] >= qpos.len() || c.max[1] >= qvel.len() {
+            return Err(control_error(
+                py,
+                format!(
+                    "qpos has {} and qvel {} entries, but the attached indices reach {} and {}",
+                    qpos.len(),
+                    qvel.len(),
+                    c.max[0],
+                    c.max[1]
+                ),
+            ));
+        }
+        for (i, f) in self.cl.sim_mut().fingers_mut().iter_mut().enumerate() {
+            let mut s = *f.state();
+            for (j, (&a, &b)) in c.qpos[i].iter().zip(&c.qvel[i]).enumerate() {
+                s.q[j] = qpos[a];
+                s.qd[j] = qvel[b];
+            }
+            f.set_state(s)
+                .map_err(|e| simulation_error(py, format!("finger {i}: {e}")))?;
+        }
+        Ok(())
+    }
+
+    /// One co-simulation plant step: ``sync_joints(qpos, qvel)``, then one step of sinew's
+    /// tendons and drives with the held commands (its own joint update is overwritten by the
+    /// next sync), and the tensions at the finger written into ``ctrl`` (N) for the other
+    /// engine's tendon actuators to apply over its next step.
+    fn substep(
+        &mut self,
+        py: Python<'_>,
+        qpos: PyReadonlyArray1<'_, f64>,
+        qvel: PyReadonlyArray1<'_, f64>,
+        mut ctrl: PyReadwriteArray1<'_, f64>,
+    ) -> PyResult<()> {
+        self.sync_joints(py, qpos, qvel)?;
+        self.cl.step_plant().map_err(|e| simulation_error(py, e))?;
+        let Some(c) = &self.coupling else {
+            return Err(control_error(py, "call attach(...) first"));
+        };
+        let mut out = ctrl.as_array_mut();
+        if c.max[2] >= out.len() {
+            return Err(control_error(
+                py,
+                format!(
+                    "ctrl has {} entries, but the attached indices reach {}",
+                    out.len(),
+                    c.max[2]
+                ),
+            ));
+        }
+        for (i, f) in self.cl.sim().fingers().iter().enumerate() {
+            let t = &f.outputs().tension_finger;
+            for (k, &a) in c.ctrl[i].iter().enumerate() {
+                out[a] = t[k];
+            }
+        }
+        Ok(())
     }
 
     fn __repr__(&self) -> String {

@@ -193,8 +193,14 @@ impl PyFinger {
     }
 
     /// The least f_max for which every torque direction is feasible at f_min (eq. 9), N.
-    fn required_f_max(&self, f_min: f64) -> f64 {
-        self.data.map.required_f_max(f_min)
+    fn required_f_max(&self, py: Python<'_>, f_min: f64) -> PyResult<f64> {
+        if !(f_min.is_finite() && f_min >= 0.0) {
+            return Err(model_error(
+                py,
+                format!("f_min = {f_min} N: give a finite tension of at least 0 N"),
+            ));
+        }
+        Ok(self.data.map.required_f_max(f_min))
     }
 
     /// (τ = R f, t = W f) for tensions f, N.
@@ -453,6 +459,105 @@ impl PyHand {
             * sinew_sim::nalgebra::Vector3::new(gravity.0, gravity.1, gravity.2);
         kin.bias(&chain, &g, &mut h);
         Ok(out1(py, &h[..n]))
+    }
+
+    /// The hand as an MJCF model for MuJoCo (`sinew_mjcf`; docs/mujoco.md): bodies, joints,
+    /// inertials, mimic equalities, one `<fixed>` tendon per sinew tendon (coef = R's column,
+    /// so `ten_length` = Rᵀ q) and one pull-only actuator per tendon (force in [0, f_max],
+    /// `qfrc_actuator` = R f). `None` takes the library default.
+    #[pyo3(signature = (
+        actuator="ideal",
+        *,
+        timestep=None,
+        integrator=None,
+        gravity=None,
+        collision=None,
+        visuals=true,
+        passive_joints=None,
+        tendon_stiffness=None,
+        tendon_damping=None,
+        solref=None,
+    ))]
+    #[allow(clippy::too_many_arguments)] // keyword arguments of one Python method
+    fn to_mjcf(
+        &self,
+        py: Python<'_>,
+        actuator: &str,
+        timestep: Option<f64>,
+        integrator: Option<&str>,
+        gravity: Option<(f64, f64, f64)>,
+        collision: Option<&str>,
+        visuals: bool,
+        passive_joints: Option<&str>,
+        tendon_stiffness: Option<f64>,
+        tendon_damping: Option<f64>,
+        solref: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<String> {
+        use sinew_mjcf::{ActuatorKind, ExportError, ExportOptions, Solref};
+        let bad = |e: ExportError| match e {
+            ExportError::BadOption { .. } => {
+                pyo3::exceptions::PyValueError::new_err(format!("to_mjcf: {e}"))
+            }
+            other => model_error(py, format!("hand `{}`: {other}", self.hand.name())),
+        };
+        let mut o = ExportOptions::default();
+        o.actuator = actuator.parse().map_err(bad)?;
+        match &mut o.actuator {
+            ActuatorKind::Elastic {
+                default_stiffness,
+                default_damping,
+            } => {
+                *default_stiffness = tendon_stiffness.unwrap_or(*default_stiffness);
+                *default_damping = tendon_damping.unwrap_or(*default_damping);
+            }
+            _ => {
+                if tendon_stiffness.is_some() || tendon_damping.is_some() {
+                    return Err(pyo3::exceptions::PyValueError::new_err(
+                        "to_mjcf: tendon_stiffness and tendon_damping apply to \
+                         actuator=\"elastic\" only",
+                    ));
+                }
+            }
+        }
+        if let Some(t) = timestep {
+            o.timestep = t;
+        }
+        if let Some(i) = integrator {
+            o.integrator = i.parse().map_err(bad)?;
+        }
+        if let Some(g) = gravity {
+            o.gravity = [g.0, g.1, g.2];
+        }
+        if let Some(c) = collision {
+            o.missing_collision = c.parse().map_err(bad)?;
+        }
+        o.visuals = visuals;
+        if let Some(p) = passive_joints {
+            o.passive_joints = p.parse().map_err(bad)?;
+        }
+        if let Some(s) = solref {
+            o.solref = if let Ok(name) = s.extract::<String>() {
+                match name.as_str() {
+                    "stiff" => Solref::Stiff,
+                    "mujoco" => Solref::MujocoDefault,
+                    _ => {
+                        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                            "to_mjcf: solref = {name:?} is invalid: expected \"stiff\", \
+                             \"mujoco\" or (time constant, damping ratio)"
+                        )));
+                    }
+                }
+            } else {
+                let (t, r) = s.extract::<(f64, f64)>().map_err(|_| {
+                    pyo3::exceptions::PyValueError::new_err(
+                        "to_mjcf: solref must be \"stiff\", \"mujoco\" or a pair \
+                         (time constant s, damping ratio)",
+                    )
+                })?;
+                Solref::Given([t, r])
+            };
+        }
+        sinew_mjcf::export(&self.hand, &o).map_err(bad)
     }
 
     fn __repr__(&self) -> String {

@@ -372,12 +372,27 @@ impl ClosedLoop {
         Self::new(sim, sensors, controller, options.control_period)
     }
 
-    /// One control tick (see the module docs). No allocation but on the error path.
+    /// One control tick (see the module docs): [`control`](Self::control), then
+    /// [`substeps`](Self::substeps) × [`step_plant`](Self::step_plant). No allocation but on
+    /// the error path.
     ///
     /// # Errors
     /// [`LoopError::Sim`] if a physics step fails (a non-finite state); the controllers'
     /// faults are not errors but part of their commands ([`commands`](Self::commands)).
     pub fn tick(&mut self) -> Result<(), LoopError> {
+        self.control();
+        for _ in 0..self.substeps {
+            self.step_plant()?;
+        }
+        self.ticks += 1;
+        Ok(())
+    }
+
+    /// The control half of a tick: read every finger's sensors into its [`Measurement`],
+    /// tick the controllers with the setpoints and hold their x_d for the physics. Does not
+    /// advance time. For co-simulation, where another engine steps the joints (the Python
+    /// package's MuJoCo bridge); [`tick`](Self::tick) is the usual call. No allocation.
+    pub fn control(&mut self) {
         for (i, f) in self.sim.fingers().iter().enumerate() {
             let r = &mut self.readings[i];
             self.sensors[i].read(f, r);
@@ -394,11 +409,22 @@ impl ClosedLoop {
             let x_d = cmd.x_d();
             c[..x_d.len()].copy_from_slice(x_d);
         }
-        for _ in 0..self.substeps {
-            self.sim.step(&self.commands)?;
-        }
-        self.ticks += 1;
+    }
+
+    /// One physics step of the plant with the held commands (the physics half of a tick;
+    /// see [`control`](Self::control)). Does not count a tick. No allocation.
+    ///
+    /// # Errors
+    /// [`LoopError::Sim`] if the step fails (a non-finite state).
+    pub fn step_plant(&mut self) -> Result<(), LoopError> {
+        self.sim.step(&self.commands)?;
         Ok(())
+    }
+
+    /// Counts one control tick done by hand ([`control`](Self::control) and
+    /// [`substeps`](Self::substeps) plant steps), so that [`time`](Self::time) advances.
+    pub fn count_tick(&mut self) {
+        self.ticks += 1;
     }
 
     /// Per finger, a setpoint for every joint at `fraction` of its way from its lower to its

@@ -88,7 +88,8 @@ class Finger:
     def tendon_stiffness(self) -> list[Optional[float]]:
         """Each tendon's ``stiffness`` attribute, N/m, or None where the file gives none."""
     def required_f_max(self, f_min: float) -> float:
-        """The least f_max for which every torque direction is feasible at f_min (eq. 9), N."""
+        """The least f_max for which every torque direction is feasible at f_min (eq. 9), N.
+        Raises ``ModelError`` for a negative or non-finite f_min."""
     def apply(self, f: ArrayLike) -> tuple[Array, float]:
         """(τ = R f, t = W f) for tensions f (N): joint torques (N·m) and internal tension."""
 
@@ -126,6 +127,34 @@ class Hand:
     ) -> Array:
         """The bias torques h = C(q, q̇) q̇ + g(q), N·m (n,), with ``gravity`` (m/s²) in the
         hand's root frame."""
+    def to_mjcf(
+        self,
+        actuator: Literal["ideal", "elastic"] = "ideal",
+        *,
+        timestep: Optional[float] = None,
+        integrator: Optional[Literal["euler", "implicitfast", "implicit", "rk4"]] = None,
+        gravity: Optional[tuple[float, float, float]] = None,
+        collision: Optional[Literal["from_visual", "none"]] = None,
+        visuals: bool = True,
+        passive_joints: Optional[Literal["lock", "keep"]] = None,
+        tendon_stiffness: Optional[float] = None,
+        tendon_damping: Optional[float] = None,
+        solref: Union[Literal["stiff", "mujoco"], tuple[float, float], None] = None,
+    ) -> str:
+        """The hand as an MJCF model for MuJoCo (docs/mujoco.md). One ``<fixed>`` tendon per
+        sinew tendon with coef = its column of R (so ``ten_length`` = Rᵀ q, growing as the
+        tendon is pulled in) and one actuator per tendon (gear 1, force in [0, f_max], so
+        ``qfrc_actuator`` = R f). ``actuator="ideal"``: ctrl is the tension, N;
+        ``"elastic"``: ctrl is the drive position x, m, tension clamp(k (x − e) − c ė, 0,
+        f_max) with the tendon's stiffness and damping (defaults ``tendon_stiffness`` 20000
+        N/m, ``tendon_damping`` 5 N·s/m for tendons the file leaves without). Defaults:
+        ``timestep`` 1e-4 s, ``integrator`` "implicitfast", ``gravity`` (0, 0, −9.80665)
+        m/s², ``collision`` "from_visual" (links without <collision> collide with their
+        visual primitives), ``passive_joints`` "lock" (joints no finger drives are fixed, as
+        the simulator locks them), ``solref`` "stiff" (the mimic equalities and joint limits
+        get a time constant of two steps; "mujoco" leaves MuJoCo's 0.02 s, or give
+        (time constant, damping ratio)). Raises ``ValueError`` naming a bad option,
+        ``ModelError`` for a hand MJCF cannot express."""
     def __getitem__(self, key: FingerKey) -> Finger: ...
     def __len__(self) -> int: ...
     def __iter__(self) -> Iterator[Finger]: ...
@@ -201,7 +230,9 @@ class Command:
         """Desired joint torques before scaling, N·m (n,)."""
     @property
     def correction(self) -> Array:
-        """x_d − x, m (n+1,)."""
+        """The law's feedback correction Δx = x_d − base + k_d ẋ, m (n+1,): base is x for the
+        tendon- and joint-space laws, the engagement position x_ref for the PI baselines;
+        k_p (f_d − f) for eq. 18, Pᵀ K_p (τ̄_d − τ̄) for eq. 22. Zero in a fault."""
     @property
     def error(self) -> Array:
         """The law's error vector (tendon-space: f_d − f, N; joint-space: τ̄_d − τ̄)."""
@@ -215,7 +246,7 @@ class Command:
     def fault(self) -> Optional[Fault]: ...
     @property
     def fault_ticks(self) -> int:
-        """Consecutive faulty ticks so far (0 when healthy)."""
+        """Ticks spent in a fault since the controller was built (``reset`` keeps it)."""
 
 class FingerController:
     """A finger's controller (Sec. III): a torque law (``mode``) and a tension ``law``.
@@ -227,7 +258,7 @@ class FingerController:
     ``windup``, ``windup_joint``, ``windup_internal``, ``integrator_k_i``,
     ``integrator_limit``); ``gains="table_i"`` takes the paper's Table I instead.
     ``mode="impedance"`` needs ``damping`` (sinew has no default D). Raises ``ControlError``
-    (law, mode, gains) or ``ModelError`` (bounds)."""
+    for any configuration it cannot use (law, mode, gains, bounds, method)."""
 
     def __init__(
         self,
@@ -290,7 +321,8 @@ class FingerController:
     def set_k_d(self, k_d: float) -> None: ...
     def set_bounds(self, f_min: float, f_max: float) -> None: ...
     def reset(self) -> None:
-        """Clears integrators, the fault state and the last command."""
+        """Clears the integrators and re-engages the PI baselines (x_ref is taken again on the
+        next valid tick); the fault counters are kept."""
 
 class HandController:
     """One ``FingerController`` per finger of a hand, in file order; ``fingers`` overrides
@@ -392,6 +424,26 @@ class ClosedLoop:
         """The controller's command of the last tick."""
     def torques(self, finger: FingerKey) -> Array:
         """R f of the sensed tensions, N·m (n,)."""
+    # Co-simulation with another engine that steps the joints (``sinew.mujoco.Bridge``):
+    # per control tick ``sync_joints``, ``control``, then ``substeps`` × (``substep``, the
+    # engine's step), then ``count_tick``.
+    def control(self) -> None:
+        """The control half of a tick: read the sensors, tick the controllers, hold x_d."""
+    def count_tick(self) -> None:
+        """Counts one control tick done by hand, so that ``time`` advances."""
+    def attach(
+        self,
+        qpos_index: Sequence[Sequence[int]],
+        qvel_index: Sequence[Sequence[int]],
+        ctrl_index: Sequence[Sequence[int]],
+    ) -> None:
+        """Per finger, the indices of its joints in the engine's qpos and qvel arrays and of
+        its tendons' force inputs in its ctrl array."""
+    def sync_joints(self, qpos: Array, qvel: Array) -> None:
+        """Copies the engine's joint positions and velocities into the plant's state."""
+    def substep(self, qpos: Array, qvel: Array, ctrl: Array) -> None:
+        """``sync_joints``, one step of sinew's tendons and drives with the held commands, and
+        the tensions at the finger (N) written into ``ctrl`` in place."""
 
 def simulate_raw(
     path: str, duration: Optional[float] = None, units: str = "si", out_dir: Optional[str] = None
