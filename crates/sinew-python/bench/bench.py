@@ -188,6 +188,16 @@ def main() -> int:
         (f, alpha, t), times = timed(lambda: d.distribute_batch(taus, threads=args.threads), args.repeat)
         batch = throughput(times, n_points)
         log(f"{name}: distribute_batch {batch['ns_per_point']:.2f} ns/point")
+        # The same into preallocated arrays (out=), as repeated sweeps would run: no fresh
+        # 0.1 GB of result pages to fault in per call.
+        buffers = (np.empty_like(f), np.empty_like(alpha), np.empty_like(t))
+        _, otimes = timed(
+            lambda: d.distribute_batch(taus, threads=args.threads, out=buffers), args.repeat
+        )
+        batch_out = throughput(otimes, n_points)
+        assert np.array_equal(buffers[0], f) and np.array_equal(buffers[1], alpha)
+        del buffers
+        log(f"{name}: distribute_batch(out=) {batch_out['ns_per_point']:.2f} ns/point")
         ref.distribute(finger.A, finger.a, f_min, f_max, taus[: min(n_points, 100_000)], method, iterations)
         (rf, ralpha, rt), ntimes = timed(
             lambda: ref.distribute(finger.A, finger.a, f_min, f_max, taus, method, iterations),
@@ -200,8 +210,10 @@ def main() -> int:
             "method": method,
             "iterations": iterations if method == "paper" else None,
             "distribute_batch": batch,
+            "distribute_batch_out": batch_out,
             "numpy_reference": numpy_t,
             "speedup_vs_numpy": numpy_t["best_s"] / batch["best_s"],
+            "speedup_vs_numpy_out": numpy_t["best_s"] / batch_out["best_s"],
             # Agreement of the two implementations over the whole grid.
             "max_abs_diff_tension_N": float(np.max(np.abs(f - rf))),
             "max_abs_diff_alpha": float(np.max(np.abs(alpha - ralpha))),
@@ -224,6 +236,9 @@ def main() -> int:
             if s:
                 m["sweep"] = s
                 m["batch_vs_sweep_per_point"] = m["distribute_batch"]["ns_per_point"] / s["ns_per_point"]
+                m["batch_out_vs_sweep_per_point"] = (
+                    m["distribute_batch_out"]["ns_per_point"] / s["ns_per_point"]
+                )
 
     # Per-call overheads from Python.
     d = sinew.Distributor(finger, method="exact")
@@ -249,6 +264,11 @@ def main() -> int:
             "target": f"{name}: distribute_batch ≥ {TARGET_SPEEDUP_VS_NUMPY:g}× numpy reference",
             "measured": m["speedup_vs_numpy"],
             "met": m["speedup_vs_numpy"] >= TARGET_SPEEDUP_VS_NUMPY,
+        })
+        targets.append({
+            "target": f"{name}: distribute_batch(out=) ≥ {TARGET_SPEEDUP_VS_NUMPY:g}× numpy reference",
+            "measured": m["speedup_vs_numpy_out"],
+            "met": m["speedup_vs_numpy_out"] >= TARGET_SPEEDUP_VS_NUMPY,
         })
         if "batch_vs_sweep_per_point" in m:
             targets.append({

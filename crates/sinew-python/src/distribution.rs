@@ -2,7 +2,10 @@
 //! vector or a batch; the batch loop is `sinew sweep`'s (`distribute_into` into one result
 //! buffer per task, no allocation per row), with the GIL released.
 
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2};
+use numpy::{
+    AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyArrayMethods,
+    PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use sinew_core::{Distribution, DistributionError, Method, TensionBounds, TensionDistributor};
@@ -63,6 +66,83 @@ type Batch<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
 );
+
+/// The batch loop of `sinew sweep`: rows in tasks of [`ROWS_PER_TASK`] over the cores (or a
+/// pool of `threads`), one result buffer per task, `distribute_into` per row. Returns the
+/// first failing row, if any, or the thread pool's error.
+fn run_batch(
+    dist: &TensionDistributor,
+    input: &[f64],
+    tensions: &mut [f64],
+    alpha: &mut [f64],
+    internal: &mut [f64],
+    threads: Option<usize>,
+) -> Result<Option<(usize, DistributionError)>, String> {
+    let n = dist.joints();
+    let m = n + 1;
+    let mut work = || -> Option<(usize, DistributionError)> {
+        tensions
+            .par_chunks_mut(ROWS_PER_TASK * m)
+            .zip(alpha.par_chunks_mut(ROWS_PER_TASK))
+            .zip(internal.par_chunks_mut(ROWS_PER_TASK))
+            .enumerate()
+            .filter_map(|(task, ((f, a), t))| {
+                let first = task * ROWS_PER_TASK;
+                let mut buf = Distribution::zeroed(m);
+                for (i, (a, t)) in a.iter_mut().zip(t.iter_mut()).enumerate() {
+                    let row = first + i;
+                    if let Err(e) = dist.distribute_into(&input[row * n..row * n + n], &mut buf) {
+                        return Some((row, e));
+                    }
+                    f[i * m..i * m + m].copy_from_slice(buf.tensions());
+                    *a = buf.alpha;
+                    *t = buf.internal;
+                }
+                None
+            })
+            .min_by_key(|(row, _)| *row)
+    };
+    match threads {
+        None => Ok(work()),
+        Some(k) => rayon::ThreadPoolBuilder::new()
+            .num_threads(k.max(1))
+            .build()
+            .map(|pool| pool.install(work))
+            .map_err(|e| e.to_string()),
+    }
+}
+
+/// `distribute_batch`'s `out` argument as float64 arrays of 2, 1 and 1 dimensions.
+fn out_arrays<'py>(
+    o: &(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>),
+) -> PyResult<Batch<'py>> {
+    let err = |what: &str| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "out: {what} must be a float64 numpy array (out = (tensions (N, n+1), alpha (N,), t (N,)))"
+        ))
+    };
+    Ok((
+        o.0.cast::<PyArray2<f64>>()
+            .map_err(|_| err("tensions"))?
+            .clone(),
+        o.1.cast::<PyArray1<f64>>()
+            .map_err(|_| err("alpha"))?
+            .clone(),
+        o.2.cast::<PyArray1<f64>>().map_err(|_| err("t"))?.clone(),
+    ))
+}
+
+/// Turns `run_batch`'s outcome into the Python error, if any.
+fn check(
+    py: Python<'_>,
+    failed: Result<Option<(usize, DistributionError)>, String>,
+) -> PyResult<()> {
+    match failed {
+        Err(e) => Err(pyo3::exceptions::PyRuntimeError::new_err(e)),
+        Ok(Some((row, e))) => Err(distribution_error(py, &e, Some(row))),
+        Ok(None) => Ok(()),
+    }
+}
 
 /// Tension distribution for one finger.
 #[pyclass(module = "sinew", name = "Distributor", frozen)]
@@ -140,13 +220,14 @@ impl PyDistributor {
         Ok((out1(py, out.tensions()), out.alpha, out.internal))
     }
 
-    /// `distribute` for every row of an (N, n) array.
-    #[pyo3(signature = (taus, threads=None))]
+    /// `distribute` for every row of an (N, n) array; into `out` when given.
+    #[pyo3(signature = (taus, threads=None, out=None))]
     fn distribute_batch<'py>(
         &self,
         py: Python<'py>,
         taus: PyArrayLike2<'py, f64, AllowTypeChange>,
         threads: Option<usize>,
+        out: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
     ) -> PyResult<Batch<'py>> {
         let n = self.dist.joints();
         let m = n + 1;
@@ -169,53 +250,72 @@ impl PyDistributor {
                 &owned
             }
         };
-        let mut tensions = vec![0.0; rows * m];
-        let mut alpha = vec![0.0; rows];
-        let mut internal = vec![0.0; rows];
         let dist = &self.dist;
-        let mut work = || -> Option<(usize, DistributionError)> {
-            tensions
-                .par_chunks_mut(ROWS_PER_TASK * m)
-                .zip(alpha.par_chunks_mut(ROWS_PER_TASK))
-                .zip(internal.par_chunks_mut(ROWS_PER_TASK))
-                .enumerate()
-                .filter_map(|(task, ((f, a), t))| {
-                    let first = task * ROWS_PER_TASK;
-                    let mut buf = Distribution::zeroed(m);
-                    for (i, (a, t)) in a.iter_mut().zip(t.iter_mut()).enumerate() {
-                        let row = first + i;
-                        if let Err(e) = dist.distribute_into(&input[row * n..row * n + n], &mut buf)
-                        {
-                            return Some((row, e));
-                        }
-                        f[i * m..i * m + m].copy_from_slice(buf.tensions());
-                        *a = buf.alpha;
-                        *t = buf.internal;
-                    }
-                    None
-                })
-                .min_by_key(|(row, _)| *row)
-        };
-        let failed = py.detach(|| -> Result<_, String> {
-            match threads {
-                None => Ok(work()),
-                Some(k) => rayon::ThreadPoolBuilder::new()
-                    .num_threads(k.max(1))
-                    .build()
-                    .map(|pool| pool.install(work))
-                    .map_err(|e| e.to_string()),
+        let failed = match &out {
+            None => {
+                let mut tensions = vec![0.0; rows * m];
+                let mut alpha = vec![0.0; rows];
+                let mut internal = vec![0.0; rows];
+                let failed = py.detach(|| {
+                    run_batch(
+                        dist,
+                        input,
+                        &mut tensions,
+                        &mut alpha,
+                        &mut internal,
+                        threads,
+                    )
+                });
+                check(py, failed)?;
+                return Ok((
+                    out2(py, tensions, rows, m)?,
+                    PyArray1::from_vec(py, alpha),
+                    PyArray1::from_vec(py, internal),
+                ));
             }
-        });
-        match failed {
-            Err(e) => return Err(pyo3::exceptions::PyRuntimeError::new_err(e)),
-            Ok(Some((row, e))) => return Err(distribution_error(py, &e, Some(row))),
-            Ok(None) => {}
+            Some(o) => {
+                let (f, a, t) = out_arrays(o)?;
+                let shape_ok = f.shape() == [rows, m] && a.shape() == [rows] && t.shape() == [rows];
+                if !shape_ok {
+                    return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                        "out must be (tensions ({rows}, {m}), alpha ({rows},), t ({rows},)) float64 arrays; got shapes {:?}, {:?}, {:?}",
+                        f.shape(),
+                        a.shape(),
+                        t.shape()
+                    )));
+                }
+                let mut fw = f.try_readwrite().map_err(|e| {
+                    pyo3::exceptions::PyValueError::new_err(format!("out tensions: {e}"))
+                })?;
+                let mut aw = a.try_readwrite().map_err(|e| {
+                    pyo3::exceptions::PyValueError::new_err(format!("out alpha: {e}"))
+                })?;
+                let mut tw = t
+                    .try_readwrite()
+                    .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("out t: {e}")))?;
+                if !(f.is_c_contiguous() && a.is_c_contiguous() && t.is_c_contiguous()) {
+                    return Err(pyo3::exceptions::PyValueError::new_err(
+                        "out arrays must be C-contiguous (row-major), e.g. from np.empty",
+                    ));
+                }
+                let contiguous = |e| {
+                    pyo3::exceptions::PyValueError::new_err(format!(
+                        "out arrays must be C-contiguous: {e}"
+                    ))
+                };
+                let fs = fw.as_slice_mut().map_err(contiguous)?;
+                let as_ = aw.as_slice_mut().map_err(contiguous)?;
+                let ts = tw.as_slice_mut().map_err(contiguous)?;
+                py.detach(|| run_batch(dist, input, fs, as_, ts, threads))
+            }
+        };
+        check(py, failed)?;
+        match &out {
+            Some(o) => out_arrays(o),
+            None => Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "no output arrays",
+            )),
         }
-        Ok((
-            out2(py, tensions, rows, m)?,
-            PyArray1::from_vec(py, alpha),
-            PyArray1::from_vec(py, internal),
-        ))
     }
 
     fn __repr__(&self) -> String {

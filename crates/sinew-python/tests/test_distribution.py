@@ -548,3 +548,35 @@ def test_unit_conversions(to_si, from_si, k):
     assert np.array_equal(from_si(arr), arr / k)
     assert_close(from_si(to_si(arr)), arr, 1e-15, what="round trip")
     assert units.lbf_to_newtons(40.0) == pytest.approx(177.92886461042, abs=1e-9)
+
+
+def test_distribute_batch_into_preallocated_arrays(repo):
+    """out= writes the same results into the caller's arrays and returns them; wrong shapes,
+    dtypes, read-only or non-contiguous arrays are refused with ValueError or TypeError."""
+    finger = sinew.Hand.load(repo / "hands/robonaut2/hand.urdf")["index"]
+    d = sinew.Distributor(finger)
+    taus = np.random.default_rng(7).uniform(-0.5, 0.5, (1000, finger.n))
+    ref = d.distribute_batch(taus)
+    out = (np.full((1000, finger.n + 1), np.nan), np.full(1000, np.nan), np.full(1000, np.nan))
+    got = d.distribute_batch(taus, out=out)
+    assert all(g is o for g, o in zip(got, out))
+    for g, r in zip(got, ref):
+        np.testing.assert_array_equal(g, r)
+    bad = [
+        (np.empty((999, finger.n + 1)), np.empty(1000), np.empty(1000)),
+        (np.empty((1000, finger.n)), np.empty(1000), np.empty(1000)),
+        (np.empty((1000, finger.n + 1)), np.empty(1000), np.empty(10)),
+        (np.empty((1000, finger.n + 1), dtype=np.float32), np.empty(1000), np.empty(1000)),
+        (np.empty((finger.n + 1, 1000)).T, np.empty(1000), np.empty(1000)),
+    ]
+    ro = np.empty((1000, finger.n + 1))
+    ro.flags.writeable = False
+    bad.append((ro, np.empty(1000), np.empty(1000)))
+    for b in bad:
+        with pytest.raises((ValueError, TypeError)):
+            d.distribute_batch(taus, out=b)
+    # A failing row leaves the error, not a crash, also with out=.
+    taus[500, 1] = np.nan
+    with pytest.raises(sinew.DistributionError) as info:
+        d.distribute_batch(taus, out=out)
+    assert info.value.row == 500

@@ -190,10 +190,15 @@ class Distributor:
         """(tensions (n+1,), α, t) for joint torques τ (n,), N·m: f = α A τ + a t, the torques
         produced are α τ. Raises ``DistributionError`` for a wrong length or a NaN torque."""
     def distribute_batch(
-        self, taus: ArrayLike, threads: Optional[int] = None
+        self,
+        taus: ArrayLike,
+        threads: Optional[int] = None,
+        out: Optional[tuple[Array, Array, Array]] = None,
     ) -> tuple[Array, Array, Array]:
         """``distribute`` for every row of an (N, n) array: (tensions (N, n+1), α (N,), t (N,)).
-        Releases the GIL; splits the rows over ``threads`` (default: all cores). Raises
+        Releases the GIL; splits the rows over ``threads`` (default: all cores). ``out``: three
+        preallocated C-contiguous float64 arrays of those shapes to write into (and return),
+        which saves allocating and faulting in fresh result memory on every call. Raises
         ``DistributionError`` naming the first bad row."""
 
 class Fault:
