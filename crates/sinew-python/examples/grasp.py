@@ -172,6 +172,9 @@ def main() -> int:
             n: {
                 "tension_min_n": float(f[n][after].min()),
                 "tension_max_n": float(f[n][after].max()),
+                "tension_min_in_hold_window_n": float(f[n][held_from:].min()),
+                "tension_max_in_hold_window_n": float(f[n][held_from:].max()),
+                "tension_min_at_s": float(t[after][np.argmin(f[n][after].min(axis=1))]),
                 "f_min_n": hand[n].f_min,
                 "f_max_n": hand[n].f_max,
                 "tension_in_bounds_fraction": float(

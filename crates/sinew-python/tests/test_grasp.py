@@ -38,6 +38,9 @@ def test_the_cylinder_stays_held_with_every_tension_in_its_bounds(tmp_path: Path
         f_min, f_max = hand[name].bounds
         assert fig["tension_min_n"] >= 0.9 * f_min and fig["tension_max_n"] <= 1.1 * f_max, name
         assert fig["tension_in_bounds_fraction"] >= 0.99, name
+        # While the object is held, within the bounds to the drives' servo error (0.5 %).
+        assert fig["tension_min_in_hold_window_n"] >= 0.995 * f_min, name
+        assert fig["tension_max_in_hold_window_n"] <= f_max, name
         # Every digit touches the object and pushes on it.
         assert fig["contact_normal_force_end_n"] > 0.5, name
     # The contacts carry the weight (the support is gone) and squeeze beyond it.
