@@ -106,3 +106,34 @@ def test_contact_forces_of_a_box_on_the_floor() -> None:
     # The floor carries the box's weight: the net contact force on it is m g upward.
     assert c["force"][2] == pytest.approx(0.2 * 9.81, rel=1e-3)
     assert np.all(c["normal"] >= 0) and len(c["bodies"]) == len(c["normal"]) > 0
+
+
+def test_elastic_bridge_reads_mujocos_drives_and_tendon_forces() -> None:
+    """The MuJoCo-native variant: MuJoCo's elastic actuators are the drives (ctrl = x), its
+    actuator forces the sensed tensions; the Fig. 3 step reaches its setpoint."""
+    from sinew.mujoco import ElasticBridge
+
+    hand = sinew.Hand.load(R2)
+    model = mujoco.MjModel.from_xml_string(hand.to_mjcf(actuator="elastic", collision="none"))
+    data = mujoco.MjData(model)
+    bridge = ElasticBridge(model, data, hand, sinew.HandController(hand, "joint_space"))
+    # The start: pre-tensioned along a, so no joint torque (the finger stays put).
+    f0 = bridge.tensions("index")
+    a = hand["index"].a
+    np.testing.assert_allclose(f0 / f0.min(), a / a.min(), rtol=1e-9)
+    q_d = [np.zeros(3), np.zeros(3)]
+    bridge.step(200, q_d=q_d)
+    assert np.all(np.abs(bridge.q("index")) < 0.03)
+    q_d[0] = np.radians([0.0, 45.0, 90.0])
+    bridge.step(1000, q_d=q_d)
+    assert np.all(np.abs(bridge.q("index") - q_d[0]) < 0.02), bridge.q("index")
+    assert all(fault is None for _, fault in bridge.commands)
+    f = bridge.tensions("index")
+    assert np.all(np.isfinite(f)) and np.all((f >= 0) & (f <= hand["index"].f_max + 1e-9))
+    # The controller read MuJoCo's forces: its last f_d is within the bounds.
+    cmd = bridge.commands[0][0]
+    lo, hi = hand["index"].bounds
+    assert np.all((cmd.f_d >= lo - 1e-9) & (cmd.f_d <= hi + 1e-9))
+    with pytest.raises(ValueError, match="elastic"):
+        ideal = mujoco.MjModel.from_xml_string(hand.to_mjcf(actuator="ideal"))
+        ElasticBridge(ideal, mujoco.MjData(ideal), hand, sinew.HandController(hand))

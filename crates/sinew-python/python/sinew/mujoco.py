@@ -148,6 +148,123 @@ class Bridge:
         self.loop.set_torque(finger, tau)
 
 
+class ElasticBridge:
+    """sinew's hand controller on a MuJoCo model exported with elastic actuators
+    (``Hand.to_mjcf(actuator="elastic")``), everything else MuJoCo's.
+
+    Here the drives are MuJoCo's: each actuator's ``ctrl`` is its drive position x (m), an
+    ideal position source, and the tendon's tension is MuJoCo's ``actuator_force``
+    (clamp(k (x − e) − c ė, 0, f_max)). Per control tick the controller reads MuJoCo's state —
+    joint angles ``qpos``, the actuator forces as the sensed tensions and the drive positions
+    ``ctrl`` (with ẋ = 0: an ideal position source has no velocity state, and the laws'
+    k_d ẋ term on its command steps would be unstable) — and its x_d is written to ``ctrl``
+    for the next ``substeps`` MuJoCo steps (``control_period / model.opt.timestep``).
+    Compared with ``Bridge``, sinew's drive dynamics (servo, integral action, force limit) and
+    conduit friction are left out.
+
+    ``controller`` is a ``sinew.HandController`` of the same hand (its fingers by name must
+    be in the model). On construction every drive is placed so that its tendon carries
+    ``pretension`` × f_min × a_k / min a (no joint torque, as sinew's simulator starts)."""
+
+    def __init__(
+        self,
+        model: Any,
+        data: Any,
+        hand: Hand,
+        controller: Any,
+        *,
+        control_period: float = 1e-3,
+        pretension: float = 1.5,
+    ) -> None:
+        mj = _mujoco()
+        self._mj = mj
+        self.model = model
+        self.data = data
+        self.hand = hand
+        self.controller = controller
+        ratio = control_period / model.opt.timestep
+        self.substeps = int(round(ratio))
+        if self.substeps < 1 or abs(ratio - self.substeps) > 1e-6 * ratio:
+            raise ValueError(
+                f"control_period {control_period} s must be a whole multiple of MuJoCo's "
+                f"timestep {model.opt.timestep} s"
+            )
+        self.control_period = control_period
+        self.names = controller.finger_names
+        self._qpos, self._act = [], []
+        for name in self.names:
+            finger = hand[name]
+            qp, ac = [], []
+            for j in finger.joints:
+                jid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, j)
+                if jid < 0:
+                    raise ValueError(f"finger `{name}`: joint `{j}` is not in the MuJoCo model")
+                qp.append(int(model.jnt_qposadr[jid]))
+            for t in finger.tendons:
+                aid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, t)
+                elastic = aid >= 0 and (
+                    model.actuator_biastype[aid] == mj.mjtBias.mjBIAS_AFFINE
+                    and model.actuator_biasprm[aid, 1] < 0.0
+                )
+                if not elastic:
+                    raise ValueError(
+                        f"finger `{name}`: no elastic actuator `{t}` in the model "
+                        '(export with Hand.to_mjcf(actuator="elastic"))'
+                    )
+                ac.append(aid)
+            self._qpos.append(np.array(qp))
+            self._act.append(np.array(ac))
+        mj.mj_forward(model, data)
+        for i, name in enumerate(self.names):
+            finger = hand[name]
+            a = np.asarray(finger.a)
+            f0 = pretension * finger.f_min * a / a.min()
+            e = data.actuator_length[self._act[i]]
+            k = model.actuator_gainprm[self._act[i], 0]
+            data.ctrl[self._act[i]] = e + f0 / k
+        mj.mj_forward(model, data)
+        self.commands: List[Any] = []
+        self.time = 0.0
+
+    def step(self, ticks: int = 1, q_d: Any = None, tau: Any = None) -> None:
+        """Advances ``ticks`` control periods. ``q_d`` and ``tau``: one array per finger (in
+        the controller's order), or None for zeros."""
+        mj, model, data = self._mj, self.model, self.data
+        for _ in range(ticks):
+            qs = [data.qpos[i] for i in self._qpos]
+            xs = [data.ctrl[a].copy() for a in self._act]
+            fs = [data.actuator_force[a].copy() for a in self._act]
+            # An ideal position source has no velocity of its own: the step of its command
+            # over one tick is not a drive velocity, and the laws' k_d ẋ term on it
+            # (x_d = x − k_d ẋ + …, k_d/Δt = 10 for the defaults) would be unstable. ẋ = 0.
+            xd = [np.zeros_like(x) for x in xs]
+            kw: Dict[str, Any] = {}
+            if q_d is not None:
+                kw["q_d"] = q_d
+            if tau is not None:
+                kw["tau"] = tau
+            self.commands = self.controller.tick(qs, xs, fs, xd, **kw)
+            for a, (cmd, _) in zip(self._act, self.commands):
+                data.ctrl[a] = cmd.x_d
+            for _ in range(self.substeps):
+                mj.mj_step(model, data)
+            self.time += self.control_period
+
+    def q(self, finger: FingerKey) -> np.ndarray:
+        """MuJoCo's joint angles of a finger, rad."""
+        return data_index(self.data.qpos, self._qpos, self.names, finger)
+
+    def tensions(self, finger: FingerKey) -> np.ndarray:
+        """MuJoCo's actuator forces (the tendon tensions) of a finger, N."""
+        return data_index(self.data.actuator_force, self._act, self.names, finger)
+
+
+def data_index(values: Any, index: List[np.ndarray], names: List[str], finger: FingerKey) -> np.ndarray:
+    """``values[index[finger]]`` for a finger given by index or name."""
+    i = finger if isinstance(finger, int) else names.index(finger)
+    return np.array(values[index[i]])
+
+
 def load_hand_model(
     hand: Hand, loop: ClosedLoop, **to_mjcf: Any
 ) -> "tuple[Any, Any, Bridge]":
@@ -202,4 +319,4 @@ def contact_forces(model: Any, data: Any, body: str) -> Dict[str, Any]:
     }
 
 
-__all__ = ["Bridge", "load_hand_model", "contact_forces"]
+__all__ = ["Bridge", "ElasticBridge", "load_hand_model", "contact_forces"]
