@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyReadonlyArray1, PyReadwriteArray1};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use sinew_control::LawKind;
 use sinew_scenario::run::{apply_inputs, closed_loop};
 use sinew_scenario::scenario::Scenario;
@@ -12,7 +13,7 @@ use sinew_scenario::{ClosedLoop, LoopOptions};
 use sinew_sim::PlantOptions;
 
 use crate::arrays::{out1, to_vec};
-use crate::control::PyCommand;
+use crate::control::{Options, PyCommand};
 use crate::errors::{control_error, scenario_error, simulation_error};
 
 /// A setter's error: the mismatch itself (which finger, how many values), else the error.
@@ -70,7 +71,7 @@ impl PyClosedLoop {
 #[pymethods]
 impl PyClosedLoop {
     #[new]
-    #[pyo3(signature = (hand, law="joint_space", *, control_period=1e-3, dt=None, gravity=(0.0, 0.0, 0.0), conduit_friction=true, seed=0))]
+    #[pyo3(signature = (hand, law="joint_space", *, control_period=1e-3, dt=None, gravity=(0.0, 0.0, 0.0), conduit_friction=true, seed=0, fingers=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -81,7 +82,9 @@ impl PyClosedLoop {
         gravity: (f64, f64, f64),
         conduit_friction: bool,
         seed: u64,
+        fingers: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let law_name = law;
         let law = LawKind::from_name(law).ok_or_else(|| {
             control_error(
                 py,
@@ -103,8 +106,37 @@ impl PyClosedLoop {
             seed,
             ..LoopOptions::default()
         };
-        let cl = ClosedLoop::for_hand(&hand.hand, &plant, &options)
-            .map_err(|e| simulation_error(py, e))?;
+        // Per-finger controller options (FingerController's keywords), else the defaults.
+        let mut configs = vec![None; hand.fingers.len()];
+        if let Some(fs) = fingers {
+            for (key, value) in fs.iter() {
+                let i = hand.index(&key).map_err(|_| {
+                    control_error(
+                        py,
+                        format!(
+                            "fingers: no finger {key}; the fingers are: {}",
+                            hand.fingers
+                                .iter()
+                                .map(|f| f.data.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                })?;
+                let d = value.cast::<PyDict>().map_err(|_| {
+                    control_error(py, format!("fingers[{key}] must be a dict of options"))
+                })?;
+                let mut o = Options::new(law_name, "stiffness", control_period, "exact");
+                o.update(py, d)?;
+                // The controller runs at the loop's rate.
+                o.period = control_period;
+                configs[i] = Some(o.config(py, &hand.fingers[i].data)?);
+            }
+        }
+        let cl = ClosedLoop::for_hand_with(&hand.hand, &plant, &options, |i, default| {
+            Ok(configs.get(i).cloned().flatten().unwrap_or(default))
+        })
+        .map_err(|e| simulation_error(py, e))?;
         Ok(Self::of(cl, None))
     }
 

@@ -448,3 +448,27 @@ def test_scenario_missing_file_and_bad_hand(tmp_path):
     assert "radious" in str(info.value)
     if isinstance(info.value, sinew.ScenarioError):
         assert info.value.key == "hand"
+
+
+def test_per_finger_controller_options_in_a_closed_loop():
+    """ClosedLoop(hand, fingers={...}) sets a finger's mode and gains; the others keep the
+    defaults. In torque mode against nothing the finger's sensed torque follows τ."""
+    hand = sinew.Hand.load(HANDS_DIR / "examples" / "gripper_3finger.urdf")
+    cl = sinew.ClosedLoop(hand, fingers={"hook": {"mode": "torque"}, "left": {"gains": {"k_d": 0.004}}})
+    ref = sinew.ClosedLoop(hand)
+    tau = np.array([0.05])
+    cl.set_torque("hook", tau)
+    cl.set_position("left", [0.2, 0.2])
+    ref.set_position("left", [0.2, 0.2])
+    cl.tick(300)
+    ref.tick(300)
+    # hook: the commanded torque (torque mode), not a stiffness law about q_d = 0.
+    np.testing.assert_allclose(cl.command("hook").tau_d, tau, rtol=1e-12)
+    assert ref.command("hook").tau_d[0] != pytest.approx(0.05)
+    # left: other gains, so another trajectory; the thumb, untouched, is identical.
+    assert not np.array_equal(cl.q("left"), ref.q("left"))
+    np.testing.assert_array_equal(cl.q("thumb"), ref.q("thumb"))
+    with pytest.raises(sinew.ControlError, match="no finger"):
+        sinew.ClosedLoop(hand, fingers={"pinky": {"mode": "torque"}})
+    with pytest.raises(sinew.ControlError, match="unknown mode"):
+        sinew.ClosedLoop(hand, fingers={"hook": {"mode": "wiggle"}})

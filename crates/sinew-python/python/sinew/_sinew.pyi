@@ -380,7 +380,11 @@ class ClosedLoop:
         gravity: ArrayLike = (0.0, 0.0, 0.0),
         conduit_friction: bool = True,
         seed: int = 0,
-    ) -> None: ...
+        fingers: Optional[Mapping[str, Mapping[str, Any]]] = None,
+    ) -> None:
+        """``fingers`` sets a finger's controller by name with ``FingerController``'s keywords
+        (``{"thumb": {"mode": "torque"}}``, ``{"left": {"gains": {"k_d": 0.005}}}``); the
+        controller always runs at ``control_period``."""
     @staticmethod
     def from_scenario(
         path: Union[str, os.PathLike[str]], run: Optional[FingerKey] = None
