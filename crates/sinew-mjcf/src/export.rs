@@ -117,6 +117,8 @@ struct Model<'h> {
     inertials: Vec<Inertial>,
     /// Per link: the link was padded (MuJoCo would refuse its weld group).
     padded: Vec<bool>,
+    /// Joint index by name (the first joint of a name, as the loader resolves mimics).
+    joint_index: HashMap<&'h str, usize>,
 }
 
 fn joint_kind(t: &JointType) -> &'static str {
@@ -429,6 +431,7 @@ impl<'h> Model<'h> {
             exported,
             inertials,
             padded,
+            joint_index,
         })
     }
 
@@ -622,13 +625,7 @@ impl<'h> Model<'h> {
 
     fn write_equalities(&self, x: &mut Xml, options: &ExportOptions, report: &mut ExportReport) {
         let robot = self.robot;
-        let joint_index: HashMap<&str, usize> = robot
-            .joints
-            .iter()
-            .enumerate()
-            .rev()
-            .map(|(i, j)| (j.name.as_str(), i))
-            .collect();
+        let joint_index = &self.joint_index;
         let mut any = false;
         for (ji, j) in robot.joints.iter().enumerate() {
             let Some(m) = &j.mimic else { continue };

@@ -125,21 +125,11 @@ def main() -> int:
         t[k] = loop.time
         pos[k] = data.xpos[obj]
         c = contact_forces(model, data, "object")
-        per_contact = []
         for n in names:
             mask = np.array([b in digit_bodies[n] for b in c["bodies"]], dtype=bool)
             normal[n][k] = c["normal"][mask].sum() if mask.any() else 0.0
-        # Forces on the object from each contact, world frame (for the internal force).
-        for i in range(data.ncon):
-            con = data.contact[i]
-            b1, b2 = model.geom_bodyid[con.geom1], model.geom_bodyid[con.geom2]
-            if obj in (b1, b2):
-                f6 = np.zeros(6)
-                mujoco.mj_contactForce(model, data, i, f6)
-                w = con.frame.reshape(3, 3).T @ f6[:3]
-                per_contact.append(w if b2 == obj else -w)
-        fc = np.array(per_contact).reshape(-1, 3)
-        net[k] = fc.sum(axis=0)
+        fc = c["forces"]
+        net[k] = c["force"]
         # Internal (squeeze) force: what the contact forces cancel among themselves.
         internal[k] = 0.5 * (np.linalg.norm(fc, axis=1).sum() - np.linalg.norm(net[k]))
         for n in names:

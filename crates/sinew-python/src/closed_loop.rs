@@ -6,14 +6,13 @@ use std::sync::Arc;
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyReadonlyArray1, PyReadwriteArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sinew_control::LawKind;
 use sinew_scenario::run::{apply_inputs, closed_loop};
 use sinew_scenario::scenario::Scenario;
 use sinew_scenario::{ClosedLoop, LoopOptions};
 use sinew_sim::PlantOptions;
 
-use crate::arrays::{out1, to_vec};
-use crate::control::{Options, PyCommand};
+use crate::arrays::{out1, with_slice};
+use crate::control::{Options, PyCommand, law_kind};
 use crate::errors::{control_error, scenario_error, simulation_error};
 
 /// A setter's error: the mismatch itself (which finger, how many values), else the error.
@@ -85,15 +84,7 @@ impl PyClosedLoop {
         fingers: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let law_name = law;
-        let law = LawKind::from_name(law).ok_or_else(|| {
-            control_error(
-                py,
-                format!(
-                    "unknown law {law:?}: use one of {}",
-                    LawKind::ALL.map(LawKind::name).join(", ")
-                ),
-            )
-        })?;
+        let law = law_kind(py, law)?;
         let plant = PlantOptions {
             gravity: [gravity.0, gravity.1, gravity.2],
             dt,
@@ -227,8 +218,7 @@ impl PyClosedLoop {
         q_d: PyArrayLike1<'_, f64, AllowTypeChange>,
     ) -> PyResult<()> {
         let i = self.index(finger)?;
-        let v = to_vec(&q_d);
-        self.cl.set_position(i, &v).map_err(|e| setter_error(py, e))
+        with_slice(&q_d, |v| self.cl.set_position(i, v)).map_err(|e| setter_error(py, e))
     }
 
     /// Sets a finger's torque setpoint, N·m.
@@ -239,8 +229,7 @@ impl PyClosedLoop {
         tau: PyArrayLike1<'_, f64, AllowTypeChange>,
     ) -> PyResult<()> {
         let i = self.index(finger)?;
-        let v = to_vec(&tau);
-        self.cl.set_torque(i, &v).map_err(|e| setter_error(py, e))
+        with_slice(&tau, |v| self.cl.set_torque(i, v)).map_err(|e| setter_error(py, e))
     }
 
     /// An external torque on a finger's joints, N·m, held until changed.
@@ -251,10 +240,10 @@ impl PyClosedLoop {
         tau: PyArrayLike1<'_, f64, AllowTypeChange>,
     ) -> PyResult<()> {
         let i = self.index(finger)?;
-        let v = to_vec(&tau);
-        self.cl.sim_mut().fingers_mut()[i]
-            .set_external_torque(&v)
-            .map_err(|e| control_error(py, format!("finger `{}`: {e}", self.names[i])))
+        with_slice(&tau, |v| {
+            self.cl.sim_mut().fingers_mut()[i].set_external_torque(v)
+        })
+        .map_err(|e| control_error(py, format!("finger `{}`: {e}", self.names[i])))
     }
 
     /// Sets every setpoint and disturbance from the scenario's waveforms at the current time.
@@ -458,22 +447,26 @@ impl PyClosedLoop {
         qvel: PyReadonlyArray1<'_, f64>,
         mut ctrl: PyReadwriteArray1<'_, f64>,
     ) -> PyResult<()> {
+        // Every argument is checked before the plant moves.
+        let Some(c) = &self.coupling else {
+            return Err(control_error(py, "call attach(...) first"));
+        };
+        let ctrl_len = ctrl.as_array().len();
+        if c.max[2] >= ctrl_len {
+            return Err(control_error(
+                py,
+                format!(
+                    "ctrl has {ctrl_len} entries, but the attached indices reach {}",
+                    c.max[2]
+                ),
+            ));
+        }
         self.sync_joints(py, qpos, qvel)?;
         self.cl.step_plant().map_err(|e| simulation_error(py, e))?;
         let Some(c) = &self.coupling else {
             return Err(control_error(py, "call attach(...) first"));
         };
         let mut out = ctrl.as_array_mut();
-        if c.max[2] >= out.len() {
-            return Err(control_error(
-                py,
-                format!(
-                    "ctrl has {} entries, but the attached indices reach {}",
-                    out.len(),
-                    c.max[2]
-                ),
-            ));
-        }
         for (i, f) in self.cl.sim().fingers().iter().enumerate() {
             let t = &f.outputs().tension_finger;
             for (k, &a) in c.ctrl[i].iter().enumerate() {

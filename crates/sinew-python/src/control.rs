@@ -21,6 +21,28 @@ use crate::hand::{FingerData, PyFinger, PyHand, finger_index};
 /// The names of the torque laws.
 const MODES: [&str; 3] = ["stiffness", "impedance", "torque"];
 
+/// The tension law called `name`, or a `ControlError` listing the names.
+pub fn law_kind(py: Python<'_>, name: &str) -> PyResult<LawKind> {
+    LawKind::from_name(name).ok_or_else(|| {
+        control_error(
+            py,
+            format!(
+                "unknown law {name:?}: use one of {}",
+                LawKind::ALL.map(LawKind::name).join(", ")
+            ),
+        )
+    })
+}
+
+/// A per-joint gain vector for `n` joints: a single value applies to every joint.
+fn per_joint(v: &[f64], n: usize) -> Vec<f64> {
+    if v.len() == 1 {
+        vec![v[0]; n]
+    } else {
+        v.to_vec()
+    }
+}
+
 /// The keyword arguments that configure one finger's controller.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -158,16 +180,7 @@ impl Options {
 
     /// The controller configuration for finger `d`.
     pub fn config(&self, py: Python<'_>, d: &FingerData) -> PyResult<ControllerConfig> {
-        let kind = LawKind::from_name(&self.law).ok_or_else(|| {
-            control_error(
-                py,
-                format!(
-                    "unknown law {:?}: use one of {}",
-                    self.law,
-                    LawKind::ALL.map(LawKind::name).join(", ")
-                ),
-            )
-        })?;
+        let kind = law_kind(py, &self.law)?;
         if !MODES.contains(&self.mode.as_str()) {
             return Err(control_error(
                 py,
@@ -662,11 +675,7 @@ impl PyFingerController {
         let n = self.ctl.joints();
         let k = match &self.config.torque {
             TorqueLaw::Stiffness { stiffness } | TorqueLaw::Impedance { stiffness, .. } => {
-                if stiffness.len() == 1 {
-                    vec![stiffness[0]; n]
-                } else {
-                    stiffness.clone()
-                }
+                per_joint(stiffness, n)
             }
             _ => vec![0.0; n],
         };

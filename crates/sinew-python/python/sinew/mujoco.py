@@ -42,6 +42,27 @@ def _mujoco() -> Any:
     return mujoco
 
 
+def _addresses(mj: Any, model: Any, hand: Hand, name: str) -> "tuple[List[int], List[int], List[int]]":
+    """A finger's joints in MuJoCo's qpos and qvel, and its tendons' actuator ids (by the hand
+    file's names, as ``Hand.to_mjcf`` writes them)."""
+    finger = hand[name]
+    qp, qv, act = [], [], []
+    for j in finger.joints:
+        jid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, j)
+        if jid < 0:
+            raise ValueError(f"finger `{name}`: joint `{j}` is not in the MuJoCo model")
+        qp.append(int(model.jnt_qposadr[jid]))
+        qv.append(int(model.jnt_dofadr[jid]))
+    for t in finger.tendons:
+        aid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, t)
+        if aid < 0:
+            raise ValueError(
+                f"finger `{name}`: no actuator named `{t}` (the tendon's name) in the model"
+            )
+        act.append(aid)
+    return qp, qv, act
+
+
 class Bridge:
     """Runs ``loop``'s controllers, tendons and drives on the MuJoCo ``model``/``data``.
 
@@ -68,21 +89,7 @@ class Bridge:
         qvel_index: List[List[int]] = []
         ctrl_index: List[List[int]] = []
         for name in loop.finger_names:
-            finger = hand[name]
-            qp, qv, ct = [], [], []
-            for j in finger.joints:
-                jid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, j)
-                if jid < 0:
-                    raise ValueError(f"finger `{name}`: joint `{j}` is not in the MuJoCo model")
-                qp.append(int(model.jnt_qposadr[jid]))
-                qv.append(int(model.jnt_dofadr[jid]))
-            for t in finger.tendons:
-                aid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, t)
-                if aid < 0:
-                    raise ValueError(
-                        f"finger `{name}`: no actuator named `{t}` (the tendon's name) in the model"
-                    )
-                ct.append(aid)
+            qp, qv, ct = _addresses(mj, model, hand, name)
             qpos_index.append(qp)
             qvel_index.append(qv)
             ctrl_index.append(ct)
@@ -193,25 +200,17 @@ class ElasticBridge:
         self.names = controller.finger_names
         self._qpos, self._act = [], []
         for name in self.names:
-            finger = hand[name]
-            qp, ac = [], []
-            for j in finger.joints:
-                jid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, j)
-                if jid < 0:
-                    raise ValueError(f"finger `{name}`: joint `{j}` is not in the MuJoCo model")
-                qp.append(int(model.jnt_qposadr[jid]))
-            for t in finger.tendons:
-                aid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, t)
-                elastic = aid >= 0 and (
+            qp, _, ac = _addresses(mj, model, hand, name)
+            for t, aid in zip(hand[name].tendons, ac):
+                elastic = (
                     model.actuator_biastype[aid] == mj.mjtBias.mjBIAS_AFFINE
                     and model.actuator_biasprm[aid, 1] < 0.0
                 )
                 if not elastic:
                     raise ValueError(
-                        f"finger `{name}`: no elastic actuator `{t}` in the model "
+                        f"finger `{name}`: actuator `{t}` is not elastic "
                         '(export with Hand.to_mjcf(actuator="elastic"))'
                     )
-                ac.append(aid)
             self._qpos.append(np.array(qp))
             self._act.append(np.array(ac))
         mj.mj_forward(model, data)
@@ -282,7 +281,8 @@ def contact_forces(model: Any, data: Any, body: str) -> Dict[str, Any]:
     """The contacts of body ``body`` with everything else, from MuJoCo's current ``data``:
     ``normal`` (N, one per contact, ≥ 0), ``friction`` (N, tangential magnitude),
     ``positions`` ((k, 3), m), ``force`` (the net contact force on the body, (3,), N, world
-    frame) and ``bodies`` (the other body of each contact)."""
+    frame), ``forces`` ((k, 3), each contact's force on the body, world frame, N) and
+    ``bodies`` (the other body of each contact)."""
     mj = _mujoco()
     bid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, body)
     if bid < 0:
@@ -290,6 +290,7 @@ def contact_forces(model: Any, data: Any, body: str) -> Dict[str, Any]:
     normal: List[float] = []
     friction: List[float] = []
     positions: List[np.ndarray] = []
+    forces: List[np.ndarray] = []
     others: List[str] = []
     net = np.zeros(3)
     f6 = np.zeros(6)
@@ -304,6 +305,7 @@ def contact_forces(model: Any, data: Any, body: str) -> Dict[str, Any]:
         frame = c.frame.reshape(3, 3)
         world = frame.T @ f6[:3]
         on_body = world if bid == b2 else -world
+        forces.append(on_body)
         net += on_body
         normal.append(float(f6[0]))
         friction.append(float(np.hypot(f6[1], f6[2])))
@@ -315,6 +317,7 @@ def contact_forces(model: Any, data: Any, body: str) -> Dict[str, Any]:
         "friction": np.array(friction),
         "positions": np.array(positions).reshape(-1, 3),
         "force": net,
+        "forces": np.array(forces).reshape(-1, 3),
         "bodies": others,
     }
 
