@@ -86,6 +86,15 @@ fn r2(torque: TorqueLaw, law: TensionLaw) -> FingerController {
     .unwrap()
 }
 
+/// [`r2`] with the taut guard off: the laws exactly as eqs. 18 and 22.
+fn r2_paper(torque: TorqueLaw, law: TensionLaw) -> FingerController {
+    FingerController::new(
+        &r2_index(),
+        &ControllerConfig::new(torque, law, bounds(1.0, 8.0)).with_taut_guard(false),
+    )
+    .unwrap()
+}
+
 /// A valid resting measurement of the R2 finger: tensions 10 N, x = 1 cm.
 fn resting() -> Measurement {
     let mut m = Measurement::zeroed(3);
@@ -344,7 +353,7 @@ fn correction_for_error(law: TensionLaw, j: usize, e: f64) -> (Vec<f64>, Vec<f64
     let map = r2_index();
     let mut c = FingerController::new(
         &map,
-        &ControllerConfig::new(TorqueLaw::Torque, law, bounds(2.0, 40.0)),
+        &ControllerConfig::new(TorqueLaw::Torque, law, bounds(2.0, 40.0)).with_taut_guard(false),
     )
     .unwrap();
     let s = Setpoint::torque(&[0.1, 0.3, 0.2]).unwrap();
@@ -998,7 +1007,7 @@ proptest! {
         s in setpoint(),
     ) {
         let map = r2_index();
-        let mut c = r2(table_i::stiffness_law(), TensionLaw::JointSpace(gains.clone()));
+        let mut c = r2_paper(table_i::stiffness_law(), TensionLaw::JointSpace(gains.clone()));
         let cmd = *c.tick(&m, &s);
         prop_assert!(cmd.fault().is_none());
         // The error is τ̄_d − τ̄ with τ̄ = P f (eq. 1) and τ̄_d = (α τ_d, t_d).
@@ -1049,6 +1058,113 @@ proptest! {
             prop_assert!(cmd.correction()[k].abs() < 1e-12, "{:?}", cmd.correction());
             prop_assert!((cmd.x_d()[k] - rest.x[k]).abs() < 1e-12 + 1e-15 * x_scale);
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases(256)))]
+
+    /// The taut guard (on by default) against the paper's laws (off), fed the same readings:
+    /// it raises only the internal-tension target, to t_s + lift with
+    /// lift = max_k (f_min − f_k) / a_k, and releases the k_d ẋ brake on a tendon below f_min
+    /// that is taking up. Under the joint-space law the joint entries of the error, and the
+    /// joint motion P⁻ᵀ Δx they ask for, are unchanged (decoupling kept).
+    #[test]
+    fn taut_guard_raises_only_the_internal_tension_target(
+        joint in any::<bool>(),
+        k_d in 0.0f64..0.05,
+        m in measurement(lbf(8.0)),
+        s in setpoint(),
+    ) {
+        let law = if joint {
+            TensionLaw::JointSpace(JointSpaceGains { k_d, ..table_i::joint_space_gains() })
+        } else {
+            TensionLaw::TendonSpace(TendonSpaceGains { k_d, ..table_i::tendon_space_gains() })
+        };
+        let map = r2_index();
+        let mut on = r2(table_i::stiffness_law(), law.clone());
+        let mut off = r2_paper(table_i::stiffness_law(), law);
+        prop_assert!(on.taut_guard() && !off.taut_guard());
+        let (a, b) = (*on.tick(&m, &s), *off.tick(&m, &s));
+        prop_assert!(a.fault().is_none() && b.fault().is_none());
+        prop_assert_eq!(a.f_d(), b.f_d());
+        let f_min = lbf(1.0);
+        let lift = (0..4).map(|k| (f_min - m.f[k]) / map.a()[k]).fold(f64::NEG_INFINITY, f64::max);
+        let mut tau = [0.0; 3];
+        let t_s = map.apply(m.f(), &mut tau);
+        let raise = (t_s + lift - b.t_d()).max(0.0);
+        for i in 0..4 {
+            let want = if joint {
+                b.error()[i] + if i == 3 { raise } else { 0.0 }
+            } else {
+                b.error()[i] + map.a()[i] * raise
+            };
+            prop_assert!((a.error()[i] - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                "entry {}: guarded {:?}, paper {:?}, raise {}", i, a.error(), b.error(), raise);
+        }
+        if joint {
+            let (ma, mb) = (implied_motion(&map, a.correction()), implied_motion(&map, b.correction()));
+            for j in 0..3 {
+                prop_assert!((ma[j] - mb[j]).abs() <= 1e-12 * (1.0 + mb[j].abs()), "joint {}: {:?} vs {:?}", j, ma, mb);
+            }
+        }
+        for k in 0..4 {
+            let released = if m.f[k] < f_min && m.x_dot[k] > 0.0 { k_d * m.x_dot[k] } else { 0.0 };
+            let want = b.x_d()[k] + (a.correction()[k] - b.correction()[k]) + released;
+            prop_assert!((a.x_d()[k] - want).abs() <= 1e-15 + 1e-12 * want.abs());
+        }
+    }
+}
+
+/// The guard acts: a joint-space tick with one tendon well below f_min asks for the internal
+/// tension that brings it back to f_min, not the distribution's t_d; with every tension at
+/// f_d it is silent.
+#[test]
+fn taut_guard_lifts_a_slack_tendon_to_f_min() {
+    let map = r2_index();
+    let f_min = lbf(1.0);
+    let s = Setpoint::torque(&[0.05, 0.1, 0.05]).unwrap();
+    for joint in [true, false] {
+        let law = if joint { joint_law() } else { tendon_law() };
+        let mut c = r2(TorqueLaw::Torque, law.clone());
+        let mut m = resting();
+        let f_d = c.tick(&m, &s).f_d().to_vec();
+        m.f[..4].copy_from_slice(&f_d);
+        let quiet = *c.tick(&m, &s);
+        let mut paper = r2_paper(TorqueLaw::Torque, law);
+        let bare = *paper.tick(&m, &s);
+        for k in 0..4 {
+            // Equal up to rounding: the lowest f_d is f_min itself.
+            assert!((quiet.correction()[k] - bare.correction()[k]).abs() < 1e-15);
+        }
+        // Tendon 2 at a tenth of f_min: lift = (f_min − f_2) / a_2 above the sensed t.
+        m.f[2] = 0.1 * f_min;
+        let cmd = *c.tick(&m, &s);
+        let lift = (0..4)
+            .map(|k| (f_min - m.f[k]) / map.a()[k])
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(lift > 0.0);
+        if joint {
+            assert!(
+                (cmd.error()[3] - lift).abs() < 1e-9,
+                "{:?}, lift {lift}",
+                cmd.error()
+            );
+        } else {
+            // Every tendon-space target rises along a by t_s + lift − t_d > 0.
+            let mut tau = [0.0; 3];
+            let raise = map.apply(m.f(), &mut tau) + lift - cmd.t_d();
+            assert!(raise > 0.0);
+            for k in 0..4 {
+                let want = cmd.f_d()[k] + map.a()[k] * raise - m.f[k];
+                assert!((cmd.error()[k] - want).abs() < 1e-9, "{:?}", cmd.error());
+            }
+        }
+        assert!(
+            cmd.correction()[2] > 0.0,
+            "tendon 2 is taken up: {:?}",
+            cmd.correction()
+        );
     }
 }
 

@@ -54,7 +54,8 @@ impl Command {
     /// The feedback correction Δx = x_d − base + k_d ẋ, m (n + 1), where base is x (tendon- and
     /// joint-space laws) or x_ref (PI baselines): k_p (f_d − f) for eq. 18,
     /// Pᵀ K_p (τ̄_d − τ̄) for eq. 22, the PI output for the baselines; before the over-tension
-    /// guard (see [`guarded`](Self::guarded)). Zero in a fault.
+    /// guard (see [`guarded`](Self::guarded)). Where the taut guard releases a tendon's brake
+    /// (below f_min, taking up) x_d = base + Δx for that tendon. Zero in a fault.
     pub fn correction(&self) -> &[f64] {
         &self.correction[..self.joints + 1]
     }

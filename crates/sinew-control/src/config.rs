@@ -95,6 +95,15 @@ pub struct ControllerConfig {
     pub sensor_limits: Option<SensorLimits>,
     /// Control period Δt, s (default [`DEFAULT_PERIOD`]).
     pub period: f64,
+    /// The taut guard of the tendon- and joint-space laws (default on; an addition to the
+    /// paper, `docs/controllers.md`, "Taut guard"). The internal-tension target becomes
+    /// max(t_d, t_s + lift), with t_s = W f the sensed internal tension and
+    /// lift = max_k (f_min − f_k) / a_k: the law never lowers the internal tension below, and
+    /// raises it up to, the value at which the lowest *sensed* tension is f_min (eq. 4 for the
+    /// sensed torque). A tendon below f_min is taken up without the law's −k_d ẋ brake. The
+    /// joint entries of the joint-space error are unchanged (decoupling is kept). Off, the
+    /// laws are eqs. 18 and 22 exactly. The PI baselines never use it.
+    pub taut_guard: bool,
 }
 
 impl ControllerConfig {
@@ -107,6 +116,7 @@ impl ControllerConfig {
             method: Method::Exact,
             sensor_limits: None,
             period: DEFAULT_PERIOD,
+            taut_guard: true,
         }
     }
 
@@ -125,6 +135,12 @@ impl ControllerConfig {
     /// Replaces the control period, s.
     pub fn with_period(mut self, period: f64) -> Self {
         self.period = period;
+        self
+    }
+
+    /// Turns the taut guard on or off (see [`taut_guard`](Self::taut_guard)).
+    pub fn with_taut_guard(mut self, on: bool) -> Self {
+        self.taut_guard = on;
         self
     }
 }

@@ -195,6 +195,10 @@ struct Engine {
     p: [[f64; MAX_TENDONS]; MAX_TENDONS],
     /// a_t[j][k] = A_kj: q̇ = Aᵀ ẋ (eq. 20 inverted).
     a_t: [[f64; MAX_TENDONS]; MAX_JOINTS],
+    /// a = W⁺, the internal-tension direction of the tensions (eq. 3).
+    a: [f64; MAX_TENDONS],
+    /// The taut guard is on ([`ControllerConfig::taut_guard`]).
+    taut_guard: bool,
     distributor: TensionDistributor,
     limits: SensorLimits,
     limits_explicit: bool,
@@ -244,14 +248,18 @@ impl FingerController {
                 a_t[j][k] = v;
             }
         }
+        let mut a = [0.0; MAX_TENDONS];
+        a[..m].copy_from_slice(map.a());
         Ok(Self {
             e: Engine {
                 n,
                 p,
                 a_t,
+                a,
                 distributor,
                 limits,
                 limits_explicit: config.sensor_limits.is_some(),
+                taut_guard: config.taut_guard,
                 period,
                 torque,
                 law,
@@ -392,6 +400,16 @@ impl FingerController {
     pub fn set_k_d(&mut self, k_d: f64) -> Result<(), ControlError> {
         self.e.law.k_d = check_scalar("k_d", k_d)?;
         Ok(())
+    }
+
+    /// Turns the taut guard on or off ([`ControllerConfig::taut_guard`]). No allocation.
+    pub fn set_taut_guard(&mut self, on: bool) {
+        self.e.taut_guard = on;
+    }
+
+    /// Whether the taut guard is on.
+    pub fn taut_guard(&self) -> bool {
+        self.e.taut_guard
     }
 
     /// Replaces the tension bounds (checked against eq. 9). Default sensor limits follow the
@@ -553,6 +571,19 @@ impl Engine {
 
         // 4. The error the law acts on: f_d − f, or τ̄_d − τ̄ with τ̄ = P f (eq. 1).
         let law = &self.law;
+        // Taut guard (an addition to eqs. 18 and 22): `lift` is how far the internal tension
+        // must rise for the lowest *sensed* tension to reach f_min, max_k (f_min − f_k) / a_k
+        // (eq. 4 applied to the sensed torque); negative while every tension is above f_min.
+        // While a joint moves freely its torque is not realised, and the distribution's t_d
+        // alone would leave the tendons meant to carry that torque near a_k t_d < f_min.
+        let f_min = self.distributor.bounds().f_min();
+        let guard = self.taut_guard && !law.kind.is_pi();
+        let mut lift = f64::NEG_INFINITY;
+        if guard {
+            for k in 0..M {
+                lift = lift.max((f_min - ms.f[k]) / self.a[k]);
+            }
+        }
         let mut e = [0.0; M];
         if law.kind.is_joint_space() {
             for i in 0..M {
@@ -560,12 +591,24 @@ impl Engine {
                 for k in 0..M {
                     acc += self.p[i][k] * ms.f[k];
                 }
-                let target = if i < N { alpha * tau[i] } else { t_d };
-                e[i] = target - acc;
+                e[i] = if i < N {
+                    alpha * tau[i] - acc
+                } else {
+                    (t_d - acc).max(lift)
+                };
             }
         } else {
+            // The sensed internal tension t_s = W f; the target's is raised to t_s + lift.
+            let mut raise = 0.0;
+            if guard {
+                let mut t_s = 0.0;
+                for k in 0..M {
+                    t_s += self.p[N][k] * ms.f[k];
+                }
+                raise = (t_s + lift - t_d).max(0.0);
+            }
             for k in 0..M {
-                e[k] = f_d[k] - ms.f[k];
+                e[k] = f_d[k] + self.a[k] * raise - ms.f[k];
             }
         }
 
@@ -616,7 +659,12 @@ impl Engine {
         let mut guarded = 0u16;
         let mut finite = true;
         for k in 0..M {
-            let mut xd = base[k] - law.k_d * ms.x_dot[k] + dx[k];
+            // −k_d ẋ; the taut guard lets a tendon below f_min take up without this brake.
+            let mut brake = -law.k_d * ms.x_dot[k];
+            if guard && ms.f[k] < f_min && brake < 0.0 {
+                brake = 0.0;
+            }
+            let mut xd = base[k] + brake + dx[k];
             if ms.f[k] > f_max && xd > ms.x[k] {
                 xd = ms.x[k];
                 guarded |= 1 << k;
