@@ -57,6 +57,7 @@ pub struct Options {
     pub damping: Option<Vec<f64>>,
     pub table_i: bool,
     pub gains: Vec<(String, GainValue)>,
+    pub taut_guard: bool,
 }
 
 /// One gain override: a number, or one number per joint.
@@ -100,6 +101,7 @@ impl Options {
             damping: None,
             table_i: false,
             gains: Vec::new(),
+            taut_guard: true,
         }
     }
 
@@ -165,11 +167,12 @@ impl Options {
                 "stiffness" => self.stiffness = Some(crate::hand::vector(py, &v, "stiffness")?),
                 "damping" => self.damping = Some(crate::hand::vector(py, &v, "damping")?),
                 "gains" => self.set_gains(py, Some(&v))?,
+                "taut_guard" => self.taut_guard = v.extract()?,
                 other => {
                     return Err(control_error(
                         py,
                         format!(
-                            "unknown finger option `{other}`: use law, mode, period, f_min, f_max, method, iterations, stiffness, damping or gains"
+                            "unknown finger option `{other}`: use law, mode, period, f_min, f_max, method, iterations, stiffness, damping, gains or taut_guard"
                         ),
                     ));
                 }
@@ -244,7 +247,8 @@ impl Options {
         };
         Ok(ControllerConfig::new(torque, law, bounds)
             .with_method(method)
-            .with_period(self.period))
+            .with_period(self.period)
+            .with_taut_guard(self.taut_guard))
     }
 }
 
@@ -609,7 +613,7 @@ impl PyFingerController {
 #[pymethods]
 impl PyFingerController {
     #[new]
-    #[pyo3(signature = (finger, law="joint_space", mode="stiffness", *, period=1e-3, f_min=None, f_max=None, method="exact", iterations=1, stiffness=None, damping=None, gains=None))]
+    #[pyo3(signature = (finger, law="joint_space", mode="stiffness", *, period=1e-3, f_min=None, f_max=None, method="exact", iterations=1, stiffness=None, damping=None, gains=None, taut_guard=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -624,8 +628,10 @@ impl PyFingerController {
         stiffness: Option<&Bound<'_, PyAny>>,
         damping: Option<&Bound<'_, PyAny>>,
         gains: Option<&Bound<'_, PyAny>>,
+        taut_guard: bool,
     ) -> PyResult<Self> {
         let mut o = Options::new(law, mode, period, method);
+        o.taut_guard = taut_guard;
         o.f_min = f_min;
         o.f_max = f_max;
         o.iterations = iterations;
@@ -754,6 +760,18 @@ impl PyFingerController {
             _ => {}
         }
         Ok(())
+    }
+
+    /// Whether the taut guard is on (an addition to eqs. 18 and 22; docs/controllers.md).
+    #[getter]
+    fn taut_guard(&self) -> bool {
+        self.ctl.taut_guard()
+    }
+
+    /// Turns the taut guard on or off.
+    fn set_taut_guard(&mut self, on: bool) {
+        self.ctl.set_taut_guard(on);
+        self.config.taut_guard = on;
     }
 
     /// Sets the law's k_d, s.

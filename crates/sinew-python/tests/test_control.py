@@ -272,18 +272,27 @@ def _check_command(finger, c, cmd, f, law, q, x, x_dot, tau_d_expected):
     assert finger.W @ cmd.f_d == pytest.approx(cmd.t_d, rel=1e-9, abs=1e-9)
     P = np.vstack([finger.R, finger.W])
     g = c.gains
+    # The taut guard (tendon- and joint-space laws, on by default): the internal-tension
+    # target is max(t_d, t_s + lift), lift = max_k (f_min − f_k) / a_k; a tendon below f_min
+    # taking up (ẋ > 0) is not braked by k_d ẋ.
+    guard = c.taut_guard and law in ("tendon_space", "joint_space")
+    lift = np.max((lo - f) / finger.a)
+    raise_ = max(finger.W @ f + lift - cmd.t_d, 0.0) if guard else 0.0
+    brake = np.where(guard & (f < lo) & (x_dot > 0.0), 0.0, x_dot)
     if law in ("tendon_space", "tendon_space_pi"):
-        np.testing.assert_allclose(cmd.error, cmd.f_d - f, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(cmd.error, cmd.f_d + finger.a * raise_ - f, rtol=1e-12, atol=1e-9)
     else:
         tau_bar_d = np.append(cmd.alpha * cmd.tau_d, cmd.t_d)
-        np.testing.assert_allclose(cmd.error, tau_bar_d - P @ f, rtol=1e-9, atol=1e-9)
+        lifted = np.append(np.zeros(n), raise_)
+        np.testing.assert_allclose(cmd.error, tau_bar_d - P @ f + lifted, rtol=1e-9, atol=1e-9)
     if law == "tendon_space":  # eq. 18
-        expected = x - g["k_d"] * x_dot + g["k_p"] * (cmd.f_d - f)
+        expected = x - g["k_d"] * brake + g["k_p"] * cmd.error
         np.testing.assert_allclose(cmd.x_d, expected, rtol=1e-12, atol=1e-15)
     elif law == "joint_space":  # eq. 22
         k_p = np.append(np.asarray(g["k_p"], dtype=float), g["k_p_internal"])
-        expected = x - g["k_d"] * x_dot + P.T @ (k_p * cmd.error)
+        expected = x - g["k_d"] * brake + P.T @ (k_p * cmd.error)
         np.testing.assert_allclose(cmd.x_d, expected, rtol=1e-9, atol=1e-15)
+    return brake
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -314,13 +323,14 @@ def test_tick(finger, law, mode):
             expected = K * (q_d - q) + tau
         else:
             expected = K * (q_d - q) + 0.02 * (0.0 - q_dot) + tau
-        _check_command(finger, c, cmd, f, law, q, x, x_dot, expected)
+        brake = _check_command(finger, c, cmd, f, law, q, x, x_dot, expected)
         last = c.last_command
         np.testing.assert_array_equal(last.x_d, cmd.x_d)
-        corrections.append((cmd.correction, cmd.x_d - x + c.gains["k_d"] * x_dot))
+        corrections.append((cmd.correction, cmd.x_d - x + c.gains["k_d"] * brake))
     assert c.fault_ticks == 0 and c.fault_events == 0
-    # The stub: correction Δx = x_d − base + k_d ẋ, base = x for the tendon- and joint-space
-    # laws (the PI baselines act from their engagement position x_ref instead).
+    # The stub: correction Δx = x_d − base + k_d ẋ (ẋ where not released by the taut guard),
+    # base = x for the tendon- and joint-space laws (the PI baselines act from their
+    # engagement position x_ref instead).
     if law in ("tendon_space", "joint_space"):
         for got, expected in corrections:
             np.testing.assert_allclose(
@@ -599,3 +609,29 @@ def test_default_w_in_from_matrix_controller():
     c = sinew.FingerController(f, "tendon_space")
     assert c.gains["k_p"] == pytest.approx(1.0 / DEFAULT_TENDON_STIFFNESS, rel=1e-12)
     _assert_gains(sinew.FingerController(f, "joint_space").gains, derived_defaults(f)["joint_space"])
+
+
+@pytest.mark.parametrize("law", ["tendon_space", "joint_space"])
+def test_taut_guard(finger, law):
+    """A reading with one tendon at a tenth of f_min, taking up: the guard (default on) lifts
+    the internal-tension target and releases that tendon's brake, exactly as the numpy check
+    says; ``taut_guard=False`` (or ``set_taut_guard(False)``) gives eqs. 18 and 22."""
+    n = finger.n
+    q, x, f, x_dot = _inputs(finger, 7)
+    on = sinew.FingerController(finger, law, "torque")
+    off = sinew.FingerController(finger, law, "torque", taut_guard=False)
+    assert on.taut_guard and not off.taut_guard
+    tau = np.full(n, 0.01)
+    f = f.copy()
+    f[0] = 0.1 * on.f_min
+    x_dot = np.abs(x_dot)
+    a, _ = on.tick(q, x, f, x_dot, tau=tau)
+    b, _ = off.tick(q, x, f, x_dot, tau=tau)
+    brake = _check_command(finger, on, a, f, law, q, x, x_dot, tau)
+    assert brake[0] == 0.0
+    _check_command(finger, off, b, f, law, q, x, x_dot, tau)
+    assert not np.allclose(a.x_d, b.x_d)
+    on.set_taut_guard(False)
+    assert not on.taut_guard
+    c, _ = on.tick(q, x, f, x_dot, tau=tau)
+    np.testing.assert_array_equal(c.x_d, b.x_d)

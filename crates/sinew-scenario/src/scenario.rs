@@ -196,6 +196,7 @@ struct RawRun {
     label: Option<String>,
     gain_defaults: Option<GainSource>,
     conduit_friction: Option<bool>,
+    taut_guard: Option<bool>,
     #[serde(default)]
     gains: RawGains,
 }
@@ -426,6 +427,9 @@ pub struct RunScenario {
     pub label: String,
     /// Whether the conduits have friction in this run.
     pub conduit_friction: bool,
+    /// Whether the controllers' taut guard is on in this run (default true;
+    /// [`ControllerConfig::taut_guard`]).
+    pub taut_guard: bool,
     /// The tension law with its gains, per finger (vector gains sized to each finger).
     pub laws: Vec<TensionLaw>,
 }
@@ -1042,6 +1046,7 @@ impl Ctx<'_> {
                 .clone()
                 .unwrap_or_else(|| controller.name().to_string()),
             conduit_friction: rr.conduit_friction.unwrap_or(friction_default),
+            taut_guard: rr.taut_guard.unwrap_or(true),
             laws,
         })
     }
@@ -1176,6 +1181,7 @@ impl Scenario {
         ControllerConfig::new(torque, self.runs[run].laws[finger].clone(), f.bounds)
             .with_method(f.method)
             .with_period(1.0 / self.control_rate_hz)
+            .with_taut_guard(self.runs[run].taut_guard)
     }
 }
 

@@ -237,7 +237,9 @@ class Command:
     def correction(self) -> Array:
         """The law's feedback correction Δx = x_d − base + k_d ẋ, m (n+1,): base is x for the
         tendon- and joint-space laws, the engagement position x_ref for the PI baselines;
-        k_p (f_d − f) for eq. 18, Pᵀ K_p (τ̄_d − τ̄) for eq. 22. Zero in a fault."""
+        k_p (f_d − f) for eq. 18, Pᵀ K_p (τ̄_d − τ̄) for eq. 22. Where the taut guard
+        releases a tendon's k_d ẋ brake (below f_min, taking up) x_d = base + Δx for it. Zero
+        in a fault."""
     @property
     def error(self) -> Array:
         """The law's error vector (tendon-space: f_d − f, N; joint-space: τ̄_d − τ̄)."""
@@ -262,8 +264,11 @@ class FingerController:
     the law's gains by name (``k_p``, ``k_d``, ``k_p_internal``, ``k_i``, ``k_i_internal``,
     ``windup``, ``windup_joint``, ``windup_internal``, ``integrator_k_i``,
     ``integrator_limit``); ``gains="table_i"`` takes the paper's Table I instead.
-    ``mode="impedance"`` needs ``damping`` (sinew has no default D). Raises ``ControlError``
-    for any configuration it cannot use (law, mode, gains, bounds, method)."""
+    ``mode="impedance"`` needs ``damping`` (sinew has no default D). ``taut_guard`` (default
+    on) keeps the lowest sensed tension at f_min through the internal tension, an addition to
+    eqs. 18 and 22 (docs/controllers.md); ``taut_guard=False`` gives the paper's laws exactly.
+    Raises ``ControlError`` for any configuration it cannot use (law, mode, gains, bounds,
+    method)."""
 
     def __init__(
         self,
@@ -279,6 +284,7 @@ class FingerController:
         stiffness: Optional[ArrayLike] = None,
         damping: Optional[ArrayLike] = None,
         gains: Union[None, str, Mapping[str, Any]] = None,
+        taut_guard: bool = True,
     ) -> None: ...
     @property
     def law(self) -> str: ...
@@ -298,6 +304,9 @@ class FingerController:
     @property
     def gains(self) -> dict[str, Any]:
         """The tension law's gains, SI."""
+    @property
+    def taut_guard(self) -> bool:
+        """Whether the taut guard is on."""
     @property
     def fault_events(self) -> int: ...
     @property
@@ -324,6 +333,7 @@ class FingerController:
         length, ``TypeError``/``ValueError`` for one that is not a 1-D array of numbers."""
     def set_stiffness(self, stiffness: ArrayLike) -> None: ...
     def set_k_d(self, k_d: float) -> None: ...
+    def set_taut_guard(self, on: bool) -> None: ...
     def set_bounds(self, f_min: float, f_max: float) -> None: ...
     def reset(self) -> None:
         """Clears the integrators and re-engages the PI baselines (x_ref is taken again on the
