@@ -67,6 +67,15 @@ fn shipped_scenarios_load() {
         ]
     );
     assert_eq!(s.fingers()[0].mode, Mode::Stiffness);
+    // The taut guard is on unless a run says otherwise.
+    assert!(s.runs().iter().all(|r| r.taut_guard));
+    assert!(s.controller_config(0, 0).taut_guard);
+    let off = GOOD.replace(
+        "controller = \"joint_space\"",
+        "controller = \"joint_space\"\ntaut_guard = false",
+    );
+    let off = Scenario::from_str(&off, "off.toml", &r2_dir(), "off").unwrap();
+    assert!(!off.runs()[0].taut_guard && !off.controller_config(0, 0).taut_guard);
     // q_d = (0, 45, 90) degrees after 0.5 s, back to 0 at 4.5 s.
     let medial = s.fingers()[0].setpoints[2].as_ref().unwrap();
     assert!((medial.at(1.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
@@ -133,6 +142,11 @@ fn bad_scenarios_name_the_key() {
             "joint = \"index_medial\"",
             "joint = \"index_knuckle\"",
             "fingers[0].setpoints[0].joint",
+        ),
+        (
+            "controller = \"joint_space\"",
+            "controller = \"joint_space\"\ntaut_guard = \"yes\"",
+            "runs[0].taut_guard",
         ),
         (
             "mode = \"stiffness\"",
