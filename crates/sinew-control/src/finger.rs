@@ -197,6 +197,8 @@ struct Engine {
     a_t: [[f64; MAX_TENDONS]; MAX_JOINTS],
     /// a = W⁺, the internal-tension direction of the tensions (eq. 3).
     a: [f64; MAX_TENDONS],
+    /// 1 / a_k (a > 0 for a controllable finger), for the taut guard.
+    inv_a: [f64; MAX_TENDONS],
     /// The taut guard is on ([`ControllerConfig::taut_guard`]).
     taut_guard: bool,
     distributor: TensionDistributor,
@@ -250,12 +252,17 @@ impl FingerController {
         }
         let mut a = [0.0; MAX_TENDONS];
         a[..m].copy_from_slice(map.a());
+        let mut inv_a = [0.0; MAX_TENDONS];
+        for k in 0..m {
+            inv_a[k] = 1.0 / a[k];
+        }
         Ok(Self {
             e: Engine {
                 n,
                 p,
                 a_t,
                 a,
+                inv_a,
                 distributor,
                 limits,
                 limits_explicit: config.sensor_limits.is_some(),
@@ -581,7 +588,7 @@ impl Engine {
         let mut lift = f64::NEG_INFINITY;
         if guard {
             for k in 0..M {
-                lift = lift.max((f_min - ms.f[k]) / self.a[k]);
+                lift = lift.max((f_min - ms.f[k]) * self.inv_a[k]);
             }
         }
         let mut e = [0.0; M];
