@@ -70,7 +70,7 @@ impl PyClosedLoop {
 #[pymethods]
 impl PyClosedLoop {
     #[new]
-    #[pyo3(signature = (hand, law="joint_space", *, control_period=1e-3, dt=None, gravity=(0.0, 0.0, 0.0), conduit_friction=true, seed=0, fingers=None))]
+    #[pyo3(signature = (hand, law="joint_space", *, control_period=1e-3, dt=None, gravity=(0.0, 0.0, -9.80665), conduit_friction=true, seed=0, fingers=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,

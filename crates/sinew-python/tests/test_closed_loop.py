@@ -100,10 +100,18 @@ def test_conduit_friction_and_gravity_options():
     hand = sinew.Hand.load(PLANAR)
     a = sinew.ClosedLoop(hand, conduit_friction=False, gravity=(0.0, 0.0, -9.80665))
     b = sinew.ClosedLoop(hand)
-    for cl in (a, b):
+    # The default gravity is standard gravity along −z (as Rust's PlantOptions::default()).
+    g = sinew.ClosedLoop(hand, gravity=(0.0, 0.0, -9.80665))
+    z = sinew.ClosedLoop(hand, gravity=(0.0, 0.0, 0.0))
+    for cl in (a, b, g, z):
         cl.set_position(0, [0.3, 0.4])
         cl.tick(200)
     assert not np.array_equal(a.q(0), b.q(0))
+    np.testing.assert_array_equal(b.q(0), g.q(0))
+    assert not np.array_equal(b.q(0), z.q(0))
+    q = np.array([0.2, 0.5])
+    np.testing.assert_array_equal(hand.bias(0, q), hand.bias(0, q, gravity=(0.0, 0.0, -9.80665)))
+    assert not np.array_equal(hand.bias(0, q), hand.bias(0, q, gravity=(0.0, 0.0, 0.0)))
     c = sinew.ClosedLoop(hand, control_period=2e-3)
     assert c.control_period == pytest.approx(2e-3)
     c.tick(10)

@@ -123,10 +123,11 @@ class Hand:
         finger: FingerKey,
         q: ArrayLike,
         q_dot: Optional[ArrayLike] = None,
-        gravity: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        gravity: tuple[float, float, float] = (0.0, 0.0, -9.80665),
     ) -> Array:
         """The bias torques h = C(q, q̇) q̇ + g(q), N·m (n,), with ``gravity`` (m/s²) in the
-        hand's root frame."""
+        hand's root frame (default standard gravity along −z, as the Rust ``PlantOptions``;
+        ``(0, 0, 0)`` for C(q, q̇) q̇ alone)."""
     def to_mjcf(
         self,
         actuator: Literal["ideal", "elastic"] = "ideal",
@@ -387,12 +388,14 @@ class ClosedLoop:
         *,
         control_period: float = 1e-3,
         dt: Optional[float] = None,
-        gravity: ArrayLike = (0.0, 0.0, 0.0),
+        gravity: ArrayLike = (0.0, 0.0, -9.80665),
         conduit_friction: bool = True,
         seed: int = 0,
         fingers: Optional[Mapping[str, Mapping[str, Any]]] = None,
     ) -> None:
-        """``fingers`` sets a finger's controller by name with ``FingerController``'s keywords
+        """``gravity`` (m/s², hand root frame) defaults to standard gravity along −z, as the
+        Rust ``PlantOptions::default()`` and the MJCF export; ``(0, 0, 0)`` turns it off.
+        ``fingers`` sets a finger's controller by name with ``FingerController``'s keywords
         (``{"thumb": {"mode": "torque"}}``, ``{"left": {"gains": {"k_d": 0.005}}}``); the
         controller always runs at ``control_period``."""
     @staticmethod
