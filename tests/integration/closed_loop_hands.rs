@@ -220,8 +220,8 @@ fn every_shipped_hand_stays_taut_and_reaches_its_step() {
 }
 
 /// The generated fingers are a fixed sample (seed 0x5EED, or `SINEW_PROPTEST_SEED`), so that
-/// CI tests the same hands every run; shrinking from a failure finds fingers that fall below
-/// the floor (docs/controllers.md), which is why no failure file is kept.
+/// CI tests the same hands every run (a failure shrinks towards another finger, so no failure
+/// file is kept; the misses measured over larger samples are in docs/controllers.md).
 fn fixed_sample(cases: u32) -> ProptestConfig {
     let seed = std::env::var("SINEW_PROPTEST_SEED")
         .ok()
@@ -251,8 +251,8 @@ proptest! {
         let figures = step_run(&hand, law, to, 0.6);
         // Finite (step_run checks the state), never slack, and in the band on ≥ 99 % of the
         // ticks after 50 ms: the targets, on this fixed sample. They are not a proof
-        // for every finger: over 2 500 generated steps (docs/controllers.md) none went slack
-        // and about 1 % kept only 93–99 % of their ticks in the band, nearly all under the
+        // for every finger: over 3 000 generated steps (docs/controllers.md) none went slack
+        // and 8 kept only 95.6–99 % of their ticks in the band, 7 of them under the
         // tendon-space law, on light fingers that overshoot their step at up to 27 rad/s.
         let (fig, lowest, _) = figures[0];
         let f_min = hand.fingers()[0].bounds().f_min();
