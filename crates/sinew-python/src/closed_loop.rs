@@ -46,6 +46,48 @@ struct Coupling {
     max: [usize; 3],
 }
 
+/// The coupling set by `attach`, or the error telling the caller to attach first.
+fn attached<'a>(py: Python<'_>, coupling: &'a Option<Coupling>) -> PyResult<&'a Coupling> {
+    coupling
+        .as_ref()
+        .ok_or_else(|| control_error(py, "call attach(...) first"))
+}
+
+/// Writes `qpos` and `qvel` at the attached indices into every finger's joint state (the
+/// tendons and drives keep theirs), after checking that the indices fit the arrays.
+fn copy_joints(
+    py: Python<'_>,
+    c: &Coupling,
+    cl: &mut ClosedLoop,
+    qpos: PyReadonlyArray1<'_, f64>,
+    qvel: PyReadonlyArray1<'_, f64>,
+) -> PyResult<()> {
+    let qpos = qpos.as_array();
+    let qvel = qvel.as_array();
+    if c.max[0] >= qpos.len() || c.max[1] >= qvel.len() {
+        return Err(control_error(
+            py,
+            format!(
+                "qpos has {} and qvel {} entries, but the attached indices reach {} and {}",
+                qpos.len(),
+                qvel.len(),
+                c.max[0],
+                c.max[1]
+            ),
+        ));
+    }
+    for (i, f) in cl.sim_mut().fingers_mut().iter_mut().enumerate() {
+        let mut s = *f.state();
+        for (j, (&a, &b)) in c.qpos[i].iter().zip(&c.qvel[i]).enumerate() {
+            s.q[j] = qpos[a];
+            s.qd[j] = qvel[b];
+        }
+        f.set_state(s)
+            .map_err(|e| simulation_error(py, format!("finger {i}: {e}")))?;
+    }
+    Ok(())
+}
+
 impl PyClosedLoop {
     fn of(cl: ClosedLoop, scenario: Option<(Arc<Scenario>, usize)>) -> Self {
         let names = cl.sim().names().to_vec();
@@ -407,33 +449,8 @@ impl PyClosedLoop {
         qpos: PyReadonlyArray1<'_, f64>,
         qvel: PyReadonlyArray1<'_, f64>,
     ) -> PyResult<()> {
-        let qpos = qpos.as_array();
-        let qvel = qvel.as_array();
-        let Some(c) = &self.coupling else {
-            return Err(control_error(py, "call attach(...) first"));
-        };
-        if c.max[0] >= qpos.len() || c.max[1] >= qvel.len() {
-            return Err(control_error(
-                py,
-                format!(
-                    "qpos has {} and qvel {} entries, but the attached indices reach {} and {}",
-                    qpos.len(),
-                    qvel.len(),
-                    c.max[0],
-                    c.max[1]
-                ),
-            ));
-        }
-        for (i, f) in self.cl.sim_mut().fingers_mut().iter_mut().enumerate() {
-            let mut s = *f.state();
-            for (j, (&a, &b)) in c.qpos[i].iter().zip(&c.qvel[i]).enumerate() {
-                s.q[j] = qpos[a];
-                s.qd[j] = qvel[b];
-            }
-            f.set_state(s)
-                .map_err(|e| simulation_error(py, format!("finger {i}: {e}")))?;
-        }
-        Ok(())
+        let c = attached(py, &self.coupling)?;
+        copy_joints(py, c, &mut self.cl, qpos, qvel)
     }
 
     /// One co-simulation plant step: ``sync_joints(qpos, qvel)``, then one step of sinew's
@@ -448,9 +465,7 @@ impl PyClosedLoop {
         mut ctrl: PyReadwriteArray1<'_, f64>,
     ) -> PyResult<()> {
         // Every argument is checked before the plant moves.
-        let Some(c) = &self.coupling else {
-            return Err(control_error(py, "call attach(...) first"));
-        };
+        let c = attached(py, &self.coupling)?;
         let ctrl_len = ctrl.as_array().len();
         if c.max[2] >= ctrl_len {
             return Err(control_error(
@@ -461,11 +476,8 @@ impl PyClosedLoop {
                 ),
             ));
         }
-        self.sync_joints(py, qpos, qvel)?;
+        copy_joints(py, c, &mut self.cl, qpos, qvel)?;
         self.cl.step_plant().map_err(|e| simulation_error(py, e))?;
-        let Some(c) = &self.coupling else {
-            return Err(control_error(py, "call attach(...) first"));
-        };
         let mut out = ctrl.as_array_mut();
         for (i, f) in self.cl.sim().fingers().iter().enumerate() {
             let t = &f.outputs().tension_finger;
