@@ -149,6 +149,37 @@ impl TensionDistributor {
         Ok(d)
     }
 
+    /// Replaces the tendon map by `map` (same number of joints), for a finger whose R changes
+    /// with the posture: re-derives the precomputed rows and checks eq. 9 at this map. No
+    /// allocation; O(n²) work.
+    ///
+    /// # Errors
+    /// [`BoundsError::BelowExistenceBound`] when the bounds in force violate eq. 9 for `map`;
+    /// the distributor is then unchanged. A map with another number of joints is refused the
+    /// same way (with a ratio of infinity), as no bounds fit it.
+    pub fn set_map(&mut self, map: &TendonMap) -> Result<(), BoundsError> {
+        if map.joints() != self.n {
+            return Err(BoundsError::BelowExistenceBound {
+                f_min: self.bounds.f_min(),
+                f_max: self.bounds.f_max(),
+                required: f64::INFINITY,
+                ratio: f64::INFINITY,
+            });
+        }
+        map.check_bounds(&self.bounds)?;
+        let n = self.n;
+        for (k, row) in map.a_matrix_raw().iter().enumerate().take(n + 1) {
+            let a = map.a()[k];
+            self.a[k] = a;
+            for j in 0..n {
+                self.a_hat[k][j] = row[j] / a;
+            }
+        }
+        self.ratio = map.imbalance();
+        self.store_bounds(self.bounds);
+        Ok(())
+    }
+
     fn store_bounds(&mut self, bounds: TensionBounds) {
         for k in 0..=self.n {
             self.lo[k] = bounds.f_min() / self.a[k];

@@ -138,6 +138,25 @@ pub enum ModelError {
         /// The value found.
         value: f64,
     },
+    /// R is (numerically) rank-deficient, found by the closed form of
+    /// [`crate::TendonMap::set_radii`]: the volume |c| / Π_i |R_i| of its rows is too small.
+    #[error(
+        "the tendon map R is rank-deficient at this posture: the volume of its rows, |minors| /          Π |rows| = {volume:.3e}, is below {tolerance:.1e}; some joint torque cannot be produced          here"
+    )]
+    NearlySingular {
+        /// |c| / Π_i |R_i| ∈ [0, 1], c the signed minors of R.
+        volume: f64,
+        /// The tolerance used.
+        tolerance: f64,
+    },
+    /// A posture has the wrong number of joint angles.
+    #[error("a posture of this finger has {expected} joint angles, got {len}")]
+    WrongPostureLength {
+        /// Angles given.
+        len: usize,
+        /// Joints n.
+        expected: usize,
+    },
     /// The SVD failed to converge (never seen in practice for these sizes).
     #[error("the singular value decomposition of R did not converge")]
     SvdFailed,

@@ -37,22 +37,26 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 mod bounds;
+mod closed_form;
 mod distribution;
 mod error;
 mod fixed_vector;
 pub mod fixtures;
 #[cfg(feature = "std")]
 mod map_report;
+pub mod routing;
 pub mod tendon_map;
 pub mod units;
 
 pub use bounds::{MAX_TENSION, TensionBounds};
+pub use closed_form::VOLUME_TOLERANCE;
 pub use distribution::{Distribution, Method, TensionDistributor};
 pub use error::{BoundsError, DistributionError, ModelError};
 pub use fixed_vector::FixedVector;
 #[cfg(feature = "std")]
 pub use map_report::MapReport;
-pub use tendon_map::{MAX_RADIUS, MIN_RADIUS, TendonMap};
+pub use routing::{RoutingError, RoutingEval, RoutingFrame, RoutingSite, TendonRouting};
+pub use tendon_map::{MAX_RADIUS, MIN_RADIUS, Radii, TendonMap};
 
 /// Largest number of joints n a finger may have.
 pub const MAX_JOINTS: usize = 8;

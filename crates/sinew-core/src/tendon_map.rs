@@ -30,9 +30,12 @@ pub struct TendonMap {
     w: [f64; MAX_TENDONS],
     a_mat: [[f64; MAX_JOINTS]; MAX_TENDONS],
     a_vec: [f64; MAX_TENDONS],
+    /// W was given (kept when R changes) rather than the unit null vector (re-derived).
+    w_given: bool,
 }
 
-type Radii = [[f64; MAX_TENDONS]; MAX_JOINTS];
+/// R stored inline: row i (joint), column k (tendon), metres.
+pub type Radii = [[f64; MAX_TENDONS]; MAX_JOINTS];
 
 /// Checks the shape and finiteness of R given as rows; returns n and the inline copy.
 fn load_radii<Row: AsRef<[f64]>>(rows: &[Row]) -> Result<(usize, Radii), ModelError> {
@@ -192,6 +195,7 @@ impl TendonMap {
             w,
             a_mat,
             a_vec,
+            w_given: internal.is_some(),
         })
     }
 
@@ -251,6 +255,7 @@ impl TendonMap {
             w,
             a_mat,
             a_vec,
+            w_given: true,
         };
         let residual = map.inverse_residual();
         if !(residual <= PARTS_TOLERANCE) {
@@ -260,6 +265,66 @@ impl TendonMap {
             });
         }
         Ok(map)
+    }
+
+    /// Builds a map from R (`n` rows of `radii`, n + 1 columns) in closed form, without an SVD
+    /// or an allocator (so also without `std`): the null vector from the signed minors of R,
+    /// R⁺ from a Cholesky factorisation of R Rᵀ (`closed_form`, `docs/algorithm.md`). `internal`
+    /// is W (n + 1 entries) or `None` for the unit null vector.
+    ///
+    /// # Errors
+    /// As [`TendonMap::new`], with [`ModelError::NearlySingular`] for a rank-deficient R.
+    pub fn from_radii(
+        n: usize,
+        radii: &Radii,
+        internal: Option<&[f64]>,
+    ) -> Result<Self, ModelError> {
+        if n == 0 {
+            return Err(ModelError::NoJoints);
+        }
+        if n > MAX_JOINTS {
+            return Err(ModelError::TooManyJoints {
+                joints: n,
+                max: MAX_JOINTS,
+            });
+        }
+        let w = internal.map(|w| load_internal(w, n + 1)).transpose()?;
+        let mut map = Self {
+            n,
+            r: [[0.0; MAX_TENDONS]; MAX_JOINTS],
+            w: w.unwrap_or([0.0; MAX_TENDONS]),
+            a_mat: [[0.0; MAX_JOINTS]; MAX_TENDONS],
+            a_vec: [0.0; MAX_TENDONS],
+            w_given: w.is_some(),
+        };
+        map.set_radii(radii)?;
+        Ok(map)
+    }
+
+    /// Replaces R by `radii` (its first n rows and n + 1 columns; the rest is ignored) and
+    /// recomputes P⁻¹ = [A a] in closed form: the real-time update of a finger whose moment
+    /// arms change with the posture. W is kept if it was given, and otherwise re-derived as
+    /// the unit null vector of the new R. Never allocates; on error the map is unchanged.
+    ///
+    /// # Errors
+    /// A non-finite radius, a rank-deficient R ([`ModelError::NearlySingular`]), a null
+    /// vector that is not strictly positive, or a given W that makes P singular.
+    pub fn set_radii(&mut self, radii: &Radii) -> Result<(), ModelError> {
+        let n = self.n;
+        let w = self.w_given.then_some(&self.w);
+        let inv = crate::closed_form::inverse(radii, n, w)?;
+        for i in 0..n {
+            self.r[i][..n + 1].copy_from_slice(&radii[i][..n + 1]);
+        }
+        self.w = inv.w;
+        self.a_mat = inv.a_mat;
+        self.a_vec = inv.a_vec;
+        Ok(())
+    }
+
+    /// R as stored (inline, rows beyond n and columns beyond n + 1 are zero).
+    pub fn radii_matrix(&self) -> &Radii {
+        &self.r
     }
 
     /// Number of joints n.
@@ -413,18 +478,18 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-fn norm(a: &[f64]) -> f64 {
+pub(crate) fn norm(a: &[f64]) -> f64 {
     sqrt(dot(a, a))
 }
 
 #[cfg(feature = "std")]
-fn sqrt(x: f64) -> f64 {
+pub(crate) fn sqrt(x: f64) -> f64 {
     x.sqrt()
 }
 
 /// Square root without `std` (Newton's method from a bit-level guess; exact to ~1 ulp).
 #[cfg(not(feature = "std"))]
-fn sqrt(x: f64) -> f64 {
+pub(crate) fn sqrt(x: f64) -> f64 {
     if !(x > 0.0) || !x.is_finite() {
         return if x == 0.0 { 0.0 } else { x };
     }

@@ -396,6 +396,9 @@ fn read_finger(
         bounds,
         tension_gauge: tension_gauge?,
         location,
+        routing: None,
+        joint_limits: vec![[-std::f64::consts::PI, std::f64::consts::PI]; n],
+        reference_posture: vec![0.0; n],
     })
 }
 
@@ -696,6 +699,7 @@ fn read_tendon(
             damping,
             conduit_friction,
             wrap_angle,
+            sites: Vec::new(),
             location,
         },
         routes,

@@ -1,6 +1,6 @@
 //! One finger of a hand: its joints, tendons, validated tendon map and default bounds.
 
-use sinew_core::{TendonMap, TensionBounds};
+use sinew_core::{ModelError, RoutingEval, TendonMap, TendonRouting, TensionBounds};
 
 use crate::Location;
 
@@ -22,7 +22,21 @@ pub struct Tendon {
     pub conduit_friction: Option<f64>,
     /// Total wrap angle Θ of its conduit, rad (`wrap_angle`); the capstan ratio is e^{μΘ}.
     pub wrap_angle: Option<f64>,
+    /// Its guide sites (`<sinew:site>`), in order from the actuator end: none, or at least 2.
+    pub sites: Vec<Site>,
     /// Where its `<sinew:tendon>` element starts.
+    pub location: Location,
+}
+
+/// A guide site of a tendon (`<sinew:site link xyz>`): a point fixed in a link's URDF frame.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Site {
+    /// The link it is fixed in: the finger's base link or a link moved by its joints.
+    pub link: String,
+    /// Its coordinates in the link's frame, m.
+    pub xyz: [f64; 3],
+    /// Where its `<sinew:site>` element starts.
     pub location: Location,
 }
 
@@ -84,6 +98,12 @@ pub struct Finger {
     pub(crate) bounds: TensionBounds,
     pub(crate) tension_gauge: Option<TensionGauge>,
     pub(crate) location: Location,
+    /// The routing through guide sites; `Some` iff a tendon has sites.
+    pub(crate) routing: Option<TendonRouting>,
+    /// [lower, upper] of each finger joint, rad (continuous joints: [−π, π]).
+    pub(crate) joint_limits: Vec<[f64; 2]>,
+    /// The posture at which [`Finger::map`] is evaluated.
+    pub(crate) reference_posture: Vec<f64>,
 }
 
 impl Finger {
@@ -107,9 +127,56 @@ impl Finger {
         &self.tendons
     }
 
-    /// The validated tendon map.
+    /// The validated tendon map; for a finger whose moment arms depend on the posture
+    /// ([`posture_dependent`](Self::posture_dependent)), the map at
+    /// [`reference_posture`](Self::reference_posture).
     pub fn map(&self) -> &TendonMap {
         &self.map
+    }
+
+    /// The routing through guide sites, when a tendon has any (then R depends on q).
+    pub fn routing(&self) -> Option<&TendonRouting> {
+        self.routing.as_ref()
+    }
+
+    /// Whether the moment arms change with the posture (a tendon has guide sites).
+    pub fn posture_dependent(&self) -> bool {
+        self.routing.is_some()
+    }
+
+    /// [lower, upper] of each finger joint from the URDF `<limit>`, rad; [−π, π] for a
+    /// continuous joint. In the order of [`joints`](Self::joints).
+    pub fn joint_limits(&self) -> &[[f64; 2]] {
+        &self.joint_limits
+    }
+
+    /// The posture of [`map`](Self::map): q = 0 clamped into the joint limits, rad.
+    pub fn reference_posture(&self) -> &[f64] {
+        &self.reference_posture
+    }
+
+    /// The tendon map at posture `q` (n angles, rad): [`map`](Self::map) itself for a finger
+    /// with constant arms, R(q) in closed form otherwise.
+    ///
+    /// # Errors
+    /// The map is not valid at `q` (outside the validated workspace, it may be
+    /// rank-deficient or not tendon-controllable), `q` has the wrong length
+    /// ([`ModelError::WrongPostureLength`]) or a non-finite angle (reported as the
+    /// non-finite radius it gives).
+    pub fn map_at(&self, q: &[f64]) -> Result<TendonMap, ModelError> {
+        let mut map = self.map.clone();
+        if let Some(routing) = &self.routing {
+            let n = self.joints.len();
+            if q.len() != n {
+                return Err(ModelError::WrongPostureLength {
+                    len: q.len(),
+                    expected: n,
+                });
+            }
+            let mut eval = RoutingEval::default();
+            routing.map_at(q, &mut eval, &mut map)?;
+        }
+        Ok(map)
     }
 
     /// The default tension bounds from `<sinew:tension>`, newtons (eq. 9 holds).

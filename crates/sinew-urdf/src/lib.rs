@@ -80,7 +80,7 @@ mod source;
 mod text_file;
 
 pub use error::{HandError, LoadError, Location, Problem};
-pub use finger::{Finger, Tendon, TensionGauge};
+pub use finger::{Finger, Site, Tendon, TensionGauge};
 pub use hand::{Hand, MAX_DEPTH, MAX_NAME_LEN};
 pub use source::SINEW_NS;
 pub use text_file::{MAX_FILE_BYTES, read_text_file};

@@ -1,0 +1,513 @@
+//! Tendon routes through guide sites: the moment arms R(q) and path lengths l(q) of a finger
+//! at any posture (`docs/algorithm.md`, "At a posture").
+//!
+//! A tendon runs from the actuator end through sites p_1 … p_s fixed on the finger's links;
+//! its path length is l_k(q) = Σ_j |p_{j+1}(q) − p_j(q)| and its moment arm on joint i is
+//!
+//! R_ik(q) = R⁰_ik − ∂l_k/∂q_i,
+//!
+//! with R⁰ the constant radii of the tendon's pulleys (`<sinew:route>`). A positive arm still
+//! means that pulling turns the joint positively: pulling a tendon in shortens its path, and
+//! the joint that shortens it is the one it turns. The derivative is exact (no finite
+//! differences): a site moved by a revolute joint with unit axis ω through c has
+//! ∂p/∂θ = ω × (p − c), so segment u = (p_b − p_a)/|p_b − p_a| contributes
+//! u · (ω × (p_b − c)) for a joint that moves p_b only and −u · (ω × (p_a − c)) for one that
+//! moves p_a only (a joint that moves both turns the segment rigidly and changes no length).
+//!
+//! [`TendonRouting`] is the immutable model (frames, sites, R⁰), built once; its evaluation
+//! works on fixed-size arrays, never allocates and does O(frames + sites) work, so the
+//! controller can call it every tick. Without `std`, sines and cosines come from `libm`.
+
+use crate::tendon_map::{Radii, norm};
+use crate::{MAX_JOINTS, MAX_TENDONS, ModelError, TendonMap};
+
+/// Most guide sites a tendon may have.
+pub const MAX_SITES: usize = 16;
+/// Most moving frames (finger joints and the mimic joints that move sites) a routing may have.
+pub const MAX_FRAMES: usize = 24;
+
+/// A joint frame of the finger's chain, in parent-first order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoutingFrame {
+    /// The parent frame's index, or `None` for the finger's base frame.
+    pub parent: Option<usize>,
+    /// The fixed rotation from the parent frame to this joint's frame (row-major; the URDF
+    /// joint origin's `rpy`, composed with any fixed joints in between).
+    pub rotation: [[f64; 3]; 3],
+    /// The fixed translation of this joint's frame in the parent frame, m.
+    pub translation: [f64; 3],
+    /// The joint axis in this joint's frame (normalised by [`TendonRouting::new`]).
+    pub axis: [f64; 3],
+    /// The finger joint (row of R) that drives it.
+    pub joint: usize,
+    /// θ = multiplier · q_joint + offset: 1 and 0 for a finger joint, the `<mimic>` values
+    /// for a joint that follows one.
+    pub multiplier: f64,
+    /// See [`multiplier`](Self::multiplier), rad.
+    pub offset: f64,
+}
+
+/// A guide site: a point fixed in a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoutingSite {
+    /// The frame it is fixed in ([`RoutingFrame`] index), `None` for the base frame.
+    pub frame: Option<usize>,
+    /// Its coordinates in that frame, m.
+    pub point: [f64; 3],
+}
+
+/// Why a routing was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RoutingError {
+    /// The number of joints is 0 or above [`MAX_JOINTS`], or R⁰ has the wrong shape.
+    #[error(
+        "a routing needs 1 to {max} joints and n + 1 tendons; got {joints} joints and {tendons} tendons"
+    )]
+    Shape {
+        /// Joints given.
+        joints: usize,
+        /// Tendons given.
+        tendons: usize,
+        /// [`MAX_JOINTS`].
+        max: usize,
+    },
+    /// More frames than [`MAX_FRAMES`].
+    #[error("the routing has {frames} moving frames; at most {max} are supported")]
+    TooManyFrames {
+        /// Frames given.
+        frames: usize,
+        /// [`MAX_FRAMES`].
+        max: usize,
+    },
+    /// A frame's parent is not an earlier frame, or it names a joint outside the finger.
+    #[error(
+        "frame {frame} names parent {parent:?} and joint {joint}: parents must come earlier and joints be rows of R"
+    )]
+    BadFrame {
+        /// The frame.
+        frame: usize,
+        /// Its parent.
+        parent: Option<usize>,
+        /// Its joint.
+        joint: usize,
+    },
+    /// A frame's numbers are not finite, or its axis is (nearly) zero.
+    #[error("frame {frame} has a non-finite number or a zero axis")]
+    BadFrameNumbers {
+        /// The frame.
+        frame: usize,
+    },
+    /// A tendon has one site, or more than [`MAX_SITES`].
+    #[error("tendon {tendon} has {sites} sites; a tendon has none or 2 to {max}")]
+    SiteCount {
+        /// The tendon.
+        tendon: usize,
+        /// Sites given.
+        sites: usize,
+        /// [`MAX_SITES`].
+        max: usize,
+    },
+    /// A site names a frame that does not exist, or has a non-finite coordinate.
+    #[error("site {site} of tendon {tendon} has an unknown frame or a non-finite coordinate")]
+    BadSite {
+        /// The tendon.
+        tendon: usize,
+        /// The site (0-based, from the actuator end).
+        site: usize,
+    },
+    /// A constant radius is not finite.
+    #[error("the pulley radius of tendon {tendon} on joint {joint} is not finite")]
+    BadRadius {
+        /// The joint.
+        joint: usize,
+        /// The tendon.
+        tendon: usize,
+    },
+}
+
+/// The routing of a finger's n + 1 tendons: constant pulley radii R⁰ plus guide sites on the
+/// links, evaluated at any posture into R(q), l(q) and P⁻¹(q). Immutable after
+/// [`TendonRouting::new`]; every evaluation is allocation-free.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TendonRouting {
+    n: usize,
+    radii: Radii,
+    frames: [RoutingFrame; MAX_FRAMES],
+    /// Bit f set: frame f is frame g itself or one of its ancestors (entry g).
+    ancestors: [u32; MAX_FRAMES],
+    frame_count: usize,
+    sites: [[RoutingSite; MAX_SITES]; MAX_TENDONS],
+    site_count: [usize; MAX_TENDONS],
+    /// l(0): the path lengths at the zero posture (the excursions' reference), m.
+    reference: [f64; MAX_TENDONS],
+}
+
+/// One evaluation of a routing at a posture (caller-owned, `Copy`, no heap).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoutingEval {
+    /// R(q), rows = joints, columns = tendons, m.
+    pub radii: Radii,
+    /// l(q), the site-path lengths (0 for a tendon without sites), m.
+    pub lengths: [f64; MAX_TENDONS],
+}
+
+impl Default for RoutingEval {
+    fn default() -> Self {
+        Self {
+            radii: [[0.0; MAX_TENDONS]; MAX_JOINTS],
+            lengths: [0.0; MAX_TENDONS],
+        }
+    }
+}
+
+const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut out = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+        }
+    }
+    out
+}
+
+fn mat_vec(a: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+    [
+        a[0][0] * v[0] + a[0][1] * v[1] + a[0][2] * v[2],
+        a[1][0] * v[0] + a[1][1] * v[1] + a[1][2] * v[2],
+        a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2],
+    ]
+}
+
+fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[cfg(feature = "std")]
+fn sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
+}
+
+#[cfg(not(feature = "std"))]
+fn sin_cos(x: f64) -> (f64, f64) {
+    (libm::sin(x), libm::cos(x))
+}
+
+/// Rotation about unit axis `k` by θ (Rodrigues).
+fn axis_angle(k: &[f64; 3], theta: f64) -> [[f64; 3]; 3] {
+    let (s, c) = sin_cos(theta);
+    let v = 1.0 - c;
+    let [x, y, z] = *k;
+    [
+        [c + x * x * v, x * y * v - z * s, x * z * v + y * s],
+        [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
+        [z * x * v - y * s, z * y * v + x * s, c + z * z * v],
+    ]
+}
+
+/// The world pose of every frame at a posture: rotation, origin, world axis.
+struct Poses {
+    rot: [[[f64; 3]; 3]; MAX_FRAMES],
+    origin: [[f64; 3]; MAX_FRAMES],
+    axis: [[f64; 3]; MAX_FRAMES],
+}
+
+impl TendonRouting {
+    /// Builds a routing of `radii.len()` joints: `radii` are the constant pulley radii R⁰
+    /// (n rows of n + 1, m; zero where a tendon has no pulley), `frames` the moving frames in
+    /// parent-first order, `sites[k]` tendon k's guide sites from the actuator end (none, or
+    /// 2 to [`MAX_SITES`]).
+    ///
+    /// # Errors
+    /// A [`RoutingError`] naming the frame, tendon or site at fault.
+    pub fn new<Row: AsRef<[f64]>, Sites: AsRef<[RoutingSite]>>(
+        radii: &[Row],
+        frames: &[RoutingFrame],
+        sites: &[Sites],
+    ) -> Result<Self, RoutingError> {
+        let n = radii.len();
+        let m = n + 1;
+        if n == 0
+            || n > MAX_JOINTS
+            || sites.len() != m
+            || radii.iter().any(|r| r.as_ref().len() != m)
+        {
+            return Err(RoutingError::Shape {
+                joints: n,
+                tendons: sites.len(),
+                max: MAX_JOINTS,
+            });
+        }
+        if frames.len() > MAX_FRAMES {
+            return Err(RoutingError::TooManyFrames {
+                frames: frames.len(),
+                max: MAX_FRAMES,
+            });
+        }
+        let mut r0 = [[0.0; MAX_TENDONS]; MAX_JOINTS];
+        for (i, row) in radii.iter().enumerate() {
+            for (k, &v) in row.as_ref().iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(RoutingError::BadRadius {
+                        joint: i,
+                        tendon: k,
+                    });
+                }
+                r0[i][k] = v;
+            }
+        }
+        let blank = RoutingFrame {
+            parent: None,
+            rotation: IDENTITY,
+            translation: [0.0; 3],
+            axis: [0.0, 0.0, 1.0],
+            joint: 0,
+            multiplier: 0.0,
+            offset: 0.0,
+        };
+        let mut stored = [blank; MAX_FRAMES];
+        let mut ancestors = [0u32; MAX_FRAMES];
+        for (f, frame) in frames.iter().enumerate() {
+            if frame.parent.is_some_and(|p| p >= f) || frame.joint >= n {
+                return Err(RoutingError::BadFrame {
+                    frame: f,
+                    parent: frame.parent,
+                    joint: frame.joint,
+                });
+            }
+            let finite = frame.rotation.iter().flatten().all(|x| x.is_finite())
+                && frame.translation.iter().all(|x| x.is_finite())
+                && frame.multiplier.is_finite()
+                && frame.offset.is_finite();
+            let len = norm(&frame.axis);
+            if !finite || !(len > 1e-9) || !len.is_finite() {
+                return Err(RoutingError::BadFrameNumbers { frame: f });
+            }
+            let mut fr = *frame;
+            fr.axis = [
+                frame.axis[0] / len,
+                frame.axis[1] / len,
+                frame.axis[2] / len,
+            ];
+            stored[f] = fr;
+            ancestors[f] = (1u32 << f) | frame.parent.map_or(0, |p| ancestors[p]);
+        }
+        let origin = RoutingSite {
+            frame: None,
+            point: [0.0; 3],
+        };
+        let mut site_store = [[origin; MAX_SITES]; MAX_TENDONS];
+        let mut site_count = [0usize; MAX_TENDONS];
+        for (k, list) in sites.iter().enumerate() {
+            let list = list.as_ref();
+            if list.len() == 1 || list.len() > MAX_SITES {
+                return Err(RoutingError::SiteCount {
+                    tendon: k,
+                    sites: list.len(),
+                    max: MAX_SITES,
+                });
+            }
+            for (j, s) in list.iter().enumerate() {
+                if s.frame.is_some_and(|f| f >= frames.len())
+                    || !s.point.iter().all(|x| x.is_finite())
+                {
+                    return Err(RoutingError::BadSite { tendon: k, site: j });
+                }
+                site_store[k][j] = *s;
+            }
+            site_count[k] = list.len();
+        }
+        let mut routing = Self {
+            n,
+            radii: r0,
+            frames: stored,
+            ancestors,
+            frame_count: frames.len(),
+            sites: site_store,
+            site_count,
+            reference: [0.0; MAX_TENDONS],
+        };
+        let mut eval = RoutingEval::default();
+        routing.evaluate(&[0.0; MAX_JOINTS][..n], &mut eval);
+        routing.reference = eval.lengths;
+        Ok(routing)
+    }
+
+    /// Number of joints n.
+    pub fn joints(&self) -> usize {
+        self.n
+    }
+
+    /// Number of tendons n + 1.
+    pub fn tendons(&self) -> usize {
+        self.n + 1
+    }
+
+    /// The constant pulley radii R⁰ (rows = joints), m.
+    pub fn pulley_radii(&self) -> &Radii {
+        &self.radii
+    }
+
+    /// How many sites tendon `k` has (0 for a pulley-only tendon).
+    pub fn site_count(&self, k: usize) -> usize {
+        self.site_count[k]
+    }
+
+    /// Whether any tendon has guide sites (and so R depends on the posture).
+    pub fn has_sites(&self) -> bool {
+        self.site_count[..self.n + 1].iter().any(|&c| c > 0)
+    }
+
+    /// The path lengths l(0) at the zero posture, m (0 without sites).
+    pub fn reference_lengths(&self) -> &[f64] {
+        &self.reference[..self.n + 1]
+    }
+
+    fn poses(&self, q: &[f64]) -> Poses {
+        let mut p = Poses {
+            rot: [IDENTITY; MAX_FRAMES],
+            origin: [[0.0; 3]; MAX_FRAMES],
+            axis: [[0.0; 3]; MAX_FRAMES],
+        };
+        for f in 0..self.frame_count {
+            let fr = &self.frames[f];
+            let (prot, porg) = match fr.parent {
+                Some(par) => (p.rot[par], p.origin[par]),
+                None => (IDENTITY, [0.0; 3]),
+            };
+            let joint_rot = mat_mul(&prot, &fr.rotation);
+            let t = mat_vec(&prot, &fr.translation);
+            p.origin[f] = [porg[0] + t[0], porg[1] + t[1], porg[2] + t[2]];
+            p.axis[f] = mat_vec(&joint_rot, &fr.axis);
+            let theta = fr.multiplier * q[fr.joint] + fr.offset;
+            p.rot[f] = mat_mul(&joint_rot, &axis_angle(&fr.axis, theta));
+        }
+        p
+    }
+
+    fn site_position(&self, poses: &Poses, s: &RoutingSite) -> [f64; 3] {
+        match s.frame {
+            Some(f) => {
+                let v = mat_vec(&poses.rot[f], &s.point);
+                let o = poses.origin[f];
+                [o[0] + v[0], o[1] + v[1], o[2] + v[2]]
+            }
+            None => s.point,
+        }
+    }
+
+    /// R(q) and l(q) at posture `q` (n joint angles, rad) into `out`. Never allocates.
+    ///
+    /// # Panics
+    /// If `q` has fewer than n entries.
+    pub fn evaluate(&self, q: &[f64], out: &mut RoutingEval) {
+        let n = self.n;
+        let m = n + 1;
+        let q = &q[..n];
+        out.radii = self.radii;
+        out.lengths = [0.0; MAX_TENDONS];
+        if !self.has_sites() {
+            return;
+        }
+        let poses = self.poses(q);
+        for k in 0..m {
+            let count = self.site_count[k];
+            if count == 0 {
+                continue;
+            }
+            let mut prev = self.site_position(&poses, &self.sites[k][0]);
+            let mut prev_anc = self.sites[k][0].frame.map_or(0, |f| self.ancestors[f]);
+            let mut length = 0.0;
+            for j in 1..count {
+                let site = &self.sites[k][j];
+                let here = self.site_position(&poses, site);
+                let anc = site.frame.map_or(0, |f| self.ancestors[f]);
+                let d = sub(&here, &prev);
+                let len = norm(&d);
+                length += len;
+                if len > 0.0 {
+                    let u = [d[0] / len, d[1] / len, d[2] / len];
+                    // Frames that move `here` but not `prev` lengthen the segment by
+                    // u · (ω × (here − c)); those that move `prev` only, by −u · (ω × (prev − c)).
+                    let mut only = anc & !prev_anc;
+                    while only != 0 {
+                        let f = only.trailing_zeros() as usize;
+                        only &= only - 1;
+                        let arm = sub(&here, &poses.origin[f]);
+                        let dl = dot3(&u, &cross(&poses.axis[f], &arm));
+                        out.radii[self.frames[f].joint][k] -= self.frames[f].multiplier * dl;
+                    }
+                    let mut only = prev_anc & !anc;
+                    while only != 0 {
+                        let f = only.trailing_zeros() as usize;
+                        only &= only - 1;
+                        let arm = sub(&prev, &poses.origin[f]);
+                        let dl = -dot3(&u, &cross(&poses.axis[f], &arm));
+                        out.radii[self.frames[f].joint][k] -= self.frames[f].multiplier * dl;
+                    }
+                }
+                prev = here;
+                prev_anc = anc;
+            }
+            out.lengths[k] = length;
+        }
+    }
+
+    /// The length of segment `j` (sites j and j + 1) of tendon `k` at posture `q`, m: for
+    /// checks that sites do not coincide. `None` if there is no such segment.
+    pub fn segment_length(&self, q: &[f64], k: usize, j: usize) -> Option<f64> {
+        if k > self.n || j + 1 >= self.site_count[k] {
+            return None;
+        }
+        let poses = self.poses(&q[..self.n]);
+        let a = self.site_position(&poses, &self.sites[k][j]);
+        let b = self.site_position(&poses, &self.sites[k][j + 1]);
+        Some(norm(&sub(&b, &a)))
+    }
+
+    /// The excursions e(q) = R⁰ᵀ q − (l(q) − l(0)) (m, pulled in is positive; zero at q = 0):
+    /// how far each tendon's actuator end must move for zero stretch. ė = R(q)ᵀ q̇.
+    pub fn excursions(&self, eval: &RoutingEval, q: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        for k in 0..=n {
+            let mut e = 0.0;
+            for i in 0..n {
+                e += self.radii[i][k] * q[i];
+            }
+            if self.site_count[k] > 0 {
+                e -= eval.lengths[k] - self.reference[k];
+            }
+            out[k] = e;
+        }
+    }
+
+    /// Updates `map` (a map of this finger) to R(q) in closed form ([`TendonMap::set_radii`]);
+    /// `eval` is the caller's scratch and holds R(q) and l(q) afterwards. Never allocates.
+    ///
+    /// # Errors
+    /// The map is not valid at `q` (rank-deficient, not tendon-controllable); it is then left
+    /// unchanged.
+    pub fn map_at(
+        &self,
+        q: &[f64],
+        eval: &mut RoutingEval,
+        map: &mut TendonMap,
+    ) -> Result<(), ModelError> {
+        self.evaluate(q, eval);
+        map.set_radii(&eval.radii)
+    }
+}
