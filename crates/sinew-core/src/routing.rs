@@ -511,3 +511,121 @@ impl TendonRouting {
         map.set_radii(&eval.radii)
     }
 }
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+
+    /// A planar 2-joint finger (axes z, links 40 mm apart) with three guided tendons.
+    fn planar() -> TendonRouting {
+        let frame = |parent, x: f64, joint| RoutingFrame {
+            parent,
+            rotation: IDENTITY,
+            translation: [x, 0.0, 0.0],
+            axis: [0.0, 0.0, 1.0],
+            joint,
+            multiplier: 1.0,
+            offset: 0.0,
+        };
+        let frames = [frame(None, 0.0, 0), frame(Some(0), 0.04, 1)];
+        let s = |frame, x: f64, y: f64| RoutingSite {
+            frame,
+            point: [x, y, 0.0],
+        };
+        let sites = vec![
+            vec![
+                s(None, -0.03, 0.008),
+                s(Some(0), 0.005, 0.008),
+                s(Some(0), 0.035, 0.008),
+                s(Some(1), 0.03, 0.002),
+            ],
+            vec![
+                s(None, -0.03, -0.008),
+                s(Some(0), 0.005, -0.008),
+                s(Some(0), 0.035, -0.008),
+                s(Some(1), 0.005, -0.006),
+            ],
+            vec![s(None, -0.03, 0.0), s(Some(0), 0.01, 0.0)],
+        ];
+        // Tendon 3 also has a pulley on joint 1 (its sites do not cross joint 1).
+        let r0 = [[0.0, 0.0, 0.0], [0.0, 0.0, -0.004]];
+        TendonRouting::new(&r0, &frames, &sites).unwrap()
+    }
+
+    #[test]
+    fn arms_are_the_negative_gradient_of_the_path_length() {
+        let routing = planar();
+        let mut eval = RoutingEval::default();
+        for q in [[0.0, 0.0], [0.3, -0.4], [-0.6, 0.9], [1.1, 0.2]] {
+            routing.evaluate(&q, &mut eval);
+            let radii = eval.radii;
+            for i in 0..2 {
+                let h = 1e-6;
+                let (mut qp, mut qm) = (q, q);
+                qp[i] += h;
+                qm[i] -= h;
+                routing.evaluate(&qp, &mut eval);
+                let lp = eval.lengths;
+                routing.evaluate(&qm, &mut eval);
+                let lm = eval.lengths;
+                for k in 0..3 {
+                    let numeric = -(lp[k] - lm[k]) / (2.0 * h) + routing.pulley_radii()[i][k];
+                    assert!(
+                        (radii[i][k] - numeric).abs() <= 1e-7 * radii[i][k].abs().max(1e-3),
+                        "q {q:?} R[{i}][{k}] = {} vs {numeric}",
+                        radii[i][k]
+                    );
+                }
+            }
+        }
+        // The flexor's arm changes with the posture, and the excursion is zero at q = 0.
+        routing.evaluate(&[0.0, 0.0], &mut eval);
+        let r_flat = eval.radii[1][0];
+        routing.evaluate(&[0.0, 1.0], &mut eval);
+        assert!(
+            (eval.radii[1][0] - r_flat).abs() > 0.1 * r_flat.abs(),
+            "{} vs {r_flat}",
+            eval.radii[1][0]
+        );
+        let mut e = [1.0; 3];
+        routing.evaluate(&[0.0, 0.0], &mut eval);
+        routing.excursions(&eval, &[0.0, 0.0], &mut e);
+        assert!(e.iter().all(|x| x.abs() < 1e-15));
+    }
+
+    #[test]
+    fn the_closed_form_map_equals_the_svd_map() {
+        let routing = planar();
+        let mut eval = RoutingEval::default();
+        routing.evaluate(&[0.2, 0.5], &mut eval);
+        let rows: Vec<Vec<f64>> = (0..2).map(|i| eval.radii[i][..3].to_vec()).collect();
+        let svd = TendonMap::new(&rows, None).unwrap();
+        let mut closed = TendonMap::from_radii(2, &eval.radii, None).unwrap();
+        for k in 0..3 {
+            assert!((svd.a()[k] - closed.a()[k]).abs() < 1e-12);
+            assert!((svd.internal_row()[k] - closed.internal_row()[k]).abs() < 1e-12);
+            for j in 0..2 {
+                assert!(
+                    (svd.a_row(k)[j] - closed.a_row(k)[j]).abs()
+                        < 1e-9 * svd.a_row(k)[j].abs().max(1.0)
+                );
+            }
+        }
+        assert!(closed.inverse_residual() < 1e-10);
+        // A given W is kept through an update; a bad R leaves the map unchanged.
+        let w = [1.0, 2.0, 1.5];
+        let mut given = TendonMap::from_radii(2, &eval.radii, Some(&w)).unwrap();
+        routing.evaluate(&[-0.3, 0.1], &mut eval);
+        given.set_radii(&eval.radii).unwrap();
+        assert_eq!(given.internal_row(), w);
+        assert!(given.inverse_residual() < 1e-10);
+        let before = closed.clone();
+        let mut singular = eval.radii;
+        singular[1] = singular[0];
+        assert!(matches!(
+            closed.set_radii(&singular),
+            Err(ModelError::NearlySingular { .. })
+        ));
+        assert_eq!(closed, before);
+    }
+}
