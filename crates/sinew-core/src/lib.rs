@@ -47,6 +47,8 @@ mod map_report;
 pub mod routing;
 pub mod tendon_map;
 pub mod units;
+#[cfg(feature = "std")]
+mod workspace;
 
 pub use bounds::{MAX_TENSION, TensionBounds};
 pub use closed_form::VOLUME_TOLERANCE;
@@ -57,6 +59,11 @@ pub use fixed_vector::FixedVector;
 pub use map_report::MapReport;
 pub use routing::{RoutingError, RoutingEval, RoutingFrame, RoutingSite, TendonRouting};
 pub use tendon_map::{MAX_RADIUS, MIN_RADIUS, Radii, TendonMap};
+#[cfg(feature = "std")]
+pub use workspace::{
+    HALTON_CAP, HALTON_PER_JOINT, WorkspaceFailure, WorkspaceSurvey, condition_number,
+    sample_postures,
+};
 
 /// Largest number of joints n a finger may have.
 pub const MAX_JOINTS: usize = 8;
