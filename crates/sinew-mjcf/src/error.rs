@@ -62,6 +62,35 @@ pub enum ExportError {
         /// What is wrong, with the numbers.
         reason: String,
     },
+    /// A tendon has both pulley routes (`<sinew:route>` with a non-zero radius) and guide
+    /// sites (`<sinew:site>`). MJCF's `<fixed>` tendons are linear in the joints and its
+    /// `<spatial>` tendons are straight lines through sites (or wrap around geoms); neither
+    /// adds a constant pulley arm to a site path, so an exact export would need wrapping
+    /// geometry modelled after the pulleys. Give the tendon routes only, or sites only.
+    #[error(
+        "tendon `{tendon}` of finger `{finger}` has both pulley routes and guide sites: MJCF \
+         cannot express a site path plus a constant pulley arm exactly (it would need wrapping \
+         geometry); route the tendon over pulleys only (a <fixed> tendon) or through sites only \
+         (a <spatial> tendon)"
+    )]
+    MixedTendon {
+        /// The finger.
+        finger: String,
+        /// The tendon.
+        tendon: String,
+    },
+    /// A guide site names a link the URDF does not define.
+    #[error(
+        "site {site} of tendon `{tendon}` is on link `{link}`, which the hand file does not define"
+    )]
+    UnknownSiteLink {
+        /// The tendon.
+        tendon: String,
+        /// The site (0-based, from the actuator end).
+        site: usize,
+        /// The missing link.
+        link: String,
+    },
     /// A number of the hand file the model needs is out of range (a non-finite origin, a
     /// negative damping, a tendon stiffness of zero for an elastic actuator, …).
     #[error("{what} is {value}; expected {expected}")]

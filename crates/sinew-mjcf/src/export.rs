@@ -1,5 +1,6 @@
 //! The export itself: the URDF tree to nested bodies, inertials, joints and geoms; mimic
-//! joints to equality constraints; each sinew tendon to a `<fixed>` tendon and an actuator.
+//! joints to equality constraints; each sinew tendon to a `<fixed>` tendon (pulleys) or a
+//! `<spatial>` tendon through `<site>`s (guide sites) and an actuator.
 
 use std::collections::{HashMap, HashSet};
 
@@ -19,6 +20,8 @@ pub const PAD_INERTIA: f64 = 1e-12;
 const WORLD: &str = "world";
 /// MuJoCo's `mjMINVAL`: the smallest mass and principal inertia it accepts on a moving body.
 const MJ_MINVAL: f64 = 1e-15;
+/// The drawn radius of a guide site, m (sites have no mass and no contacts).
+const SITE_SIZE: f64 = 0.001;
 
 /// An exported model: the MJCF text and what went into it.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,8 +46,13 @@ pub struct ExportReport {
     pub locked_joints: Vec<(String, f64)>,
     /// Joint equality constraints (one per exported `<mimic>` joint).
     pub equalities: usize,
-    /// `<fixed>` tendons (one per sinew tendon).
+    /// Tendons (one per sinew tendon): `<fixed>` for pulley-only tendons, `<spatial>` for
+    /// tendons through guide sites.
     pub tendons: usize,
+    /// Of [`tendons`](Self::tendons), the `<spatial>` ones (tendons with guide sites).
+    pub spatial_tendons: usize,
+    /// `<site>` elements (the guide sites of the spatial tendons).
+    pub sites: usize,
     /// Actuators (one per sinew tendon).
     pub actuators: usize,
     /// Visual-only geoms.
@@ -119,6 +127,20 @@ struct Model<'h> {
     padded: Vec<bool>,
     /// Joint index by name (the first joint of a name, as the loader resolves mimics).
     joint_index: HashMap<&'h str, usize>,
+    /// Per link: the guide sites fixed in it, (MJCF site name, position in the link's frame,
+    /// which is its body's frame: every link keeps its own body).
+    sites: Vec<Vec<(String, Vec3)>>,
+}
+
+/// The MJCF name of site `j` of tendon `tendon` (unique: tendon names are unique in a hand,
+/// and the last `_site<digits>` of a name says which site it is).
+fn site_name(tendon: &str, j: usize) -> String {
+    format!("{tendon}_site{j}")
+}
+
+/// Whether tendon `k` of `finger` is exported as a `<spatial>` tendon (it has guide sites).
+fn is_spatial(finger: &sinew_urdf::Finger, k: usize) -> bool {
+    finger.routing().is_some_and(|r| r.site_count(k) > 0)
 }
 
 fn joint_kind(t: &JointType) -> &'static str {
@@ -383,6 +405,40 @@ impl<'h> Model<'h> {
             }
         }
 
+        // Guide sites: a tendon through sites is a <spatial> tendon through <site>s on the
+        // bodies of their links; one that also has pulley arms cannot be exported exactly.
+        let mut sites: Vec<Vec<(String, Vec3)>> = vec![Vec::new(); nl];
+        for finger in hand.fingers() {
+            for (k, t) in finger.tendons().iter().enumerate() {
+                if !is_spatial(finger, k) {
+                    continue;
+                }
+                if let Some(routing) = finger.routing() {
+                    let pulleys = routing.pulley_radii();
+                    if (0..finger.joints().len()).any(|i| pulleys[i][k] != 0.0) {
+                        return Err(ExportError::MixedTendon {
+                            finger: finger.name().to_owned(),
+                            tendon: t.name.clone(),
+                        });
+                    }
+                }
+                for (j, site) in t.sites.iter().enumerate() {
+                    let l = link_index.get(site.link.as_str()).copied().ok_or_else(|| {
+                        ExportError::UnknownSiteLink {
+                            tendon: t.name.clone(),
+                            site: j,
+                            link: site.link.clone(),
+                        }
+                    })?;
+                    let pos = finite3(
+                        || format!("the xyz of site {j} of tendon `{}`", t.name),
+                        &site.xyz,
+                    )?;
+                    sites[l].push((site_name(&t.name, j), pos));
+                }
+            }
+        }
+
         let mut inertials = Vec::with_capacity(nl);
         for l in &robot.links {
             inertials.push(inertial(l)?);
@@ -432,6 +488,7 @@ impl<'h> Model<'h> {
             inertials,
             padded,
             joint_index,
+            sites,
         })
     }
 
@@ -456,6 +513,13 @@ impl<'h> Model<'h> {
              at the finger (it grows as the tendon is pulled in); its actuator (gear 1) \
              applies the tension f_k >= 0 along that length, so qfrc_actuator = R f.",
         );
+        if self.sites.iter().any(|s| !s.is_empty()) {
+            x.comment(
+                "A <spatial> tendon (a sinew tendon through guide sites) has the MuJoCo length \
+                 l(q), its path through the sites, and the moment arms dl/dq = -R(q); its \
+                 actuator has gear -1, so it still applies f_k >= 0 as qfrc_actuator = R(q) f.",
+            );
+        }
         // Geoms never add mass: the URDF inertials are the only ones.
         x.empty(
             "compiler",
@@ -522,6 +586,7 @@ impl<'h> Model<'h> {
                 // it. Its geoms are static geoms of the world; its inertial is irrelevant.
                 x.comment("the URDF root link `world` is MuJoCo's world body");
                 write_geoms(x, robot, link, options, report);
+                self.write_sites(x, l, report);
                 for &ji in self.children[l].iter().rev() {
                     stack.push(Step::Enter(self.child_of[ji]));
                 }
@@ -581,10 +646,26 @@ impl<'h> Model<'h> {
                 }
             }
             write_geoms(x, robot, link, options, report);
+            self.write_sites(x, l, report);
             stack.push(Step::Exit);
             for &ji in self.children[l].iter().rev() {
                 stack.push(Step::Enter(self.child_of[ji]));
             }
+        }
+    }
+
+    /// The guide sites fixed in link `l`, in its body (whose frame is the link's).
+    fn write_sites(&self, x: &mut Xml, l: usize, report: &mut ExportReport) {
+        for (name, pos) in &self.sites[l] {
+            x.empty(
+                "site",
+                &[
+                    ("name", name.clone()),
+                    ("pos", nums(pos)),
+                    ("size", num(SITE_SIZE)),
+                ],
+            );
+            report.sites += 1;
         }
     }
 
@@ -911,11 +992,30 @@ fn write_tendons(x: &mut Xml, hand: &Hand, options: &ExportOptions, report: &mut
     x.open("tendon", &[]);
     for finger in hand.fingers() {
         let map = finger.map();
-        x.comment(&format!(
-            "finger `{}`: one fixed tendon per sinew tendon, coef = its column of R (m)",
-            finger.name()
-        ));
+        if finger.routing().is_some() {
+            x.comment(&format!(
+                "finger `{}`: a tendon with guide sites is a spatial tendon through its sites \
+                 (length l(q), moment arms -R(q)); a pulley-only tendon is a fixed tendon, \
+                 coef = its column of R (m)",
+                finger.name()
+            ));
+        } else {
+            x.comment(&format!(
+                "finger `{}`: one fixed tendon per sinew tendon, coef = its column of R (m)",
+                finger.name()
+            ));
+        }
         for (k, t) in finger.tendons().iter().enumerate() {
+            if is_spatial(finger, k) {
+                x.open("spatial", &[("name", t.name.clone())]);
+                for j in 0..t.sites.len() {
+                    x.empty("site", &[("site", site_name(&t.name, j))]);
+                }
+                x.close("spatial");
+                report.tendons += 1;
+                report.spatial_tendons += 1;
+                continue;
+            }
             x.open("fixed", &[("name", t.name.clone())]);
             let mut routed = 0;
             for (i, joint) in finger.joints().iter().enumerate() {
@@ -954,15 +1054,27 @@ fn write_tendons(x: &mut Xml, hand: &Hand, options: &ExportOptions, report: &mut
                 num(f_max)
             )),
         }
-        for t in finger.tendons() {
+        if finger.routing().is_some() {
+            x.comment(
+                "spatial tendons: gear -1 (the tension acts to shorten the path, along -dl/dq \
+                 = R(q)); elastic: e = l(0) - l(q), the bias's constant term -k l(0)",
+            );
+        }
+        for (k, t) in finger.tendons().iter().enumerate() {
             let range = nums(&[0.0, f_max]);
+            // A spatial tendon's MuJoCo length is the path length l(q), which shrinks as the
+            // tendon is pulled in: gear -1 makes the actuator length -l(q) = e(q) - l(0).
+            let (gear, l0) = match finger.routing() {
+                Some(r) if is_spatial(finger, k) => ("-1", r.reference_lengths()[k]),
+                _ => ("1", 0.0),
+            };
             match options.actuator {
                 ActuatorKind::Ideal => x.empty(
                     "motor",
                     &[
                         ("name", t.name.clone()),
                         ("tendon", t.name.clone()),
-                        ("gear", "1".into()),
+                        ("gear", gear.into()),
                         ("ctrllimited", "true".into()),
                         ("ctrlrange", range.clone()),
                         ("forcelimited", "true".into()),
@@ -980,14 +1092,14 @@ fn write_tendons(x: &mut Xml, hand: &Hand, options: &ExportOptions, report: &mut
                         &[
                             ("name", t.name.clone()),
                             ("tendon", t.name.clone()),
-                            ("gear", "1".into()),
+                            ("gear", gear.into()),
                             ("ctrllimited", "false".into()),
                             ("forcelimited", "true".into()),
                             ("forcerange", range),
                             ("gaintype", "fixed".into()),
                             ("gainprm", num(k)),
                             ("biastype", "affine".into()),
-                            ("biasprm", nums(&[0.0, -k, -c])),
+                            ("biasprm", nums(&[-k * l0, -k, -c])),
                         ],
                     )
                 }
