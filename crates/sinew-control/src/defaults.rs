@@ -26,7 +26,7 @@
 //!   [`PI_INTEGRAL_TIME_PERIODS`] control periods and no derivative term; windup ranges from
 //!   the travel the integrators must supply.
 
-use sinew_core::{MAX_TENDONS, TendonMap, TensionBounds};
+use sinew_core::{MAX_JOINTS, MAX_TENDONS, RoutingEval, TendonMap, TendonRouting, TensionBounds};
 
 use crate::{
     ControlError, JointPiGains, JointSpaceGains, PositionIntegrator, TendonPiGains,
@@ -274,6 +274,72 @@ impl DefaultGains {
         })
     }
 
+    /// The defaults for a finger whose moment arms depend on the posture, sized over the
+    /// tendon maps `maps` at sampled postures ([`workspace_maps`]; the first is the reference
+    /// posture's, and a single map gives [`derive`](Self::derive) exactly). Each gain is
+    /// derived at every posture and the most conservative value kept:
+    ///
+    /// * K_i and τ_avail,i: the smallest (so a 1 rad error never asks for more than joint i
+    ///   can give at its weakest posture);
+    /// * the joint-space and joint-PI K_p (and k_i): the smallest per entry. For each posture's
+    ///   P S Pᵀ, shrinking a diagonal K_p only lowers the largest eigenvalue of the per-tick
+    ///   map, so it stays ≤ [`JOINT_SPACE_DESIGN_GAIN`] at every sampled posture;
+    /// * windup ranges and the position integrator's range: the largest;
+    /// * the joint-space modes are those of the reference posture with the kept gains.
+    ///
+    /// # Errors
+    /// As [`derive`](Self::derive), for the first posture that fails;
+    /// [`ControlError::WrongGainCount`] for an empty `maps`.
+    pub fn derive_over(
+        maps: &[TendonMap],
+        bounds: TensionBounds,
+        plant: &PlantInfo<'_>,
+    ) -> Result<Self, ControlError> {
+        let Some((first, rest)) = maps.split_first() else {
+            return Err(ControlError::WrongGainCount {
+                gain: "workspace maps",
+                len: 0,
+                expected: 1,
+            });
+        };
+        let mut out = Self::derive(first, bounds, plant)?;
+        if rest.is_empty() {
+            return Ok(out);
+        }
+        let min_into =
+            |a: &mut [f64], b: &[f64]| a.iter_mut().zip(b).for_each(|(x, y)| *x = x.min(*y));
+        for map in rest {
+            let d = Self::derive(map, bounds, plant)?;
+            min_into(&mut out.stiffness, &d.stiffness);
+            min_into(&mut out.available_torque, &d.available_torque);
+            min_into(&mut out.joint_space.k_p, &d.joint_space.k_p);
+            out.joint_space.k_p_internal =
+                out.joint_space.k_p_internal.min(d.joint_space.k_p_internal);
+            min_into(&mut out.joint_pi.k_p, &d.joint_pi.k_p);
+            min_into(&mut out.joint_pi.k_i, &d.joint_pi.k_i);
+            out.joint_pi.k_p_internal = out.joint_pi.k_p_internal.min(d.joint_pi.k_p_internal);
+            out.joint_pi.k_i_internal = out.joint_pi.k_i_internal.min(d.joint_pi.k_i_internal);
+            out.joint_pi.windup_internal =
+                out.joint_pi.windup_internal.max(d.joint_pi.windup_internal);
+            out.tendon_pi.windup = out.tendon_pi.windup.max(d.tendon_pi.windup);
+        }
+        // The integrator's range with the kept (smallest) K, at every posture.
+        let mut limit = POSITION_INTEGRATOR_LIMIT;
+        for map in maps {
+            let holding = conduit_holding_torque(map, bounds, plant.conduit_ratio);
+            for (t, k) in holding.iter().zip(&out.stiffness) {
+                limit = limit.max(t / k);
+            }
+        }
+        out.position_integrator.limit = limit;
+        let mut k_p = [0.0; MAX_TENDONS];
+        let n = first.joints();
+        k_p[..n].copy_from_slice(&out.joint_space.k_p);
+        k_p[n] = out.joint_space.k_p_internal;
+        out.joint_space_modes = per_tick_modes(first, plant.tendon_stiffness, &k_p);
+        Ok(out)
+    }
+
     /// The position integrator of the stiffness law: rate [`POSITION_INTEGRATOR_RATE`], range
     /// the larger of [`POSITION_INTEGRATOR_LIMIT`] and max_i τ_c,i / K_i, with τ_c the torque
     /// the conduits can hold at the pre-tension ([`conduit_holding_torque`]). So K (e + z) can
@@ -363,6 +429,69 @@ pub fn conduit_holding_torque(
 /// With f = A_i τ + a t, the internal tension t exists iff for every pair (l, h)
 /// (f_min − A_li τ) / a_l ≤ (f_max − A_hi τ) / a_h, i.e. τ (Â_h − Â_l) ≤ f_max / a_h −
 /// f_min / a_l with Â_k = A_ki / a_k; the right-hand side is ≥ 0 by eq. 9.
+/// The eigenvalues (ascending) of the joint-space law's per-tick map P S Pᵀ K_p for diagonal
+/// `k_p` (n + 1 entries), as the symmetric K_p^½ P S Pᵀ K_p^½.
+fn per_tick_modes(map: &TendonMap, ks: &[f64], k_p: &[f64; MAX_TENDONS]) -> Vec<f64> {
+    let n = map.joints();
+    let dim = n + 1;
+    let row = |j: usize| -> &[f64] {
+        if j < n {
+            map.radii(j)
+        } else {
+            map.internal_row()
+        }
+    };
+    let mut s = [[0.0; MAX_TENDONS]; MAX_TENDONS];
+    for a in 0..dim {
+        for b in 0..dim {
+            let g: f64 = (0..dim).map(|k| row(a)[k] * ks[k] * row(b)[k]).sum();
+            s[a][b] = g * (k_p[a] * k_p[b]).sqrt();
+        }
+    }
+    let mut modes = symmetric_eigenvalues(&mut s, dim);
+    modes.sort_by(f64::total_cmp);
+    modes
+}
+
+/// Most postures [`workspace_maps`] samples.
+pub const WORKSPACE_GAIN_POSTURES: usize = 1 + (1 << MAX_JOINTS) + 1;
+
+/// The tendon maps at which the defaults of a finger with guide sites are sized
+/// ([`DefaultGains::derive_over`]): `map` (the reference posture's) first, then the 2^n
+/// corners of the joint box `limits` ([lower, upper] per joint, rad) and its centre.
+/// Postures where the map is invalid (outside what the hand file was validated for) are
+/// skipped; the loader refuses fingers that are invalid anywhere in the box.
+pub fn workspace_maps(
+    map: &TendonMap,
+    routing: &TendonRouting,
+    limits: &[[f64; 2]],
+) -> Vec<TendonMap> {
+    let n = map.joints();
+    let mut maps = vec![map.clone()];
+    if limits.len() != n || routing.joints() != n {
+        return maps;
+    }
+    let mut eval = RoutingEval::default();
+    let mut q = [0.0; MAX_JOINTS];
+    for corner in 0..=(1usize << n) {
+        for i in 0..n {
+            let [lo, hi] = limits[i];
+            q[i] = if corner == 1 << n {
+                0.5 * (lo + hi)
+            } else if corner >> i & 1 == 1 {
+                hi
+            } else {
+                lo
+            };
+        }
+        let mut m = map.clone();
+        if routing.map_at(&q[..n], &mut eval, &mut m).is_ok() {
+            maps.push(m);
+        }
+    }
+    maps
+}
+
 fn available_torque(map: &TendonMap, bounds: TensionBounds, i: usize) -> f64 {
     let m = map.tendons();
     let a = map.a();

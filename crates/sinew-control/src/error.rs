@@ -69,6 +69,14 @@ pub enum ControlError {
         /// Upper tension bound.
         f_max: f64,
     },
+    /// A routing (R(q)) for another number of joints than the tendon map.
+    #[error("the routing has {routing} joints but the tendon map has {map}")]
+    RoutingMismatch {
+        /// Joints of the map.
+        map: usize,
+        /// Joints of the routing.
+        routing: usize,
+    },
     /// A setter was called for a gain the controller's law does not have.
     #[error("gain `{gain}` does not exist for the {law} law; it has {expected}")]
     GainNotInLaw {

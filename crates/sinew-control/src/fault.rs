@@ -99,4 +99,12 @@ pub enum Fault {
     /// overflowed).
     #[error("the control law overflowed (finite but extreme inputs); holding position")]
     Overflow,
+    /// A finger whose moment arms depend on the posture is at a posture where its tendon map
+    /// is not valid (rank-deficient or not tendon-controllable) or where the bounds break
+    /// eq. 9: outside the workspace its file was validated over.
+    #[error(
+        "the tendon map is not valid at the measured posture (not tendon-controllable, or the \
+         bounds break eq. 9 there); holding position"
+    )]
+    Posture,
 }

@@ -1,7 +1,8 @@
 //! One finger's controller: a validated model built once, then ticked in real time.
 
 use sinew_core::{
-    Distribution, MAX_JOINTS, MAX_TENDONS, Method, TendonMap, TensionBounds, TensionDistributor,
+    Distribution, MAX_JOINTS, MAX_TENDONS, Method, RoutingEval, TendonMap, TendonRouting,
+    TensionBounds, TensionDistributor,
 };
 
 use crate::Measurement;
@@ -229,12 +230,67 @@ struct Engine {
     /// Last finite actuator positions seen, held in a fault.
     last_x: [f64; MAX_TENDONS],
     scratch: Distribution,
+    /// A finger whose moment arms depend on the posture: its routing, R(q) and P⁻¹(q) at the
+    /// last tick's q. `None` for constant arms (nothing is evaluated per tick then).
+    posture: Option<Box<Posture>>,
     fault_events: u64,
     fault_ticks: u64,
     in_fault: bool,
 }
 
+/// The per-posture model of a guided finger: the routing (immutable) and the map it gives at
+/// the current posture (scratch, updated every tick).
+#[derive(Debug, Clone)]
+struct Posture {
+    routing: TendonRouting,
+    map: TendonMap,
+    eval: RoutingEval,
+}
+
 impl FingerController {
+    /// Builds the controller of a finger whose moment arms depend on the posture: `map` is
+    /// its map at some posture (it fixes n and, if it was given, W), `routing` gives R(q).
+    /// Every tick then evaluates R(q) and P⁻¹(q) at the measured q (eqs. 1–3 pointwise) and
+    /// uses them in the distribution (eq. 14), both laws (eq. 18's P⁻¹, eq. 22's Pᵀ), the
+    /// sensed torque τ = R(q) f and the taut guard; all without allocation. A posture where
+    /// the map is invalid or the bounds break eq. 9 gives [`Fault::Posture`] and a holding
+    /// command.
+    ///
+    /// # Errors
+    /// As [`FingerController::new`], and [`ControlError::RoutingMismatch`] when `routing` is
+    /// for another number of joints than `map`.
+    pub fn with_routing(
+        map: &TendonMap,
+        routing: &TendonRouting,
+        config: &ControllerConfig,
+    ) -> Result<Self, ControlError> {
+        if routing.joints() != map.joints() {
+            return Err(ControlError::RoutingMismatch {
+                map: map.joints(),
+                routing: routing.joints(),
+            });
+        }
+        let mut c = Self::new(map, config)?;
+        c.e.posture = Some(Box::new(Posture {
+            routing: routing.clone(),
+            map: map.clone(),
+            eval: RoutingEval::default(),
+        }));
+        Ok(c)
+    }
+
+    /// Whether this controller evaluates R(q) every tick ([`with_routing`](Self::with_routing)).
+    pub fn posture_dependent(&self) -> bool {
+        self.e.posture.is_some()
+    }
+
+    /// The tendon map at the last valid tick's posture, for a posture-dependent finger (the
+    /// construction map before the first tick); `None` for a finger with constant arms,
+    /// whose map is the one it was built with.
+    pub fn map_at_last_tick(&self) -> Option<&TendonMap> {
+        self.e.posture.as_ref().map(|p| &p.map)
+    }
+
     /// Builds the controller of the finger `map` from `config`.
     ///
     /// # Errors
@@ -260,17 +316,9 @@ impl FingerController {
         }
         p[n][..m].copy_from_slice(map.internal_row());
         let mut a_t = [[0.0; MAX_TENDONS]; MAX_JOINTS];
-        for k in 0..m {
-            for (j, &v) in map.a_row(k).iter().enumerate() {
-                a_t[j][k] = v;
-            }
-        }
         let mut a = [0.0; MAX_TENDONS];
-        a[..m].copy_from_slice(map.a());
         let mut inv_a = [0.0; MAX_TENDONS];
-        for k in 0..m {
-            inv_a[k] = 1.0 / a[k];
-        }
+        load_inverse(map, &mut a_t, &mut a, &mut inv_a);
         Ok(Self {
             e: Engine {
                 n,
@@ -292,6 +340,7 @@ impl FingerController {
                 engaged: false,
                 last_x: [0.0; MAX_TENDONS],
                 scratch: Distribution::zeroed(m),
+                posture: None,
                 fault_events: 0,
                 fault_ticks: 0,
                 in_fault: false,
@@ -576,6 +625,11 @@ impl Engine {
             self.hold(fault, ms, cmd);
             return;
         }
+        // 1b. A guided finger: R(q), P⁻¹(q) and the distributor at the measured posture.
+        if self.posture.is_some() && !self.update_posture::<N, M>(&ms.q) {
+            self.hold(Fault::Posture, ms, cmd);
+            return;
+        }
 
         // 2. Desired joint torques (eq. 13 and its extensions). The position error includes
         // the position integrator's z (committed with the command, frozen in a fault).
@@ -786,6 +840,29 @@ impl Engine {
         }
     }
 
+    /// Re-evaluates P = [R(q); W], P⁻¹(q) and the distributor at posture `q`; false (and
+    /// nothing changed in the law's rows) when the map or eq. 9 fails there.
+    #[inline(always)]
+    fn update_posture<const N: usize, const M: usize>(&mut self, q: &[f64; MAX_JOINTS]) -> bool {
+        let Some(post) = self.posture.as_deref_mut() else {
+            return true;
+        };
+        if post
+            .routing
+            .map_at(&q[..N], &mut post.eval, &mut post.map)
+            .is_err()
+            || self.distributor.set_map(&post.map).is_err()
+        {
+            return false;
+        }
+        for i in 0..N {
+            self.p[i][..M].copy_from_slice(&post.map.radii(i)[..M]);
+        }
+        self.p[N][..M].copy_from_slice(&post.map.internal_row()[..M]);
+        load_inverse(&post.map, &mut self.a_t, &mut self.a, &mut self.inv_a);
+        true
+    }
+
     /// The first bad input (cold path; only called when validation failed).
     #[cold]
     #[inline(never)]
@@ -900,6 +977,24 @@ impl Engine {
         cmd.fault = Some(fault);
         cmd.fault_ticks = self.fault_ticks;
         cmd.guarded = 0;
+    }
+}
+
+/// Aᵀ, a and 1 / a of `map` (a > 0 for a controllable finger).
+#[inline(always)]
+fn load_inverse(
+    map: &TendonMap,
+    a_t: &mut [[f64; MAX_TENDONS]; MAX_JOINTS],
+    a: &mut [f64; MAX_TENDONS],
+    inv_a: &mut [f64; MAX_TENDONS],
+) {
+    let m = map.tendons();
+    for k in 0..m {
+        for (j, &v) in map.a_row(k).iter().enumerate() {
+            a_t[j][k] = v;
+        }
+        a[k] = map.a()[k];
+        inv_a[k] = 1.0 / a[k];
     }
 }
 

@@ -59,7 +59,7 @@ pub use config::{
     DEFAULT_MAX_ACTUATOR_VELOCITY, DEFAULT_MAX_JOINT_POSITION, DEFAULT_NEGATIVE_ALLOWANCE,
     DEFAULT_PERIOD, SensorLimits,
 };
-pub use defaults::{DefaultGains, PlantInfo};
+pub use defaults::{DefaultGains, PlantInfo, workspace_maps};
 pub use error::ControlError;
 pub use fault::{Fault, Signal};
 pub use finger::FingerController;

@@ -106,6 +106,10 @@ pub struct GainInputs {
     /// Largest tension ratio of each tendon's conduit, e^{μ_s Θ} ([`ConduitParams::max_ratio`];
     /// 1 without friction). It sizes the position integrator's range.
     pub conduit_ratio: Vec<f64>,
+    /// For a finger with guide sites: its tendon maps at the postures the defaults are sized
+    /// over ([`sinew_control::workspace_maps`], [`DefaultGains::derive_over`]); empty for a
+    /// finger with constant arms.
+    pub workspace: Vec<TendonMap>,
 }
 
 /// Tendon and drive stiffness in series, N/m.
@@ -129,7 +133,20 @@ impl GainInputs {
             conduit_ratio: (0..model.tendons())
                 .map(|k| model.conduit(k).max_ratio())
                 .collect(),
+            workspace: Vec::new(),
         }
+    }
+
+    /// These inputs with the workspace of `finger` (its maps at the corners and centre of its
+    /// joint box, when it has guide sites; unchanged otherwise).
+    pub fn with_workspace_of(mut self, finger: &Finger) -> Self {
+        self.workspace = match finger.routing() {
+            Some(routing) => {
+                sinew_control::workspace_maps(finger.map(), routing, finger.joint_limits())
+            }
+            None => Vec::new(),
+        };
+        self
     }
 
     /// The inputs for `finger` of a hand file (its tendons' `stiffness` and conduits, or the
@@ -150,10 +167,13 @@ impl GainInputs {
                 .iter()
                 .map(|t| ConduitParams::of_tendon(t).max_ratio())
                 .collect(),
+            workspace: Vec::new(),
         }
+        .with_workspace_of(finger)
     }
 
-    /// The derived defaults for `map` with `bounds` on these inputs ([`DefaultGains::derive`]).
+    /// The derived defaults for `map` with `bounds` on these inputs ([`DefaultGains::derive`];
+    /// with a [`workspace`](Self::workspace), [`DefaultGains::derive_over`] it, `map` first).
     ///
     /// # Errors
     /// [`ControlError`] if they cannot be derived for this finger.
@@ -162,15 +182,18 @@ impl GainInputs {
         map: &TendonMap,
         bounds: TensionBounds,
     ) -> Result<DefaultGains, ControlError> {
-        DefaultGains::derive(
-            map,
-            bounds,
-            &PlantInfo {
-                tendon_stiffness: &self.tendon_stiffness,
-                period: self.period,
-                conduit_ratio: &self.conduit_ratio,
-            },
-        )
+        let plant = PlantInfo {
+            tendon_stiffness: &self.tendon_stiffness,
+            period: self.period,
+            conduit_ratio: &self.conduit_ratio,
+        };
+        if self.workspace.is_empty() {
+            return DefaultGains::derive(map, bounds, &plant);
+        }
+        let mut maps = Vec::with_capacity(self.workspace.len() + 1);
+        maps.push(map.clone());
+        maps.extend(self.workspace.iter().cloned());
+        DefaultGains::derive_over(&maps, bounds, &plant)
     }
 }
 
@@ -275,12 +298,28 @@ pub fn default_controller_config(
     law: LawKind,
     period: f64,
 ) -> Result<ControllerConfig, ControlError> {
-    let d = GainInputs::of_model(model, period).derive(model.map(), bounds)?;
+    default_config_from(
+        &GainInputs::of_model(model, period),
+        model.map(),
+        bounds,
+        law,
+    )
+}
+
+/// [`default_controller_config`] from gain inputs already gathered (with a finger's
+/// workspace, [`GainInputs::with_workspace_of`]).
+fn default_config_from(
+    inputs: &GainInputs,
+    map: &TendonMap,
+    bounds: TensionBounds,
+    law: LawKind,
+) -> Result<ControllerConfig, ControlError> {
+    let d = inputs.derive(map, bounds)?;
     let torque = TorqueLaw::Stiffness {
         stiffness: d.stiffness().to_vec(),
     };
     Ok(ControllerConfig::new(torque, derived_law(&d, law), bounds)
-        .with_period(period)
+        .with_period(inputs.period)
         .with_position_integrator(Some(d.position_integrator())))
 }
 
@@ -399,9 +438,9 @@ impl ClosedLoop {
                 finger: finger.name().to_string(),
                 source: Box::new(e),
             };
-            let config =
-                default_controller_config(fm, finger.bounds(), options.law, options.control_period)
-                    .map_err(named)?;
+            let inputs = GainInputs::of_model(fm, options.control_period).with_workspace_of(finger);
+            let config = default_config_from(&inputs, fm.map(), finger.bounds(), options.law)
+                .map_err(named)?;
             configs.push(configure(i, config).map_err(named)?);
         }
         let starts: Vec<FingerStart> = hand

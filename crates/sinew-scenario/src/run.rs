@@ -229,13 +229,9 @@ pub fn closed_loop(scenario: &Scenario, index: usize) -> Result<ClosedLoop, RunE
             .ok_or_else(|| RunError::Inconsistent {
                 what: format!("finger `{}` is not in the hand", fs.name),
             })?;
-        configs.push((
-            fs.name.as_str(),
-            finger.map(),
-            scenario.controller_config(index, fi),
-        ));
+        configs.push((finger, scenario.controller_config(index, fi)));
     }
-    let controller = HandController::from_configs(configs.iter().map(|(n, m, c)| (*n, *m, c)))
+    let controller = HandController::from_fingers(configs.iter().map(|(f, c)| (*f, c)))
         .map_err(|e| err(e.into()))?;
     ClosedLoop::new(sim, sensors, controller, 1.0 / scenario.control_rate_hz).map_err(err)
 }
