@@ -399,6 +399,11 @@ fn gain_inputs(d: &FingerData, period: f64) -> GainInputs {
             .collect(),
         period,
         conduit_ratio: d.conduit_ratio.clone(),
+        // A guided finger's defaults are sized over its joint box (as `GainInputs::of_finger`).
+        workspace: match &d.routing {
+            Some(routing) => sinew_control::workspace_maps(&d.map, routing, &d.joint_limits),
+            None => Vec::new(),
+        },
     }
 }
 

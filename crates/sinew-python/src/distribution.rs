@@ -1,18 +1,25 @@
 //! `sinew.Distributor`: tension distribution within [f_min, f_max] (Sec. II), one torque
 //! vector or a batch; the batch loop is `sinew sweep`'s (`distribute_into` into one result
-//! buffer per task, no allocation per row), with the GIL released.
+//! buffer per task, no allocation per row), with the GIL released. For a finger whose moment
+//! arms depend on the posture, at one posture or one per row (the map updated to R(q) in
+//! closed form, `TendonRouting::map_at` and `TensionDistributor::set_map`, per row).
+
+use std::sync::Arc;
 
 use numpy::{
     AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyArrayMethods,
-    PyUntypedArrayMethods,
+    PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 use rayon::prelude::*;
-use sinew_core::{Distribution, DistributionError, Method, TensionBounds, TensionDistributor};
+use sinew_core::{
+    Distribution, DistributionError, Method, RoutingEval, TendonMap, TensionBounds,
+    TensionDistributor,
+};
 
 use crate::arrays::{out1, out2, with_slice};
 use crate::errors::{model_error, raise};
-use crate::hand::PyFinger;
+use crate::hand::{FingerData, PyFinger};
 
 /// Rows per parallel task of a batch.
 const ROWS_PER_TASK: usize = 4096;
@@ -37,6 +44,51 @@ fn distribution_error(py: Python<'_>, e: &DistributionError, row: Option<usize>)
         Ok(a) => raise(py, "DistributionError", message, &a),
         Err(err) => err,
     }
+}
+
+/// Why a row of a batch failed.
+#[derive(Debug)]
+enum RowError {
+    /// The torques (`DistributionError`).
+    Torque(DistributionError),
+    /// The posture: not finite, or the map or the bounds (eq. 9) fail there (`ModelError`).
+    Posture(String),
+}
+
+impl From<DistributionError> for RowError {
+    fn from(e: DistributionError) -> Self {
+        RowError::Torque(e)
+    }
+}
+
+/// `sinew.errors.ModelError` for a posture, with `.row` (None outside a batch).
+fn posture_error(py: Python<'_>, message: &str, row: Option<usize>) -> PyErr {
+    let message = match row {
+        Some(r) => format!("row {r}: {message}"),
+        None => message.to_owned(),
+    };
+    match row.into_pyobject(py) {
+        Ok(r) => raise(py, "ModelError", message, &[("row", r.into_any())]),
+        Err(e) => e.into(),
+    }
+}
+
+/// `dist` (built on `finger`'s reference map) moved to posture `q` (checked): the map at q
+/// into `map`, then into the distributor (eq. 9 checked at q). Both are left as they were on
+/// error. No allocation on success.
+fn move_to(
+    finger: &FingerData,
+    q: &[f64],
+    eval: &mut RoutingEval,
+    map: &mut TendonMap,
+    dist: &mut TensionDistributor,
+) -> Result<(), String> {
+    let Some(routing) = &finger.routing else {
+        return Ok(());
+    };
+    let at = |e: &dyn std::fmt::Display| format!("finger `{}` at q = {q:?} rad: {e}", finger.name);
+    routing.map_at(q, eval, map).map_err(|e| at(&e))?;
+    dist.set_map(map).map_err(|e| at(&e))
 }
 
 /// The method called `name`.
@@ -70,17 +122,19 @@ type Batch<'py> = (
 /// The batch loop of `sinew sweep`: rows in tasks of [`ROWS_PER_TASK`] over the cores (or a
 /// pool of `threads`), one result buffer per task, `distribute_into` per row. Returns the
 /// first failing row, if any, or the thread pool's error.
+#[allow(clippy::too_many_arguments)] // the batch's inputs and its three outputs
 fn run_batch(
     dist: &TensionDistributor,
+    postures: Option<(&FingerData, &[f64])>,
     input: &[f64],
     tensions: &mut [f64],
     alpha: &mut [f64],
     internal: &mut [f64],
     threads: Option<usize>,
-) -> Result<Option<(usize, DistributionError)>, String> {
+) -> Result<Option<(usize, RowError)>, String> {
     let n = dist.joints();
     let m = n + 1;
-    let mut work = || -> Option<(usize, DistributionError)> {
+    let mut work = || -> Option<(usize, RowError)> {
         tensions
             .par_chunks_mut(ROWS_PER_TASK * m)
             .zip(alpha.par_chunks_mut(ROWS_PER_TASK))
@@ -89,9 +143,33 @@ fn run_batch(
             .filter_map(|(task, ((f, a), t))| {
                 let first = task * ROWS_PER_TASK;
                 let mut buf = Distribution::zeroed(m);
+                // Per task: its own distributor and map to move to each row's posture.
+                let mut moving = postures.map(|(finger, qs)| {
+                    (
+                        finger,
+                        qs,
+                        dist.clone(),
+                        finger.map.clone(),
+                        RoutingEval::default(),
+                    )
+                });
                 for (i, (a, t)) in a.iter_mut().zip(t.iter_mut()).enumerate() {
                     let row = first + i;
-                    if let Err(e) = dist.distribute_into(&input[row * n..row * n + n], &mut buf) {
+                    let tau = &input[row * n..row * n + n];
+                    let result = match &mut moving {
+                        None => dist.distribute_into(tau, &mut buf).map_err(RowError::from),
+                        Some((finger, qs, d, map, eval)) => {
+                            let q = &qs[row * n..row * n + n];
+                            finger
+                                .check_posture(q)
+                                .and_then(|()| move_to(finger, q, eval, map, d))
+                                .map_err(RowError::Posture)
+                                .and_then(|()| {
+                                    d.distribute_into(tau, &mut buf).map_err(RowError::from)
+                                })
+                        }
+                    };
+                    if let Err(e) = result {
                         return Some((row, e));
                     }
                     f[i * m..i * m + m].copy_from_slice(buf.tensions());
@@ -133,22 +211,85 @@ fn out_arrays<'py>(
 }
 
 /// Turns `run_batch`'s outcome into the Python error, if any.
-fn check(
-    py: Python<'_>,
-    failed: Result<Option<(usize, DistributionError)>, String>,
-) -> PyResult<()> {
+fn check(py: Python<'_>, failed: Result<Option<(usize, RowError)>, String>) -> PyResult<()> {
     match failed {
         Err(e) => Err(pyo3::exceptions::PyRuntimeError::new_err(e)),
-        Ok(Some((row, e))) => Err(distribution_error(py, &e, Some(row))),
+        Ok(Some((row, RowError::Torque(e)))) => Err(distribution_error(py, &e, Some(row))),
+        Ok(Some((row, RowError::Posture(e)))) => Err(posture_error(py, &e, Some(row))),
         Ok(None) => Ok(()),
     }
+}
+
+/// The `q` of `distribute_batch`: none, one posture for every row, or one per row.
+enum BatchPostures {
+    None,
+    One(Vec<f64>),
+    PerRow(Vec<f64>),
 }
 
 /// Tension distribution for one finger.
 #[pyclass(module = "sinew", name = "Distributor", frozen)]
 #[derive(Debug, Clone)]
 pub struct PyDistributor {
+    /// At the finger's reference posture.
     dist: TensionDistributor,
+    finger: Arc<FingerData>,
+}
+
+impl PyDistributor {
+    /// The distributor at posture `q` (n angles, rad, checked): `self.dist` itself for a
+    /// finger with constant arms.
+    fn at(&self, q: &[f64]) -> Result<TensionDistributor, String> {
+        self.finger.check_posture(q)?;
+        let mut dist = self.dist.clone();
+        let mut map = self.finger.map.clone();
+        move_to(
+            &self.finger,
+            q,
+            &mut RoutingEval::default(),
+            &mut map,
+            &mut dist,
+        )?;
+        Ok(dist)
+    }
+
+    /// `distribute_batch`'s `q`: (n,) or (rows, n) angles, rad.
+    fn batch_postures(
+        &self,
+        py: Python<'_>,
+        q: Option<&Bound<'_, PyAny>>,
+        rows: usize,
+    ) -> PyResult<BatchPostures> {
+        let Some(q) = q else {
+            return Ok(BatchPostures::None);
+        };
+        let n = self.dist.joints();
+        let arr = py
+            .import("numpy")?
+            .call_method1("asarray", (q, "float64"))
+            .map_err(|e| model_error(py, format!("q must be an array of angles (rad): {e}")))?;
+        let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+        match shape.as_slice() {
+            [k] if *k == n => {
+                let a: PyReadonlyArray1<'_, f64> = arr.extract()?;
+                Ok(BatchPostures::One(a.as_array().to_vec()))
+            }
+            [r, k] if *r == rows && *k == n => {
+                let a: PyReadonlyArray2<'_, f64> = arr.extract()?;
+                Ok(BatchPostures::PerRow(
+                    a.as_array().iter().copied().collect(),
+                ))
+            }
+            _ => Err(model_error(
+                py,
+                format!(
+                    "finger `{}`: q must have shape ({n},) (one posture) or ({rows}, {n}) (one \
+                     per row of taus); got {shape:?}",
+                    self.finger.name
+                ),
+            )),
+        }
+    }
 }
 
 #[pymethods]
@@ -172,7 +313,10 @@ impl PyDistributor {
         let method = self::method(py, method, iterations)?;
         let dist =
             TensionDistributor::new(&d.map, bounds, method).map_err(|e| model_error(py, e))?;
-        Ok(Self { dist })
+        Ok(Self {
+            dist,
+            finger: Arc::clone(d),
+        })
     }
 
     /// Lower tension bound, N.
@@ -208,26 +352,46 @@ impl PyDistributor {
         self.dist.joints()
     }
 
-    /// (tensions, α, t) for joint torques τ, N·m.
+    /// Whether the finger's moment arms change with the posture (then `q` matters).
+    #[getter]
+    fn posture_dependent(&self) -> bool {
+        self.finger.routing.is_some()
+    }
+
+    /// (tensions, α, t) for joint torques τ, N·m, at posture `q` (rad; default: the finger's
+    /// reference posture).
+    #[pyo3(signature = (tau, q=None))]
     fn distribute<'py>(
         &self,
         py: Python<'py>,
         tau: PyArrayLike1<'py, f64, AllowTypeChange>,
+        q: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, f64)> {
+        let moved;
+        let dist = match q {
+            None => &self.dist,
+            Some(q) => {
+                let q = crate::hand::vector(py, q, "q")?;
+                moved = self.at(&q).map_err(|e| posture_error(py, &e, None))?;
+                &moved
+            }
+        };
         let mut out = Distribution::zeroed(self.dist.joints() + 1);
-        with_slice(&tau, |t| self.dist.distribute_into(t, &mut out))
+        with_slice(&tau, |t| dist.distribute_into(t, &mut out))
             .map_err(|e| distribution_error(py, &e, None))?;
         Ok((out1(py, out.tensions()), out.alpha, out.internal))
     }
 
-    /// `distribute` for every row of an (N, n) array; into `out` when given.
-    #[pyo3(signature = (taus, threads=None, out=None))]
+    /// `distribute` for every row of an (N, n) array; into `out` when given; at one posture
+    /// `q` (n,) or one per row (N, n), rad (default: the reference posture).
+    #[pyo3(signature = (taus, threads=None, out=None, q=None))]
     fn distribute_batch<'py>(
         &self,
         py: Python<'py>,
         taus: PyArrayLike2<'py, f64, AllowTypeChange>,
         threads: Option<usize>,
         out: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+        q: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Batch<'py>> {
         let n = self.dist.joints();
         let m = n + 1;
@@ -250,7 +414,17 @@ impl PyDistributor {
                 &owned
             }
         };
-        let dist = &self.dist;
+        let postures = self.batch_postures(py, q, rows)?;
+        let moved;
+        let (dist, per_row) = match &postures {
+            BatchPostures::None => (&self.dist, None),
+            BatchPostures::One(q) => {
+                moved = self.at(q).map_err(|e| posture_error(py, &e, None))?;
+                (&moved, None)
+            }
+            // A finger with constant arms ignores the postures (after checking them).
+            BatchPostures::PerRow(qs) => (&self.dist, Some((&*self.finger, qs.as_slice()))),
+        };
         let failed = match &out {
             None => {
                 let mut tensions = vec![0.0; rows * m];
@@ -259,6 +433,7 @@ impl PyDistributor {
                 let failed = py.detach(|| {
                     run_batch(
                         dist,
+                        per_row,
                         input,
                         &mut tensions,
                         &mut alpha,
@@ -306,7 +481,7 @@ impl PyDistributor {
                 let fs = fw.as_slice_mut().map_err(contiguous)?;
                 let as_ = aw.as_slice_mut().map_err(contiguous)?;
                 let ts = tw.as_slice_mut().map_err(contiguous)?;
-                py.detach(|| run_batch(dist, input, fs, as_, ts, threads))
+                py.detach(|| run_batch(dist, per_row, input, fs, as_, ts, threads))
             }
         };
         check(py, failed)?;

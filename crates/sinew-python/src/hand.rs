@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::{PyIndexError, PyKeyError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sinew_core::{MapReport, TendonMap, TensionBounds};
+use sinew_core::{MapReport, RoutingEval, TendonMap, TendonRouting, TensionBounds};
 use sinew_sim::ConduitParams;
 use sinew_urdf::Hand;
 
@@ -30,6 +30,13 @@ pub struct FingerData {
     /// The file's `tension_gauge` attribute, if any.
     pub tension_gauge: Option<sinew_urdf::TensionGauge>,
     pub report: MapReport,
+    /// The routing through guide sites, when a tendon has any (R then depends on q; `map` is
+    /// the map at `reference_posture`).
+    pub routing: Option<TendonRouting>,
+    /// [lower, upper] of each joint, rad.
+    pub joint_limits: Vec<[f64; 2]>,
+    /// The posture of `map`, rad.
+    pub reference_posture: Vec<f64>,
 }
 
 impl FingerData {
@@ -48,6 +55,9 @@ impl FingerData {
                 .collect(),
             tension_gauge: f.tension_gauge(),
             report: f.map().report(),
+            routing: f.routing().cloned(),
+            joint_limits: f.joint_limits().to_vec(),
+            reference_posture: f.reference_posture().to_vec(),
         }
     }
 
@@ -55,6 +65,53 @@ impl FingerData {
     pub fn n(&self) -> usize {
         self.map.joints()
     }
+
+    /// `q` checked as a posture of this finger: n finite angles, rad.
+    pub fn check_posture(&self, q: &[f64]) -> Result<(), String> {
+        let n = self.n();
+        if q.len() != n {
+            return Err(format!(
+                "finger `{}`: q has {} angles; the finger has {n} joints",
+                self.name,
+                q.len()
+            ));
+        }
+        if let Some(i) = q.iter().position(|x| !x.is_finite()) {
+            return Err(format!(
+                "finger `{}`: q[{i}] = {} is not a finite angle (rad)",
+                self.name, q[i]
+            ));
+        }
+        Ok(())
+    }
+
+    /// R(q) and l(q) at a checked posture (R itself and zero lengths for constant arms).
+    pub fn evaluate(&self, q: &[f64]) -> RoutingEval {
+        let mut eval = RoutingEval::default();
+        match &self.routing {
+            Some(r) => r.evaluate(q, &mut eval),
+            None => eval.radii = *self.map.radii_matrix(),
+        }
+        eval
+    }
+
+    /// The tendon map at a checked posture: `map` itself for constant arms, else `map`
+    /// updated to R(q) in closed form (W kept if the file gives it).
+    pub fn map_at(&self, q: &[f64]) -> Result<TendonMap, String> {
+        let mut map = self.map.clone();
+        if let Some(r) = &self.routing {
+            let mut eval = RoutingEval::default();
+            r.map_at(q, &mut eval, &mut map)
+                .map_err(|e| format!("finger `{}` at q = {q:?} rad: {e}", self.name))?;
+        }
+        Ok(map)
+    }
+}
+
+/// The default joint limits of a finger built from a matrix: [−π, π] per joint (as the loader
+/// gives a continuous joint).
+fn default_limits(n: usize) -> Vec<[f64; 2]> {
+    vec![[-std::f64::consts::PI, std::f64::consts::PI]; n]
 }
 
 /// One finger: n joints, n + 1 tendons, the validated tendon map and default bounds.
@@ -99,6 +156,9 @@ impl PyFinger {
                 conduit_ratio: vec![ConduitParams::default().max_ratio(); n + 1],
                 tension_gauge: None,
                 report,
+                routing: None,
+                joint_limits: default_limits(n),
+                reference_posture: vec![0.0; n],
             }),
         })
     }
@@ -212,6 +272,68 @@ impl PyFinger {
         self.data.tendon_stiffness.clone()
     }
 
+    /// Whether the moment arms change with the posture (a tendon has guide sites).
+    #[getter]
+    fn posture_dependent(&self) -> bool {
+        self.data.routing.is_some()
+    }
+
+    /// [lower, upper] of each joint, rad, shape (n, 2).
+    #[getter]
+    fn joint_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let v: Vec<f64> = self.data.joint_limits.iter().flatten().copied().collect();
+        out2(py, v, self.data.n(), 2)
+    }
+
+    /// The posture of `R`, `A`, `a` (and of a `Distributor` given no q), rad, shape (n,).
+    #[getter]
+    fn reference_posture<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, &self.data.reference_posture)
+    }
+
+    /// R(q), shape (n, n+1), m.
+    #[allow(non_snake_case)]
+    fn R_at<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.posture(py, q)?;
+        let eval = self.data.evaluate(&q);
+        let (n, m) = (self.data.n(), self.data.n() + 1);
+        let v: Vec<f64> = (0..n).flat_map(|i| eval.radii[i][..m].to_vec()).collect();
+        out2(py, v, n, m)
+    }
+
+    /// The site-path lengths l(q), shape (n+1,), m (0 for a tendon without sites).
+    fn tendon_lengths<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let q = self.posture(py, q)?;
+        let eval = self.data.evaluate(&q);
+        Ok(out1(py, &eval.lengths[..self.data.n() + 1]))
+    }
+
+    /// P⁻¹(q) = [A a] at posture q, shape (n+1, n+1).
+    #[allow(non_snake_case)]
+    fn P_inv_at<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.posture(py, q)?;
+        let map = self.data.map_at(&q).map_err(|e| model_error(py, e))?;
+        let m = self.data.n() + 1;
+        let mut v = Vec::with_capacity(m * m);
+        for k in 0..m {
+            v.extend_from_slice(map.a_row(k));
+            v.push(map.a()[k]);
+        }
+        out2(py, v, m, m)
+    }
+
     /// The least f_max for which every torque direction is feasible at f_min (eq. 9), N.
     fn required_f_max(&self, py: Python<'_>, f_min: f64) -> PyResult<f64> {
         if !(f_min.is_finite() && f_min >= 0.0) {
@@ -252,6 +374,17 @@ impl PyFinger {
             self.data.bounds.f_min(),
             self.data.bounds.f_max()
         )
+    }
+}
+
+impl PyFinger {
+    /// A posture of this finger from Python: n finite angles (rad), else `ModelError`.
+    pub fn posture(&self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        let q = vector(py, q, "q")?;
+        self.data
+            .check_posture(&q)
+            .map_err(|e| model_error(py, e))?;
+        Ok(q)
     }
 }
 
