@@ -121,6 +121,22 @@ pub enum SimError {
         /// Actuated joints of the chain.
         chain_joints: usize,
     },
+    /// A guided finger's routing has another number of joints or tendons than its chain and
+    /// tendon map.
+    #[error(
+        "the tendon routing has {routing_joints} joints and {routing_tendons} tendons but the \
+         finger has {joints} actuated joints and {tendons} tendons; they must match"
+    )]
+    RoutingMismatch {
+        /// Joints of the routing.
+        routing_joints: usize,
+        /// Tendons of the routing.
+        routing_tendons: usize,
+        /// Actuated joints of the chain.
+        joints: usize,
+        /// Tendons of the map.
+        tendons: usize,
+    },
     /// A per-tendon or per-finger slice has the wrong length.
     #[error("{what} has {len} entries; expected {expected}")]
     WrongLength {

@@ -14,10 +14,12 @@
 //! terms give the step bound of [`crate::step_bound`].
 //!
 //! ## Per step (dt, commanded x_d held from the controller)
-//! 1. Kinematics, excursions e = Rᵀ q, ė = Rᵀ q̇; stretches δ = x − e.
+//! 1. Kinematics, excursions e = Rᵀ q, ė = Rᵀ q̇; stretches δ = x − e. A finger with guide
+//!    sites ([`FingerModel::with_routing`]) evaluates its routing at q first: R = R(q),
+//!    e = R⁰ᵀ q − (l(q) − l(0)) and ė = R(q)ᵀ q̇ (`docs/simulation.md`, "Guided tendons").
 //! 2. Conduit state with the sliding speed v = (ẋ + ė)/2, ratio ρ_k = f_a/f_f.
 //! 3. Tensions: finger side f_f = tendon law (pull-only), actuator side f_a = ρ f_f.
-//! 4. Joint torques τ_t = R f_f (eq. 1), stops and limits, joint damping and friction.
+//! 4. Joint torques τ_t = R f_f (eq. 1; R = R(q) for a guided finger), stops and limits, joint damping and friction.
 //! 5. Joints: (M + h D) q̈ = τ_t + τ_stop + τ_friction − h; q̇ += h q̈; q += h q̇.
 //! 6. Drives: m_a ẍ = F(x_d, x, ẋ, I) − f_a − b_a ẋ (k_d implicit); ẋ += h ẍ; x += h ẋ;
 //!    the loop's integral term I += h k_i e_c (explicit; see [`crate::actuator`]).
@@ -26,7 +28,7 @@
 //! acted during the step, evaluated at the start-of-step state.
 
 use nalgebra::Vector3;
-use sinew_core::{MAX_TENDONS, TendonMap};
+use sinew_core::{MAX_TENDONS, RoutingEval, TendonMap, TendonRouting};
 
 use crate::SimError;
 use crate::actuator::{ActuatorParams, DriveStepper};
@@ -94,7 +96,11 @@ pub struct FingerModel {
     map: TendonMap,
     n: usize,
     m: usize,
+    /// The constant moment arms (the map's R); unused per step by a guided finger.
     radii: [[f64; MAX_TENDONS]; MAX_ACTUATED],
+    /// The routing through guide sites of a guided finger (boxed: a finger without one stays
+    /// small), `None` for constant moment arms.
+    routing: Option<Box<TendonRouting>>,
     /// W, the internal-tension row of eq. 2 (a copy of the map's, inline).
     internal_row: TendonVector,
     tendons: [TendonParams; MAX_TENDONS],
@@ -113,10 +119,30 @@ pub struct FingerModel {
 }
 
 impl FingerModel {
-    /// Validates the parts and derives the step bound.
+    /// Validates the parts and derives the step bound: a finger with the constant moment arms
+    /// of `map`.
     pub fn new(
         chain: FingerChain,
         map: TendonMap,
+        params: &FingerParams,
+    ) -> Result<Self, SimError> {
+        Self::with_routing(chain, map, None, params)
+    }
+
+    /// As [`new`](Self::new), and with `Some(routing)` a *guided* finger: its tendons run
+    /// through the routing's guide sites, so the moment arms are R(q) and the excursions
+    /// e(q) = R⁰ᵀ q − (l(q) − l(0)) ([`TendonRouting`]), evaluated every step. `map` is then
+    /// the map at a reference posture (what [`map`](Self::map) returns, e.g.
+    /// `sinew_urdf::Finger::map`); the physics uses R(q) only. The step bound covers the
+    /// workspace: the chain's joint limits, [−π, π] for a joint without
+    /// ([`crate::step_bound`]). `None` is exactly [`new`](Self::new).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), and [`SimError::RoutingMismatch`] for a routing of another size.
+    pub fn with_routing(
+        chain: FingerChain,
+        map: TendonMap,
+        routing: Option<TendonRouting>,
         params: &FingerParams,
     ) -> Result<Self, SimError> {
         let n = chain.joints();
@@ -127,6 +153,16 @@ impl FingerModel {
             });
         }
         let m = map.tendons();
+        if let Some(r) = &routing
+            && (r.joints() != n || r.tendons() != m)
+        {
+            return Err(SimError::RoutingMismatch {
+                routing_joints: r.joints(),
+                routing_tendons: r.tendons(),
+                joints: n,
+                tendons: m,
+            });
+        }
         for (what, len) in [
             ("tendon parameters", params.tendons.len()),
             ("conduit parameters", params.conduits.len()),
@@ -198,6 +234,7 @@ impl FingerModel {
         let bound = step_bound::derive(&BoundInputs {
             chain: &chain,
             radii: &radii,
+            routing: routing.as_ref(),
             tendons: &tendons[..m],
             conduits: &conduits[..m],
             actuators: &actuators[..m],
@@ -212,6 +249,7 @@ impl FingerModel {
             n,
             m,
             radii,
+            routing: routing.map(Box::new),
             internal_row,
             tendons,
             conduit_steppers: conduits.map(|c| ConduitStepper::new(&c)),
@@ -231,9 +269,33 @@ impl FingerModel {
         &self.chain
     }
 
-    /// The tendon map.
+    /// The tendon map (for a guided finger, the map at the reference posture it was built
+    /// with; the physics uses R(q), see [`radii_at`](Self::radii_at)).
     pub fn map(&self) -> &TendonMap {
         &self.map
+    }
+
+    /// The routing through guide sites of a guided finger ([`with_routing`](Self::with_routing)),
+    /// `None` for constant moment arms.
+    pub fn routing(&self) -> Option<&TendonRouting> {
+        self.routing.as_deref()
+    }
+
+    /// The moment arms R(q) the physics uses at joint angles `q` (rows = joints, m): the
+    /// map's R for a finger with constant arms, the routing's R(q) for a guided one. No
+    /// allocation.
+    ///
+    /// # Panics
+    /// If `q` has fewer than n entries.
+    pub fn radii_at(&self, q: &[f64]) -> [[f64; MAX_TENDONS]; MAX_ACTUATED] {
+        match self.routing.as_deref() {
+            None => self.radii,
+            Some(r) => {
+                let mut eval = RoutingEval::default();
+                r.evaluate(&q[..self.n], &mut eval);
+                eval.radii
+            }
+        }
     }
 
     /// Actuated joints n.
@@ -282,10 +344,24 @@ impl FingerModel {
         Ok(())
     }
 
-    /// Excursions e = Rᵀ q (tendon taken in by the finger's motion, m).
+    /// Excursions e(q) (tendon taken in by the finger's motion, m): Rᵀ q with constant
+    /// moment arms, R⁰ᵀ q − (l(q) − l(0)) for a guided finger
+    /// ([`TendonRouting::excursions`]). No allocation.
+    ///
+    /// # Panics
+    /// If `q` has fewer than n entries.
     pub fn excursions(&self, q: &[f64], out: &mut TendonVector) {
-        for k in 0..self.m {
-            out[k] = (0..self.n).map(|i| self.radii[i][k] * q[i]).sum();
+        match self.routing.as_deref() {
+            None => {
+                for k in 0..self.m {
+                    out[k] = (0..self.n).map(|i| self.radii[i][k] * q[i]).sum();
+                }
+            }
+            Some(r) => {
+                let mut eval = RoutingEval::default();
+                r.evaluate(&q[..self.n], &mut eval);
+                r.excursions(&eval, &q[..self.n], &mut out[..self.m]);
+            }
         }
     }
 }
@@ -297,7 +373,8 @@ pub struct FingerState {
     pub q: JointVector,
     /// Joint rates q̇, rad/s.
     pub qd: JointVector,
-    /// Actuator positions x (tendon pulled in, m; zero stretch at x = Rᵀ q).
+    /// Actuator positions x (tendon pulled in, m; zero stretch at x = e(q), = Rᵀ q with
+    /// constant moment arms).
     pub x: TendonVector,
     /// Actuator velocities ẋ, m/s.
     pub xd: TendonVector,
@@ -361,11 +438,14 @@ pub struct FingerSim {
     drive_inv: [[f64; 2]; MAX_TENDONS],
     /// Scratch for M + h D and its factor.
     mass: JointMatrix,
+    /// Scratch for a guided finger's R(q) and l(q) (untouched without a routing).
+    routing_eval: RoutingEval,
 }
 
 impl FingerSim {
     /// A finger at rest at joint angles `q0` with every tendon pre-tensioned to `pretension`
-    /// newtons (actuators at x = Rᵀ q0 + f/k_s, holding there with x_d = x; a drive with
+    /// newtons (actuators at x = e(q0) + f/k_s — e = Rᵀ q0 with constant moment arms, the
+    /// routing's excursions for a guided finger — holding there with x_d = x; a drive with
     /// integral action starts with I = the pre-tension, so it holds without sagging; one
     /// without sags by f/k_p). Gravity defaults
     /// to −9.80665 m/s² along the base frame's z axis.
@@ -376,7 +456,7 @@ impl FingerSim {
     }
 
     /// A finger at rest at joint angles `q0` with tendon k pre-tensioned to `tensions[k]`
-    /// newtons (one per tendon; actuators at x = Rᵀ q0 + f/k_s, holding there with x_d = x).
+    /// newtons (one per tendon; actuators at x = e(q0) + f/k_s, holding there with x_d = x).
     pub fn with_tensions(
         model: FingerModel,
         q0: &[f64],
@@ -431,6 +511,7 @@ impl FingerSim {
             drive_dt: f64::NAN,
             drive_inv: [[0.0; 2]; MAX_TENDONS],
             mass: [[0.0; MAX_ACTUATED]; MAX_ACTUATED],
+            routing_eval: RoutingEval::default(),
         })
     }
 
@@ -569,14 +650,34 @@ impl FingerSim {
         let out = &mut self.out;
         self.kin.update(chain, &s.q[..n], &s.qd[..n]);
 
-        // Tendons and conduits.
-        for k in 0..m {
-            let mut e = 0.0;
-            let mut ed = 0.0;
-            for i in 0..n {
-                e += md.radii[i][k] * s.q[i];
-                ed += md.radii[i][k] * s.qd[i];
+        // Tendons and conduits: excursions e, their rates ė = Rᵀ q̇, and the moment arms R
+        // of the torques below (constant, or R(q) of a guided finger: one branch per step).
+        let mut e: TendonVector = [0.0; MAX_TENDONS];
+        let mut ed: TendonVector = [0.0; MAX_TENDONS];
+        let radii = match md.routing.as_deref() {
+            None => {
+                for k in 0..m {
+                    for i in 0..n {
+                        e[k] += md.radii[i][k] * s.q[i];
+                        ed[k] += md.radii[i][k] * s.qd[i];
+                    }
+                }
+                &md.radii
             }
+            Some(r) => {
+                let eval = &mut self.routing_eval;
+                r.evaluate(&s.q[..n], eval);
+                r.excursions(eval, &s.q[..n], &mut e[..m]);
+                for k in 0..m {
+                    for i in 0..n {
+                        ed[k] += eval.radii[i][k] * s.qd[i];
+                    }
+                }
+                &eval.radii
+            }
+        };
+        for k in 0..m {
+            let (e, ed) = (e[k], ed[k]);
             let ratio = md.conduit_steppers[k].step(&mut next.z[k], 0.5 * (s.xd[k] + ed), dt);
             let ff = md.tendons[k].tension(s.x[k] - e, s.xd[k] - ed);
             out.tension_finger[k] = ff;
@@ -587,7 +688,7 @@ impl FingerSim {
         out.internal_tension = (0..m).map(|k| w[k] * out.tension_finger[k]).sum();
         let mut rhs: JointVector = [0.0; MAX_ACTUATED];
         for i in 0..n {
-            let t: f64 = (0..m).map(|k| md.radii[i][k] * out.tension_finger[k]).sum();
+            let t: f64 = (0..m).map(|k| radii[i][k] * out.tension_finger[k]).sum();
             out.joint_torque[i] = t;
             rhs[i] = t;
         }

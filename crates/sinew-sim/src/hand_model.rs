@@ -2,7 +2,9 @@
 //! per-tendon attribute of the file mapped once, gravity turned into each finger's base frame.
 //!
 //! This is the one path from a [`sinew_urdf::Hand`] to simulated fingers; the scenario
-//! runner, the benchmarks and user code all build their plant here.
+//! runner, the benchmarks and user code all build their plant here. A finger whose tendons
+//! run through guide sites ([`Finger::routing`]) becomes a guided [`FingerModel`]
+//! ([`FingerModel::with_routing`]): moment arms R(q), excursions from the path lengths.
 
 use nalgebra::Vector3;
 use sinew_urdf::{Finger, Hand};
@@ -190,7 +192,15 @@ impl HandModel {
                     expected: "finite",
                 }));
             }
-            let model = FingerModel::new(chain, finger.map().clone(), &params).map_err(err)?;
+            // A finger with guide sites brings its routing: R(q) per step; its map is the
+            // one at the reference posture.
+            let model = FingerModel::with_routing(
+                chain,
+                finger.map().clone(),
+                finger.routing().cloned(),
+                &params,
+            )
+            .map_err(err)?;
             names.push(finger.name().to_string());
             fingers.push(model);
             gravity.push(g);

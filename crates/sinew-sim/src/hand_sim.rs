@@ -5,10 +5,10 @@
 //! one gravity vector in the hand's (URDF root) frame, turned into each finger's base frame.
 
 use nalgebra::Vector3;
-use sinew_core::{TendonMap, TensionBounds};
+use sinew_core::{RoutingEval, TendonMap, TensionBounds};
 
 use crate::SimError;
-use crate::finger_sim::{FingerSim, TendonVector};
+use crate::finger_sim::{FingerModel, FingerSim, TendonVector};
 use crate::hand_model::HandModel;
 
 /// A failure of one finger of a hand: building it or stepping it.
@@ -40,8 +40,9 @@ impl HandSimError {
 pub const PRETENSION_FRACTION: f64 = 0.1;
 
 /// How one finger starts: at rest at joint angles q0, the actuators holding at
-/// x = Rᵀ q0 + f / k_s, with tendon tensions f that apply no joint torque — f along the
-/// positive null vector a = W⁺ of R (eq. 3), the lowest tension f_pre:
+/// x = e(q0) + f / k_s, with tendon tensions f that apply no joint torque — f along the
+/// positive null vector a = W⁺ of R (eq. 3; of R(q0) for a guided finger), the lowest
+/// tension f_pre:
 /// f_k = f_pre a_k / min a (lowered, if need be, so that the highest stays within f_max).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FingerStart {
@@ -64,6 +65,20 @@ pub fn start_tensions(map: &TendonMap, pretension: f64, f_max: f64, out: &mut [f
     for (o, &ak) in out.iter_mut().zip(a) {
         *o = f_low * ak / lo;
     }
+}
+
+/// A guided finger's map at its start posture `q0` (its null vector then gives tensions
+/// without joint torque there); `None` for constant moment arms, a `q0` of the wrong size
+/// (refused later) or a map that is not valid at `q0` (the model's reference map is used).
+fn start_map(model: &FingerModel, q0: &[f64]) -> Option<TendonMap> {
+    let routing = model.routing()?;
+    if q0.len() != model.joints() || !q0.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let mut map = model.map().clone();
+    let mut eval = RoutingEval::default();
+    routing.map_at(q0, &mut eval, &mut map).ok()?;
+    Some(map)
 }
 
 impl FingerStart {
@@ -140,8 +155,9 @@ impl HandSim {
             let err = |e| HandSimError::new(i, &names[i], e);
             let mut tensions = [0.0; sinew_core::MAX_TENDONS];
             let m = model.tendons();
+            let at_q0 = start_map(&model, &start.q0);
             start_tensions(
-                model.map(),
+                at_q0.as_ref().unwrap_or(model.map()),
                 start.pretension,
                 start.f_max,
                 &mut tensions[..m],

@@ -22,8 +22,23 @@
 //! ẋ⁺ = (m_a ẋ + h (−(k_p + k_load) x + I)) / (m_a + h (k_d + b_a)), x⁺ = x + h ẋ⁺,
 //! I⁺ = I − h k_i x — must have spectral radius ≤ 1; the largest such h (bisection), times
 //! [`STEP_SAFETY`], caps the bound.
+//!
+//! ## Guided fingers
+//! With guide sites the moment arms R(q) change over the workspace (the chain's joint limits,
+//! [−π, π] for a joint without). The routing is first evaluated on a grid of the workspace
+//! ([`routing_grid_points`] per joint, endpoints included, so the corners are sampled) for
+//! the largest |R_ik| and the largest |∂R_ik/∂q_l| (central differences). At every mass
+//! sample the bound is then taken twice and the smaller kept: with R(q) there (the
+//! linearisation at that posture) and with the *envelope* R̂_ik = ±max_q |R_ik(q)|, signed as
+//! R_ik(q) there (the largest arms found anywhere, against the inertia here). Both add the
+//! geometric stiffness of the tensions, ∂(R(q) f)/∂q, bounded by the diagonal
+//! D_ii = Σ_l Σ_k F_k max_q |∂R_ik/∂q_l| (Gershgorin: D ± K_geo is positive semidefinite),
+//! with F_k = F_max,k e^{μ_s,k Θ_k} the finger-side tension a saturated drive can hold. A
+//! finger without routing takes none of this and gets the same bound as before.
 
 use nalgebra::{DMatrix, SymmetricEigen};
+
+use sinew_core::{MAX_TENDONS, RoutingEval, TendonRouting};
 
 use crate::SimError;
 use crate::actuator::ActuatorParams;
@@ -51,7 +66,9 @@ pub struct StepBound {
 /// Inputs of the bound (borrowed from the finger model being built).
 pub(crate) struct BoundInputs<'a> {
     pub chain: &'a FingerChain,
-    pub radii: &'a [[f64; sinew_core::MAX_TENDONS]; MAX_ACTUATED],
+    pub radii: &'a [[f64; MAX_TENDONS]; MAX_ACTUATED],
+    /// A guided finger's routing (then `radii` is unused).
+    pub routing: Option<&'a TendonRouting>,
     pub tendons: &'a [TendonParams],
     pub conduits: &'a [ConduitParams],
     pub actuators: &'a [ActuatorParams],
@@ -63,6 +80,157 @@ const KIND_TENDON: &str = "tendon stiffness reflected through R into joint space
 const KIND_ACTUATOR: &str = "actuator position loop (k_p against the drive mass)";
 const KIND_STOP: &str = "joint-limit and contact stop stiffness";
 const KIND_DRIVE_INTEGRAL: &str = "actuator position loop with its integral term";
+
+/// Moment arms, rows = joints.
+type Arms = [[f64; MAX_TENDONS]; MAX_ACTUATED];
+
+/// Grid points per joint at which a guided finger's routing is sampled for the step bound
+/// (endpoints of the joint range included): 17 for 1–2 joints, 9 for 3, 5 for 4, 3 for 5–6,
+/// 2 (the corners) beyond, so at most a few thousand evaluations.
+pub fn routing_grid_points(joints: usize) -> usize {
+    match joints {
+        0..=2 => 17,
+        3 => 9,
+        4 => 5,
+        5 | 6 => 3,
+        _ => 2,
+    }
+}
+
+/// Angle step of the central differences for ∂R/∂q, rad.
+const DIFF_STEP: f64 = 1e-6;
+
+/// What the bound needs of a guided finger's routing over its workspace.
+struct RoutingEnvelope {
+    /// max_q |R_ik(q)|.
+    arms: Arms,
+    /// The geometric-stiffness bound D_ii (see the module docs), N·m/rad.
+    geometric: [f64; MAX_ACTUATED],
+}
+
+/// Samples `routing` over the workspace of `chain` (see the module docs).
+fn routing_envelope(inp: &BoundInputs<'_>, routing: &TendonRouting) -> RoutingEnvelope {
+    let chain = inp.chain;
+    let n = chain.joints();
+    let m = inp.tendons.len();
+    let mut range = [(0.0, 0.0); MAX_ACTUATED];
+    for (a, r) in range.iter_mut().enumerate().take(n) {
+        *r = chain
+            .joint_limits(a)
+            .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI));
+    }
+    let g = routing_grid_points(n);
+    let count = g.pow(n as u32);
+    let mut arms = [[0.0; MAX_TENDONS]; MAX_ACTUATED];
+    // max |∂R_ik/∂q_l|, [i][k][l].
+    let mut slope = [[[0.0; MAX_ACTUATED]; MAX_TENDONS]; MAX_ACTUATED];
+    let mut eval = RoutingEval::default();
+    let mut plus = RoutingEval::default();
+    for s in 0..count {
+        let mut q = [0.0; MAX_ACTUATED];
+        let mut idx = s;
+        for a in 0..n {
+            let (lo, hi) = range[a];
+            q[a] = lo + (hi - lo) * (idx % g) as f64 / (g - 1) as f64;
+            idx /= g;
+        }
+        routing.evaluate(&q[..n], &mut eval);
+        for i in 0..n {
+            for k in 0..m {
+                arms[i][k] = f64::max(arms[i][k], eval.radii[i][k].abs());
+            }
+        }
+        for l in 0..n {
+            let mut qp = q;
+            qp[l] += DIFF_STEP;
+            routing.evaluate(&qp[..n], &mut plus);
+            qp[l] -= 2.0 * DIFF_STEP;
+            routing.evaluate(&qp[..n], &mut eval);
+            for i in 0..n {
+                for k in 0..m {
+                    let d = ((plus.radii[i][k] - eval.radii[i][k]) / (2.0 * DIFF_STEP)).abs();
+                    slope[i][k][l] = f64::max(slope[i][k][l], d);
+                }
+            }
+        }
+    }
+    let mut geometric = [0.0; MAX_ACTUATED];
+    for i in 0..n {
+        for k in 0..m {
+            let tension = inp.actuators[k].force_limit * inp.conduits[k].max_ratio();
+            geometric[i] += tension * slope[i][k][..n].iter().sum::<f64>();
+        }
+    }
+    RoutingEnvelope { arms, geometric }
+}
+
+/// The tendon stiffness and damping blocks of K_s and C_s for moment arms `radii`.
+fn tendon_matrices(
+    inp: &BoundInputs<'_>,
+    radii: &Arms,
+    dof: usize,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n = inp.chain.joints();
+    let mut k_tendon = DMatrix::<f64>::zeros(dof, dof);
+    let mut c_tendon = DMatrix::<f64>::zeros(dof, dof);
+    for k in 0..inp.tendons.len() {
+        let ratio = inp.conduits[k].max_ratio();
+        let ks = inp.tendons[k].stiffness * ratio;
+        let cs = inp.tendons[k].damping * ratio;
+        for (mat, s) in [(&mut k_tendon, ks), (&mut c_tendon, cs)] {
+            for i in 0..n {
+                for l in 0..n {
+                    mat[(i, l)] += s * radii[i][k] * radii[l][k];
+                }
+                mat[(i, n + k)] -= s * radii[i][k];
+                mat[(n + k, i)] -= s * radii[i][k];
+            }
+            mat[(n + k, n + k)] += s;
+        }
+    }
+    (k_tendon, c_tendon)
+}
+
+/// Lowers `best` to the bound of one linearisation (mass factor `linv`, tendon blocks
+/// `k_tendon`, `c_tendon`) if it is smaller.
+fn consider(
+    best: &mut StepBound,
+    linv: &DMatrix<f64>,
+    k_tendon: &DMatrix<f64>,
+    c_tendon: &DMatrix<f64>,
+    k_act: &DMatrix<f64>,
+    k_stop: &DMatrix<f64>,
+) {
+    let lam = |mat: &DMatrix<f64>| -> f64 {
+        let s = linv * mat * linv.transpose();
+        let s = 0.5 * (&s + s.transpose());
+        SymmetricEigen::new(s).eigenvalues.max().max(0.0)
+    };
+    let k_all = k_tendon + k_act + k_stop;
+    let lk = lam(&k_all);
+    let lc = lam(c_tendon);
+    let h = 2.0 / (0.5 * lc + (lk + 0.25 * lc * lc).sqrt());
+    if h < best.max_step {
+        let parts = [
+            (lam(k_tendon), KIND_TENDON),
+            (lam(k_act), KIND_ACTUATOR),
+            (lam(k_stop), KIND_STOP),
+        ];
+        let mut limited_by = KIND_TENDON;
+        let mut top = -1.0;
+        for (v, kind) in parts {
+            if v > top {
+                top = v;
+                limited_by = kind;
+            }
+        }
+        *best = StepBound {
+            max_step: h,
+            omega_max: lk.sqrt(),
+            limited_by,
+        };
+    }
+}
 
 /// Derives the bound. Allocates (construction time only).
 pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
@@ -81,26 +249,17 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
         k_body[s.body] += s.params.stiffness;
     }
     let g = chain.coupling_matrix();
-    let mut k_tendon = DMatrix::<f64>::zeros(dof, dof);
-    let mut c_tendon = DMatrix::<f64>::zeros(dof, dof);
     let mut k_act = DMatrix::<f64>::zeros(dof, dof);
     let mut k_stop = DMatrix::<f64>::zeros(dof, dof);
     for k in 0..m {
-        let ratio = inp.conduits[k].max_ratio();
-        let ks = inp.tendons[k].stiffness * ratio;
-        let cs = inp.tendons[k].damping * ratio;
-        for (mat, s) in [(&mut k_tendon, ks), (&mut c_tendon, cs)] {
-            for i in 0..n {
-                for l in 0..n {
-                    mat[(i, l)] += s * inp.radii[i][k] * inp.radii[l][k];
-                }
-                mat[(i, n + k)] -= s * inp.radii[i][k];
-                mat[(n + k, i)] -= s * inp.radii[i][k];
-            }
-            mat[(n + k, n + k)] += s;
-        }
         k_act[(n + k, n + k)] = inp.actuators[k].kp();
     }
+    // Constant arms: one pair of tendon blocks for every sample.
+    let constant = match inp.routing {
+        None => Some(tendon_matrices(inp, inp.radii, dof)),
+        Some(_) => None,
+    };
+    let envelope = inp.routing.map(|r| (r, routing_envelope(inp, r)));
     for j in 0..chain.bodies() {
         for a in 0..n {
             for b in 0..n {
@@ -108,7 +267,6 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
             }
         }
     }
-    let k_all = &k_tendon + &k_act + &k_stop;
 
     // Sample configurations.
     let mut values = [[0.0; 3]; MAX_ACTUATED];
@@ -177,33 +335,26 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
             pivot: 0,
             value: 0.0,
         })?;
-        let lam = |mat: &DMatrix<f64>| -> f64 {
-            let s = &linv * mat * linv.transpose();
-            let s = 0.5 * (&s + s.transpose());
-            SymmetricEigen::new(s).eigenvalues.max().max(0.0)
-        };
-        let lk = lam(&k_all);
-        let lc = lam(&c_tendon);
-        let h = 2.0 / (0.5 * lc + (lk + 0.25 * lc * lc).sqrt());
-        if h < best.max_step {
-            let parts = [
-                (lam(&k_tendon), KIND_TENDON),
-                (lam(&k_act), KIND_ACTUATOR),
-                (lam(&k_stop), KIND_STOP),
-            ];
-            let mut limited_by = KIND_TENDON;
-            let mut top = -1.0;
-            for (v, kind) in parts {
-                if v > top {
-                    top = v;
-                    limited_by = kind;
+        if let Some((k_tendon, c_tendon)) = &constant {
+            consider(&mut best, &linv, k_tendon, c_tendon, &k_act, &k_stop);
+        }
+        if let Some((routing, env)) = &envelope {
+            let mut eval = RoutingEval::default();
+            routing.evaluate(&q[..n], &mut eval);
+            let here: Arms = eval.radii;
+            let mut signed: Arms = [[0.0; MAX_TENDONS]; MAX_ACTUATED];
+            for i in 0..n {
+                for k in 0..m {
+                    signed[i][k] = env.arms[i][k].copysign(here[i][k]);
                 }
             }
-            best = StepBound {
-                max_step: h,
-                omega_max: lk.sqrt(),
-                limited_by,
-            };
+            for radii in [&here, &signed] {
+                let (mut k_tendon, c_tendon) = tendon_matrices(inp, radii, dof);
+                for i in 0..n {
+                    k_tendon[(i, i)] += env.geometric[i];
+                }
+                consider(&mut best, &linv, &k_tendon, &c_tendon, &k_act, &k_stop);
+            }
         }
     }
     for (a, c) in inp.actuators.iter().zip(inp.conduits) {
