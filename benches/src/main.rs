@@ -56,6 +56,12 @@ const SIM_TIMED_RUNS: usize = 5;
 /// directory.
 const REFERENCE_HAND: &str = include_str!("../../hands/robonaut2/hand.urdf");
 
+/// A finger of R2's size (3 joints, 4 tendons) whose tendons run through guide sites.
+const GUIDED_HAND: &str = include_str!("../../hands/examples/guided_3dof.urdf");
+
+/// Postures timed on the guided finger (a walk over its joint box).
+const GUIDED_POSTURES: usize = 2_000;
+
 /// A stiffness controller (Table I's K) with `law` for `map` within `bounds`.
 fn stiffness_controller(
     map: &TendonMap,
@@ -85,6 +91,128 @@ fn resting_measurement() -> Measurement {
     m.x[..4].copy_from_slice(&[0.010, 0.011, 0.012, 0.013]);
     m.x_dot[..4].copy_from_slice(&[1e-3, -1e-3, 2e-3, 0.0]);
     m
+}
+
+/// The guided finger (R(q) at every tick) against the same finger with its arms frozen at
+/// the reference posture, over the same postures and setpoint, in one interleaved run; the
+/// R(q) + P⁻¹(q) + distributor update alone; and the guided step scenario's realtime factor.
+fn guided_cases(results: &mut serde_json::Map<String, Value>) {
+    let hand = match sinew_urdf::Hand::from_str(GUIDED_HAND, "guided_3dof.urdf") {
+        Ok(h) => h,
+        Err(e) => {
+            eprintln!("sinew-bench: guided cases skipped: {e}");
+            return;
+        }
+    };
+    let finger = &hand.fingers()[0];
+    let Some(routing) = finger.routing() else {
+        eprintln!("sinew-bench: guided cases skipped: the guided hand has no routing");
+        return;
+    };
+    let n = finger.joints().len();
+    let limits = finger.joint_limits();
+    let config = ControllerConfig::new(
+        TorqueLaw::Stiffness {
+            stiffness: vec![0.3; n],
+        },
+        TensionLaw::JointSpace(table_i::joint_space_gains()),
+        finger.bounds(),
+    );
+    let mut guided = FingerController::with_routing(finger.map(), routing, &config)
+        .expect("Table I gains are valid");
+    let mut frozen = FingerController::new(finger.map(), &config).expect("Table I gains are valid");
+    // A deterministic walk over the box (golden-ratio steps per joint).
+    let postures: Vec<[f64; 3]> = (0..GUIDED_POSTURES)
+        .map(|s| {
+            [0, 1, 2].map(|i| {
+                let u = ((s as f64 + 0.5) * (0.618_034 + 0.1 * i as f64)).fract();
+                limits[i][0] + u * (limits[i][1] - limits[i][0])
+            })
+        })
+        .collect();
+    let centre: Vec<f64> = limits.iter().map(|[lo, hi]| 0.5 * (lo + hi)).collect();
+    let setpoint = Setpoint::position(&centre).expect("three joints");
+    let (mut m_guided, mut m_frozen) = (resting_measurement(), resting_measurement());
+    let mut map = finger.map().clone();
+    let mut eval = sinew_core::RoutingEval::default();
+    let mut dist =
+        sinew_core::TensionDistributor::new(finger.map(), finger.bounds(), Method::Exact)
+            .expect("eq. 9 holds");
+    let (mut faults_guided, mut faults_frozen, mut updates_failed) = (0usize, 0usize, 0usize);
+    let medians = interleaved_medians(
+        51,
+        postures.len(),
+        &mut [
+            &mut || {
+                for q in &postures {
+                    m_guided.q[..3].copy_from_slice(black_box(q));
+                    let cmd = guided.tick(&m_guided, &setpoint);
+                    faults_guided += usize::from(black_box(cmd).fault().is_some());
+                }
+            },
+            &mut || {
+                for q in &postures {
+                    m_frozen.q[..3].copy_from_slice(black_box(q));
+                    let cmd = frozen.tick(&m_frozen, &setpoint);
+                    faults_frozen += usize::from(black_box(cmd).fault().is_some());
+                }
+            },
+            &mut || {
+                for q in &postures {
+                    let ok = routing.map_at(black_box(q), &mut eval, &mut map).is_ok()
+                        && dist.set_map(&map).is_ok();
+                    updates_failed += usize::from(!black_box(ok));
+                }
+            },
+        ],
+    );
+    assert_eq!(
+        faults_guided + faults_frozen + updates_failed,
+        0,
+        "the guided benchmark postures are inside the validated box"
+    );
+    results.insert(
+        "tick_joint_space_guided".into(),
+        json!({
+            "ns_per_call": medians[0],
+            "x_constant_arms": medians[0] / medians[1],
+            "constant_arms_ns_per_call": medians[1],
+            "postures": postures.len(),
+        }),
+    );
+    results.insert(
+        "routing_update".into(),
+        json!({ "ns_per_call": medians[2], "what": "R(q), l(q), P⁻¹(q) in closed form and the distributor's rows" }),
+    );
+    let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../hands/examples/scenarios");
+    let text = include_str!("../../hands/examples/scenarios/guided-step.toml");
+    match sinew_scenario::scenario::Scenario::from_str(text, "guided-step", &base, "guided-step") {
+        Ok(sim) => {
+            let mut trace = sinew_scenario::run::run(&sim, 0, &mut |_| {}).ok();
+            let mut factors = Vec::new();
+            for _ in 0..SIM_TIMED_RUNS {
+                let t = Instant::now();
+                trace = sinew_scenario::run::run_reusing(&sim, 0, trace.take(), &mut |_| {}).ok();
+                black_box(&trace);
+                if trace.is_some() {
+                    factors.push(sim.duration_s() / t.elapsed().as_secs_f64());
+                }
+            }
+            factors.sort_by(f64::total_cmp);
+            results.insert(
+                "sim_realtime_factor_guided".into(),
+                json!({
+                    "factor": factors.get(factors.len() / 2).copied().unwrap_or(f64::NAN),
+                    "factor_best": factors.last().copied().unwrap_or(f64::NAN),
+                    "timed_runs": factors.len(),
+                    "simulated_s": sim.duration_s(),
+                    "physics_rate_hz": sim.physics_rate_hz(),
+                    "control_rate_hz": sim.control_rate_hz(),
+                }),
+            );
+        }
+        Err(e) => eprintln!("sinew-bench: sim_realtime_factor_guided skipped: {e}"),
+    }
 }
 
 /// Runs every case's pass in turn, `passes` rounds (after one warm-up round), so that slow
@@ -300,6 +428,8 @@ fn main() {
         "lp_microlp".into(),
         json!({ "ns_per_call": lp_medians[0], "x_exact": lp_medians[0] / lp_medians[1] }),
     );
+
+    guided_cases(&mut results);
 
     // The whole reference hand simulated at the scenario rates (10 kHz physics, 1 kHz
     // control), joint-space law, a step on every pitch joint: simulated s per wall s, one core.
