@@ -1,5 +1,8 @@
 //! `sinew check HAND`: validate a hand file and print each finger's tendon model: n, tendon
-//! names, R, W, A, a, balance (eq. 11), condition number, the eq. 9 bound, default bounds.
+//! names, R, W, A, a, balance (eq. 11), condition number, the eq. 9 bound, default bounds;
+//! for a finger whose moment arms depend on the posture (guide sites), also the ranges of the
+//! arms, of the imbalance and of cond(R) over the sampled joint box, and eq. 9 at its worst
+//! posture.
 
 use std::io::Write;
 
@@ -75,6 +78,38 @@ struct FingerFigures {
     f_min: f64,
     f_max: f64,
     f_max_required: f64,
+    workspace: Option<WorkspaceFigures>,
+}
+
+/// The figures over the sampled joint box of a posture-dependent finger, in display units.
+struct WorkspaceFigures {
+    samples: usize,
+    r_min: Vec<Vec<f64>>,
+    r_max: Vec<Vec<f64>>,
+    imbalance: [f64; 2],
+    condition_number: [f64; 2],
+    worst_posture: Vec<f64>,
+    f_max_required: f64,
+}
+
+fn workspace_figures(finger: &Finger, units: Units) -> Option<WorkspaceFigures> {
+    let survey = finger.workspace()?;
+    let ends = |end: usize| -> Vec<Vec<f64>> {
+        survey
+            .arm_ranges
+            .iter()
+            .map(|row| row.iter().map(|r| units.length_from_si(r[end])).collect())
+            .collect()
+    };
+    Some(WorkspaceFigures {
+        samples: survey.samples,
+        r_min: ends(0),
+        r_max: ends(1),
+        imbalance: survey.imbalance_range,
+        condition_number: survey.condition_range,
+        worst_posture: survey.worst_posture.clone(),
+        f_max_required: units.force_from_si(survey.required_f_max(finger.bounds().f_min())),
+    })
 }
 
 fn figures(finger: &Finger, units: Units) -> FingerFigures {
@@ -107,13 +142,19 @@ fn figures(finger: &Finger, units: Units) -> FingerFigures {
         f_min: units.force_from_si(bounds.f_min()),
         f_max: units.force_from_si(bounds.f_max()),
         f_max_required: units.force_from_si(map.required_f_max(bounds.f_min())),
+        workspace: workspace_figures(finger, units),
     }
 }
 
 /// The JSON report: `{"hand", "units", "fingers": [{"name", "joints", "tendons", "R", "W",
 /// "A", "a", "balanced", "imbalance", "f_min", "f_max", "f_max_required",
-/// "condition_number", "tension_gauge"}]}`, matrices as row lists; `tension_gauge` is the
-/// file's `actuator` or `finger`, or null when it does not say.
+/// "condition_number", "tension_gauge", "posture_dependent", "joint_limits",
+/// "reference_posture", "workspace"}]}`, matrices as row lists; `tension_gauge` is the
+/// file's `actuator` or `finger`, or null when it does not say. For a posture-dependent
+/// finger, R … condition_number are at `reference_posture` (rad) and `workspace` is
+/// `{"samples", "R_min", "R_max", "imbalance": [min, max], "condition_number": [min, max],
+/// "worst_posture", "f_max_required"}` over the sampled joint box (`f_max_required` is eq. 9
+/// at `worst_posture`); it is null for a finger with constant arms.
 pub fn report_json(hand: &Hand, units: Units) -> Value {
     let fingers: Vec<Value> = hand
         .fingers()
@@ -136,6 +177,18 @@ pub fn report_json(hand: &Hand, units: Units) -> Value {
                 "f_max_required": fig.f_max_required,
                 "condition_number": fig.condition_number,
                 "tension_gauge": f.tension_gauge().map(|g| g.name()),
+                "posture_dependent": f.posture_dependent(),
+                "joint_limits": f.joint_limits(),
+                "reference_posture": f.reference_posture(),
+                "workspace": fig.workspace.as_ref().map(|w| json!({
+                    "samples": w.samples,
+                    "R_min": w.r_min,
+                    "R_max": w.r_max,
+                    "imbalance": w.imbalance,
+                    "condition_number": w.condition_number,
+                    "worst_posture": w.worst_posture,
+                    "f_max_required": w.f_max_required,
+                })),
             })
         })
         .collect();
@@ -180,6 +233,14 @@ fn write_text(out: &mut dyn Write, hand: &Hand, path: &str, units: Units) -> std
         )?;
         writeln!(out, "  joints:  {}", finger.joints().join(", "))?;
         writeln!(out, "  tendons: {}", tendons.join(", "))?;
+        if finger.posture_dependent() {
+            writeln!(
+                out,
+                "  moment arms depend on the posture (guide sites); R … eq. 9 below are at the \
+                 reference posture q = {} rad",
+                posture_text(finger.reference_posture())
+            )?;
+        }
         writeln!(
             out,
             "  R ({l_unit}; rows = joints, columns = tendons; τ = R f):"
@@ -217,6 +278,58 @@ fn write_text(out: &mut dyn Write, hand: &Hand, path: &str, units: Units) -> std
             None => "not given (a simulation reads the actuator side)",
         };
         writeln!(out, "  tension gauges: {gauges}")?;
+        if let Some(w) = &fig.workspace {
+            write_workspace(out, finger, w, units)?;
+        }
     }
     Ok(())
+}
+
+fn write_workspace(
+    out: &mut dyn Write,
+    finger: &Finger,
+    w: &WorkspaceFigures,
+    units: Units,
+) -> std::io::Result<()> {
+    let l_unit = units.length_unit();
+    let f_unit = units.force_unit();
+    let limits: Vec<String> = finger
+        .joints()
+        .iter()
+        .zip(finger.joint_limits())
+        .map(|(j, l)| format!("{j} [{:.4}, {:.4}]", l[0], l[1]))
+        .collect();
+    writeln!(
+        out,
+        "  over the joint limits ({} rad): {} sampled postures (corners, centre, Halton points)",
+        limits.join(", "),
+        w.samples
+    )?;
+    writeln!(out, "    R min ({l_unit}):")?;
+    write_matrix(out, &w.r_min, finger.joints())?;
+    writeln!(out, "    R max ({l_unit}):")?;
+    write_matrix(out, &w.r_max, finger.joints())?;
+    writeln!(
+        out,
+        "    imbalance max a / min a (eq. 11): [{:.6}, {:.6}]",
+        w.imbalance[0], w.imbalance[1]
+    )?;
+    writeln!(
+        out,
+        "    condition number of R: [{:.6}, {:.6}]",
+        w.condition_number[0], w.condition_number[1]
+    )?;
+    writeln!(
+        out,
+        "    eq. 9 at the worst posture q = {} rad: f_max ≥ f_min · {:.6} = {:.6} {f_unit}",
+        posture_text(&w.worst_posture),
+        w.imbalance[1],
+        w.f_max_required
+    )
+}
+
+/// A posture as `[0.1000, -0.2000]`.
+fn posture_text(q: &[f64]) -> String {
+    let parts: Vec<String> = q.iter().map(|x| format!("{x:.4}")).collect();
+    format!("[{}]", parts.join(", "))
 }

@@ -4,16 +4,20 @@
 use std::collections::HashMap;
 
 use roxmltree::{Attribute, Node};
-use sinew_core::{MAX_JOINTS, ModelError, TendonMap, TensionBounds};
+use sinew_core::{
+    MAX_JOINTS, ModelError, RoutingEval, TendonMap, TensionBounds, WorkspaceSurvey, sample_postures,
+};
 
 use crate::kinematics::JointTable;
 use crate::source::{Source, display_name, is_sinew};
-use crate::{Finger, Problem, Tendon, TensionGauge};
+use crate::{Finger, Location, Problem, Site, Tendon, TensionGauge, sites};
 
 const FINGER_ATTRS: &str = "name, joints, tension_gauge";
 const TENSION_ATTRS: &str = "min, max";
 const TENDON_ATTRS: &str = "name, stiffness, damping, conduit_friction, wrap_angle";
 const ROUTE_ATTRS: &str = "joint, radius";
+const SITE_ATTRS: &str = "link, xyz";
+const TENDON_CHILDREN: &str = "<sinew:route>, <sinew:site>";
 const INTERNAL_ATTRS: &str = "weights";
 const FINGER_CHILDREN: &str = "<sinew:tension>, <sinew:tendon>, <sinew:internal>";
 
@@ -184,11 +188,22 @@ fn required_number(
     number(src, node, &attr, expected)
 }
 
+/// A `<sinew:route>` as read.
+pub(crate) struct Route {
+    /// Row index in the finger's joints.
+    pub(crate) joint: usize,
+    /// The signed radius, m.
+    pub(crate) radius: f64,
+    /// Where the element starts.
+    pub(crate) at: Location,
+}
+
 /// A tendon as read, before the model is built.
-struct RawTendon {
-    tendon: Tendon,
-    /// (row index in the finger's joints, radius).
-    routes: Vec<(usize, f64)>,
+pub(crate) struct RawTendon {
+    pub(crate) tendon: Tendon,
+    pub(crate) routes: Vec<Route>,
+    /// Where each site's `link` attribute starts (parallel to `tendon.sites`).
+    pub(crate) site_link_at: Vec<Location>,
 }
 
 fn read_finger(
@@ -243,7 +258,7 @@ fn read_finger(
                 internal = Some((child, read_internal(src, child)));
             }
             "tendon" => {
-                if let Some(t) = read_tendon(src, child, &name, &joint_names, taken) {
+                if let Some(t) = read_tendon(src, child, &name, &joint_names, joints, taken) {
                     tendons.push((child, t));
                 }
             }
@@ -316,12 +331,45 @@ fn read_finger(
     // R: rows = joints, columns = tendons in document order.
     let mut rows = vec![vec![0.0; n + 1]; n];
     for (k, (_, t)) in tendons.iter().enumerate() {
-        for &(i, r) in &t.routes {
-            rows[i][k] = r;
+        for route in &t.routes {
+            rows[route.joint][k] = route.radius;
         }
     }
+    let raw: Vec<RawTendon> = tendons.into_iter().map(|(_, t)| t).collect();
+    let resolved = if raw.iter().any(|t| !t.tendon.sites.is_empty()) {
+        Some(sites::resolve(
+            src,
+            &name,
+            &joint_names,
+            joints,
+            &raw,
+            &location,
+        )?)
+    } else {
+        None
+    };
+    let joint_limits: Vec<[f64; 2]> = joint_names
+        .iter()
+        .map(|j| match joints.joints.get(j) {
+            Some(info) if info.joint_type == "continuous" => {
+                [-std::f64::consts::PI, std::f64::consts::PI]
+            }
+            Some(info) => info.limits,
+            None => [0.0, 0.0],
+        })
+        .collect();
+    let reference_posture: Vec<f64> = joint_limits
+        .iter()
+        .map(|&[lo, hi]| if lo <= hi { 0.0_f64.clamp(lo, hi) } else { 0.0 })
+        .collect();
+    let unrouted = |i: usize, row: &[f64]| {
+        row.iter().all(|&r| r == 0.0)
+            && resolved
+                .as_ref()
+                .is_none_or(|res| res.crossed.iter().all(|c| !c[i]))
+    };
     for (i, row) in rows.iter().enumerate() {
-        if row.iter().all(|&r| r == 0.0) {
+        if unrouted(i, row) {
             src.report(
                 location.clone(),
                 Problem::UnroutedJoint {
@@ -337,16 +385,41 @@ fn read_finger(
         Some((_, Some(w))) => Some(w),
         None => None,
     };
-    if rows.iter().any(|row| row.iter().all(|&r| r == 0.0)) {
+    if rows.iter().enumerate().any(|(i, row)| unrouted(i, row)) {
         return None;
+    }
+    if let Some(res) = &resolved {
+        let mut bad = false;
+        for (&[lower, upper], joint) in joint_limits.iter().zip(&joint_names) {
+            if !(lower <= upper) {
+                src.report(
+                    location.clone(),
+                    Problem::BadJointLimits {
+                        finger: name.clone(),
+                        joint: joint.clone(),
+                        lower,
+                        upper,
+                    },
+                );
+                bad = true;
+            }
+        }
+        if bad {
+            return None;
+        }
+        let mut eval = RoutingEval::default();
+        res.routing.evaluate(&reference_posture, &mut eval);
+        for (i, row) in rows.iter_mut().enumerate() {
+            row.copy_from_slice(&eval.radii[i][..n + 1]);
+        }
     }
     let map = match TendonMap::new(&rows, w.as_deref()) {
         Ok(map) => map,
         Err(source) => {
             let at = match &source {
-                ModelError::NotTendonControllable { tendon, .. } => tendons
+                ModelError::NotTendonControllable { tendon, .. } => raw
                     .get(*tendon)
-                    .map(|(tn, _)| src.node(*tn))
+                    .map(|t| t.tendon.location.clone())
                     .unwrap_or_else(|| location.clone()),
                 ModelError::WrongInternalLength { .. }
                 | ModelError::NonFiniteInternal { .. }
@@ -360,10 +433,9 @@ fn read_finger(
                 ModelError::NotTendonControllable { tendon, .. } => {
                     Problem::NotTendonControllable {
                         finger: name.clone(),
-                        tendon: tendons
+                        tendon: raw
                             .get(*tendon)
-                            .and_then(|(tn, _)| tn.attribute("name"))
-                            .unwrap_or("?")
+                            .map_or("?", |t| t.tendon.name.as_str())
                             .to_owned(),
                         source,
                     }
@@ -377,6 +449,31 @@ fn read_finger(
             return None;
         }
     };
+    // A posture-dependent finger must be valid over its whole joint box (sampled).
+    let workspace = match &resolved {
+        None => None,
+        Some(res) => {
+            let postures = sample_postures(&joint_limits);
+            if !sites::check_segments(src, &res.routing, &raw, &postures) {
+                return None;
+            }
+            match WorkspaceSurvey::new(&res.routing, &map, &postures) {
+                Ok(survey) => Some(survey),
+                Err(failure) => {
+                    src.report(
+                        location.clone(),
+                        Problem::WorkspaceModel {
+                            finger: name.clone(),
+                            posture: failure.posture,
+                            samples: postures.len(),
+                            source: failure.error,
+                        },
+                    );
+                    return None;
+                }
+            }
+        }
+    };
     let bounds = bounds?;
     if let Err(source) = map.check_bounds(&bounds) {
         src.report(
@@ -388,17 +485,31 @@ fn read_finger(
         );
         return None;
     }
+    if let Some(survey) = &workspace
+        && let Err(source) = survey.check_bounds(&bounds)
+    {
+        src.report(
+            src.node(tension_node),
+            Problem::WorkspaceBounds {
+                finger: name.clone(),
+                posture: survey.worst_posture.clone(),
+                source,
+            },
+        );
+        return None;
+    }
     Some(Finger {
         name,
         joints: joint_names,
-        tendons: tendons.into_iter().map(|(_, t)| t.tendon).collect(),
+        tendons: raw.into_iter().map(|t| t.tendon).collect(),
         map,
         bounds,
         tension_gauge: tension_gauge?,
         location,
-        routing: None,
-        joint_limits: vec![[-std::f64::consts::PI, std::f64::consts::PI]; n],
-        reference_posture: vec![0.0; n],
+        routing: resolved.map(|r| r.routing),
+        joint_limits,
+        reference_posture,
+        workspace,
     })
 }
 
@@ -608,6 +719,7 @@ fn read_tendon(
     node: Node<'_, '_>,
     finger: &str,
     joints: &Option<Vec<String>>,
+    table: &JointTable,
     taken: &mut Taken,
 ) -> Option<RawTendon> {
     check_attributes(src, node, TENDON_ATTRS);
@@ -638,15 +750,31 @@ fn read_tendon(
     );
     let wrap_angle = optional_parameter(src, node, &name, "wrap_angle", "rad");
     let mut routes = Vec::new();
+    let mut sites = Vec::new();
+    let mut site_link_at = Vec::new();
+    let mut site_nodes = Vec::new();
     let mut seen: HashMap<String, u32> = HashMap::new();
     for child in node.children().filter(Node::is_element) {
-        if !(is_sinew(child) && child.tag_name().name() == "route") {
+        let kind = if is_sinew(child) {
+            child.tag_name().name()
+        } else {
+            ""
+        };
+        if kind == "site" {
+            site_nodes.push(child);
+            if let Some((site, link_at)) = read_site(src, child, &name, table) {
+                sites.push(site);
+                site_link_at.push(link_at);
+            }
+            continue;
+        }
+        if kind != "route" {
             src.report(
                 src.node(child),
                 Problem::UnexpectedElement {
                     element: display_name(child),
                     parent: display_name(node),
-                    allowed: "<sinew:route>",
+                    allowed: TENDON_CHILDREN,
                 },
             );
             continue;
@@ -677,8 +805,12 @@ fn read_tendon(
         let Some(list) = joints else { continue };
         match list.iter().position(|j| j == jname) {
             Some(i) => {
-                if let Some(r) = radius {
-                    routes.push((i, r));
+                if let Some(radius) = radius {
+                    routes.push(Route {
+                        joint: i,
+                        radius,
+                        at: src.node(child),
+                    });
                 }
             }
             None => src.report(
@@ -692,6 +824,14 @@ fn read_tendon(
             ),
         }
     }
+    if let [only] = site_nodes[..] {
+        src.report(
+            src.node(only),
+            Problem::SingleSite {
+                tendon: name.clone(),
+            },
+        );
+    }
     (src.problems.len() == before).then_some(RawTendon {
         tendon: Tendon {
             name,
@@ -699,9 +839,74 @@ fn read_tendon(
             damping,
             conduit_friction,
             wrap_angle,
-            sites: Vec::new(),
+            sites,
             location,
         },
         routes,
+        site_link_at,
     })
+}
+
+/// One `<sinew:site link xyz>`: the site and where its `link` attribute starts. `None` (after
+/// reporting) when an attribute is missing, the link is not defined or `xyz` is not three
+/// finite numbers. (Whether the link is on the finger's chain is checked with the finger.)
+fn read_site(
+    src: &mut Source<'_, '_>,
+    node: Node<'_, '_>,
+    tendon: &str,
+    table: &JointTable,
+) -> Option<(Site, Location)> {
+    check_attributes(src, node, SITE_ATTRS);
+    check_leaf(src, node);
+    let link = required(
+        src,
+        node,
+        "link",
+        "the finger's base link or a link moved by its joints",
+    );
+    let xyz = required(
+        src,
+        node,
+        "xyz",
+        "the point in the link's frame in metres, e.g. 0.005 0 0.02",
+    );
+    let point = xyz.as_ref().and_then(|attr| {
+        let v: Vec<f64> = attr
+            .value()
+            .split_whitespace()
+            .map(|t| t.parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
+        match v[..] {
+            [x, y, z] if v.iter().all(|c| c.is_finite()) => Some([x, y, z]),
+            _ => {
+                src.report(
+                    src.attr(attr),
+                    Problem::BadSiteXyz {
+                        tendon: tendon.to_owned(),
+                        xyz: attr.value().to_owned(),
+                    },
+                );
+                None
+            }
+        }
+    });
+    let link = link?;
+    if !table.links.contains(link.value()) {
+        src.report(
+            src.attr(&link),
+            Problem::UnknownSiteLink {
+                tendon: tendon.to_owned(),
+                link: link.value().to_owned(),
+            },
+        );
+        return None;
+    }
+    Some((
+        Site {
+            link: link.value().to_owned(),
+            xyz: point?,
+            location: src.node(node),
+        },
+        src.attr(&link),
+    ))
 }

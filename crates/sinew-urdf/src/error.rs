@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use sinew_core::{BoundsError, ModelError};
+use sinew_core::{BoundsError, ModelError, RoutingError};
 
 /// A position in a hand file: the file name as given, 1-based line and column.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -398,6 +398,166 @@ pub enum Problem {
         /// The core's reason.
         source: BoundsError,
     },
+    /// A `<sinew:site>` names a link that is not defined in the URDF.
+    #[error(
+        "tendon `{tendon}` has a site on link `{link}`, which is not defined in the URDF; name \
+         the finger's base link or a link its joints move"
+    )]
+    UnknownSiteLink {
+        /// The tendon.
+        tendon: String,
+        /// The link named.
+        link: String,
+    },
+    /// A site's link is neither the finger's base link nor a link moved by its joints
+    /// (through revolute/continuous finger joints, mimics of them, and fixed joints).
+    #[error(
+        "tendon `{tendon}` has a site on link `{link}`, which is outside finger `{finger}`'s \
+         chain: {}; put the site on `{base}` (the finger's base link) or on a link moved by \
+         the finger's joints",
+        off_chain_reason(base, via.as_deref())
+    )]
+    SiteOffChain {
+        /// The tendon.
+        tendon: String,
+        /// The link named.
+        link: String,
+        /// The finger.
+        finger: String,
+        /// The finger's base link (the parent of its joint nearest the root).
+        base: String,
+        /// The first joint between the base link and `link` that is neither one of the
+        /// finger's joints, a mimic of one, nor fixed; `None` when `link` is not below the
+        /// base link at all.
+        via: Option<String>,
+    },
+    /// A tendon has exactly one guide site (a path needs two).
+    #[error(
+        "tendon `{tendon}` has a single <sinew:site>; a tendon's sites make a path, so give \
+         none or at least two"
+    )]
+    SingleSite {
+        /// The tendon.
+        tendon: String,
+    },
+    /// A site's `xyz` is not three finite numbers.
+    #[error(
+        "xyz=\"{xyz}\" on a site of tendon `{tendon}` is not three finite numbers; give the \
+         point in the link's frame in metres, e.g. xyz=\"0.005 0 0.02\""
+    )]
+    BadSiteXyz {
+        /// The tendon.
+        tendon: String,
+        /// The attribute as written.
+        xyz: String,
+    },
+    /// A tendon has a pulley radius on a joint that its sites also cross, which would count
+    /// that joint's moment arm twice.
+    #[error(
+        "tendon `{tendon}` has a route radius on joint `{joint}`, but its sites on lines \
+         {} and {} lie on either side of that joint, which already gives the moment arm; \
+         remove the route or the sites across `{joint}`",
+        site_lines[0], site_lines[1]
+    )]
+    RouteCrossedBySites {
+        /// The tendon.
+        tendon: String,
+        /// The joint.
+        joint: String,
+        /// Lines of the two consecutive sites on either side of the joint.
+        site_lines: [u32; 2],
+    },
+    /// A segment between consecutive sites crosses a mimic joint (passive for the tendon
+    /// model, so its moment arm cannot be carried).
+    #[error(
+        "the segment of tendon `{tendon}` from the site on line {} to this one crosses joint \
+         `{joint}`, which mimics `{mimicked}` and is passive for the tendon model; place the \
+         sites so that no segment spans a mimic joint",
+        site_lines[0]
+    )]
+    SegmentCrossesMimic {
+        /// The tendon.
+        tendon: String,
+        /// The mimic joint.
+        joint: String,
+        /// The joint it follows.
+        mimicked: String,
+        /// Lines of the segment's two sites.
+        site_lines: [u32; 2],
+    },
+    /// Two consecutive sites of a tendon (nearly) coincide at a sampled posture, where the
+    /// segment's direction and so the moment arm are undefined.
+    #[error(
+        "the sites of tendon `{tendon}` on lines {} and {} are {distance:.3e} m apart at \
+         posture q = {} rad (closer than {min:e} m); move them apart so that they stay \
+         distinct over the joint limits",
+        site_lines[0], site_lines[1], posture_text(posture)
+    )]
+    CoincidentSites {
+        /// The tendon.
+        tendon: String,
+        /// Lines of the two sites.
+        site_lines: [u32; 2],
+        /// Their distance at that posture, m.
+        distance: f64,
+        /// The smallest distance allowed, m.
+        min: f64,
+        /// The first sampled posture where they coincide, rad.
+        posture: Vec<f64>,
+    },
+    /// A posture-dependent finger's map is not valid (rank-deficient or not
+    /// tendon-controllable) at some sampled posture within its joint limits.
+    #[error(
+        "finger `{finger}` is not valid at posture q = {} rad (within its joint limits; the \
+         first failing of {samples} sampled postures): {source}",
+        posture_text(posture)
+    )]
+    WorkspaceModel {
+        /// The finger.
+        finger: String,
+        /// The first failing posture, rad.
+        posture: Vec<f64>,
+        /// Postures sampled.
+        samples: usize,
+        /// The core's reason there.
+        source: ModelError,
+    },
+    /// A posture-dependent finger's default bounds break eq. 9 at its worst sampled posture.
+    #[error(
+        "finger `{finger}` at its worst sampled posture q = {} rad: {source}",
+        posture_text(posture)
+    )]
+    WorkspaceBounds {
+        /// The finger.
+        finger: String,
+        /// The posture of the largest imbalance max a / min a, rad.
+        posture: Vec<f64>,
+        /// The eq. 9 failure there.
+        source: BoundsError,
+    },
+    /// A joint of a posture-dependent finger has limits that do not make an interval.
+    #[error(
+        "finger `{finger}`'s joint `{joint}` has <limit lower=\"{lower}\" upper=\"{upper}\">, \
+         not an interval; the moment arms are checked over the limits, so give lower ≤ upper"
+    )]
+    BadJointLimits {
+        /// The finger.
+        finger: String,
+        /// The joint.
+        joint: String,
+        /// Lower limit, rad.
+        lower: f64,
+        /// Upper limit, rad.
+        upper: f64,
+    },
+    /// The core rejected the finger's routing (too many sites or moving frames).
+    #[error("finger `{finger}`: {source}")]
+    Routing {
+        /// The finger.
+        finger: String,
+        /// The core's reason.
+        source: RoutingError,
+    },
 }
 
 /// One located problem of a hand file.
@@ -454,5 +614,22 @@ fn namespace_hint(message: &str) -> &'static str {
          xmlns:sinew=\"urn:sinew:tendon:1\">)"
     } else {
         ""
+    }
+}
+
+/// A posture for messages: `[0.1000, -0.2000]` (rad).
+pub(crate) fn posture_text(q: &[f64]) -> String {
+    let parts: Vec<String> = q.iter().map(|x| format!("{x:.4}")).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// Why a site's link is off the finger's chain, for [`Problem::SiteOffChain`].
+fn off_chain_reason(base: &str, via: Option<&str>) -> String {
+    match via {
+        None => format!("it is neither `{base}` nor below it in the URDF tree"),
+        Some(j) => format!(
+            "it is moved by joint `{j}`, which is neither one of the finger's joints, a mimic \
+             of one, nor fixed"
+        ),
     }
 }

@@ -1,6 +1,8 @@
 //! One finger of a hand: its joints, tendons, validated tendon map and default bounds.
 
-use sinew_core::{ModelError, RoutingEval, TendonMap, TendonRouting, TensionBounds};
+use sinew_core::{
+    ModelError, RoutingEval, TendonMap, TendonRouting, TensionBounds, WorkspaceSurvey,
+};
 
 use crate::Location;
 
@@ -104,6 +106,8 @@ pub struct Finger {
     pub(crate) joint_limits: Vec<[f64; 2]>,
     /// The posture at which [`Finger::map`] is evaluated.
     pub(crate) reference_posture: Vec<f64>,
+    /// The survey over the sampled joint box; `Some` iff `routing` is.
+    pub(crate) workspace: Option<WorkspaceSurvey>,
 }
 
 impl Finger {
@@ -179,7 +183,17 @@ impl Finger {
         Ok(map)
     }
 
-    /// The default tension bounds from `<sinew:tension>`, newtons (eq. 9 holds).
+    /// For a finger whose moment arms depend on the posture, the figures over the postures
+    /// sampled when it was loaded (the corners and centre of its joint box and a Halton set,
+    /// [`sinew_core::sample_postures`]): the range of every moment arm, of the imbalance
+    /// (eq. 11) and of cond(R), and the posture where eq. 9 asks the most of f_max. The map
+    /// was valid at every one of them. `None` for a finger with constant arms.
+    pub fn workspace(&self) -> Option<&WorkspaceSurvey> {
+        self.workspace.as_ref()
+    }
+
+    /// The default tension bounds from `<sinew:tension>`, newtons (eq. 9 holds; for a
+    /// posture-dependent finger, at every sampled posture).
     pub fn bounds(&self) -> TensionBounds {
         self.bounds
     }

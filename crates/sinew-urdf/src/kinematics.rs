@@ -2,7 +2,7 @@
 //! parent/child links and mimic targets that exist. Also collects the joint table that the
 //! finger checks use, with positions.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use roxmltree::Node;
 
@@ -16,6 +16,20 @@ pub(crate) struct JointInfo {
     pub(crate) joint_type: String,
     /// The joint named by `<mimic joint="…">`, if any.
     pub(crate) mimic: Option<String>,
+    /// `<mimic multiplier offset>` (defaults 1 and 0).
+    pub(crate) mimic_factors: (f64, f64),
+    /// The `<parent link>` (empty when missing).
+    pub(crate) parent: String,
+    /// The `<child link>` (empty when missing).
+    pub(crate) child: String,
+    /// `<origin xyz>` (default 0), m; NaN where a number does not parse (urdf-rs reports it).
+    pub(crate) xyz: [f64; 3],
+    /// `<origin rpy>` (default 0), rad.
+    pub(crate) rpy: [f64; 3],
+    /// `<axis xyz>` (default 1 0 0).
+    pub(crate) axis: [f64; 3],
+    /// `<limit lower upper>` (defaults 0, as urdf-rs).
+    pub(crate) limits: [f64; 2],
 }
 
 /// The URDF joints by name (first definition wins), in document order of names.
@@ -23,6 +37,10 @@ pub(crate) struct JointInfo {
 pub(crate) struct JointTable {
     pub(crate) joints: HashMap<String, JointInfo>,
     pub(crate) order: Vec<String>,
+    /// The defined links.
+    pub(crate) links: HashSet<String>,
+    /// The joint whose child each link is (first definition wins).
+    pub(crate) parent_joint: HashMap<String, String>,
 }
 
 impl JointTable {
@@ -83,7 +101,10 @@ pub(crate) fn check(src: &mut Source<'_, '_>, robot: Node<'_, '_>) -> JointTable
         }
     }
 
-    let mut table = JointTable::default();
+    let mut table = JointTable {
+        links: links.keys().cloned().collect(),
+        ..JointTable::default()
+    };
     let mut first_lines: HashMap<String, u32> = HashMap::new();
     let mut mimics: Vec<(Node<'_, '_>, String, String)> = Vec::new();
     for joint in robot.children().filter(|n| is_urdf(*n, "joint")) {
@@ -163,14 +184,15 @@ pub(crate) fn check(src: &mut Source<'_, '_>, robot: Node<'_, '_>) -> JointTable
         if let Some((node, target)) = &mimic {
             mimics.push((*node, name.to_owned(), target.clone()));
         }
+        let info = joint_info(joint, mimic.map(|(_, t)| t));
+        if !info.child.is_empty() {
+            table
+                .parent_joint
+                .entry(info.child.clone())
+                .or_insert_with(|| name.to_owned());
+        }
         table.order.push(name.to_owned());
-        table.joints.insert(
-            name.to_owned(),
-            JointInfo {
-                joint_type: joint.attribute("type").unwrap_or("").to_owned(),
-                mimic: mimic.map(|(_, t)| t),
-            },
-        );
+        table.joints.insert(name.to_owned(), info);
     }
     for (node, joint, target) in mimics {
         if !table.joints.contains_key(&target) {
@@ -178,4 +200,54 @@ pub(crate) fn check(src: &mut Source<'_, '_>, robot: Node<'_, '_>) -> JointTable
         }
     }
     table
+}
+
+/// Three numbers from an attribute, `default` when it is absent; NaN where a number does not
+/// parse or the count is wrong (urdf-rs reports such a file).
+fn triple(node: Option<Node<'_, '_>>, attribute: &str, default: [f64; 3]) -> [f64; 3] {
+    let Some(text) = node.and_then(|n| n.attribute(attribute)) else {
+        return default;
+    };
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .map(|t| t.parse::<f64>().unwrap_or(f64::NAN))
+        .collect();
+    match v.as_slice() {
+        [x, y, z] => [*x, *y, *z],
+        _ => [f64::NAN; 3],
+    }
+}
+
+/// One number from an attribute, `default` when absent, NaN when it does not parse.
+fn single(node: Option<Node<'_, '_>>, attribute: &str, default: f64) -> f64 {
+    node.and_then(|n| n.attribute(attribute))
+        .map_or(default, |t| t.trim().parse().unwrap_or(f64::NAN))
+}
+
+/// The geometry, limits and mimic factors of one `<joint>`.
+fn joint_info(joint: Node<'_, '_>, mimic: Option<String>) -> JointInfo {
+    let child = |name: &str| joint.children().find(|n| is_urdf(*n, name));
+    let link_of = |name: &str| {
+        child(name)
+            .and_then(|n| n.attribute("link"))
+            .unwrap_or("")
+            .to_owned()
+    };
+    let origin = child("origin");
+    let limit = child("limit");
+    let mimic_node = child("mimic");
+    JointInfo {
+        joint_type: joint.attribute("type").unwrap_or("").to_owned(),
+        mimic,
+        mimic_factors: (
+            single(mimic_node, "multiplier", 1.0),
+            single(mimic_node, "offset", 0.0),
+        ),
+        parent: link_of("parent"),
+        child: link_of("child"),
+        xyz: triple(origin, "xyz", [0.0; 3]),
+        rpy: triple(origin, "rpy", [0.0; 3]),
+        axis: triple(child("axis"), "xyz", [1.0, 0.0, 0.0]),
+        limits: [single(limit, "lower", 0.0), single(limit, "upper", 0.0)],
+    }
 }

@@ -76,6 +76,7 @@ mod error;
 mod finger;
 mod hand;
 mod kinematics;
+mod sites;
 mod source;
 mod text_file;
 
