@@ -44,14 +44,26 @@
 //!   bounds with 0 ≤ f_min < f_max and f_max at least the eq. 9 bound; R of full rank with a
 //!   strictly positive null space (tendon-controllable); W (if given) of length n + 1 with a
 //!   non-singular P and a positive a;
+//! * guide sites (`<sinew:site link xyz>`): none or at least two per tendon, on a defined
+//!   link of the finger's chain, three finite coordinates; no segment across a mimic joint,
+//!   no pulley radius on a joint the same tendon's sites cross; and, over the joint box
+//!   sampled at its corners, centre and a Halton set ([`sinew_core::sample_postures`]),
+//!   consecutive sites at least 1 µm apart, R(q) tendon-controllable, and eq. 9 at the worst
+//!   sample ([`Finger::workspace`]);
 //! * optional tendon parameters (`stiffness`, `damping`, `conduit_friction`, `wrap_angle`)
 //!   finite and ≥ 0; the optional finger attribute `tension_gauge` is `actuator` or
 //!   `finger` ([`TensionGauge`]); no unknown attributes or misplaced elements in the sinew
 //!   namespace.
 //!
 //! ## Limitations
-//! * Joint radii are constant: R does not depend on the joint angles (as in the paper);
-//!   routes are given as signed radii, not as pulley or sheath geometry.
+//! * A `<sinew:route>` is a constant signed radius (as in the paper), not pulley geometry.
+//!   Guide sites make R depend on the posture, R(q) = R⁰ − ∂l/∂q, with the tendon modelled
+//!   as taut straight segments between points fixed in the links: no wrapping around
+//!   pulleys or surfaces between sites, no friction or sliding at a site, no sheath
+//!   curvature. Sites may sit on the finger's base link and on links moved by its joints
+//!   (through its joints, mimics of them and fixed joints); a segment may not cross a mimic
+//!   joint. Validity over the joint limits is checked at sampled postures only, not between
+//!   them; the limits of a finger without sites are read but not checked.
 //! * Of the URDF, only what urdf-rs parses is kept ([`Hand::robot`]); transmissions,
 //!   `<gazebo>` and other extension elements are ignored, and so is everything in other
 //!   namespaces. Xacro is not expanded: give a plain URDF.
