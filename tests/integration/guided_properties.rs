@@ -319,8 +319,8 @@ fn a_routing_without_sites_changes_no_command() {
     ms.f[..4].copy_from_slice(&[10.0, 12.0, 9.0, 11.0]);
     ms.q[..3].copy_from_slice(&[0.1, 0.4, 0.9]);
     let sp = Setpoint::position(&[0.0, 0.5, 1.0]).unwrap();
-    let a = plain.tick(&ms, &sp).clone();
-    let b = routed.tick(&ms, &sp).clone();
+    let a = *plain.tick(&ms, &sp);
+    let b = *routed.tick(&ms, &sp);
     for (x, y) in a.x_d().iter().zip(b.x_d()) {
         assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "{x} vs {y}");
     }
