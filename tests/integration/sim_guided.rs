@@ -495,3 +495,99 @@ fn a_guided_step_allocates_nothing() {
         "{t:?}"
     );
 }
+
+#[test]
+fn a_hand_file_with_sites_gives_a_guided_plant() {
+    use sinew_sim::{FingerStart, HandModel, PlantOptions};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/guided_2dof.urdf");
+    let hand = sinew_urdf::Hand::from_file(path).unwrap();
+    let finger = &hand.fingers()[0];
+    let routing = finger.routing().expect("the fixture's tendons have sites");
+    let model = HandModel::from_hand(&hand, &PlantOptions::default()).unwrap();
+    let fm = &model.fingers()[0];
+    assert_eq!(fm.routing(), Some(routing));
+    assert_eq!(fm.map(), finger.map());
+    // R(q) of the plant is the finger's map at q, over its joint box.
+    let limits = finger.joint_limits();
+    for (a, b) in [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.3, 0.7)] {
+        let q = [
+            limits[0][0] + a * (limits[0][1] - limits[0][0]),
+            limits[1][0] + b * (limits[1][1] - limits[1][0]),
+        ];
+        let arms = fm.radii_at(&q);
+        let map = finger.map_at(&q).unwrap();
+        for i in 0..2 {
+            for k in 0..3 {
+                assert!(
+                    (arms[i][k] - map.radii(i)[k]).abs() < 1e-12,
+                    "{q:?} {i} {k}"
+                );
+            }
+        }
+    }
+    // Started at a flexed posture along the null vector of R(q0): no net joint torque.
+    let q0 = vec![0.6, 0.8];
+    let start = FingerStart::at(q0.clone(), finger.bounds());
+    let dt = model.dt();
+    let mut sim = sinew_sim::HandSim::from_model(model, &[start]).unwrap();
+    let f = &sim.fingers()[0];
+    let mut e = [0.0; MAX_TENDONS];
+    f.model().excursions(&q0, &mut e);
+    let x = f.state().x;
+    let cmd = [[x[0], x[1], x[2], 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]];
+    sim.step(&cmd).unwrap();
+    let out = sim.fingers()[0].outputs();
+    let tau = &out.joint_torque[..2];
+    let scale: f64 = out.tension_finger[..3].iter().sum::<f64>() * 0.01;
+    assert!(
+        tau.iter().all(|t| t.abs() < 1e-9 * scale.max(1.0)),
+        "torque {tau:?} at a start along R(q0)'s null vector"
+    );
+    assert!(out.tension_finger[..3].iter().all(|&t| t > 1.0));
+    let bound = sim.fingers()[0].model().step_bound();
+    eprintln!(
+        "guided_2dof: step bound {:.3e} s ({}), physics step {dt:.1e} s",
+        bound.max_step, bound.limited_by
+    );
+    assert!(dt <= bound.max_step);
+    for k in 0..3 {
+        assert!(x[k] > e[k], "tendon {k} starts stretched from e(q0)");
+    }
+}
+
+#[test]
+fn the_shipped_guided_hand_runs_at_the_default_step() {
+    use sinew_sim::{FingerStart, HandModel, HandSim, PlantOptions};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../hands/examples/guided_3dof.urdf");
+    let hand = sinew_urdf::Hand::from_file(path).unwrap();
+    let model = HandModel::from_hand(&hand, &PlantOptions::default()).unwrap();
+    let fm = &model.fingers()[0];
+    assert!(fm.routing().is_some());
+    // The same finger with its arms frozen at the reference posture, for comparison.
+    let finger = &hand.fingers()[0];
+    let frozen = FingerModel::new(
+        fm.chain().clone(),
+        finger.map().clone(),
+        &sinew_sim::finger_params(finger, &PlantOptions::default()),
+    )
+    .unwrap();
+    eprintln!(
+        "guided_3dof: step bound {:.3e} s guided, {:.3e} s with the arms frozen at q = 0 ({})",
+        fm.step_bound().max_step,
+        frozen.step_bound().max_step,
+        fm.step_bound().limited_by
+    );
+    assert!(fm.step_bound().max_step <= frozen.step_bound().max_step);
+    let n = fm.joints();
+    let starts = [FingerStart::at(vec![0.3; n], finger.bounds())];
+    let mut sim = HandSim::from_model(model, &starts).unwrap();
+    let x = sim.fingers()[0].state().x;
+    let mut cmd = [x];
+    cmd[0][0] += 0.002;
+    for _ in 0..5000 {
+        sim.step(&cmd).unwrap();
+    }
+    let s = sim.fingers()[0].state();
+    assert!(s.q[..n].iter().all(|v| v.is_finite()), "{:?}", s.q);
+}
