@@ -2,7 +2,8 @@
 //!
 //! The physics of a simulated tendon-driven hand (the plant of the experiments of Sec. IV of
 //! Abdallah et al.): per finger, the rigid-body dynamics of its serial chain from the URDF,
-//! pull-only tendon springs (τ = R f, eq. 1; excursion Rᵀ q, eq. 21), capstan conduit friction
+//! pull-only tendon springs (τ = R f, eq. 1; excursion Rᵀ q, eq. 21; or, for tendons through
+//! guide sites, R(q) and the excursion from the path length l(q)), capstan conduit friction
 //! with a LuGre state, ball-screw drives behind a critically damped PD position loop with
 //! integral action, joint limits and rigid obstacles as stiff stops, and sensors with seeded
 //! noise. Fixed-step

@@ -12,6 +12,10 @@
 //! so an actuator that pulls in stretches the tendon, the tension is positive and the torque
 //! R f turns the joints the way that takes the tendon in (which relaxes the stretch: the
 //! spring is restoring). Tension is never negative and damping cannot make it negative.
+//!
+//! A tendon through guide sites has the geometric excursion e(q) = R⁰ᵀ q − (l(q) − l(0))
+//! instead, with ė = R(q)ᵀ q̇ and τ = R(q) f (`finger_sim`, `docs/simulation.md`, "Guided
+//! tendons"); the spring law below is the same.
 
 use crate::SimError;
 
