@@ -97,6 +97,11 @@ fn every_hand_exports_one_fixed_tendon_and_one_pull_only_actuator_per_tendon() {
     assert!(files.len() >= 5, "{files:?}");
     for path in &files {
         let hand = Hand::from_file(path).unwrap();
+        // Hands with guided fingers export <spatial> tendons too: checked by
+        // `every_guided_hand_exports_spatial_tendons_for_its_site_tendons` below.
+        if hand.fingers().iter().any(|f| f.posture_dependent()) {
+            continue;
+        }
         for options in all_options() {
             let xml = export(&hand, &options).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             let doc = Document::parse(&xml).unwrap();
@@ -1027,4 +1032,262 @@ fn cli_errors_name_the_argument() {
         "cannot write the MJCF file `no/such/dir/out.xml` (-o)",
     );
     fails(&["export", "urdf", r2], 2, "urdf");
+}
+
+/// A one-joint finger whose two tendons run through guide sites (one of them on `pad`, a link
+/// behind a rotated fixed joint), hanging from a root `world` by a fixed joint, with `flex`'s
+/// pulley routes `flex_routes` (none: a sites-only finger) and a third, pulley-only finger.
+fn guided_hand(flex_routes: &str) -> String {
+    format!(
+        r#"<robot name="guided" xmlns:sinew="urn:sinew:tendon:1">
+  <link name="world"/>
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0.02 0 0"/><mass value="0.01"/>
+      <inertia ixx="1e-7" ixy="0" ixz="0" iyy="2e-7" iyz="0" izz="2e-7"/></inertial>
+  </link>
+  <link name="pad"/>
+  <link name="l2">
+    <inertial><origin xyz="0.02 0 0"/><mass value="0.01"/>
+      <inertia ixx="1e-7" ixy="0" ixz="0" iyy="2e-7" iyz="0" izz="2e-7"/></inertial>
+  </link>
+  <joint name="mount" type="fixed"><parent link="world"/><child link="base"/>
+    <origin xyz="0 0 0.1" rpy="0.3 0 0"/></joint>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 1 0"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>
+  <joint name="pad_fixed" type="fixed"><parent link="l1"/><child link="pad"/>
+    <origin xyz="0.01 0 0" rpy="0 0 0.4"/></joint>
+  <joint name="j2" type="revolute"><parent link="world"/><child link="l2"/>
+    <axis xyz="0 1 0"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>
+  <sinew:finger name="guided" joints="j1">
+    <sinew:tension min="1" max="50"/>
+    <sinew:tendon name="flex" stiffness="12000">{flex_routes}
+      <sinew:site link="base" xyz="-0.01 0 0.006"/>
+      <sinew:site link="l1" xyz="0.01 0 0.006"/>
+    </sinew:tendon>
+    <sinew:tendon name="ext">
+      <sinew:site link="base" xyz="-0.01 0 -0.006"/>
+      <sinew:site link="pad" xyz="0.002 0 -0.006"/>
+    </sinew:tendon>
+  </sinew:finger>
+  <sinew:finger name="plain" joints="j2">
+    <sinew:tension min="1" max="50"/>
+    <sinew:tendon name="p_flex"><sinew:route joint="j2" radius="0.01"/></sinew:tendon>
+    <sinew:tendon name="p_ext"><sinew:route joint="j2" radius="-0.01"/></sinew:tendon>
+  </sinew:finger>
+</robot>"#
+    )
+}
+
+#[test]
+fn tendons_through_guide_sites_are_spatial_tendons_through_sites_on_their_links_bodies() {
+    let hand = load(&guided_hand(""));
+    let guided = &hand.fingers()[0];
+    assert!(guided.posture_dependent());
+    let l0 = guided.routing().unwrap().reference_lengths().to_vec();
+    // The path lengths at q = 0, from the file's numbers: base → l1 is a straight 20 mm; the
+    // pad site is (0.01 + 0.002 cos 0.4, 0.002 sin 0.4, −0.006) in l1.
+    let (c, s) = (0.4_f64.cos(), 0.4_f64.sin());
+    let ext = ((0.02 + 0.002 * c).powi(2) + (0.002 * s).powi(2)).sqrt();
+    assert!(
+        (l0[0] - 0.02).abs() < 1e-15 && (l0[1] - ext).abs() < 1e-15,
+        "{l0:?}"
+    );
+
+    for actuator in [ActuatorKind::Ideal, ActuatorKind::elastic()] {
+        let e = export_with_report(&hand, &ExportOptions::with_actuator(actuator)).unwrap();
+        let doc = Document::parse(&e.xml).unwrap();
+        assert_eq!(e.report.tendons, 4);
+        assert_eq!(e.report.spatial_tendons, 2);
+        assert_eq!(e.report.sites, 4);
+        assert_eq!(e.report.actuators, 4);
+        // Each site in the body of its link (`pad` keeps its own body, welded into l1's), at
+        // the file's coordinates (a link's body frame is the link's frame).
+        for (site, body, pos) in [
+            ("flex_site0", "base", [-0.01, 0.0, 0.006]),
+            ("flex_site1", "l1", [0.01, 0.0, 0.006]),
+            ("ext_site0", "base", [-0.01, 0.0, -0.006]),
+            ("ext_site1", "pad", [0.002, 0.0, -0.006]),
+        ] {
+            let nodes = named(&doc, "site", site);
+            assert_eq!(nodes.len(), 1, "{site}");
+            let parent = nodes[0].parent().unwrap();
+            assert!(parent.has_tag_name("body"), "{site}");
+            assert_eq!(parent.attribute("name"), Some(body), "{site}");
+            assert_eq!(attr_nums(nodes[0], "pos"), pos, "{site}");
+        }
+        let pad = named(&doc, "body", "pad")[0];
+        assert_eq!(pad.parent().unwrap().attribute("name"), Some("l1"));
+        assert!(!pad.children().any(|n| n.has_tag_name("joint")));
+        // The spatial tendons list their sites from the actuator end; the pulley-only finger
+        // keeps its fixed tendons.
+        for (tendon, sites) in [
+            ("flex", ["flex_site0", "flex_site1"]),
+            ("ext", ["ext_site0", "ext_site1"]),
+        ] {
+            let t = named(&doc, "spatial", tendon);
+            assert_eq!(t.len(), 1);
+            let listed: Vec<&str> = t[0]
+                .children()
+                .filter(|n| n.has_tag_name("site"))
+                .map(|n| n.attribute("site").unwrap())
+                .collect();
+            assert_eq!(listed, sites);
+            assert!(named(&doc, "fixed", tendon).is_empty());
+        }
+        assert_eq!(elements(&doc, "fixed").len(), 2);
+        assert_eq!(elements(&doc, "spatial").len(), 2);
+        // Actuators: gear −1 on the spatial tendons (f ≥ 0 applies −f ∂l/∂q = R(q) f), 1 on
+        // the fixed ones; pull-only force range as for every tendon.
+        let tag = if actuator == ActuatorKind::Ideal {
+            "motor"
+        } else {
+            "general"
+        };
+        for (k, (name, gear)) in [
+            ("flex", -1.0),
+            ("ext", -1.0),
+            ("p_flex", 1.0),
+            ("p_ext", 1.0),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let a = named(&doc, tag, name);
+            assert_eq!(a.len(), 1, "{name}");
+            assert_eq!(a[0].attribute("tendon"), Some(name));
+            assert_eq!(attr_nums(a[0], "gear"), [gear], "{name}");
+            assert_eq!(attr_nums(a[0], "forcerange"), [0.0, 50.0], "{name}");
+            if let ActuatorKind::Elastic {
+                default_stiffness,
+                default_damping,
+            } = actuator
+            {
+                // x measured like e = l(0) − l(q): the bias's constant term is −k l(0).
+                let kk = if name == "flex" {
+                    12000.0
+                } else {
+                    default_stiffness
+                };
+                let offset = if k < 2 { -kk * l0[k] } else { 0.0 };
+                assert_eq!(
+                    attr_nums(a[0], "biasprm"),
+                    [offset, -kk, -default_damping],
+                    "{name}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_tendon_with_pulley_routes_and_guide_sites_is_refused_naming_it() {
+    // `ext` has a pulley on j1 and sites across j2 only (the loader refuses a pulley on a
+    // joint that the sites already cross).
+    let hand = load(
+        r#"<robot name="mixed" xmlns:sinew="urn:sinew:tendon:1">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0 0 0.02"/><mass value="0.01"/>
+    <inertia ixx="2e-7" ixy="0" ixz="0" iyy="2e-7" iyz="0" izz="1e-7"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0 0 0.015"/><mass value="0.01"/>
+    <inertia ixx="2e-7" ixy="0" ixz="0" iyy="2e-7" iyz="0" izz="1e-7"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 1 0"/><limit lower="-0.2" upper="1.4" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.04"/>
+    <axis xyz="0 1 0"/><limit lower="0" upper="1.5" effort="1" velocity="1"/></joint>
+  <sinew:finger name="finger" joints="j1 j2">
+    <sinew:tension min="5" max="150"/>
+    <sinew:tendon name="flex1">
+      <sinew:site link="base" xyz="0.004 0 -0.020"/>
+      <sinew:site link="base" xyz="0.004 0 -0.006"/>
+      <sinew:site link="l1" xyz="0.004 0 0.006"/>
+      <sinew:site link="l1" xyz="0.004 0 0.034"/>
+      <sinew:site link="l2" xyz="0.004 0 0.006"/>
+    </sinew:tendon>
+    <sinew:tendon name="flex2">
+      <sinew:site link="base" xyz="-0.006 0 -0.020"/>
+      <sinew:site link="base" xyz="-0.006 0 -0.002"/>
+      <sinew:site link="l1" xyz="-0.006 0 0.002"/>
+      <sinew:site link="l1" xyz="0.0045 0 0.034"/>
+      <sinew:site link="l2" xyz="0.0045 0 0.006"/>
+    </sinew:tendon>
+    <sinew:tendon name="ext">
+      <sinew:route joint="j1" radius="-0.001"/>
+      <sinew:site link="l1" xyz="-0.006 0 0.038"/>
+      <sinew:site link="l2" xyz="-0.006 0 0.002"/>
+    </sinew:tendon>
+  </sinew:finger>
+</robot>"#,
+    );
+    for o in all_options() {
+        let err = export(&hand, &o).unwrap_err();
+        assert_eq!(
+            err,
+            ExportError::MixedTendon {
+                finger: "finger".into(),
+                tendon: "ext".into()
+            }
+        );
+        let message = err.to_string();
+        assert!(message.contains("tendon `ext`") && message.contains("wrapping"));
+    }
+}
+
+#[test]
+fn every_guided_hand_exports_spatial_tendons_for_its_site_tendons() {
+    for path in hand_files() {
+        let hand = Hand::from_file(&path).unwrap();
+        if !hand.fingers().iter().any(|f| f.posture_dependent()) {
+            continue;
+        }
+        for o in all_options() {
+            let e =
+                export_with_report(&hand, &o).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let doc = Document::parse(&e.xml).unwrap();
+            let mut spatial = 0;
+            let mut sites = 0;
+            for finger in hand.fingers() {
+                for (k, t) in finger.tendons().iter().enumerate() {
+                    let guided = finger.routing().is_some_and(|r| r.site_count(k) > 0);
+                    let tag = if guided { "spatial" } else { "fixed" };
+                    assert_eq!(named(&doc, tag, &t.name).len(), 1, "{}", t.name);
+                    if guided {
+                        spatial += 1;
+                        sites += t.sites.len();
+                        for (j, s) in t.sites.iter().enumerate() {
+                            let node = named(&doc, "site", &format!("{}_site{j}", t.name));
+                            assert_eq!(node.len(), 1);
+                            let body = node[0].parent().unwrap();
+                            assert_eq!(body.attribute("name"), Some(s.link.as_str()));
+                            assert_eq!(attr_nums(node[0], "pos"), s.xyz);
+                        }
+                    }
+                    let gear = elements(&doc, "actuator")[0]
+                        .children()
+                        .find(|a| a.attribute("tendon") == Some(t.name.as_str()))
+                        .map(|a| attr_nums(a, "gear"));
+                    assert_eq!(gear, Some(vec![if guided { -1.0 } else { 1.0 }]));
+                }
+            }
+            assert_eq!((e.report.spatial_tendons, e.report.sites), (spatial, sites));
+            assert!(spatial > 0);
+        }
+    }
+}
+
+#[test]
+fn hands_without_guide_sites_have_no_spatial_tendons_or_sites() {
+    for path in hand_files() {
+        let hand = Hand::from_file(&path).unwrap();
+        if hand.fingers().iter().any(|f| f.posture_dependent()) {
+            continue;
+        }
+        for o in all_options() {
+            let e = export_with_report(&hand, &o).unwrap();
+            assert_eq!((e.report.spatial_tendons, e.report.sites), (0, 0));
+            assert!(!e.xml.contains("<spatial") && !e.xml.contains("<site"));
+            assert!(!e.xml.contains("gear=\"-1\""));
+        }
+    }
 }
