@@ -45,6 +45,36 @@ class FileFinger:
     tension_gauge: Optional[str] = None
     #: Per tendon (conduit_friction, wrap_angle) as written, None when absent.
     conduits: List[Tuple[Optional[float], Optional[float]]] = field(default_factory=list)
+    #: Per tendon: whether it runs through guide sites (<sinew:site>). Then R above holds only
+    #: the pulley radii R⁰, and the finger's R depends on the posture.
+    sites: List[bool] = field(default_factory=list)
+
+    @property
+    def guided(self) -> bool:
+        return any(self.sites)
+
+    def with_site_arms(self, finger) -> "FileFinger":
+        """For a guided finger: this finger with R = R⁰ − ∂l/∂q at sinew's reference posture,
+        ∂l/∂q the central difference of sinew's site-path lengths (``Finger.tendon_lengths``),
+        so that the file's pulley radii and sinew's lengths are checked against sinew's R.
+        Unchanged for a finger without sites."""
+        if not self.guided:
+            return self
+        q0 = np.asarray(finger.reference_posture, dtype=float)
+        R = self.R.copy()
+
+        def central(i: int, h: float) -> np.ndarray:
+            e = np.zeros(len(self.joints))
+            e[i] = h
+            return (finger.tendon_lengths(q0 + e) - finger.tendon_lengths(q0 - e)) / (2 * h)
+
+        for i in range(len(self.joints)):
+            # Richardson's extrapolation of two central differences: O(h⁴), ≈ 1e-14 m here.
+            h = 1e-3
+            R[i] -= (4.0 * central(i, h / 2) - central(i, h)) / 3.0
+        out = FileFinger(**{k: getattr(self, k) for k in self.__dataclass_fields__})
+        out.R = R
+        return out
 
     def conduit_ratio(self) -> np.ndarray:
         """Per tendon e^{μ_s Θ}, with the simulator's defaults for what the file leaves out."""
@@ -100,6 +130,7 @@ def parse_hand(path: Path) -> FileHand:
                     tuple(None if t.get(k) is None else float(t.get(k)) for k in ("conduit_friction", "wrap_angle"))
                     for t in tendons
                 ],
+                sites=[t.find(_q("site")) is not None for t in tendons],
             )
         )
     return FileHand(name=root.get("name"), fingers=fingers, limits=limits)

@@ -666,6 +666,10 @@ def test_derived_position_integrator_range(path):
     finger with strong conduit friction."""
     hand = sinew.Hand.load(path)
     for ff in parse_hand(path).fingers:
+        if ff.guided:
+            # A guided finger's defaults are sized over its joint box (the smallest K, the
+            # widest range over the maps at its corners and centre): Rust's tests check those.
+            continue
         _, _, a = p_inverse(ff.R, ff.W)
         f_bar = ff.f_min * a / a.min()
         holding = np.abs(ff.R) @ (f_bar * (ff.conduit_ratio() - 1.0))

@@ -28,7 +28,11 @@ def test_there_are_hands():
 @pytest.fixture(scope="module", params=HANDS, ids=hand_id)
 def loaded(request):
     path = request.param
-    return path, sinew.Hand.load(path), parse_hand(path)
+    hand, ref = sinew.Hand.load(path), parse_hand(path)
+    # Guided fingers: R at the reference posture from the file's pulley radii and the site
+    # paths' lengths (to the accuracy of an extrapolated central difference, about 1e-14 m).
+    ref.fingers = [rf.with_site_arms(hand[rf.name]) for rf in ref.fingers]
+    return path, hand, ref
 
 
 def test_hand_matches_file(loaded):
@@ -75,7 +79,10 @@ def test_finger_tendon_map(loaded):
         assert W.shape == (n + 1,)
         assert A.shape == (n + 1, n)
         assert a.shape == (n + 1,)
-        np.testing.assert_array_equal(R, rf.R)
+        if rf.guided:
+            np.testing.assert_allclose(R, rf.R, rtol=0, atol=1e-9)
+        else:
+            np.testing.assert_array_equal(R, rf.R)
         W_ref, A_ref, a_ref = p_inverse(rf.R, rf.W)
         np.testing.assert_allclose(W, W_ref, rtol=1e-12, atol=1e-12)
         scale = np.abs(A_ref).max()
@@ -256,6 +263,8 @@ def _load_error(path) -> sinew.HandError:
 @pytest.mark.parametrize("path", HANDS, ids=hand_id)
 def test_unknown_attribute(path, tmp_path):
     text = path.read_text(encoding="utf-8")
+    if "<sinew:route" not in text:
+        pytest.skip("no <sinew:route> in this hand (its tendons run through guide sites)")
     offset = text.index('radius="', text.index("<sinew:route"))
     bad = text[:offset] + "radious" + text[offset + len("radius") :]
     target = tmp_path / "bad.urdf"

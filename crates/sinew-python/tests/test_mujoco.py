@@ -4,7 +4,9 @@ finger MuJoCo's mass matrix, bias forces, actuator forces and tendon lengths are
 Conventions checked (docs/mujoco.md): sinew tendon k is a ``<fixed>`` tendon with coef
 R[i][k] on finger joint i, so ``ten_length`` = Rᵀ q (the length taken in, growing as the
 tendon is pulled in); its actuator has gear 1 and a force in [0, f_max], so a tension f gives
-``qfrc_actuator`` = R f. Mimic joints are MuJoCo joints tied by equality constraints; sinew's
+``qfrc_actuator`` = R f. A tendon through guide sites (a posture-dependent finger) is a
+``<spatial>`` tendon: ``ten_length`` is its path length l(q) and its actuator has gear −1, so
+``qfrc_actuator`` = R(q) f still (``test_guided.py`` checks those in detail). Mimic joints are MuJoCo joints tied by equality constraints; sinew's
 matrices are in the finger's actuated coordinates, so MuJoCo's are projected with the
 coupling G (q_full = G q + o): M = Gᵀ M_mj G, h = Gᵀ h_mj. Passive joints are locked by
 default (no MuJoCo dof); with ``passive_joints="keep"`` they are MuJoCo joints, held here at
@@ -52,6 +54,8 @@ class FileTendon:
     name: str
     stiffness: Optional[float]
     damping: Optional[float]
+    #: Whether it runs through guide sites (a <spatial> tendon in the export).
+    sites: bool = False
 
 
 def read_urdf(path: Path) -> Tuple[Dict[str, UrdfJoint], Dict[str, List[FileTendon]]]:
@@ -74,7 +78,12 @@ def read_urdf(path: Path) -> Tuple[Dict[str, UrdfJoint], Dict[str, List[FileTend
     for f in root.findall(f"{SINEW_NS}finger"):
         opt = lambda t, a: None if t.get(a) is None else float(t.get(a))  # noqa: E731
         tendons[f.get("name")] = [
-            FileTendon(t.get("name"), opt(t, "stiffness"), opt(t, "damping"))
+            FileTendon(
+                t.get("name"),
+                opt(t, "stiffness"),
+                opt(t, "damping"),
+                t.find(f"{SINEW_NS}site") is not None,
+            )
             for t in f.findall(f"{SINEW_NS}tendon")
         ]
     return joints, tendons
@@ -206,7 +215,8 @@ def test_every_hand_exports_and_loads(repo, hand_file, actuator, passive):
             a = m.actuator(t)
             assert a.trntype[0] == mujoco.mjtTrn.mjTRN_TENDON
             assert a.trnid[0] == m.tendon(t).id
-            assert a.gear[0] == 1.0
+            spatial = ex.tendons[f.name][k].sites
+            assert a.gear[0] == (-1.0 if spatial else 1.0)
             assert a.forcelimited[0] and list(a.forcerange) == [0.0, f.f_max]
             if actuator == "ideal":
                 assert a.ctrllimited[0] and list(a.ctrlrange) == [0.0, f.f_max]
@@ -277,13 +287,20 @@ def test_tensions_give_r_f_and_lengths_change_by_rt_dq(repo, hand_file):
     m, d = ex.model, ex.data
     rng = np.random.default_rng(7)
     for f in ex.hand:
-        R = f.R
         G, _, mimics = ex.coupling(f)
         acts = [m.actuator(t).id for t in f.tendons]
         tens = [m.tendon(t).id for t in f.tendons]
         dofs = [ex.dof(j) for j in f.joints]
+        spatial = np.array([t.sites for t in ex.tendons[f.name]])
+        gear = np.where(spatial, -1.0, 1.0)
+
+        def length(q):
+            # Fixed tendons: the excursion R⁰ᵀ q; spatial ones: the site path l(q).
+            return np.where(spatial, f.tendon_lengths(q), f.R_at(q).T @ q)
+
         for _ in range(SAMPLES):
             q = ex.random_q(f, rng)
+            R = f.R_at(q)
             ex.set_state(f, q)
             tension = rng.uniform(0.0, f.f_max, f.n + 1)
             d.ctrl[:] = 0.0
@@ -297,19 +314,22 @@ def test_tensions_give_r_f_and_lengths_change_by_rt_dq(repo, hand_file):
             rest = np.ones(m.nv, bool)
             rest[dofs] = False
             assert np.all(d.qfrc_actuator[rest] == 0.0)
-            # The tendon "length" is the excursion Rᵀ q, and it changes by Rᵀ δq.
+            # The fixed tendons' "length" is the excursion Rᵀ q, and it changes by Rᵀ δq; a
+            # spatial tendon's is its path length l(q).
             L0 = d.ten_length[tens].copy()
-            err = rel(L0, R.T @ q)
+            err = rel(L0, length(q))
             note("ten_length vs R^T q (relative)", err)
             assert err <= REL
             dq = rng.uniform(-0.05, 0.05, f.n)
             ex.set_state(f, q + dq)
             mujoco.mj_forward(m, d)
-            err = rel(d.ten_length[tens] - L0, R.T @ dq)
-            note("ten_length change vs R^T dq (relative)", err)
-            assert err <= REL
-            # ... and the actuator length is the tendon's (gear 1).
-            assert np.allclose(d.actuator_length[acts], d.ten_length[tens], rtol=0, atol=1e-15)
+            if not spatial.all():
+                err = rel((d.ten_length[tens] - L0)[~spatial], (R.T @ dq)[~spatial])
+                note("ten_length change vs R^T dq (relative)", err)
+                assert err <= REL
+            assert rel(d.ten_length[tens], length(q + dq)) <= REL
+            # ... and the actuator length is the tendon's (gear 1; -1 for spatial tendons).
+            assert np.allclose(d.actuator_length[acts], gear * d.ten_length[tens], rtol=0, atol=1e-15)
         # Pull-only: a negative command is no tension, one above f_max is f_max.
         d.ctrl[acts] = [-10.0] + [2.0 * f.f_max] * f.n
         mujoco.mj_forward(m, d)
@@ -319,7 +339,7 @@ def test_tensions_give_r_f_and_lengths_change_by_rt_dq(repo, hand_file):
         d.ctrl[:] = 0.0
         d.ctrl[acts[0]] = 1.0
         mujoco.mj_forward(m, d)
-        assert np.allclose(d.qfrc_actuator[dofs], R[:, 0], rtol=1e-12, atol=0)
+        assert np.allclose(d.qfrc_actuator[dofs], f.R_at(q + dq)[:, 0], rtol=1e-12, atol=1e-15)
         assert mimics is not None
 
 
@@ -328,9 +348,10 @@ def test_elastic_actuators_are_a_servo_in_series_with_the_tendon(repo, hand_file
     m, d = ex.model, ex.data
     rng = np.random.default_rng(11)
     for f in ex.hand:
-        R = f.R
         acts = [m.actuator(t).id for t in f.tendons]
         dofs = [ex.dof(j) for j in f.joints]
+        spatial = np.array([t.sites for t in ex.tendons[f.name]])
+        l0 = f.tendon_lengths(np.zeros(f.n))
         ks = np.array([t.stiffness if t.stiffness is not None else DEFAULT_STIFFNESS for t in ex.tendons[f.name]])
         cs = np.array([t.damping if t.damping is not None else DEFAULT_DAMPING for t in ex.tendons[f.name]])
         assert np.all(m.actuator_gainprm[acts, 0] == ks)
@@ -338,7 +359,10 @@ def test_elastic_actuators_are_a_servo_in_series_with_the_tendon(repo, hand_file
             q = ex.random_q(f, rng)
             q_dot = rng.uniform(-1.0, 1.0, f.n)
             ex.set_state(f, q, q_dot)
-            e, e_dot = R.T @ q, R.T @ q_dot
+            # The excursion e = R⁰ᵀ q − (l(q) − l(0)) (R⁰ᵀ q alone for a fixed tendon), ė = R(q)ᵀ q̇.
+            R = f.R_at(q)
+            e = np.where(spatial, l0 - f.tendon_lengths(q), R.T @ q)
+            e_dot = R.T @ q_dot
             # Drive positions from slack to beyond f_max.
             x = e + rng.uniform(-0.5, 1.5, f.n + 1) * f.f_max / ks
             d.ctrl[:] = 0.0

@@ -40,7 +40,8 @@ class Finger:
     ) -> Finger:
         """A finger from its tendon map R (n × (n+1), signed radii in m, τ = R f), optional
         internal-tension row W (default: the positive unit null vector of R) and tension bounds
-        (N). Joints are named ``q0…``, tendons ``t0…``. Raises ``ModelError``."""
+        (N). Joints are named ``q0…``, tendons ``t0…``; its joint limits are [−π, π] and its
+        arms are constant. Raises ``ModelError``."""
     @property
     def name(self) -> str: ...
     @property
@@ -54,7 +55,31 @@ class Finger:
         """Number of joints."""
     @property
     def R(self) -> Array:
-        """Tendon map R, shape (n, n+1), m (eq. 1)."""
+        """Tendon map R, shape (n, n+1), m (eq. 1); for a posture-dependent finger, R at
+        ``reference_posture`` (as ``W``, ``A``, ``a`` and the other map properties)."""
+    @property
+    def posture_dependent(self) -> bool:
+        """Whether the moment arms change with the posture (a tendon has ``<sinew:site>``
+        guide sites): then ``R_at(q)`` differs from ``R`` away from ``reference_posture``."""
+    @property
+    def joint_limits(self) -> Array:
+        """[lower, upper] of each joint from the URDF ``<limit>``, rad, shape (n, 2);
+        [−π, π] for a continuous joint and for a finger from ``from_matrix``."""
+    @property
+    def reference_posture(self) -> Array:
+        """The posture of ``R``, ``A``, ``a`` (and of a ``Distributor`` given no ``q``): q = 0
+        clamped into the joint limits, rad, shape (n,)."""
+    def R_at(self, q: ArrayLike) -> Array:
+        """R(q) = R⁰ − ∂l/∂q at posture q (n angles, rad), shape (n, n+1), m: the pulley radii
+        plus the arms of the guide-site paths (``R`` itself for a finger with constant arms).
+        Raises ``ModelError`` for a wrong length or a non-finite angle."""
+    def P_inv_at(self, q: ArrayLike) -> Array:
+        """P⁻¹(q) = [A a] at posture q, shape (n+1, n+1): the inverse of [R(q); W] (W the
+        file's, kept, or the unit null vector of R(q)). Raises ``ModelError`` where the map is
+        not valid (rank-deficient, not tendon-controllable) or for a bad q."""
+    def tendon_lengths(self, q: ArrayLike) -> Array:
+        """l(q), each tendon's path length through its guide sites at posture q, m, shape
+        (n+1,); 0 for a tendon without sites. Raises ``ModelError`` for a bad q."""
     @property
     def W(self) -> Array:
         """Internal-tension row W, shape (n+1,)."""
@@ -191,20 +216,30 @@ class Distributor:
     def iterations(self) -> int: ...
     @property
     def n(self) -> int: ...
-    def distribute(self, tau: ArrayLike) -> tuple[Array, float, float]:
+    @property
+    def posture_dependent(self) -> bool:
+        """Whether the finger's arms change with the posture (then ``q`` matters)."""
+    def distribute(self, tau: ArrayLike, q: Optional[ArrayLike] = None) -> tuple[Array, float, float]:
         """(tensions (n+1,), α, t) for joint torques τ (n,), N·m: f = α A τ + a t, the torques
-        produced are α τ. Raises ``DistributionError`` for a wrong length or a NaN torque."""
+        produced are α τ. ``q`` (n angles, rad): the posture, for a posture-dependent finger
+        (then R(q) f = α τ); without it, the finger's ``reference_posture``. A finger with
+        constant arms checks q and ignores it. Raises ``DistributionError`` for a wrong length
+        or a NaN torque, ``ModelError`` for a bad q or one where the map or the bounds (eq. 9)
+        fail."""
     def distribute_batch(
         self,
         taus: ArrayLike,
         threads: Optional[int] = None,
         out: Optional[tuple[Array, Array, Array]] = None,
+        q: Optional[ArrayLike] = None,
     ) -> tuple[Array, Array, Array]:
         """``distribute`` for every row of an (N, n) array: (tensions (N, n+1), α (N,), t (N,)).
         Releases the GIL; splits the rows over ``threads`` (default: all cores). ``out``: three
         preallocated C-contiguous float64 arrays of those shapes to write into (and return),
-        which saves allocating and faulting in fresh result memory on every call. Raises
-        ``DistributionError`` naming the first bad row."""
+        which saves allocating and faulting in fresh result memory on every call. ``q``: one
+        posture (n,) for every row, or one per row (N, n), rad; default the reference posture.
+        Raises ``DistributionError`` naming the first bad row, or ``ModelError`` (with
+        ``.row`` for a per-row q) for a posture that fails."""
 
 class Fault:
     """Why a tick produced a holding command instead of the law's (bad sensor data or

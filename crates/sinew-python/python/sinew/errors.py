@@ -21,7 +21,12 @@ class HandError(SinewError, ValueError):
 
 
 class ModelError(SinewError, ValueError):
-    """A tendon map or tension bounds are not valid (rank, controllability, eq. 9, …)."""
+    """A tendon map or tension bounds are not valid (rank, controllability, eq. 9, …), also at
+    a posture given to ``Finger.P_inv_at`` or ``Distributor.distribute(…, q=…)``.
+
+    ``row`` is the row of a ``distribute_batch`` whose posture failed, else None."""
+
+    row: Optional[int] = None
 
 
 class DistributionError(SinewError, ValueError):
