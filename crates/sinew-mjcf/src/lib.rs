@@ -18,7 +18,9 @@
 //!   geoms, and for links without `<collision>` collision geoms copied from the visuals
 //!   ([`MissingCollision`]);
 //! * each sinew tendon k as a `<fixed>` tendon with `coef` = R\[i\]\[k\] on the finger's joint
-//!   i, and one actuator per tendon, pull-only: [`ActuatorKind::Ideal`] (the commanded
+//!   i — or, for a tendon through guide sites (`<sinew:site>`), a `<spatial>` tendon through
+//!   `<site>`s in the bodies of the sites' links, whose length is the path length l(q) and
+//!   whose moment arms are ∂l/∂q = −R(q) — and one actuator per tendon, pull-only: [`ActuatorKind::Ideal`] (the commanded
 //!   tension, a `<motor>`) or [`ActuatorKind::Elastic`] (a drive position servo in series with
 //!   the tendon's stiffness, a `<general>` actuator), the force limited to [0, f_max].
 //!
@@ -49,6 +51,14 @@
 //! * for the elastic actuator, `ctrl` is the drive position x measured like e (pulled in is
 //!   positive, the simulator's x), and F = clamp(k (x − e) − c ė, 0, f_max): x = e is "just
 //!   taut".
+//!
+//! A `<spatial>` tendon's length l(q) *shrinks* as the tendon is pulled in, so its actuator
+//! has **gear = −1**: the actuator length is −l(q), its moment −∂l/∂q = R(q), and F = f ≥ 0
+//! again applies qfrc_actuator = R(q) f. For the elastic actuator the bias's constant term is
+//! −k l(0), so that F = clamp(k (x − e) − c ė, 0, f_max) with e(q) = l(0) − l(q), the
+//! simulator's excursion of such a tendon (x keeps its meaning). A tendon with both pulley
+//! routes and sites has no exact MJCF form (it would need wrapping geometry) and is refused
+//! ([`ExportError::MixedTendon`]).
 //!
 //! ## Limitations
 //!

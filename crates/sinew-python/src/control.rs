@@ -535,6 +535,7 @@ impl PyFault {
             Fault::TensionOutOfRange { .. } => "tension_out_of_range",
             Fault::OutOfRange { .. } => "out_of_range",
             Fault::Overflow => "overflow",
+            Fault::Posture => "posture",
             _ => "other",
         }
     }
@@ -738,8 +739,12 @@ pub struct PyFingerController {
 impl PyFingerController {
     fn build(py: Python<'_>, d: &FingerData, o: &Options) -> PyResult<Self> {
         let (config, derived_integrator) = o.config_and_integrator(py, d)?;
-        let ctl = FingerController::new(&d.map, &config)
-            .map_err(|e| control_error(py, format!("finger `{}`: {e}", d.name)))?;
+        // A finger with guide sites evaluates R(q), P⁻¹(q) at every tick's measured q.
+        let ctl = match &d.routing {
+            Some(routing) => FingerController::with_routing(&d.map, routing, &config),
+            None => FingerController::new(&d.map, &config),
+        }
+        .map_err(|e| control_error(py, format!("finger `{}`: {e}", d.name)))?;
         let n = d.n();
         Ok(Self {
             ctl,

@@ -617,8 +617,9 @@ impl PyHand {
 
     /// The hand as an MJCF model for MuJoCo (`sinew_mjcf`; docs/mujoco.md): bodies, joints,
     /// inertials, mimic equalities, one `<fixed>` tendon per sinew tendon (coef = R's column,
-    /// so `ten_length` = Rᵀ q) and one pull-only actuator per tendon (force in [0, f_max],
-    /// `qfrc_actuator` = R f). `None` takes the library default.
+    /// so `ten_length` = Rᵀ q) — a `<spatial>` tendon through `<site>`s for a tendon with guide
+    /// sites (`ten_length` = l(q), actuator gear −1) — and one pull-only actuator per tendon
+    /// (force in [0, f_max], `qfrc_actuator` = R(q) f). `None` takes the library default.
     #[pyo3(signature = (
         actuator="ideal",
         *,

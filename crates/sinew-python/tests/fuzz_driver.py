@@ -216,7 +216,7 @@ class Fuzz:
                 assert 0.0 < cmd.alpha
             else:
                 assert isinstance(fault.kind, str) and isinstance(fault.message, str)
-                assert fault.kind in ("wrong_size", "non_finite", "tension_out_of_range", "out_of_range", "other"), fault.kind
+                assert fault.kind in ("wrong_size", "non_finite", "tension_out_of_range", "out_of_range", "posture", "other"), fault.kind
                 assert np.all(cmd.correction == 0.0), "a fault moved the actuators"
 
         return check

@@ -258,3 +258,35 @@ def test_a_tendon_with_pulleys_and_sites_is_refused_naming_it(repo):
     hand = sinew.Hand.load(path)
     with pytest.raises(sinew.errors.ModelError, match=r"tendon `ext2`.*pulley routes and guide sites"):
         hand.to_mjcf()
+
+
+def test_controllers_of_a_guided_finger_use_r_at_the_measured_posture(guided):
+    # The joint-space law's command at a posture away from the reference one is the plain
+    # controller's on a finger built from R(q) there (same gains, given explicitly).
+    q = np.array([0.9, 1.1])
+    at_q = sinew.Finger.from_matrix(guided.R_at(q), guided.f_min, guided.f_max)
+    K = np.array([0.5, 0.3])
+    c = sinew.FingerController(guided, "joint_space", stiffness=K, gains="table_i")
+    ref = sinew.FingerController(at_q, "joint_space", stiffness=K, gains="table_i")
+    rng = np.random.default_rng(17)
+    x = rng.uniform(-0.01, 0.01, 3)
+    f = np.full(3, 20.0)
+    got, _ = c.tick(q, x, f, np.zeros(3), q_d=q + 0.05)
+    want, _ = ref.tick(q, x, f, np.zeros(3), q_d=q + 0.05)
+    assert got.fault is None and want.fault is None
+    assert np.allclose(got.f_d, want.f_d, rtol=1e-9, atol=1e-9)
+    assert np.allclose(got.x_d, want.x_d, rtol=1e-9, atol=1e-12)
+
+
+def test_the_elastic_bridge_starts_a_guided_finger_pre_tensioned():
+    mujoco = pytest.importorskip("mujoco")
+    from sinew.mujoco import ElasticBridge
+
+    hand = sinew.Hand.load(GUIDED)
+    f = hand["finger"]
+    model = mujoco.MjModel.from_xml_string(hand.to_mjcf(actuator="elastic"))
+    data = mujoco.MjData(model)
+    ElasticBridge(model, data, hand, sinew.HandController(hand, "joint_space"))
+    acts = [model.actuator(t).id for t in f.tendons]
+    want = 1.5 * f.f_min * f.a / f.a.min()
+    assert np.allclose(data.actuator_force[acts], want, rtol=1e-9)

@@ -174,7 +174,9 @@ class Hand:
         """The hand as an MJCF model for MuJoCo (docs/mujoco.md). One ``<fixed>`` tendon per
         sinew tendon with coef = its column of R (so ``ten_length`` = Rᵀ q, growing as the
         tendon is pulled in) and one actuator per tendon (gear 1, force in [0, f_max], so
-        ``qfrc_actuator`` = R f). ``actuator="ideal"``: ctrl is the tension, N;
+        ``qfrc_actuator`` = R f); a tendon through guide sites is a ``<spatial>`` tendon through
+        ``<site>``s instead (``ten_length`` = ``Finger.tendon_lengths(q)``, gear −1, so
+        ``qfrc_actuator`` = R(q) f still). ``actuator="ideal"``: ctrl is the tension, N;
         ``"elastic"``: ctrl is the drive position x, m, tension clamp(k (x − e) − c ė, 0,
         f_max) with the tendon's stiffness and damping (defaults ``tendon_stiffness`` 20000
         N/m, ``tendon_damping`` 5 N·s/m for tendons the file leaves without). Defaults:
@@ -184,7 +186,8 @@ class Hand:
         the simulator locks them), ``solref`` "stiff" (the mimic equalities and joint limits
         get a time constant of two steps; "mujoco" leaves MuJoCo's 0.02 s, or give
         (time constant, damping ratio)). Raises ``ValueError`` naming a bad option,
-        ``ModelError`` for a hand MJCF cannot express."""
+        ``ModelError`` for a hand MJCF cannot express (also a tendon with both pulleys and
+        guide sites, named)."""
     def __getitem__(self, key: FingerKey) -> Finger: ...
     def __len__(self) -> int: ...
     def __iter__(self) -> Iterator[Finger]: ...
@@ -248,7 +251,8 @@ class Fault:
     @property
     def kind(self) -> str:
         """``wrong_size``, ``non_finite``, ``tension_out_of_range``, ``out_of_range``,
-        ``overflow`` or ``other``."""
+        ``overflow``, ``posture`` (a guided finger at a posture where its map is not valid or
+        the bounds break eq. 9) or ``other``."""
     @property
     def signal(self) -> Optional[str]:
         """The input it was found in (``q``, ``x``, ``x_dot``, ``f``, ``q_d``, …), if any."""

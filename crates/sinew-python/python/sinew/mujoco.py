@@ -218,9 +218,14 @@ class ElasticBridge:
             finger = hand[name]
             a = np.asarray(finger.a)
             f0 = pretension * finger.f_min * a / a.min()
+            # F = k ctrl + b0 − k L (L the actuator length): the ctrl that gives f0 at rest.
+            # b0 is 0 on a fixed tendon and −k l(0) on a spatial one (a tendon through guide
+            # sites, whose actuator length is −l(q)), so ctrl is the drive position x
+            # measured like sinew's excursion e either way.
             e = data.actuator_length[self._act[i]]
             k = model.actuator_gainprm[self._act[i], 0]
-            data.ctrl[self._act[i]] = e + f0 / k
+            b0 = model.actuator_biasprm[self._act[i], 0]
+            data.ctrl[self._act[i]] = e + (f0 - b0) / k
         mj.mj_forward(model, data)
         self.commands: List[Any] = []
         self.time = 0.0
