@@ -307,13 +307,21 @@ def test_tensions_give_r_f_and_lengths_change_by_rt_dq(repo, hand_file):
             d.ctrl[acts] = tension
             mujoco.mj_forward(m, d)
             tau = R @ tension
-            err = rel(d.qfrc_actuator[dofs], tau)
+            if spatial.any():
+                # A spatial tendon's sites may ride on mimic joints' links: MuJoCo then pulls on
+                # those dofs too, and sinew's R(q) is the pull projected on the finger's
+                # coordinates, Gᵀ qfrc_actuator. Nothing outside the finger's chain.
+                err = rel(G.T @ d.qfrc_actuator, tau)
+                chain = np.any(G != 0.0, axis=1)
+                assert np.all(d.qfrc_actuator[~chain] == 0.0)
+            else:
+                err = rel(d.qfrc_actuator[dofs], tau)
+                # Nothing on the mimic dofs or anywhere else: tendons route over R's joints only.
+                rest = np.ones(m.nv, bool)
+                rest[dofs] = False
+                assert np.all(d.qfrc_actuator[rest] == 0.0)
             note("qfrc_actuator vs R f (relative)", err)
             assert err <= REL, f"{hand_file} {f.name}: {d.qfrc_actuator[dofs]} vs {tau}"
-            # Nothing on the mimic dofs or anywhere else: tendons route over R's joints only.
-            rest = np.ones(m.nv, bool)
-            rest[dofs] = False
-            assert np.all(d.qfrc_actuator[rest] == 0.0)
             # The fixed tendons' "length" is the excursion Rᵀ q, and it changes by Rᵀ δq; a
             # spatial tendon's is its path length l(q).
             L0 = d.ten_length[tens].copy()
@@ -339,7 +347,7 @@ def test_tensions_give_r_f_and_lengths_change_by_rt_dq(repo, hand_file):
         d.ctrl[:] = 0.0
         d.ctrl[acts[0]] = 1.0
         mujoco.mj_forward(m, d)
-        assert np.allclose(d.qfrc_actuator[dofs], f.R_at(q + dq)[:, 0], rtol=1e-12, atol=1e-15)
+        assert np.allclose(G.T @ d.qfrc_actuator, f.R_at(q + dq)[:, 0], rtol=1e-12, atol=1e-15)
         assert mimics is not None
 
 
@@ -372,7 +380,7 @@ def test_elastic_actuators_are_a_servo_in_series_with_the_tendon(repo, hand_file
             err = rel(d.actuator_force[acts], want)
             note("elastic tension vs clamp(k (x - e) - c de/dt) (relative)", err)
             assert err <= REL, f"{d.actuator_force[acts]} vs {want}"
-            err = rel(d.qfrc_actuator[dofs], R @ want)
+            err = rel(ex.coupling(f)[0].T @ d.qfrc_actuator, R @ want)
             note("elastic qfrc_actuator vs R f (relative)", err)
             assert err <= REL
 
