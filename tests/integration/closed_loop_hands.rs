@@ -23,6 +23,12 @@ const MAX_CONDITION: f64 = 5.0;
 /// Largest eq. 9 factor max a / min a among them (R2's index finger: 1.88).
 const MAX_IMBALANCE: f64 = 2.0;
 
+/// Largest eq. 9 factor over the joint box of the generated guided fingers (the shipped
+/// guided finger: 3.7).
+const GUIDED_MAX_IMBALANCE: f64 = 4.0;
+/// Largest cond(R) over the joint box of the generated guided fingers (shipped: 4.6).
+const GUIDED_MAX_CONDITION: f64 = 8.0;
+
 /// Smallest f_max of the generated fingers, N (R2's index finger: 178 N).
 const MIN_F_MAX: f64 = 60.0;
 
@@ -227,9 +233,10 @@ fn check_taut(what: &str, hand: &Hand, figures: &[StepFigures]) {
 }
 
 /// Every hand file in `hands/`.
-const SHIPPED: [&str; 6] = [
+const SHIPPED: [&str; 7] = [
     "robonaut2/hand.urdf",
     "examples/planar_2dof.urdf",
+    "examples/guided_3dof.urdf",
     "examples/balanced_3dof.urdf",
     "examples/thumb_4dof.urdf",
     "examples/gripper_3finger.urdf",
@@ -324,6 +331,72 @@ proptest! {
         let s = step_run(&hand, LawKind::JointSpace, 0.3, 1.0)[0];
         prop_assert!(s.error < 0.1, "n = {}: final error {:.3} rad", spec.lengths.len(), s.error);
         check_taut("generated, example step", &hand, &[s]);
+    }
+}
+
+/// A generated guided finger as a hand, or `None` when it is not one a designer would build
+/// (not tendon-controllable over its box, refused by the loader, or over its box an eq. 9
+/// factor above [`GUIDED_MAX_IMBALANCE`] or cond(R) above [`GUIDED_MAX_CONDITION`]).
+fn guided_hand(n: usize, seed: u64, mass: f64) -> Option<(Hand, String)> {
+    let spec = crate::guided_properties::guided_finger(n, seed)?;
+    let text = spec.urdf(&[mass, 0.7 * mass], MIN_F_MAX);
+    let hand = Hand::from_str(&text, "generated_guided.urdf").ok()?;
+    let w = hand.fingers()[0].workspace()?;
+    (w.imbalance_range[1] <= GUIDED_MAX_IMBALANCE && w.condition_range[1] <= GUIDED_MAX_CONDITION)
+        .then_some((hand, text))
+}
+
+proptest! {
+    #![proptest_config(fixed_sample(cases(48)))]
+
+    /// Generated fingers whose tendons run through guide sites (n = 1..5, arms changing with
+    /// the posture; `guided_properties::guided_finger`), written as hand files and stepped to
+    /// a fraction of their joint box under either paper law with the defaults: the
+    /// controllers evaluate R(q) at every tick and the plant stretches each tendon by its path
+    /// length. The tension targets of "Any hand, end to end" on this fixed sample.
+    #[test]
+    fn generated_guided_fingers_stay_taut_in_closed_loop(
+        n in 1usize..=5,
+        seed in any::<u64>(),
+        to in 0.1f64..0.6,
+        tendon_space in any::<bool>(),
+        mass in 0.005f64..0.03,
+    ) {
+        let built = guided_hand(n, seed, mass);
+        prop_assume!(built.is_some(), "not a guided finger a designer would build");
+        let Some((hand, text)) = built else { return Ok(()) };
+        prop_assert!(hand.fingers()[0].posture_dependent());
+        let law = if tendon_space { LawKind::TendonSpace } else { LawKind::JointSpace };
+        let s = step_run(&hand, law, to, 0.6)[0];
+        let f_min = hand.fingers()[0].bounds().f_min();
+        let inside = s.tension.in_bounds_fraction.unwrap_or(0.0);
+        prop_assert!(
+            s.lowest >= 0.5 * f_min && s.tension.slack_ticks == 0 && inside >= 0.99,
+            "guided n = {n}, {law}: {:.1} % of ticks in [0.9 f_min, 1.1 f_max], lowest {:.3} N (f_min {f_min:.3} N), {} slack ticks\n{text}",
+            100.0 * inside,
+            s.lowest,
+            s.tension.slack_ticks
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(fixed_sample(cases(48)))]
+
+    /// The closed-loop example's step (every joint to 30 % of its range at 0.1 s, the
+    /// joint-space law, 1 s) on generated guided fingers: within 0.1 rad, and taut.
+    #[test]
+    fn generated_guided_fingers_reach_the_examples_step(
+        n in 1usize..=5,
+        seed in any::<u64>(),
+        mass in 0.005f64..0.03,
+    ) {
+        let built = guided_hand(n, seed, mass);
+        prop_assume!(built.is_some(), "not a guided finger a designer would build");
+        let Some((hand, text)) = built else { return Ok(()) };
+        let s = step_run(&hand, LawKind::JointSpace, 0.3, 1.0)[0];
+        prop_assert!(s.error < 0.1, "guided n = {n}: final error {:.3} rad\n{text}", s.error);
+        check_taut("generated guided, example step", &hand, &[s]);
     }
 }
 
@@ -463,7 +536,10 @@ fn every_shipped_hand_delivers_its_torque_against_a_stop() {
             for (i, f) in hand.fingers().iter().enumerate() {
                 let (meas, cmd) = (&cl.measurements()[i], &cl.commands()[i]);
                 let mut tau = vec![0.0; f.joints().len()];
-                f.map().apply(meas.f(), &mut tau);
+                // The sensed torque R(q) f at the measured posture (R is constant but for
+                // fingers with guide sites).
+                let map = f.map_at(&meas.q[..f.joints().len()]).unwrap();
+                map.apply(meas.f(), &mut tau);
                 for (j, (&sensed, &reference)) in tau.iter().zip(&references[i]).enumerate() {
                     let want = cmd.alpha() * reference;
                     assert!(

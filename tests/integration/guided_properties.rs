@@ -21,6 +21,62 @@ pub struct GuidedFinger {
     pub map: TendonMap,
     pub bounds: TensionBounds,
     pub limits: Vec<[f64; 2]>,
+    /// Link lengths, m (joint i + 1 sits this far along x from joint i).
+    pub lengths: Vec<f64>,
+    /// Each tendon's sites (frame i = the link after joint i, `None` the base).
+    pub sites: Vec<Vec<RoutingSite>>,
+}
+
+impl GuidedFinger {
+    /// The finger as a hand file: links `l0 …` of `masses` (kg) along x, joints `j0 …` about
+    /// z with the generator's limits, one `<sinew:site>` per site, bounds with f_max raised
+    /// to at least `min_f_max` (eq. 9 still holds).
+    pub fn urdf(&self, masses: &[f64], min_f_max: f64) -> String {
+        use std::fmt::Write as _;
+        let n = self.lengths.len();
+        let mut s = String::from(
+            "<?xml version=\"1.0\"?>\n<robot name=\"guided_gen\" xmlns:sinew=\"urn:sinew:tendon:1\">\n<link name=\"base\"/>\n",
+        );
+        for i in 0..n {
+            let (l, m) = (self.lengths[i], masses[i % masses.len()]);
+            let (ixx, iyy) = (m * 1e-5, m * l * l / 12.0 + m * 1e-5);
+            let _ = writeln!(
+                s,
+                "<link name=\"l{i}\"><inertial><origin xyz=\"{} 0 0\"/><mass value=\"{m}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{iyy}\"/></inertial></link>",
+                l / 2.0
+            );
+            let parent = if i == 0 {
+                "base".to_string()
+            } else {
+                format!("l{}", i - 1)
+            };
+            let x = if i == 0 { 0.0 } else { self.lengths[i - 1] };
+            let [lo, hi] = self.limits[i];
+            let _ = writeln!(
+                s,
+                "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"l{i}\"/><origin xyz=\"{x} 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"{lo}\" upper=\"{hi}\" effort=\"5\" velocity=\"5\"/><dynamics damping=\"0.001\" friction=\"0.0005\"/></joint>"
+            );
+        }
+        let joints: Vec<String> = (0..n).map(|i| format!("j{i}")).collect();
+        let _ = writeln!(
+            s,
+            "<sinew:finger name=\"finger\" joints=\"{}\">\n<sinew:tension min=\"{}\" max=\"{}\"/>",
+            joints.join(" "),
+            self.bounds.f_min(),
+            self.bounds.f_max().max(min_f_max)
+        );
+        for (k, sites) in self.sites.iter().enumerate() {
+            let _ = writeln!(s, "<sinew:tendon name=\"t{k}\">");
+            for site in sites {
+                let link = site.frame.map_or("base".to_string(), |f| format!("l{f}"));
+                let [x, y, z] = site.point;
+                let _ = writeln!(s, "<sinew:site link=\"{link}\" xyz=\"{x} {y} {z}\"/>");
+            }
+            s.push_str("</sinew:tendon>\n");
+        }
+        s.push_str("</sinew:finger>\n</robot>\n");
+        s
+    }
 }
 
 /// A small deterministic generator (SplitMix64).
@@ -40,10 +96,11 @@ impl Rng {
     }
 }
 
-/// A planar n-joint finger (axes z, links 30–50 mm): tendon k < n runs on the palmar side
-/// (+y) over joints 0..=k, tendon n on the dorsal side over every joint with offsets that
-/// balance them at q = 0 (R = [B, −B 1]), each crossing through a site on either side of
-/// the joint (offsets perturbed by up to 8 %; the arms change with the posture through the sites' geometry).
+/// A planar n-joint finger (axes z, links 30–50 mm). Even seeds: tendon k < n runs on the
+/// palmar side (+y) over joints 0..=k, tendon n on the dorsal side over every joint with
+/// offsets that balance them at q = 0 (R = [B, −B 1]); odd seeds: a chain, tendon k dorsal
+/// over joint k − 1 and palmar over joint k. Each crossing goes through a site on either side
+/// of the joint (offsets perturbed by up to 8 %; the arms change with the posture through the sites' geometry).
 /// `None` when the draw is not tendon-controllable over its box (sampled).
 pub fn guided_finger(n: usize, seed: u64) -> Option<GuidedFinger> {
     let mut rng = Rng(seed);
@@ -68,16 +125,44 @@ pub fn guided_finger(n: usize, seed: u64) -> Option<GuidedFinger> {
                 .collect()
         })
         .collect();
+    // Which joints tendon k crosses, with its offset there (+ palmar, − dorsal).
+    let crossings: Vec<Vec<(usize, f64)>> = if seed % 2 == 0 {
+        (0..m)
+            .map(|k| {
+                let last = if k < n { k } else { n - 1 };
+                (0..=last)
+                    .map(|i| {
+                        let d = if k < n {
+                            b[i][k]
+                        } else {
+                            -b[i].iter().sum::<f64>()
+                        };
+                        (i, d)
+                    })
+                    .collect()
+            })
+            .collect()
+    } else {
+        // A chain: tendon k extends joint k − 1 and flexes joint k (its conduit ends on the
+        // link before the first joint it crosses), so R is bidiagonal, balanced at q = 0 and
+        // tendon-controllable wherever the arms keep their signs.
+        (0..m)
+            .map(|k| {
+                let mut list = Vec::new();
+                if k >= 1 {
+                    list.push((k - 1, -b[k - 1][k - 1]));
+                }
+                if k < n {
+                    list.push((k, b[k][k]));
+                }
+                list
+            })
+            .collect()
+    };
     let mut sites: Vec<Vec<RoutingSite>> = Vec::with_capacity(m);
-    for k in 0..m {
+    for cross in &crossings {
         let mut list = Vec::new();
-        let last = if k < n { k } else { n - 1 };
-        for i in 0..=last {
-            let d = if k < n {
-                b[i][k]
-            } else {
-                -b[i].iter().sum::<f64>()
-            };
+        for &(i, d) in cross {
             let (a, c) = (rng.range(0.0025, 0.004), rng.range(0.0025, 0.004));
             let pre_x = if i == 0 { -a } else { lengths[i - 1] - a };
             list.push(RoutingSite {
@@ -122,6 +207,8 @@ pub fn guided_finger(n: usize, seed: u64) -> Option<GuidedFinger> {
         map,
         bounds,
         limits,
+        lengths,
+        sites,
     })
 }
 

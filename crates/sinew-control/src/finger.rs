@@ -855,11 +855,24 @@ impl Engine {
         {
             return false;
         }
+        let r = post.map.radii_matrix();
         for i in 0..N {
-            self.p[i][..M].copy_from_slice(&post.map.radii(i)[..M]);
+            for k in 0..M {
+                self.p[i][k] = r[i][k];
+            }
         }
-        self.p[N][..M].copy_from_slice(&post.map.internal_row()[..M]);
-        load_inverse(&post.map, &mut self.a_t, &mut self.a, &mut self.inv_a);
+        let w = post.map.internal_row();
+        let a = post.map.a();
+        for k in 0..M {
+            self.p[N][k] = w[k];
+            let row = post.map.a_row(k);
+            for j in 0..N {
+                self.a_t[j][k] = row[j];
+            }
+            self.a[k] = a[k];
+            // The distributor holds 1 / a_k already; recomputing it here keeps one source.
+            self.inv_a[k] = 1.0 / a[k];
+        }
         true
     }
 

@@ -18,19 +18,44 @@ use crate::{FixedVector, MAX_JOINTS, MAX_TENDONS, ModelError, abs};
 /// Hadamard's inequality) below which R counts as rank-deficient.
 pub const VOLUME_TOLERANCE: f64 = 1e-10;
 
-/// The parts of P⁻¹ computed from R (and W).
-pub(crate) struct Inverse {
-    pub(crate) w: [f64; MAX_TENDONS],
-    pub(crate) a_mat: [[f64; MAX_JOINTS]; MAX_TENDONS],
-    pub(crate) a_vec: [f64; MAX_TENDONS],
+/// The parts of P⁻¹ computed from R (and W), written into a map's inline storage.
+pub(crate) struct InverseOut<'a> {
+    pub(crate) r: &'a mut Radii,
+    pub(crate) w: &'a mut [f64; MAX_TENDONS],
+    pub(crate) a_mat: &'a mut [[f64; MAX_JOINTS]; MAX_TENDONS],
+    pub(crate) a_vec: &'a mut [f64; MAX_TENDONS],
 }
 
-/// The determinant of the leading `n × n` block of `m` (destroyed): LU with partial pivoting.
-fn det(m: &mut [[f64; MAX_JOINTS]; MAX_JOINTS], n: usize) -> f64 {
+/// The determinant of `m` (destroyed): explicit for n ≤ 3, else LU with partial pivoting.
+#[inline(always)]
+fn det<const N: usize>(m: &mut [[f64; N]; N]) -> f64 {
+    if N <= 3 {
+        let mut t = [[0.0; 3]; 3];
+        for i in 0..N {
+            for j in 0..N {
+                t[i][j] = m[i][j];
+            }
+        }
+        return match N {
+            1 => t[0][0],
+            2 => t[0][0] * t[1][1] - t[0][1] * t[1][0],
+            _ => {
+                t[0][0] * (t[1][1] * t[2][2] - t[1][2] * t[2][1])
+                    - t[0][1] * (t[1][0] * t[2][2] - t[1][2] * t[2][0])
+                    + t[0][2] * (t[1][0] * t[2][1] - t[1][1] * t[2][0])
+            }
+        };
+    }
+    det_lu(m)
+}
+
+/// The determinant of `m` (destroyed) by LU with partial pivoting.
+#[inline(always)]
+fn det_lu<const N: usize>(m: &mut [[f64; N]; N]) -> f64 {
     let mut d = 1.0;
-    for c in 0..n {
+    for c in 0..N {
         let mut p = c;
-        for r in c + 1..n {
+        for r in c + 1..N {
             if abs(m[r][c]) > abs(m[p][c]) {
                 p = r;
             }
@@ -44,9 +69,10 @@ fn det(m: &mut [[f64; MAX_JOINTS]; MAX_JOINTS], n: usize) -> f64 {
         }
         let pivot = m[c][c];
         d *= pivot;
-        for r in c + 1..n {
-            let f = m[r][c] / pivot;
-            for k in c + 1..n {
+        let inv = 1.0 / pivot;
+        for r in c + 1..N {
+            let f = m[r][c] * inv;
+            for k in c + 1..N {
                 m[r][k] -= f * m[c][k];
             }
         }
@@ -54,51 +80,64 @@ fn det(m: &mut [[f64; MAX_JOINTS]; MAX_JOINTS], n: usize) -> f64 {
     d
 }
 
-/// The signed minors c_k = (−1)^k det R₍₋ₖ₎ (an unnormalised null vector of R).
-fn minors(r: &Radii, n: usize) -> [f64; MAX_TENDONS] {
-    let mut c = [0.0; MAX_TENDONS];
-    let m = n + 1;
-    for k in 0..m {
-        let mut sub = [[0.0; MAX_JOINTS]; MAX_JOINTS];
-        for i in 0..n {
-            let mut col = 0;
-            for j in 0..m {
-                if j != k {
-                    sub[i][col] = r[i][j];
-                    col += 1;
-                }
-            }
-        }
-        let d = det(&mut sub, n);
-        c[k] = if k % 2 == 0 { d } else { -d };
-    }
-    c
-}
-
-/// Computes P⁻¹ for R (n rows) and, if `w` is given, that internal row; else W = ĉ.
+/// Computes P⁻¹ for R (`r`, n rows) and, if `given_w`, the internal row already in `out.w`
+/// (else W = ĉ), into `out` (R copied too). Nothing is written on error.
 pub(crate) fn inverse(
     r: &Radii,
     n: usize,
-    w: Option<&[f64; MAX_TENDONS]>,
-) -> Result<Inverse, ModelError> {
-    let m = n + 1;
-    for i in 0..n {
-        for k in 0..m {
-            if !r[i][k].is_finite() {
+    given_w: bool,
+    out: InverseOut<'_>,
+) -> Result<(), ModelError> {
+    match n {
+        1 => inverse_n::<1, 2>(r, given_w, out),
+        2 => inverse_n::<2, 3>(r, given_w, out),
+        3 => inverse_n::<3, 4>(r, given_w, out),
+        4 => inverse_n::<4, 5>(r, given_w, out),
+        5 => inverse_n::<5, 6>(r, given_w, out),
+        6 => inverse_n::<6, 7>(r, given_w, out),
+        7 => inverse_n::<7, 8>(r, given_w, out),
+        _ => inverse_n::<8, 9>(r, given_w, out),
+    }
+}
+
+/// [`inverse`] for n = N joints, M = N + 1 tendons (fixed sizes: unrolled, no bounds checks).
+#[inline(always)]
+fn inverse_n<const N: usize, const M: usize>(
+    radii: &Radii,
+    given_w: bool,
+    out: InverseOut<'_>,
+) -> Result<(), ModelError> {
+    let mut r = [[0.0; M]; N];
+    for i in 0..N {
+        for k in 0..M {
+            let v = radii[i][k];
+            if !v.is_finite() {
                 return Err(ModelError::NonFiniteRadius {
                     row: i,
                     col: k,
-                    value: r[i][k],
+                    value: v,
                 });
             }
+            r[i][k] = v;
         }
     }
-    // Null vector and the rank test on its length against Hadamard's bound.
-    let mut c = minors(r, n);
-    let c_norm = crate::tendon_map::norm(&c[..m]);
+    // Null vector c_k = (−1)^k det R₍₋ₖ₎ and the rank test on its length against Hadamard's
+    // bound.
+    let mut c = [0.0; M];
+    for k in 0..M {
+        let mut sub = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                sub[i][j] = r[i][if j < k { j } else { j + 1 }];
+            }
+        }
+        let d = det::<N>(&mut sub);
+        c[k] = if k % 2 == 0 { d } else { -d };
+    }
+    let c_norm = crate::tendon_map::norm(&c);
     let mut rows = 1.0;
-    for row in &r[..n] {
-        rows *= crate::tendon_map::norm(&row[..m]);
+    for row in &r {
+        rows *= crate::tendon_map::norm(row);
     }
     let volume = if rows > 0.0 { c_norm / rows } else { 0.0 };
     if !(volume > VOLUME_TOLERANCE) {
@@ -107,26 +146,31 @@ pub(crate) fn inverse(
             tolerance: VOLUME_TOLERANCE,
         });
     }
-    let sum: f64 = c[..m].iter().sum();
-    let sign = if sum < 0.0 { -1.0 } else { 1.0 };
-    for v in &mut c[..m] {
-        *v *= sign / c_norm;
+    let sum: f64 = c.iter().sum();
+    let scale = if sum < 0.0 { -1.0 } else { 1.0 } / c_norm;
+    let mut largest = 0.0_f64;
+    for v in &mut c {
+        *v *= scale;
+        largest = largest.max(abs(*v));
     }
-    let scale = c[..m].iter().fold(0.0_f64, |acc, &x| acc.max(abs(x)));
-    if let Some(tendon) = c[..m]
+    if let Some(tendon) = c
         .iter()
-        .position(|&x| !(x > POSITIVITY_TOLERANCE * scale))
+        .position(|&x| !(x > POSITIVITY_TOLERANCE * largest))
     {
         return Err(ModelError::NotTendonControllable {
-            null_vector: FixedVector::from_slice(&c[..m]),
+            null_vector: FixedVector::from_slice(&c),
             tendon,
         });
     }
-    // Gram matrix G = R Rᵀ and its Cholesky factor L (G = L Lᵀ).
-    let mut l = [[0.0; MAX_JOINTS]; MAX_JOINTS];
-    for i in 0..n {
+    // Gram matrix G = R Rᵀ and its Cholesky factor L (G = L Lᵀ); 1 / L_ii kept.
+    let mut l = [[0.0; N]; N];
+    let mut inv_diag = [0.0; N];
+    for i in 0..N {
         for j in 0..=i {
-            let mut g: f64 = (0..m).map(|k| r[i][k] * r[j][k]).sum();
+            let mut g = 0.0;
+            for k in 0..M {
+                g += r[i][k] * r[j][k];
+            }
             for p in 0..j {
                 g -= l[i][p] * l[j][p];
             }
@@ -138,63 +182,66 @@ pub(crate) fn inverse(
                     });
                 }
                 l[i][i] = crate::tendon_map::sqrt(g);
+                inv_diag[i] = 1.0 / l[i][i];
             } else {
-                l[i][j] = g / l[j][j];
+                l[i][j] = g * inv_diag[j];
             }
         }
     }
     // R⁺ = Rᵀ G⁻¹: row k of R⁺ solves G x = R_{·k} (G symmetric), by two triangular solves.
-    let mut pinv = [[0.0; MAX_JOINTS]; MAX_TENDONS];
-    for k in 0..m {
-        let mut y = [0.0; MAX_JOINTS];
-        for i in 0..n {
+    let mut pinv = [[0.0; N]; M];
+    for k in 0..M {
+        let mut y = [0.0; N];
+        for i in 0..N {
             let mut v = r[i][k];
             for p in 0..i {
                 v -= l[i][p] * y[p];
             }
-            y[i] = v / l[i][i];
+            y[i] = v * inv_diag[i];
         }
-        for i in (0..n).rev() {
+        for i in (0..N).rev() {
             let mut v = y[i];
-            for p in i + 1..n {
+            for p in i + 1..N {
                 v -= l[p][i] * pinv[k][p];
             }
-            pinv[k][i] = v / l[i][i];
+            pinv[k][i] = v * inv_diag[i];
         }
     }
-    let mut out = Inverse {
-        w: [0.0; MAX_TENDONS],
-        a_mat: pinv,
-        a_vec: [0.0; MAX_TENDONS],
-    };
-    match w {
-        None => {
-            out.w[..m].copy_from_slice(&c[..m]);
-            out.a_vec[..m].copy_from_slice(&c[..m]);
+    if given_w {
+        let w = &out.w;
+        let w_norm = crate::tendon_map::norm(&w[..M]);
+        let mut w_dot_null = 0.0;
+        for k in 0..M {
+            w_dot_null += w[k] * c[k];
         }
-        Some(w) => {
-            let w_norm = crate::tendon_map::norm(&w[..m]);
-            let w_dot_null: f64 = (0..m).map(|k| w[k] * c[k]).sum();
-            if abs(w_dot_null) <= 1e-12 * w_norm || w_norm == 0.0 {
-                return Err(ModelError::SingularP { w_dot_null });
+        if abs(w_dot_null) <= 1e-12 * w_norm || w_norm == 0.0 {
+            return Err(ModelError::SingularP { w_dot_null });
+        }
+        if w_dot_null < 0.0 {
+            return Err(ModelError::NonPositiveInternal { w_dot_null });
+        }
+        let mut w_pinv = [0.0; N];
+        for j in 0..N {
+            for k in 0..M {
+                w_pinv[j] += w[k] * pinv[k][j];
             }
-            if w_dot_null < 0.0 {
-                return Err(ModelError::NonPositiveInternal { w_dot_null });
+        }
+        for k in 0..M {
+            let a = c[k] / w_dot_null;
+            out.a_vec[k] = a;
+            for j in 0..N {
+                out.a_mat[k][j] = pinv[k][j] - a * w_pinv[j];
             }
-            out.w = *w;
-            for k in 0..m {
-                out.a_vec[k] = c[k] / w_dot_null;
-            }
-            let mut w_pinv = [0.0; MAX_JOINTS];
-            for j in 0..n {
-                w_pinv[j] = (0..m).map(|k| w[k] * pinv[k][j]).sum();
-            }
-            for k in 0..m {
-                for j in 0..n {
-                    out.a_mat[k][j] = pinv[k][j] - out.a_vec[k] * w_pinv[j];
-                }
-            }
+        }
+    } else {
+        for k in 0..M {
+            out.w[k] = c[k];
+            out.a_vec[k] = c[k];
+            out.a_mat[k][..N].copy_from_slice(&pinv[k]);
         }
     }
-    Ok(out)
+    for i in 0..N {
+        out.r[i][..M].copy_from_slice(&r[i]);
+    }
+    Ok(())
 }

@@ -166,17 +166,36 @@ impl TensionDistributor {
                 ratio: f64::INFINITY,
             });
         }
-        map.check_bounds(&self.bounds)?;
+        let ratio = map.imbalance();
+        let (f_min, f_max) = (self.bounds.f_min(), self.bounds.f_max());
+        let required = f_min * ratio;
+        if f_max < required * (1.0 - 4.0 * f64::EPSILON) {
+            return Err(BoundsError::BelowExistenceBound {
+                f_min,
+                f_max,
+                required,
+                ratio,
+            });
+        }
         let n = self.n;
-        for (k, row) in map.a_matrix_raw().iter().enumerate().take(n + 1) {
+        let m = n + 1;
+        // One division per tendon; the rows, bounds and gaps by multiplication.
+        for (k, row) in map.a_matrix_raw().iter().enumerate().take(m) {
             let a = map.a()[k];
+            let inv = 1.0 / a;
             self.a[k] = a;
             for j in 0..n {
-                self.a_hat[k][j] = row[j] / a;
+                self.a_hat[k][j] = row[j] * inv;
+            }
+            self.lo[k] = f_min * inv;
+            self.hi[k] = f_max * inv;
+        }
+        for l in 0..m {
+            for h in 0..m {
+                self.gap[l][h] = self.hi[h] - self.lo[l];
             }
         }
-        self.ratio = map.imbalance();
-        self.store_bounds(self.bounds);
+        self.ratio = ratio;
         Ok(())
     }
 

@@ -46,6 +46,7 @@ pub mod fixtures;
 mod map_report;
 pub mod routing;
 pub mod tendon_map;
+mod trig;
 pub mod units;
 #[cfg(feature = "std")]
 mod workspace;

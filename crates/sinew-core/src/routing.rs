@@ -139,17 +139,62 @@ pub struct TendonRouting {
     frame_count: usize,
     sites: [[RoutingSite; MAX_SITES]; MAX_TENDONS],
     site_count: [usize; MAX_TENDONS],
+    /// The segments across one joint, of every tendon, in one flat list (the per-tick path
+    /// runs through it without branching on the kind of segment).
+    joint_segments: [JointSegment; MAX_SEGMENTS],
+    joint_count: usize,
+    /// (tendon, first site) of the segments that need world poses.
+    general_segments: [(u8, u8); MAX_SEGMENTS],
+    general_count: usize,
+    /// Per tendon, the summed length of its segments within one frame, m.
+    fixed_length: [f64; MAX_TENDONS],
     /// l(0): the path lengths at the zero posture (the excursions' reference), m.
     reference: [f64; MAX_TENDONS],
 }
 
-/// One evaluation of a routing at a posture (caller-owned, `Copy`, no heap).
+/// Most segments a routing has, over all tendons.
+const MAX_SEGMENTS: usize = MAX_TENDONS * (MAX_SITES - 1);
+
+/// A segment of a tendon's path, in the form its evaluation needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Segment {
+    /// Both sites in one frame: a constant length, m.
+    Fixed(f64),
+    /// Across exactly one joint.
+    Joint(JointSegment),
+    /// Anything else (across several joints): world poses of both sites.
+    General,
+}
+
+/// A segment across exactly one joint frame `frame` (one site in it, the other in its
+/// parent), evaluated in the joint's frame before its rotation, where the axis k is fixed and
+/// passes through the origin: the moving site's point v rotates to
+/// Rv = v cos θ + (k × v) sin θ + k (k·v)(1 − cos θ), the length is |Rv − a| (a the other site
+/// in that frame), and ∂l/∂θ = (Rv − a) · (k × Rv) / l with
+/// k × Rv = (k × v) cos θ + (k (k·v) − v) sin θ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct JointSegment {
+    tendon: usize,
+    frame: usize,
+    joint: usize,
+    multiplier: f64,
+    a: [f64; 3],
+    v: [f64; 3],
+    k_x_v: [f64; 3],
+    k_kv_minus_v: [f64; 3],
+    k_kv: [f64; 3],
+}
+
+/// One evaluation of a routing at a posture (caller-owned, `Copy`, no heap): the results and
+/// the frame poses it computed them from (scratch, so that a call initialises nothing it does
+/// not use).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RoutingEval {
-    /// R(q), rows = joints, columns = tendons, m.
+    /// R(q), rows = joints, columns = tendons, m (entries beyond n × (n + 1) unspecified).
     pub radii: Radii,
     /// l(q), the site-path lengths (0 for a tendon without sites), m.
     pub lengths: [f64; MAX_TENDONS],
+    poses: Poses,
 }
 
 impl Default for RoutingEval {
@@ -157,6 +202,11 @@ impl Default for RoutingEval {
         Self {
             radii: [[0.0; MAX_TENDONS]; MAX_JOINTS],
             lengths: [0.0; MAX_TENDONS],
+            poses: Poses {
+                rot: [IDENTITY; MAX_FRAMES],
+                origin: [[0.0; 3]; MAX_FRAMES],
+                axis: [[0.0; 3]; MAX_FRAMES],
+            },
         }
     }
 }
@@ -197,15 +247,7 @@ fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-#[cfg(feature = "std")]
-fn sin_cos(x: f64) -> (f64, f64) {
-    x.sin_cos()
-}
-
-#[cfg(not(feature = "std"))]
-fn sin_cos(x: f64) -> (f64, f64) {
-    (libm::sin(x), libm::cos(x))
-}
+use crate::trig::sin_cos;
 
 /// Rotation about unit axis `k` by θ (Rodrigues).
 fn axis_angle(k: &[f64; 3], theta: f64) -> [[f64; 3]; 3] {
@@ -220,10 +262,55 @@ fn axis_angle(k: &[f64; 3], theta: f64) -> [[f64; 3]; 3] {
 }
 
 /// The world pose of every frame at a posture: rotation, origin, world axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Poses {
     rot: [[[f64; 3]; 3]; MAX_FRAMES],
     origin: [[f64; 3]; MAX_FRAMES],
     axis: [[f64; 3]; MAX_FRAMES],
+}
+
+/// The evaluation form of the segment between sites `a` and `b` of tendon `tendon`.
+fn classify(
+    frames: &[RoutingFrame; MAX_FRAMES],
+    a: &RoutingSite,
+    b: &RoutingSite,
+    tendon: usize,
+) -> Segment {
+    if a.frame == b.frame {
+        return Segment::Fixed(norm(&sub(&b.point, &a.point)));
+    }
+    // The moving end in `frame`, the other in its parent.
+    let across = match (a.frame, b.frame) {
+        (_, Some(f)) if frames[f].parent == a.frame => Some((f, a.point, b.point)),
+        (Some(f), _) if frames[f].parent == b.frame => Some((f, b.point, a.point)),
+        _ => None,
+    };
+    let Some((frame, parent_point, v)) = across else {
+        return Segment::General;
+    };
+    let fr = &frames[frame];
+    // The parent-frame point in the joint's frame before its rotation: R0ᵀ (p − t).
+    let p = sub(&parent_point, &fr.translation);
+    let r0 = &fr.rotation;
+    let a = [
+        r0[0][0] * p[0] + r0[1][0] * p[1] + r0[2][0] * p[2],
+        r0[0][1] * p[0] + r0[1][1] * p[1] + r0[2][1] * p[2],
+        r0[0][2] * p[0] + r0[1][2] * p[1] + r0[2][2] * p[2],
+    ];
+    let k = fr.axis;
+    let kv = dot3(&k, &v);
+    let k_kv = [k[0] * kv, k[1] * kv, k[2] * kv];
+    Segment::Joint(JointSegment {
+        tendon,
+        frame,
+        joint: fr.joint,
+        multiplier: fr.multiplier,
+        a,
+        v,
+        k_x_v: cross(&k, &v),
+        k_kv_minus_v: sub(&k_kv, &v),
+        k_kv,
+    })
 }
 
 impl TendonRouting {
@@ -331,6 +418,36 @@ impl TendonRouting {
             }
             site_count[k] = list.len();
         }
+        let blank_segment = JointSegment {
+            tendon: 0,
+            frame: 0,
+            joint: 0,
+            multiplier: 0.0,
+            a: [0.0; 3],
+            v: [0.0; 3],
+            k_x_v: [0.0; 3],
+            k_kv_minus_v: [0.0; 3],
+            k_kv: [0.0; 3],
+        };
+        let mut joint_segments = [blank_segment; MAX_SEGMENTS];
+        let mut general_segments = [(0u8, 0u8); MAX_SEGMENTS];
+        let (mut joint_count, mut general_count) = (0, 0);
+        let mut fixed_length = [0.0; MAX_TENDONS];
+        for k in 0..m {
+            for j in 0..site_count[k].saturating_sub(1) {
+                match classify(&stored, &site_store[k][j], &site_store[k][j + 1], k) {
+                    Segment::Fixed(l) => fixed_length[k] += l,
+                    Segment::Joint(seg) => {
+                        joint_segments[joint_count] = seg;
+                        joint_count += 1;
+                    }
+                    Segment::General => {
+                        general_segments[general_count] = (k as u8, j as u8);
+                        general_count += 1;
+                    }
+                }
+            }
+        }
         let mut routing = Self {
             n,
             radii: r0,
@@ -339,6 +456,11 @@ impl TendonRouting {
             frame_count: frames.len(),
             sites: site_store,
             site_count,
+            joint_segments,
+            joint_count,
+            general_segments,
+            general_count,
+            fixed_length,
             reference: [0.0; MAX_TENDONS],
         };
         let mut eval = RoutingEval::default();
@@ -377,12 +499,9 @@ impl TendonRouting {
         &self.reference[..self.n + 1]
     }
 
-    fn poses(&self, q: &[f64]) -> Poses {
-        let mut p = Poses {
-            rot: [IDENTITY; MAX_FRAMES],
-            origin: [[0.0; 3]; MAX_FRAMES],
-            axis: [[0.0; 3]; MAX_FRAMES],
-        };
+    /// Poses of frames 0..frame_count at `q` into `p` (the rest is left as it was).
+    #[inline(always)]
+    fn poses_into(&self, q: &[f64], p: &mut Poses) {
         for f in 0..self.frame_count {
             let fr = &self.frames[f];
             let (prot, porg) = match fr.parent {
@@ -396,7 +515,6 @@ impl TendonRouting {
             let theta = fr.multiplier * q[fr.joint] + fr.offset;
             p.rot[f] = mat_mul(&joint_rot, &axis_angle(&fr.axis, theta));
         }
-        p
     }
 
     fn site_position(&self, poses: &Poses, s: &RoutingSite) -> [f64; 3] {
@@ -419,52 +537,73 @@ impl TendonRouting {
         let m = n + 1;
         let q = &q[..n];
         out.radii = self.radii;
-        out.lengths = [0.0; MAX_TENDONS];
         if !self.has_sites() {
+            out.lengths[..m].fill(0.0);
             return;
         }
-        let poses = self.poses(q);
-        for k in 0..m {
-            let count = self.site_count[k];
-            if count == 0 {
-                continue;
-            }
-            let mut prev = self.site_position(&poses, &self.sites[k][0]);
-            let mut prev_anc = self.sites[k][0].frame.map_or(0, |f| self.ancestors[f]);
-            let mut length = 0.0;
-            for j in 1..count {
-                let site = &self.sites[k][j];
-                let here = self.site_position(&poses, site);
-                let anc = site.frame.map_or(0, |f| self.ancestors[f]);
-                let d = sub(&here, &prev);
-                let len = norm(&d);
-                length += len;
-                if len > 0.0 {
-                    let u = [d[0] / len, d[1] / len, d[2] / len];
-                    // Frames that move `here` but not `prev` lengthen the segment by
-                    // u · (ω × (here − c)); those that move `prev` only, by −u · (ω × (prev − c)).
-                    let mut only = anc & !prev_anc;
-                    while only != 0 {
-                        let f = only.trailing_zeros() as usize;
-                        only &= only - 1;
-                        let arm = sub(&here, &poses.origin[f]);
-                        let dl = dot3(&u, &cross(&poses.axis[f], &arm));
-                        out.radii[self.frames[f].joint][k] -= self.frames[f].multiplier * dl;
-                    }
-                    let mut only = prev_anc & !anc;
-                    while only != 0 {
-                        let f = only.trailing_zeros() as usize;
-                        only &= only - 1;
-                        let arm = sub(&prev, &poses.origin[f]);
-                        let dl = -dot3(&u, &cross(&poses.axis[f], &arm));
-                        out.radii[self.frames[f].joint][k] -= self.frames[f].multiplier * dl;
-                    }
-                }
-                prev = here;
-                prev_anc = anc;
-            }
-            out.lengths[k] = length;
+        // sin θ, cos θ of every frame, once.
+        let mut sc = [(0.0, 1.0); MAX_FRAMES];
+        for f in 0..self.frame_count {
+            let fr = &self.frames[f];
+            sc[f] = sin_cos(fr.multiplier * q[fr.joint] + fr.offset);
         }
+        out.lengths = self.fixed_length;
+        for seg in &self.joint_segments[..self.joint_count] {
+            let (s, c) = sc[seg.frame];
+            let one_c = 1.0 - c;
+            let mut d = [0.0; 3];
+            let mut k_rv = [0.0; 3];
+            for x in 0..3 {
+                d[x] = seg.v[x] * c + seg.k_x_v[x] * s + seg.k_kv[x] * one_c - seg.a[x];
+                k_rv[x] = seg.k_x_v[x] * c + seg.k_kv_minus_v[x] * s;
+            }
+            let dd = dot3(&d, &d);
+            if dd > 0.0 {
+                let len = crate::tendon_map::sqrt(dd);
+                out.lengths[seg.tendon] += len;
+                out.radii[seg.joint][seg.tendon] -= seg.multiplier * dot3(&d, &k_rv) / len;
+            }
+        }
+        if self.general_count > 0 {
+            self.poses_into(q, &mut out.poses);
+            for &(k, j) in &self.general_segments[..self.general_count] {
+                let (k, j) = (k as usize, j as usize);
+                out.lengths[k] += self.general_segment(&out.poses, k, j, &mut out.radii);
+            }
+        }
+    }
+
+    /// Segment j of tendon k from the world poses: adds −∂l/∂q to `radii`, returns l.
+    fn general_segment(&self, poses: &Poses, k: usize, j: usize, radii: &mut Radii) -> f64 {
+        let (from, to) = (&self.sites[k][j], &self.sites[k][j + 1]);
+        let prev = self.site_position(poses, from);
+        let here = self.site_position(poses, to);
+        let prev_anc = from.frame.map_or(0, |f| self.ancestors[f]);
+        let anc = to.frame.map_or(0, |f| self.ancestors[f]);
+        let d = sub(&here, &prev);
+        let len = norm(&d);
+        if len > 0.0 {
+            let u = [d[0] / len, d[1] / len, d[2] / len];
+            // Frames that move `here` but not `prev` lengthen the segment by
+            // u · (ω × (here − c)); those that move `prev` only, by −u · (ω × (prev − c)).
+            let mut only = anc & !prev_anc;
+            while only != 0 {
+                let f = only.trailing_zeros() as usize;
+                only &= only - 1;
+                let arm = sub(&here, &poses.origin[f]);
+                let dl = dot3(&u, &cross(&poses.axis[f], &arm));
+                radii[self.frames[f].joint][k] -= self.frames[f].multiplier * dl;
+            }
+            let mut only = prev_anc & !anc;
+            while only != 0 {
+                let f = only.trailing_zeros() as usize;
+                only &= only - 1;
+                let arm = sub(&prev, &poses.origin[f]);
+                let dl = -dot3(&u, &cross(&poses.axis[f], &arm));
+                radii[self.frames[f].joint][k] -= self.frames[f].multiplier * dl;
+            }
+        }
+        len
     }
 
     /// The length of segment `j` (sites j and j + 1) of tendon `k` at posture `q`, m: for
@@ -473,9 +612,10 @@ impl TendonRouting {
         if k > self.n || j + 1 >= self.site_count[k] {
             return None;
         }
-        let poses = self.poses(&q[..self.n]);
-        let a = self.site_position(&poses, &self.sites[k][j]);
-        let b = self.site_position(&poses, &self.sites[k][j + 1]);
+        let mut eval = RoutingEval::default();
+        self.poses_into(&q[..self.n], &mut eval.poses);
+        let a = self.site_position(&eval.poses, &self.sites[k][j]);
+        let b = self.site_position(&eval.poses, &self.sites[k][j + 1]);
         Some(norm(&sub(&b, &a)))
     }
 

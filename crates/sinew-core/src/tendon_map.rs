@@ -310,16 +310,17 @@ impl TendonMap {
     /// A non-finite radius, a rank-deficient R ([`ModelError::NearlySingular`]), a null
     /// vector that is not strictly positive, or a given W that makes P singular.
     pub fn set_radii(&mut self, radii: &Radii) -> Result<(), ModelError> {
-        let n = self.n;
-        let w = self.w_given.then_some(&self.w);
-        let inv = crate::closed_form::inverse(radii, n, w)?;
-        for i in 0..n {
-            self.r[i][..n + 1].copy_from_slice(&radii[i][..n + 1]);
-        }
-        self.w = inv.w;
-        self.a_mat = inv.a_mat;
-        self.a_vec = inv.a_vec;
-        Ok(())
+        crate::closed_form::inverse(
+            radii,
+            self.n,
+            self.w_given,
+            crate::closed_form::InverseOut {
+                r: &mut self.r,
+                w: &mut self.w,
+                a_mat: &mut self.a_mat,
+                a_vec: &mut self.a_vec,
+            },
+        )
     }
 
     /// R as stored (inline, rows beyond n and columns beyond n + 1 are zero).
