@@ -733,6 +733,101 @@ mod tests {
         assert!(e.iter().all(|x| x.abs() < 1e-15));
     }
 
+    /// Segments that span two joints (world poses), across a rotated joint frame and a mimic
+    /// multiplier, against central differences; and the per-joint fast path against the
+    /// general one on the same geometry.
+    #[test]
+    fn general_and_single_joint_segments_agree_with_central_differences() {
+        let rot = |t: f64| {
+            let (s, c) = (t.sin(), t.cos());
+            [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+        };
+        let frames = [
+            RoutingFrame {
+                parent: None,
+                rotation: rot(0.3),
+                translation: [0.0, 0.01, 0.0],
+                axis: [0.2, 0.1, 1.0],
+                joint: 0,
+                multiplier: 1.0,
+                offset: 0.1,
+            },
+            RoutingFrame {
+                parent: Some(0),
+                rotation: rot(-0.2),
+                translation: [0.04, 0.0, 0.002],
+                axis: [0.0, 0.3, 1.0],
+                joint: 1,
+                multiplier: 0.8,
+                offset: 0.0,
+            },
+        ];
+        let s = |frame, x: f64, y: f64| RoutingSite {
+            frame,
+            point: [x, y, 0.001],
+        };
+        let sites = vec![
+            // base → frame 1 directly: both joints at once (general).
+            vec![s(None, -0.02, 0.006), s(Some(1), 0.01, 0.004)],
+            // frame 1 → frame 0 → base (single joints, reversed order).
+            vec![
+                s(Some(1), 0.02, -0.005),
+                s(Some(0), 0.03, -0.006),
+                s(None, -0.02, -0.006),
+            ],
+            vec![
+                s(None, -0.02, 0.0),
+                s(Some(0), 0.01, 0.001),
+                s(Some(0), 0.03, 0.0),
+            ],
+        ];
+        let r0 = [[0.0; 3], [0.0, 0.0, -0.004]];
+        let routing = TendonRouting::new(&r0, &frames, &sites).unwrap();
+        assert_eq!((routing.joint_count, routing.general_count), (3, 1));
+        let mut eval = RoutingEval::default();
+        for q in [[0.0, 0.0], [0.4, -0.3], [-0.7, 1.1]] {
+            routing.evaluate(&q, &mut eval);
+            let radii = eval.radii;
+            // Every segment through world poses gives the same lengths and arms.
+            let mut general = routing.clone();
+            general.joint_count = 0;
+            general.general_count = 0;
+            general.fixed_length = [0.0; MAX_TENDONS];
+            for k in 0..3 {
+                for j in 0..routing.site_count[k] - 1 {
+                    general.general_segments[general.general_count] = (k as u8, j as u8);
+                    general.general_count += 1;
+                }
+            }
+            let mut slow = RoutingEval::default();
+            general.evaluate(&q, &mut slow);
+            for k in 0..3 {
+                assert!((slow.lengths[k] - eval.lengths[k]).abs() < 1e-15);
+                for i in 0..2 {
+                    assert!((slow.radii[i][k] - radii[i][k]).abs() < 1e-15);
+                }
+            }
+            for i in 0..2 {
+                let h = 1e-6;
+                let (mut qp, mut qm) = (q, q);
+                qp[i] += h;
+                qm[i] -= h;
+                routing.evaluate(&qp, &mut eval);
+                let lp = eval.lengths;
+                routing.evaluate(&qm, &mut eval);
+                let lm = eval.lengths;
+                for k in 0..3 {
+                    let numeric = -(lp[k] - lm[k]) / (2.0 * h) + r0[i][k];
+                    assert!(
+                        (radii[i][k] - numeric).abs() <= 1e-9,
+                        "q {q:?} R[{i}][{k}] = {} vs {numeric}",
+                        radii[i][k]
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_closed_form_map_equals_the_svd_map() {
         let routing = planar();
