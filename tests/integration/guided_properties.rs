@@ -126,7 +126,7 @@ pub fn guided_finger(n: usize, seed: u64) -> Option<GuidedFinger> {
         })
         .collect();
     // Which joints tendon k crosses, with its offset there (+ palmar, − dorsal).
-    let crossings: Vec<Vec<(usize, f64)>> = if seed % 2 == 0 {
+    let crossings: Vec<Vec<(usize, f64)>> = if seed.is_multiple_of(2) {
         (0..m)
             .map(|k| {
                 let last = if k < n { k } else { n - 1 };
