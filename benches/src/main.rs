@@ -188,23 +188,13 @@ fn guided_cases(results: &mut serde_json::Map<String, Value>) {
     let text = include_str!("../../hands/examples/scenarios/guided-step.toml");
     match sinew_scenario::scenario::Scenario::from_str(text, "guided-step", &base, "guided-step") {
         Ok(sim) => {
-            let mut trace = sinew_scenario::run::run(&sim, 0, &mut |_| {}).ok();
-            let mut factors = Vec::new();
-            for _ in 0..SIM_TIMED_RUNS {
-                let t = Instant::now();
-                trace = sinew_scenario::run::run_reusing(&sim, 0, trace.take(), &mut |_| {}).ok();
-                black_box(&trace);
-                if trace.is_some() {
-                    factors.push(sim.duration_s() / t.elapsed().as_secs_f64());
-                }
-            }
-            factors.sort_by(f64::total_cmp);
+            let (factor, best, runs) = realtime_factor(&sim);
             results.insert(
                 "sim_realtime_factor_guided".into(),
                 json!({
-                    "factor": factors.get(factors.len() / 2).copied().unwrap_or(f64::NAN),
-                    "factor_best": factors.last().copied().unwrap_or(f64::NAN),
-                    "timed_runs": factors.len(),
+                    "factor": factor,
+                    "factor_best": best,
+                    "timed_runs": runs,
                     "simulated_s": sim.duration_s(),
                     "physics_rate_hz": sim.physics_rate_hz(),
                     "control_rate_hz": sim.control_rate_hz(),
@@ -213,6 +203,27 @@ fn guided_cases(results: &mut serde_json::Map<String, Value>) {
         }
         Err(e) => eprintln!("sinew-bench: sim_realtime_factor_guided skipped: {e}"),
     }
+}
+
+/// The realtime factor of run 0 of `sim` (simulated s per wall s, one core): one warm-up
+/// run, then [`SIM_TIMED_RUNS`] timed runs that record into the previous run's buffers (a
+/// real-time loop keeps its logs preallocated; fresh pages would time the kernel's page
+/// faults instead of the simulation). Returns (median, best, timed runs).
+fn realtime_factor(sim: &sinew_scenario::scenario::Scenario) -> (f64, f64, usize) {
+    let mut trace = sinew_scenario::run::run(sim, 0, &mut |_| {}).ok();
+    let mut factors = Vec::new();
+    for _ in 0..SIM_TIMED_RUNS {
+        let t = Instant::now();
+        trace = sinew_scenario::run::run_reusing(sim, 0, trace.take(), &mut |_| {}).ok();
+        black_box(&trace);
+        if trace.is_some() {
+            factors.push(sim.duration_s() / t.elapsed().as_secs_f64());
+        }
+    }
+    factors.sort_by(f64::total_cmp);
+    let median = factors.get(factors.len() / 2).copied().unwrap_or(f64::NAN);
+    let best = factors.last().copied().unwrap_or(f64::NAN);
+    (median, best, factors.len())
 }
 
 /// Runs every case's pass in turn, `passes` rounds (after one warm-up round), so that slow
@@ -438,28 +449,13 @@ fn main() {
         sinew_scenario::scenario::Scenario::from_str(SIM_SCENARIO, "sim-bench", &base, "sim-bench");
     match sim {
         Ok(sim) => {
-            // One warm-up run, then timed runs that record into the previous run's buffers
-            // (a real-time loop keeps its logs preallocated; fresh pages would time the
-            // kernel's page faults instead of the simulation).
-            let mut trace = sinew_scenario::run::run(&sim, 0, &mut |_| {}).ok();
-            let mut factors = Vec::new();
-            for _ in 0..SIM_TIMED_RUNS {
-                let t = Instant::now();
-                trace = sinew_scenario::run::run_reusing(&sim, 0, trace.take(), &mut |_| {}).ok();
-                black_box(&trace);
-                if trace.is_some() {
-                    factors.push(sim.duration_s() / t.elapsed().as_secs_f64());
-                }
-            }
-            factors.sort_by(f64::total_cmp);
-            let factor = factors.get(factors.len() / 2).copied().unwrap_or(f64::NAN);
-            let best = factors.last().copied().unwrap_or(f64::NAN);
+            let (factor, best, runs) = realtime_factor(&sim);
             results.insert(
                 "sim_realtime_factor".into(),
                 json!({
                     "factor": factor,
                     "factor_best": best,
-                    "timed_runs": factors.len(),
+                    "timed_runs": runs,
                     "fingers": sim.fingers().len(),
                     "simulated_s": sim.duration_s(),
                     "physics_rate_hz": sim.physics_rate_hz(),
