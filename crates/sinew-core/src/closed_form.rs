@@ -4,7 +4,8 @@
 //! * The null vector of R (n × (n + 1)) is c_k = (−1)^k det R₍₋ₖ₎, the signed n × n minors
 //!   (R with column k removed): every row of R is orthogonal to it, since Σ_k R_ik c_k is the
 //!   determinant of R with row i repeated. By Cauchy–Binet, |c|² = det(R Rᵀ).
-//! * R⁺ = Rᵀ (R Rᵀ)⁻¹ by a Cholesky factorisation of the n × n Gram matrix.
+//! * R⁺ = Rᵀ (R Rᵀ)⁻¹: the n × n Gram matrix inverted by its adjugate for n ≤ 3, by a
+//!   Cholesky factorisation above.
 //! * With W = ĉ (the default): a = W⁺ = ĉ and A = R⁺ (eq. 3). With a given W:
 //!   a = ĉ / (W·ĉ), A = R⁺ − a (W R⁺), as in [`TendonMap::new`](crate::TendonMap::new).
 //!
@@ -162,51 +163,17 @@ fn inverse_n<const N: usize, const M: usize>(
             tendon,
         });
     }
-    // Gram matrix G = R Rᵀ and its Cholesky factor L (G = L Lᵀ); 1 / L_ii kept.
-    let mut l = [[0.0; N]; N];
-    let mut inv_diag = [0.0; N];
-    for i in 0..N {
-        for j in 0..=i {
-            let mut g = 0.0;
-            for k in 0..M {
-                g += r[i][k] * r[j][k];
-            }
-            for p in 0..j {
-                g -= l[i][p] * l[j][p];
-            }
-            if i == j {
-                if !(g > 0.0) {
-                    return Err(ModelError::NearlySingular {
-                        volume,
-                        tolerance: VOLUME_TOLERANCE,
-                    });
-                }
-                l[i][i] = crate::tendon_map::sqrt(g);
-                inv_diag[i] = 1.0 / l[i][i];
-            } else {
-                l[i][j] = g * inv_diag[j];
-            }
-        }
-    }
-    // R⁺ = Rᵀ G⁻¹: row k of R⁺ solves G x = R_{·k} (G symmetric), by two triangular solves.
-    let mut pinv = [[0.0; N]; M];
-    for k in 0..M {
-        let mut y = [0.0; N];
-        for i in 0..N {
-            let mut v = r[i][k];
-            for p in 0..i {
-                v -= l[i][p] * y[p];
-            }
-            y[i] = v * inv_diag[i];
-        }
-        for i in (0..N).rev() {
-            let mut v = y[i];
-            for p in i + 1..N {
-                v -= l[p][i] * pinv[k][p];
-            }
-            pinv[k][i] = v * inv_diag[i];
-        }
-    }
+    let pinv = if N <= 3 {
+        pinv_adjugate::<N, M>(&r)
+    } else {
+        pinv_cholesky::<N, M>(&r)
+    };
+    let Some(pinv) = pinv else {
+        return Err(ModelError::NearlySingular {
+            volume,
+            tolerance: VOLUME_TOLERANCE,
+        });
+    };
     if given_w {
         let w = &out.w;
         let w_norm = crate::tendon_map::norm(&w[..M]);
@@ -244,4 +211,126 @@ fn inverse_n<const N: usize, const M: usize>(
         out.r[i][..M].copy_from_slice(&r[i]);
     }
     Ok(())
+}
+
+/// R⁺ = Rᵀ G⁻¹ (G = R Rᵀ) with G⁻¹ = adj(G) / det G, for n ≤ 3 (no square roots); `None`
+/// if G is not positive definite.
+#[inline(always)]
+fn pinv_adjugate<const N: usize, const M: usize>(r: &[[f64; M]; N]) -> Option<[[f64; N]; M]> {
+    let mut g = [[0.0; 3]; 3];
+    for i in 0..N {
+        for j in 0..=i {
+            let mut v = 0.0;
+            for k in 0..M {
+                v += r[i][k] * r[j][k];
+            }
+            g[i][j] = v;
+            g[j][i] = v;
+        }
+    }
+    let mut inv = [[0.0; 3]; 3];
+    match N {
+        1 => {
+            if !(g[0][0] > 0.0) {
+                return None;
+            }
+            inv[0][0] = 1.0 / g[0][0];
+        }
+        2 => {
+            let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
+            if !(det > 0.0 && g[0][0] > 0.0) {
+                return None;
+            }
+            let d = 1.0 / det;
+            inv[0][0] = g[1][1] * d;
+            inv[1][1] = g[0][0] * d;
+            inv[0][1] = -g[0][1] * d;
+            inv[1][0] = inv[0][1];
+        }
+        _ => {
+            let c00 = g[1][1] * g[2][2] - g[1][2] * g[2][1];
+            let c01 = g[1][2] * g[2][0] - g[1][0] * g[2][2];
+            let c02 = g[1][0] * g[2][1] - g[1][1] * g[2][0];
+            let det = g[0][0] * c00 + g[0][1] * c01 + g[0][2] * c02;
+            if !(det > 0.0 && g[0][0] > 0.0 && c22_positive(&g)) {
+                return None;
+            }
+            let d = 1.0 / det;
+            inv[0][0] = c00 * d;
+            inv[0][1] = c01 * d;
+            inv[0][2] = c02 * d;
+            inv[1][1] = (g[0][0] * g[2][2] - g[0][2] * g[2][0]) * d;
+            inv[1][2] = (g[0][1] * g[2][0] - g[0][0] * g[2][1]) * d;
+            inv[2][2] = (g[0][0] * g[1][1] - g[0][1] * g[1][0]) * d;
+            inv[1][0] = inv[0][1];
+            inv[2][0] = inv[0][2];
+            inv[2][1] = inv[1][2];
+        }
+    }
+    let mut pinv = [[0.0; N]; M];
+    for k in 0..M {
+        for j in 0..N {
+            let mut v = 0.0;
+            for i in 0..N {
+                v += r[i][k] * inv[i][j];
+            }
+            pinv[k][j] = v;
+        }
+    }
+    Some(pinv)
+}
+
+/// The leading 2 × 2 minor of a 3 × 3 Gram matrix is positive (with det G > 0 and G₀₀ > 0,
+/// Sylvester's criterion for positive definiteness).
+#[inline(always)]
+fn c22_positive(g: &[[f64; 3]; 3]) -> bool {
+    g[0][0] * g[1][1] - g[0][1] * g[1][0] > 0.0
+}
+
+/// R⁺ = Rᵀ G⁻¹ by a Cholesky factorisation of G = R Rᵀ and two triangular solves per tendon;
+/// `None` if G is not positive definite.
+#[inline(always)]
+fn pinv_cholesky<const N: usize, const M: usize>(r: &[[f64; M]; N]) -> Option<[[f64; N]; M]> {
+    let mut l = [[0.0; N]; N];
+    let mut inv_diag = [0.0; N];
+    for i in 0..N {
+        for j in 0..=i {
+            let mut g = 0.0;
+            for k in 0..M {
+                g += r[i][k] * r[j][k];
+            }
+            for p in 0..j {
+                g -= l[i][p] * l[j][p];
+            }
+            if i == j {
+                if !(g > 0.0) {
+                    return None;
+                }
+                l[i][i] = crate::tendon_map::sqrt(g);
+                inv_diag[i] = 1.0 / l[i][i];
+            } else {
+                l[i][j] = g * inv_diag[j];
+            }
+        }
+    }
+    // Row k of R⁺ solves G x = R_{·k} (G symmetric).
+    let mut pinv = [[0.0; N]; M];
+    for k in 0..M {
+        let mut y = [0.0; N];
+        for i in 0..N {
+            let mut v = r[i][k];
+            for p in 0..i {
+                v -= l[i][p] * y[p];
+            }
+            y[i] = v * inv_diag[i];
+        }
+        for i in (0..N).rev() {
+            let mut v = y[i];
+            for p in i + 1..N {
+                v -= l[p][i] * pinv[k][p];
+            }
+            pinv[k][i] = v * inv_diag[i];
+        }
+    }
+    Some(pinv)
 }
