@@ -324,36 +324,43 @@ impl TendonMap {
     }
 
     /// R as stored (inline, rows beyond n and columns beyond n + 1 are zero).
+    #[inline]
     pub fn radii_matrix(&self) -> &Radii {
         &self.r
     }
 
     /// Number of joints n.
+    #[inline]
     pub fn joints(&self) -> usize {
         self.n
     }
 
     /// Number of tendons n + 1.
+    #[inline]
     pub fn tendons(&self) -> usize {
         self.n + 1
     }
 
     /// Row `joint` of R (n + 1 radii, metres). Panics if `joint ≥ n`.
+    #[inline]
     pub fn radii(&self, joint: usize) -> &[f64] {
         &self.r[..self.n][joint][..self.n + 1]
     }
 
     /// The internal-tension row W (n + 1 entries).
+    #[inline]
     pub fn internal_row(&self) -> &[f64] {
         &self.w[..self.n + 1]
     }
 
     /// Row `tendon` of A (n entries, 1/m). Panics if `tendon ≥ n + 1`.
+    #[inline]
     pub fn a_row(&self, tendon: usize) -> &[f64] {
         &self.a_mat[..self.n + 1][tendon][..self.n]
     }
 
     /// The internal-tension column a of P⁻¹ (n + 1 entries, all positive).
+    #[inline]
     pub fn a(&self) -> &[f64] {
         &self.a_vec[..self.n + 1]
     }
