@@ -139,9 +139,9 @@ pub struct TendonRouting {
     frame_count: usize,
     sites: [[RoutingSite; MAX_SITES]; MAX_TENDONS],
     site_count: [usize; MAX_TENDONS],
-    /// The segments across one joint, of every tendon, in one flat list (the per-tick path
+    /// The segments across one joint, of every tendon, in one flat table (the per-tick path
     /// runs through it without branching on the kind of segment).
-    joint_segments: [JointSegment; MAX_SEGMENTS],
+    joints: SegmentTable,
     joint_count: usize,
     /// (tendon, first site) of the segments that need world poses.
     general_segments: [(u8, u8); MAX_SEGMENTS],
@@ -185,6 +185,52 @@ struct JointSegment {
     k_kv: [f64; 3],
 }
 
+/// [`JointSegment`]s stored by field (one array per coordinate), so that the per-tick loop
+/// over them is a straight run of arithmetic the compiler can vectorise.
+#[derive(Debug, Clone, PartialEq)]
+struct SegmentTable {
+    tendon: [usize; MAX_SEGMENTS],
+    joint: [usize; MAX_SEGMENTS],
+    frame: [usize; MAX_SEGMENTS],
+    multiplier: [f64; MAX_SEGMENTS],
+    a: [[f64; MAX_SEGMENTS]; 3],
+    v: [[f64; MAX_SEGMENTS]; 3],
+    k_x_v: [[f64; MAX_SEGMENTS]; 3],
+    k_kv_minus_v: [[f64; MAX_SEGMENTS]; 3],
+    k_kv: [[f64; MAX_SEGMENTS]; 3],
+}
+
+impl SegmentTable {
+    fn new(segments: &[JointSegment]) -> Self {
+        let z = [0.0; MAX_SEGMENTS];
+        let mut t = Self {
+            tendon: [0; MAX_SEGMENTS],
+            joint: [0; MAX_SEGMENTS],
+            frame: [0; MAX_SEGMENTS],
+            multiplier: z,
+            a: [z; 3],
+            v: [z; 3],
+            k_x_v: [z; 3],
+            k_kv_minus_v: [z; 3],
+            k_kv: [z; 3],
+        };
+        for (j, seg) in segments.iter().enumerate() {
+            t.tendon[j] = seg.tendon;
+            t.joint[j] = seg.joint;
+            t.frame[j] = seg.frame;
+            t.multiplier[j] = seg.multiplier;
+            for x in 0..3 {
+                t.a[x][j] = seg.a[x];
+                t.v[x][j] = seg.v[x];
+                t.k_x_v[x][j] = seg.k_x_v[x];
+                t.k_kv_minus_v[x][j] = seg.k_kv_minus_v[x];
+                t.k_kv[x][j] = seg.k_kv[x];
+            }
+        }
+        t
+    }
+}
+
 /// One evaluation of a routing at a posture (caller-owned, `Copy`, no heap): the results and
 /// the frame poses it computed them from (scratch, so that a call initialises nothing it does
 /// not use).
@@ -195,6 +241,11 @@ pub struct RoutingEval {
     /// l(q), the site-path lengths (0 for a tendon without sites), m.
     pub lengths: [f64; MAX_TENDONS],
     poses: Poses,
+    /// Per joint-crossing segment: sin θ, cos θ of its joint, its length and −∂l/∂θ · m.
+    seg_sin: [f64; MAX_SEGMENTS],
+    seg_cos: [f64; MAX_SEGMENTS],
+    seg_len: [f64; MAX_SEGMENTS],
+    seg_dl: [f64; MAX_SEGMENTS],
 }
 
 impl Default for RoutingEval {
@@ -207,6 +258,10 @@ impl Default for RoutingEval {
                 origin: [[0.0; 3]; MAX_FRAMES],
                 axis: [[0.0; 3]; MAX_FRAMES],
             },
+            seg_sin: [0.0; MAX_SEGMENTS],
+            seg_cos: [0.0; MAX_SEGMENTS],
+            seg_len: [0.0; MAX_SEGMENTS],
+            seg_dl: [0.0; MAX_SEGMENTS],
         }
     }
 }
@@ -456,7 +511,7 @@ impl TendonRouting {
             frame_count: frames.len(),
             sites: site_store,
             site_count,
-            joint_segments,
+            joints: SegmentTable::new(&joint_segments[..joint_count]),
             joint_count,
             general_segments,
             general_count,
@@ -548,21 +603,33 @@ impl TendonRouting {
             sc[f] = sin_cos(fr.multiplier * q[fr.joint] + fr.offset);
         }
         out.lengths = self.fixed_length;
-        for seg in &self.joint_segments[..self.joint_count] {
-            let (s, c) = sc[seg.frame];
+        let t = &self.joints;
+        let count = self.joint_count.min(MAX_SEGMENTS);
+        for j in 0..count {
+            let (s, c) = sc[t.frame[j] % MAX_FRAMES];
+            out.seg_sin[j] = s;
+            out.seg_cos[j] = c;
+        }
+        // The arithmetic, field by field (no indirection: vectorisable).
+        for j in 0..count {
+            let (s, c) = (out.seg_sin[j], out.seg_cos[j]);
             let one_c = 1.0 - c;
-            let mut d = [0.0; 3];
-            let mut k_rv = [0.0; 3];
-            for x in 0..3 {
-                d[x] = seg.v[x] * c + seg.k_x_v[x] * s + seg.k_kv[x] * one_c - seg.a[x];
-                k_rv[x] = seg.k_x_v[x] * c + seg.k_kv_minus_v[x] * s;
-            }
-            let dd = dot3(&d, &d);
-            if dd > 0.0 {
-                let len = crate::tendon_map::sqrt(dd);
-                out.lengths[seg.tendon] += len;
-                out.radii[seg.joint][seg.tendon] -= seg.multiplier * dot3(&d, &k_rv) / len;
-            }
+            let dx = t.v[0][j] * c + t.k_x_v[0][j] * s + t.k_kv[0][j] * one_c - t.a[0][j];
+            let dy = t.v[1][j] * c + t.k_x_v[1][j] * s + t.k_kv[1][j] * one_c - t.a[1][j];
+            let dz = t.v[2][j] * c + t.k_x_v[2][j] * s + t.k_kv[2][j] * one_c - t.a[2][j];
+            let kx = t.k_x_v[0][j] * c + t.k_kv_minus_v[0][j] * s;
+            let ky = t.k_x_v[1][j] * c + t.k_kv_minus_v[1][j] * s;
+            let kz = t.k_x_v[2][j] * c + t.k_kv_minus_v[2][j] * s;
+            let dd = dx * dx + dy * dy + dz * dz;
+            let len = crate::tendon_map::sqrt(dd);
+            let inv = if dd > 0.0 { 1.0 / len } else { 0.0 };
+            out.seg_len[j] = len;
+            out.seg_dl[j] = t.multiplier[j] * (dx * kx + dy * ky + dz * kz) * inv;
+        }
+        for j in 0..count {
+            let k = t.tendon[j] % MAX_TENDONS;
+            out.lengths[k] += out.seg_len[j];
+            out.radii[t.joint[j] % MAX_JOINTS][k] -= out.seg_dl[j];
         }
         if self.general_count > 0 {
             self.poses_into(q, &mut out.poses);
