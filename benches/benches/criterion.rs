@@ -36,5 +36,27 @@ fn distribution(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, distribution);
+/// Loading the planar example with 20 000 links that no joint connects, once one per line and
+/// once all on one line (issue 25: columns were counted from the start of the line, so the
+/// one-line file took quadratic time).
+fn load_unconnected_links(c: &mut Criterion) {
+    const HAND: &str = include_str!("../../hands/examples/planar_2dof.urdf");
+    let mut group = c.benchmark_group("load_hand");
+    group.sample_size(10);
+    for (name, sep) in [
+        ("unconnected_links_20k_lines", "\n"),
+        ("unconnected_links_20k_one_line", ""),
+    ] {
+        let extra: String = (0..20_000)
+            .map(|i| format!("<link name=\"u{i}\"/>{sep}"))
+            .collect();
+        let text = HAND.replacen("</robot>", &format!("{extra}</robot>"), 1);
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(sinew_urdf::Hand::from_str(black_box(&text), "u.urdf").is_ok()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, distribution, load_unconnected_links);
 criterion_main!(benches);

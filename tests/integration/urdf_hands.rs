@@ -1144,3 +1144,50 @@ fn a_zero_or_nan_axis_is_reported_at_the_axis() {
         );
     }
 }
+
+/// Issue 25 ("Hardening, second round"): 20 000 links that no joint connects, all on one
+/// line, load (every column was counted from the start of its line: quadratic on one line).
+/// Checks the result, not the time (the load time is in the criterion bench
+/// `load_hand/unconnected_links_one_line`).
+#[test]
+fn twenty_thousand_unconnected_links_on_one_line_load() {
+    let good = std::fs::read_to_string(hands_dir().join("examples/planar_2dof.urdf")).unwrap();
+    let base = Hand::from_str(&good, "planar.urdf").unwrap();
+    let extra: String = (0..20_000)
+        .map(|i| format!("<link name=\"u{i}\"/>"))
+        .collect();
+    let text = good.replacen("</robot>", &format!("{extra}</robot>"), 1);
+    let hand = Hand::from_str(&text, "unconnected.urdf").unwrap();
+    assert_eq!(hand.robot().links.len(), base.robot().links.len() + 20_000);
+    assert_eq!(hand.robot().joints.len(), base.robot().joints.len());
+    assert_eq!(hand.robot().links.last().unwrap().name, "u19999");
+    assert_eq!(hand.fingers().len(), base.fingers().len());
+    for (a, b) in hand.fingers().iter().zip(base.fingers()) {
+        assert_eq!(a.joints(), b.joints());
+        assert_eq!(a.map().radii(0), b.map().radii(0));
+    }
+}
+
+/// Columns on a long line count characters, not bytes, however far along the line (the
+/// column is now read from a table of character counts): 5 000 duplicate links after a
+/// multi-byte name on one line, each reported at its own column.
+#[test]
+fn columns_on_a_long_line_count_characters() {
+    let head = r#"<robot name="r" xmlns:sinew="urn:sinew:tendon:1">"#;
+    let first = "<link name=\"ü€𝄞\"/>";
+    let dup = "<link name=\"d\"/>";
+    let text = format!("{head}{first}{}\n</robot>", dup.repeat(5_001));
+    let Err(HandError::Invalid { problems }) = Hand::from_str(&text, "long.urdf") else {
+        panic!("accepted");
+    };
+    let dups: Vec<&LoadError> = problems
+        .iter()
+        .filter(|p| matches!(p.problem, Problem::DuplicateLink { .. }))
+        .collect();
+    assert_eq!(dups.len(), 5_000);
+    let before = head.chars().count() + first.chars().count();
+    for (i, p) in dups.iter().enumerate() {
+        let expected = before + (i + 1) * dup.chars().count() + 1;
+        assert_eq!((p.location.line, p.location.column as usize), (1, expected));
+    }
+}

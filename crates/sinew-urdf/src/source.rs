@@ -15,6 +15,31 @@ pub(crate) struct Source<'a, 'input> {
     /// Byte offset of the start of every line (after `\n`, `\r\n` or a lone `\r`), so that
     /// a position costs a binary search instead of a scan from the start of the text.
     line_starts: Vec<usize>,
+    /// `chars_at[k]`: the characters in the first `k · CHAR_STRIDE` bytes, so that a column
+    /// costs at most one stride of counting instead of a scan from the start of its line
+    /// (quadratic on a file of many elements on one line).
+    chars_at: Vec<usize>,
+}
+
+/// Bytes between two entries of [`Source::chars_at`].
+const CHAR_STRIDE: usize = 128;
+
+/// Whether byte `b` starts a UTF-8 character (is not a continuation byte): counting these
+/// counts the characters of any byte range of valid UTF-8, boundaries or not.
+fn starts_char(b: u8) -> bool {
+    (b & 0xC0) != 0x80
+}
+
+/// The character counts at every multiple of [`CHAR_STRIDE`] bytes of `text`.
+fn char_checkpoints(text: &str) -> Vec<usize> {
+    let mut out = Vec::with_capacity(text.len() / CHAR_STRIDE + 1);
+    let mut count = 0;
+    out.push(0);
+    for chunk in text.as_bytes().chunks(CHAR_STRIDE) {
+        count += chunk.iter().filter(|&&b| starts_char(b)).count();
+        out.push(count);
+    }
+    out
 }
 
 /// The byte offsets at which lines start in `text`: 0, then after every `\n`, `\r\n` or lone
@@ -38,7 +63,17 @@ impl<'a, 'input> Source<'a, 'input> {
             doc,
             problems: Vec::new(),
             line_starts: line_starts(doc.input_text()),
+            chars_at: char_checkpoints(doc.input_text()),
         }
+    }
+
+    /// The characters before byte offset `pos` (at most one stride counted).
+    fn chars_before(&self, pos: usize) -> usize {
+        let bytes = self.doc.input_text().as_bytes();
+        let pos = pos.min(bytes.len());
+        let k = pos / CHAR_STRIDE;
+        let tail = &bytes[k * CHAR_STRIDE..pos];
+        self.chars_at[k] + tail.iter().filter(|&&b| starts_char(b)).count()
     }
 
     /// The 1-based (line, column) of byte offset `pos`, the column counted in characters.
@@ -47,9 +82,7 @@ impl<'a, 'input> Source<'a, 'input> {
         let pos = pos.min(text.len());
         let line = self.line_starts.partition_point(|&s| s <= pos).max(1);
         let start = self.line_starts[line - 1];
-        let column = text
-            .get(start..pos)
-            .map_or(pos - start, |s| s.chars().count());
+        let column = self.chars_before(pos) - self.chars_before(start);
         (
             u32::try_from(line).unwrap_or(u32::MAX),
             u32::try_from(column + 1).unwrap_or(u32::MAX),
