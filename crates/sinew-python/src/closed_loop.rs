@@ -11,6 +11,7 @@ use sinew_scenario::scenario::Scenario;
 use sinew_scenario::{ClosedLoop, LoopOptions};
 use sinew_sim::{PlantOptions, SensorParams, TensionGauge};
 
+use crate::SIGNAL_CHECK;
 use crate::arrays::{out1, with_slice};
 use crate::control::{Options, PyCommand, law_kind};
 use crate::errors::{control_error, scenario_error, simulation_error};
@@ -127,7 +128,19 @@ impl PyClosedLoop {
 
 #[pymethods]
 impl PyClosedLoop {
+    /// The constructor (signature: `_new`'s; see `errors::construct`).
     #[new]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(hand, law='joint_space', *, control_period=0.001, dt=None, gravity=(0.0, 0.0, -9.80665), conduit_friction=True, tension_gauge=None, seed=0, fingers=None)")]
+    fn py_new(
+        py: Python<'_>,
+        args: &Bound<'_, pyo3::types::PyTuple>,
+        kwargs: Option<&Bound<'_, pyo3::types::PyDict>>,
+    ) -> PyResult<Py<Self>> {
+        crate::errors::construct::<Self>(py, args, kwargs)
+    }
+
+    #[staticmethod]
+    #[pyo3(name = "_new")]
     #[pyo3(signature = (hand, law="joint_space", *, control_period=1e-3, dt=None, gravity=(0.0, 0.0, -9.80665), conduit_friction=true, tension_gauge=None, seed=0, fingers=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -157,7 +170,7 @@ impl PyClosedLoop {
             })
             .transpose()?;
         let plant = PlantOptions {
-            gravity: [gravity.0, gravity.1, gravity.2],
+            gravity: crate::hand::check_gravity(py, gravity, "gravity")?,
             dt,
             conduit_friction,
             ..PlantOptions::default()
@@ -271,17 +284,33 @@ impl PyClosedLoop {
         Ok(self.n(self.index(finger)?))
     }
 
-    /// Advances `ticks` control periods with the setpoints held (GIL released).
+    /// Advances `ticks` control periods with the setpoints held (GIL released; the signals
+    /// checked every [`SIGNAL_CHECK`] of work, so Ctrl-C raises `KeyboardInterrupt`).
     #[pyo3(signature = (ticks=1))]
     fn tick(&mut self, py: Python<'_>, ticks: u64) -> PyResult<()> {
-        let cl = &mut self.cl;
-        py.detach(|| -> Result<(), sinew_scenario::LoopError> {
-            for _ in 0..ticks {
-                cl.tick()?;
+        let mut left = ticks;
+        while left > 0 {
+            let cl = &mut self.cl;
+            let done = py
+                .detach(|| -> Result<u64, sinew_scenario::LoopError> {
+                    let start = std::time::Instant::now();
+                    let mut done = 0;
+                    while done < left {
+                        cl.tick()?;
+                        done += 1;
+                        if done % 16 == 0 && start.elapsed() >= SIGNAL_CHECK {
+                            break;
+                        }
+                    }
+                    Ok(done)
+                })
+                .map_err(|e| simulation_error(py, e))?;
+            left -= done;
+            if left > 0 {
+                py.check_signals()?;
             }
-            Ok(())
-        })
-        .map_err(|e| simulation_error(py, e))
+        }
+        Ok(())
     }
 
     /// Sets a finger's joint setpoint q_d, rad.

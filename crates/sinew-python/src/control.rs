@@ -9,7 +9,7 @@ use sinew_control::{
     Command, ControllerConfig, Fault, FingerController, HandController, JointSpaceGains, LawKind,
     LimitedIntegrator, Measurement, PositionIntegrator, Setpoint, TensionLaw, TorqueLaw,
 };
-use sinew_core::{MAX_JOINTS, TensionBounds};
+use sinew_core::MAX_JOINTS;
 use sinew_scenario::{GainInputs, GainSource, default_law_from};
 use sinew_sim::{ActuatorParams, TendonParams};
 
@@ -274,8 +274,10 @@ impl Options {
                 "f_max" => self.f_max = v.extract()?,
                 "method" => self.method = v.extract()?,
                 "iterations" => self.iterations = v.extract()?,
-                "stiffness" => self.stiffness = Some(crate::hand::vector(py, &v, "stiffness")?),
-                "damping" => self.damping = Some(crate::hand::vector(py, &v, "damping")?),
+                "stiffness" => {
+                    self.stiffness = Some(crate::hand::scalar_or_vector(py, &v, "stiffness")?)
+                }
+                "damping" => self.damping = Some(crate::hand::scalar_or_vector(py, &v, "damping")?),
                 "gains" => self.set_gains(py, Some(&v))?,
                 "taut_guard" => self.taut_guard = v.extract()?,
                 "position_integrator" => {
@@ -326,7 +328,7 @@ impl Options {
                 ),
             ));
         }
-        let bounds = TensionBounds::new(
+        let bounds = crate::distribution::plausible_bounds(
             self.f_min.unwrap_or(d.bounds.f_min()),
             self.f_max.unwrap_or(d.bounds.f_max()),
         )
@@ -759,7 +761,19 @@ impl PyFingerController {
 
 #[pymethods]
 impl PyFingerController {
+    /// The constructor (signature: `_new`'s; see `errors::construct`).
     #[new]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(finger, law='joint_space', mode='stiffness', *, period=0.001, f_min=None, f_max=None, method='exact', iterations=1, stiffness=None, damping=None, gains=None, taut_guard=True, position_integrator=None)")]
+    fn py_new(
+        py: Python<'_>,
+        args: &Bound<'_, pyo3::types::PyTuple>,
+        kwargs: Option<&Bound<'_, pyo3::types::PyDict>>,
+    ) -> PyResult<Py<Self>> {
+        crate::errors::construct::<Self>(py, args, kwargs)
+    }
+
+    #[staticmethod]
+    #[pyo3(name = "_new")]
     #[pyo3(signature = (finger, law="joint_space", mode="stiffness", *, period=1e-3, f_min=None, f_max=None, method="exact", iterations=1, stiffness=None, damping=None, gains=None, taut_guard=true, position_integrator=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -785,10 +799,10 @@ impl PyFingerController {
         o.f_max = f_max;
         o.iterations = iterations;
         o.stiffness = stiffness
-            .map(|s| crate::hand::vector(py, s, "stiffness"))
+            .map(|s| crate::hand::scalar_or_vector(py, s, "stiffness"))
             .transpose()?;
         o.damping = damping
-            .map(|s| crate::hand::vector(py, s, "damping"))
+            .map(|s| crate::hand::scalar_or_vector(py, s, "damping"))
             .transpose()?;
         o.set_gains(py, gains)?;
         Self::build(py, &finger.data, &o)
@@ -979,7 +993,8 @@ impl PyFingerController {
 
     /// Sets the tension bounds, N.
     fn set_bounds(&mut self, py: Python<'_>, f_min: f64, f_max: f64) -> PyResult<()> {
-        let b = TensionBounds::new(f_min, f_max).map_err(|e| control_error(py, e))?;
+        let b = crate::distribution::plausible_bounds(f_min, f_max)
+            .map_err(|e| control_error(py, e))?;
         self.ctl.set_bounds(b).map_err(|e| control_error(py, e))?;
         self.config.bounds = b;
         Ok(())
@@ -1014,7 +1029,19 @@ pub struct PyHandController {
 
 #[pymethods]
 impl PyHandController {
+    /// The constructor (signature: `_new`'s; see `errors::construct`).
     #[new]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(hand, law='joint_space', mode='stiffness', *, period=0.001, method='exact', gains=None, fingers=None)")]
+    fn py_new(
+        py: Python<'_>,
+        args: &Bound<'_, pyo3::types::PyTuple>,
+        kwargs: Option<&Bound<'_, pyo3::types::PyDict>>,
+    ) -> PyResult<Py<Self>> {
+        crate::errors::construct::<Self>(py, args, kwargs)
+    }
+
+    #[staticmethod]
+    #[pyo3(name = "_new")]
     #[pyo3(signature = (hand, law="joint_space", mode="stiffness", *, period=1e-3, method="exact", gains=None, fingers=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(

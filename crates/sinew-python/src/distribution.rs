@@ -18,11 +18,80 @@ use sinew_core::{
 };
 
 use crate::arrays::{out1, out2, with_slice};
-use crate::errors::{model_error, raise};
+use crate::errors::{model_error, num, raise};
 use crate::hand::{FingerData, PyFinger};
 
 /// Rows per parallel task of a batch.
 const ROWS_PER_TASK: usize = 4096;
+
+/// Tasks per thread in a chunk of a batch: between chunks the GIL is taken back briefly to
+/// check for signals (Ctrl-C raises `KeyboardInterrupt`). At ~0.85 µs a row at most (a
+/// posture per row), a chunk takes some 7 ms.
+const TASKS_PER_THREAD_AND_CHUNK: usize = 2;
+
+/// Threads per core that `distribute_batch(threads=…)` accepts at most.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// The largest tension bound accepted, N (a `Distributor`'s, a controller's,
+/// `Finger.from_matrix`'s): far beyond any tendon, small enough that products stay finite.
+pub const MAX_TENSION: f64 = 1e9;
+
+/// The narrowest tension range [f_min, f_max] accepted, N: below it α and the tensions
+/// underflow (f_max = 5e-324 gave α = 0 for every torque).
+pub const MIN_TENSION_RANGE: f64 = 1e-6;
+
+/// The most threads `distribute_batch` accepts: [`THREADS_PER_CORE`] × the cores.
+pub fn max_threads() -> usize {
+    THREADS_PER_CORE * std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// `distribute_batch`'s `threads` as a count (range checked by the caller); its conversion
+/// errors name it.
+fn batch_threads(py: Python<'_>, threads: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(t) = threads.filter(|t| !t.is_none()) else {
+        return Ok(None);
+    };
+    t.extract::<usize>().map(Some).map_err(|e| {
+        let class = if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(py) {
+            "ArgumentOverflowError"
+        } else {
+            "ArgumentTypeError"
+        };
+        raise(
+            py,
+            class,
+            format!(
+                "threads must be a whole number from 1 to {} or None, not {}: {e}",
+                max_threads(),
+                t.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string())
+            ),
+            &[],
+        )
+    })
+}
+
+/// Tension bounds [f_min, f_max], N, checked (`TensionBounds::new`) and plausible: f_max at
+/// most [`MAX_TENSION`], f_max − f_min at least [`MIN_TENSION_RANGE`]. The message names the
+/// argument at fault.
+pub fn plausible_bounds(f_min: f64, f_max: f64) -> Result<TensionBounds, String> {
+    let bounds = TensionBounds::new(f_min, f_max).map_err(|e| e.to_string())?;
+    if f_max > MAX_TENSION {
+        return Err(format!(
+            "f_max = {} N is implausible: give at most {} N",
+            num(f_max),
+            num(MAX_TENSION)
+        ));
+    }
+    if f_max - f_min < MIN_TENSION_RANGE {
+        return Err(format!(
+            "f_max = {} N is too close to f_min = {} N: the range must be at least {} N wide",
+            num(f_max),
+            num(f_min),
+            num(MIN_TENSION_RANGE)
+        ));
+    }
+    Ok(bounds)
+}
 
 /// `sinew.errors.DistributionError` with `.row` and `.joint`.
 fn distribution_error(py: Python<'_>, e: &DistributionError, row: Option<usize>) -> PyErr {
@@ -120,10 +189,12 @@ type Batch<'py> = (
 );
 
 /// The batch loop of `sinew sweep`: rows in tasks of [`ROWS_PER_TASK`] over the cores (or a
-/// pool of `threads`), one result buffer per task, `distribute_into` per row. Returns the
-/// first failing row, if any, or the thread pool's error.
+/// pool of `threads`), one result buffer per task, `distribute_into` per row; in chunks of
+/// [`TASKS_PER_THREAD_AND_CHUNK`] tasks a thread with the GIL released, the signals checked between chunks (a
+/// `KeyboardInterrupt` is returned as `Err`). Returns the first failing row, if any.
 #[allow(clippy::too_many_arguments)] // the batch's inputs and its three outputs
 fn run_batch(
+    py: Python<'_>,
     dist: &TensionDistributor,
     postures: Option<(&FingerData, &[f64])>,
     input: &[f64],
@@ -131,63 +202,100 @@ fn run_batch(
     alpha: &mut [f64],
     internal: &mut [f64],
     threads: Option<usize>,
-) -> Result<Option<(usize, RowError)>, String> {
+) -> PyResult<Option<(usize, RowError)>> {
     let n = dist.joints();
     let m = n + 1;
-    let mut work = || -> Option<(usize, RowError)> {
-        tensions
-            .par_chunks_mut(ROWS_PER_TASK * m)
-            .zip(alpha.par_chunks_mut(ROWS_PER_TASK))
-            .zip(internal.par_chunks_mut(ROWS_PER_TASK))
-            .enumerate()
-            .filter_map(|(task, ((f, a), t))| {
-                let first = task * ROWS_PER_TASK;
-                let mut buf = Distribution::zeroed(m);
-                // Per task: its own distributor and map to move to each row's posture.
-                let mut moving = postures.map(|(finger, qs)| {
-                    (
-                        finger,
-                        qs,
-                        dist.clone(),
-                        finger.map.clone(),
-                        RoutingEval::default(),
-                    )
-                });
-                for (i, (a, t)) in a.iter_mut().zip(t.iter_mut()).enumerate() {
-                    let row = first + i;
-                    let tau = &input[row * n..row * n + n];
-                    let result = match &mut moving {
-                        None => dist.distribute_into(tau, &mut buf).map_err(RowError::from),
-                        Some((finger, qs, d, map, eval)) => {
-                            let q = &qs[row * n..row * n + n];
-                            finger
-                                .check_posture(q)
-                                .and_then(|()| move_to(finger, q, eval, map, d))
-                                .map_err(RowError::Posture)
-                                .and_then(|()| {
-                                    d.distribute_into(tau, &mut buf).map_err(RowError::from)
-                                })
-                        }
-                    };
-                    if let Err(e) = result {
-                        return Some((row, e));
-                    }
-                    f[i * m..i * m + m].copy_from_slice(buf.tensions());
-                    *a = buf.alpha;
-                    *t = buf.internal;
-                }
-                None
-            })
-            .min_by_key(|(row, _)| *row)
+    let pool = match threads {
+        None => None,
+        Some(k) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(k.max(1))
+                .build()
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?,
+        ),
     };
-    match threads {
-        None => Ok(work()),
-        Some(k) => rayon::ThreadPoolBuilder::new()
-            .num_threads(k.max(1))
-            .build()
-            .map(|pool| pool.install(work))
-            .map_err(|e| e.to_string()),
+    let workers = pool
+        .as_ref()
+        .map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
+    let chunk_rows = ROWS_PER_TASK * TASKS_PER_THREAD_AND_CHUNK * workers.max(1);
+    let rows = alpha.len();
+    let mut start = 0;
+    for ((f, a), t) in tensions
+        .chunks_mut(chunk_rows * m)
+        .zip(alpha.chunks_mut(chunk_rows))
+        .zip(internal.chunks_mut(chunk_rows))
+    {
+        let end = start + a.len();
+        let tau = &input[start * n..end * n];
+        let qs = postures.map(|(finger, qs)| (finger, &qs[start * n..end * n]));
+        let failed = py.detach(|| match &pool {
+            None => chunk(dist, qs, tau, f, a, t),
+            Some(pool) => pool.install(|| chunk(dist, qs, tau, f, a, t)),
+        });
+        if let Some((row, e)) = failed {
+            return Ok(Some((start + row, e)));
+        }
+        start = end;
+        if start < rows {
+            py.check_signals()?;
+        }
     }
+    Ok(None)
+}
+
+/// One chunk of [`run_batch`] (rows counted from the chunk's first).
+fn chunk(
+    dist: &TensionDistributor,
+    postures: Option<(&FingerData, &[f64])>,
+    input: &[f64],
+    tensions: &mut [f64],
+    alpha: &mut [f64],
+    internal: &mut [f64],
+) -> Option<(usize, RowError)> {
+    let n = dist.joints();
+    let m = n + 1;
+    tensions
+        .par_chunks_mut(ROWS_PER_TASK * m)
+        .zip(alpha.par_chunks_mut(ROWS_PER_TASK))
+        .zip(internal.par_chunks_mut(ROWS_PER_TASK))
+        .enumerate()
+        .filter_map(|(task, ((f, a), t))| {
+            let first = task * ROWS_PER_TASK;
+            let mut buf = Distribution::zeroed(m);
+            // Per task: its own distributor and map to move to each row's posture.
+            let mut moving = postures.map(|(finger, qs)| {
+                (
+                    finger,
+                    qs,
+                    dist.clone(),
+                    finger.map.clone(),
+                    RoutingEval::default(),
+                )
+            });
+            for (i, (a, t)) in a.iter_mut().zip(t.iter_mut()).enumerate() {
+                let row = first + i;
+                let tau = &input[row * n..row * n + n];
+                let result = match &mut moving {
+                    None => dist.distribute_into(tau, &mut buf).map_err(RowError::from),
+                    Some((finger, qs, d, map, eval)) => {
+                        let q = &qs[row * n..row * n + n];
+                        finger
+                            .check_posture(q)
+                            .and_then(|()| move_to(finger, q, eval, map, d))
+                            .map_err(RowError::Posture)
+                            .and_then(|()| d.distribute_into(tau, &mut buf).map_err(RowError::from))
+                    }
+                };
+                if let Err(e) = result {
+                    return Some((row, e));
+                }
+                f[i * m..i * m + m].copy_from_slice(buf.tensions());
+                *a = buf.alpha;
+                *t = buf.internal;
+            }
+            None
+        })
+        .min_by_key(|(row, _)| *row)
 }
 
 /// `distribute_batch`'s `out` argument as float64 arrays of 2, 1 and 1 dimensions.
@@ -211,9 +319,9 @@ fn out_arrays<'py>(
 }
 
 /// Turns `run_batch`'s outcome into the Python error, if any.
-fn check(py: Python<'_>, failed: Result<Option<(usize, RowError)>, String>) -> PyResult<()> {
+fn check(py: Python<'_>, failed: PyResult<Option<(usize, RowError)>>) -> PyResult<()> {
     match failed {
-        Err(e) => Err(pyo3::exceptions::PyRuntimeError::new_err(e)),
+        Err(e) => Err(e),
         Ok(Some((row, RowError::Torque(e)))) => Err(distribution_error(py, &e, Some(row))),
         Ok(Some((row, RowError::Posture(e)))) => Err(posture_error(py, &e, Some(row))),
         Ok(None) => Ok(()),
@@ -294,7 +402,19 @@ impl PyDistributor {
 
 #[pymethods]
 impl PyDistributor {
+    /// The constructor (signature: `_new`'s; see `errors::construct`).
     #[new]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(finger, f_min=None, f_max=None, method='exact', iterations=1)")]
+    fn py_new(
+        py: Python<'_>,
+        args: &Bound<'_, pyo3::types::PyTuple>,
+        kwargs: Option<&Bound<'_, pyo3::types::PyDict>>,
+    ) -> PyResult<Py<Self>> {
+        crate::errors::construct::<Self>(py, args, kwargs)
+    }
+
+    #[staticmethod]
+    #[pyo3(name = "_new")]
     #[pyo3(signature = (finger, f_min=None, f_max=None, method="exact", iterations=1))]
     fn new(
         py: Python<'_>,
@@ -305,7 +425,7 @@ impl PyDistributor {
         iterations: i64,
     ) -> PyResult<Self> {
         let d = &finger.data;
-        let bounds = TensionBounds::new(
+        let bounds = plausible_bounds(
             f_min.unwrap_or(d.bounds.f_min()),
             f_max.unwrap_or(d.bounds.f_max()),
         )
@@ -389,10 +509,23 @@ impl PyDistributor {
         &self,
         py: Python<'py>,
         taus: PyArrayLike2<'py, f64, AllowTypeChange>,
-        threads: Option<usize>,
+        threads: Option<&Bound<'py, PyAny>>,
         out: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
         q: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Batch<'py>> {
+        let threads = batch_threads(py, threads)?;
+        if let Some(k) = threads {
+            let cap = max_threads();
+            if !(1..=cap).contains(&k) {
+                return Err(crate::errors::argument_error(
+                    py,
+                    format!(
+                        "threads = {k}: give 1 to {cap} ({THREADS_PER_CORE} per core), or None \
+                         for one per core"
+                    ),
+                ));
+            }
+        }
         let n = self.dist.joints();
         let m = n + 1;
         let view = taus.as_array();
@@ -430,17 +563,16 @@ impl PyDistributor {
                 let mut tensions = vec![0.0; rows * m];
                 let mut alpha = vec![0.0; rows];
                 let mut internal = vec![0.0; rows];
-                let failed = py.detach(|| {
-                    run_batch(
-                        dist,
-                        per_row,
-                        input,
-                        &mut tensions,
-                        &mut alpha,
-                        &mut internal,
-                        threads,
-                    )
-                });
+                let failed = run_batch(
+                    py,
+                    dist,
+                    per_row,
+                    input,
+                    &mut tensions,
+                    &mut alpha,
+                    &mut internal,
+                    threads,
+                );
                 check(py, failed)?;
                 return Ok((
                     out2(py, tensions, rows, m)?,
@@ -481,7 +613,7 @@ impl PyDistributor {
                 let fs = fw.as_slice_mut().map_err(contiguous)?;
                 let as_ = aw.as_slice_mut().map_err(contiguous)?;
                 let ts = tw.as_slice_mut().map_err(contiguous)?;
-                py.detach(|| run_batch(dist, per_row, input, fs, as_, ts, threads))
+                run_batch(py, dist, per_row, input, fs, as_, ts, threads)
             }
         };
         check(py, failed)?;

@@ -28,6 +28,21 @@ pub fn model_error(py: Python<'_>, e: impl std::fmt::Display) -> PyErr {
     raise(py, "ModelError", e.to_string(), &[])
 }
 
+/// A number for a message: `1e308`, `5e-324`, `0.25` (not 308 digits, as `{}` writes).
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// `sinew.errors.ArgumentError` (a `ValueError`): an argument's value, named in `message`.
+pub fn argument_error(py: Python<'_>, message: impl std::fmt::Display) -> PyErr {
+    raise(py, "ArgumentError", message.to_string(), &[])
+}
+
 /// `sinew.errors.ControlError`.
 pub fn control_error(py: Python<'_>, e: impl std::fmt::Display) -> PyErr {
     raise(py, "ControlError", e.to_string(), &[])
@@ -81,4 +96,33 @@ pub fn scenario_error(py: Python<'_>, e: &sinew_scenario::scenario::ScenarioErro
         ))
     };
     build().unwrap_or_else(|e| e)
+}
+
+/// `e` as sinew's subclass of its built-in class (`sinew.errors.sinewify`: a plain
+/// `TypeError` becomes `ArgumentTypeError`, …); `e` itself when it is sinew's already.
+pub fn sinewify(py: Python<'_>, e: PyErr) -> PyErr {
+    let converted = py
+        .import("sinew.errors")
+        .and_then(|m| m.getattr("sinewify"))
+        .and_then(|f| f.call1((e.value(py),)));
+    match converted {
+        Ok(v) => PyErr::from_value(v),
+        Err(_) => e,
+    }
+}
+
+/// A new `T` from the arguments of its constructor, built by its static method `_new` (the
+/// constructor's real signature), so that pyo3's argument-conversion errors are raised as
+/// sinew's (`sinewify`): `#[new]` takes `*args, **kwargs` and calls this.
+pub fn construct<T: pyo3::PyClass + pyo3::PyTypeInfo>(
+    py: Python<'_>,
+    args: &Bound<'_, pyo3::types::PyTuple>,
+    kwargs: Option<&Bound<'_, pyo3::types::PyDict>>,
+) -> PyResult<Py<T>> {
+    let obj = py
+        .get_type::<T>()
+        .getattr("_new")?
+        .call(args, kwargs)
+        .map_err(|e| sinewify(py, e))?;
+    Ok(obj.cast_into::<T>()?.unbind())
 }

@@ -4,7 +4,6 @@
 use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
-use pyo3::exceptions::{PyIndexError, PyKeyError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sinew_core::{MapReport, RoutingEval, TendonMap, TendonRouting, TensionBounds};
@@ -12,7 +11,7 @@ use sinew_sim::ConduitParams;
 use sinew_urdf::Hand;
 
 use crate::arrays::{out1, out2};
-use crate::errors::{hand_error, model_error};
+use crate::errors::{argument_error, hand_error, model_error, num, raise};
 
 /// What a finger is, whether it came from a hand file or from a matrix.
 #[derive(Debug)]
@@ -141,7 +140,8 @@ impl PyFinger {
             Some(w) => Some(vector(py, w, "W")?),
         };
         let map = TendonMap::new(&rows, w.as_deref()).map_err(|e| model_error(py, e))?;
-        let bounds = TensionBounds::new(f_min, f_max).map_err(|e| model_error(py, e))?;
+        let bounds =
+            crate::distribution::plausible_bounds(f_min, f_max).map_err(|e| model_error(py, e))?;
         map.check_bounds(&bounds).map_err(|e| model_error(py, e))?;
         let n = map.joints();
         let report = map.report();
@@ -342,7 +342,19 @@ impl PyFinger {
                 format!("f_min = {f_min} N: give a finite tension of at least 0 N"),
             ));
         }
-        Ok(self.data.map.required_f_max(f_min))
+        let r = self.data.map.required_f_max(f_min);
+        let max = crate::distribution::MAX_TENSION;
+        if !(r.is_finite() && f_min <= max) {
+            return Err(argument_error(
+                py,
+                format!(
+                    "f_min = {} N is implausible: give a tension of at most {} N",
+                    num(f_min),
+                    num(max)
+                ),
+            ));
+        }
+        Ok(r)
     }
 
     /// (τ = R f, t = W f) for tensions f, N.
@@ -354,14 +366,35 @@ impl PyFinger {
         let f = vector(py, f, "f")?;
         let m = self.data.n() + 1;
         if f.len() != m {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "f has {} entries, but finger `{}` has {m} tendons",
-                f.len(),
-                self.data.name
-            )));
+            return Err(argument_error(
+                py,
+                format!(
+                    "f has {} entries, but finger `{}` has {m} tendons",
+                    f.len(),
+                    self.data.name
+                ),
+            ));
+        }
+        check_finite(py, &f, "f")?;
+        let max = crate::distribution::MAX_TENSION;
+        if let Some(i) = f.iter().position(|x| x.abs() > max) {
+            return Err(argument_error(
+                py,
+                format!(
+                    "f[{i}] = {} N is implausible: give tensions within ±{} N",
+                    num(f[i]),
+                    num(max)
+                ),
+            ));
         }
         let mut tau = vec![0.0; self.data.n()];
         let t = self.data.map.apply(&f, &mut tau);
+        if !(t.is_finite() && tau.iter().all(|x| x.is_finite())) {
+            return Err(argument_error(
+                py,
+                "f is too large: R f overflows; give plausible tensions (N)",
+            ));
+        }
         Ok((out1(py, &tau), t))
     }
 
@@ -405,14 +438,61 @@ fn matrix_rows(py: Python<'_>, r: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> 
 pub fn vector(py: Python<'_>, v: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     let np = py.import("numpy")?;
     let arr = np.call_method1("asarray", (v, "float64")).map_err(|e| {
-        pyo3::exceptions::PyTypeError::new_err(format!(
-            "{what} must be a 1-D array of numbers: {e}"
-        ))
+        raise(
+            py,
+            "ArgumentTypeError",
+            format!("{what} must be a 1-D array of numbers: {e}"),
+            &[],
+        )
     })?;
-    let arr: numpy::PyReadonlyArray1<'_, f64> = arr.extract().map_err(|_| {
-        pyo3::exceptions::PyValueError::new_err(format!("{what} must be a 1-D array of numbers"))
-    })?;
+    let arr: numpy::PyReadonlyArray1<'_, f64> = arr
+        .extract()
+        .map_err(|_| argument_error(py, format!("{what} must be a 1-D array of numbers")))?;
     Ok(crate::arrays::to_vec(&arr))
+}
+
+/// [`vector`], or one number as a vector of one (broadcast to every joint by the caller).
+pub fn scalar_or_vector(py: Python<'_>, v: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    if let Ok(x) = v.extract::<f64>() {
+        if !v.is_instance_of::<pyo3::types::PyString>() {
+            return Ok(vec![x]);
+        }
+    }
+    vector(py, v, what)
+}
+
+/// Every value of `v` finite, else an `ArgumentError` naming `what` and the entry.
+pub fn check_finite(py: Python<'_>, v: &[f64], what: &str) -> PyResult<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(argument_error(
+            py,
+            format!("{what}[{i}] = {}: give finite numbers", num(v[i])),
+        )),
+    }
+}
+
+/// The largest gravity accepted (`Hand.bias`, `Hand.to_mjcf`), m/s²: a scenario's limit.
+pub const MAX_GRAVITY: f64 = sinew_scenario::scenario::MAX_GRAVITY;
+
+/// A gravity vector, m/s²: finite, magnitude at most [`MAX_GRAVITY`].
+pub fn check_gravity(py: Python<'_>, g: (f64, f64, f64), what: &str) -> PyResult<[f64; 3]> {
+    let v = [g.0, g.1, g.2];
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if v.iter().all(|x| x.is_finite()) && norm <= MAX_GRAVITY {
+        Ok(v)
+    } else {
+        Err(argument_error(
+            py,
+            format!(
+                "{what} = ({}, {}, {}) m/s²: give finite components with a magnitude of at most \
+                 {MAX_GRAVITY} m/s² (about 100 g)",
+                num(v[0]),
+                num(v[1]),
+                num(v[2])
+            ),
+        ))
+    }
 }
 
 /// A hand file: its fingers by name.
@@ -452,11 +532,14 @@ impl PyHand {
         let n = chain.joints();
         let q = vector(py, q, "q")?;
         if q.len() != n || q.iter().any(|x| !x.is_finite()) {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "q must hold {n} finite joint angles (rad) for finger `{}`, got {:?}",
-                finger.name(),
-                q
-            )));
+            return Err(argument_error(
+                py,
+                format!(
+                    "q must hold {n} finite joint angles (rad) for finger `{}`, got {:?}",
+                    finger.name(),
+                    q
+                ),
+            ));
         }
         Ok((chain, n, q))
     }
@@ -482,22 +565,35 @@ pub fn finger_index(names: &[&str], key: &Bound<'_, PyAny>) -> PyResult<usize> {
         if (0..len).contains(&j) {
             return Ok(j as usize);
         }
-        return Err(PyIndexError::new_err(format!(
-            "finger index {i} is out of range: the hand has {len} fingers"
-        )));
+        return Err(raise(
+            key.py(),
+            "ArgumentIndexError",
+            format!("finger index {i} is out of range: the hand has {len} fingers"),
+            &[],
+        ));
     }
     if let Ok(name) = key.extract::<String>() {
         return names.iter().position(|n| *n == name).ok_or_else(|| {
-            PyKeyError::new_err(format!(
-                "no finger named {name:?}; the fingers are: {}",
-                names.join(", ")
-            ))
+            raise(
+                key.py(),
+                "ArgumentKeyError",
+                format!(
+                    "no finger named {name:?}; the fingers are: {}",
+                    names.join(", ")
+                ),
+                &[],
+            )
         });
     }
-    Err(pyo3::exceptions::PyTypeError::new_err(format!(
-        "a finger is given by index (int) or name (str), not {}",
-        key.get_type().name()?
-    )))
+    Err(raise(
+        key.py(),
+        "ArgumentTypeError",
+        format!(
+            "a finger is given by index (int) or name (str), not {}",
+            key.get_type().name()?
+        ),
+        &[],
+    ))
 }
 
 #[pymethods]
@@ -515,6 +611,12 @@ impl PyHand {
     #[staticmethod]
     #[pyo3(signature = (text, name="<string>"))]
     fn from_string(py: Python<'_>, text: &str, name: &str) -> PyResult<Self> {
+        if let Some(c) = name.chars().find(|c| c.is_control()) {
+            return Err(argument_error(
+                py,
+                format!("name = {name:?}: a file name without control characters (found {c:?})"),
+            ));
+        }
         let hand = Hand::from_str(text, name).map_err(|e| hand_error(py, &e))?;
         Ok(Self::new(hand))
     }
@@ -600,18 +702,29 @@ impl PyHand {
             None => vec![0.0; n],
         };
         if qd.len() != n {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "q_dot has {} entries; the finger has {n} joints",
-                qd.len()
-            )));
+            return Err(argument_error(
+                py,
+                format!("q_dot has {} entries; the finger has {n} joints", qd.len()),
+            ));
         }
+        check_finite(py, &qd, "q_dot")?;
+        let gravity = check_gravity(py, gravity, "gravity")?;
         let mut kin = sinew_sim::Kinematics::new();
         kin.update(&chain, &q, &qd);
         let mut h = [0.0; sinew_sim::MAX_ACTUATED];
         // The chain's base frame is the finger's; rotate the hand-frame gravity into it.
         let g = chain.base_pose().rotation.inverse()
-            * sinew_sim::nalgebra::Vector3::new(gravity.0, gravity.1, gravity.2);
+            * sinew_sim::nalgebra::Vector3::new(gravity[0], gravity[1], gravity[2]);
         kin.bias(&chain, &g, &mut h);
+        if !h[..n].iter().all(|x| x.is_finite()) {
+            return Err(argument_error(
+                py,
+                format!(
+                    "q_dot = {qd:?} rad/s: too fast, the bias torques overflow; give plausible \
+                     joint rates"
+                ),
+            ));
+        }
         Ok(out1(py, &h[..n]))
     }
 
@@ -650,9 +763,7 @@ impl PyHand {
     ) -> PyResult<String> {
         use sinew_mjcf::{ActuatorKind, ExportError, ExportOptions, Solref};
         let bad = |e: ExportError| match e {
-            ExportError::BadOption { .. } => {
-                pyo3::exceptions::PyValueError::new_err(format!("to_mjcf: {e}"))
-            }
+            ExportError::BadOption { .. } => argument_error(py, format!("to_mjcf: {e}")),
             other => model_error(py, format!("hand `{}`: {other}", self.hand.name())),
         };
         let mut o = ExportOptions::default();
@@ -667,7 +778,8 @@ impl PyHand {
             }
             _ => {
                 if tendon_stiffness.is_some() || tendon_damping.is_some() {
-                    return Err(pyo3::exceptions::PyValueError::new_err(
+                    return Err(argument_error(
+                        py,
                         "to_mjcf: tendon_stiffness and tendon_damping apply to \
                          actuator=\"elastic\" only",
                     ));
@@ -681,7 +793,7 @@ impl PyHand {
             o.integrator = i.parse().map_err(bad)?;
         }
         if let Some(g) = gravity {
-            o.gravity = [g.0, g.1, g.2];
+            o.gravity = check_gravity(py, g, "gravity")?;
         }
         if let Some(c) = collision {
             o.missing_collision = c.parse().map_err(bad)?;
@@ -696,15 +808,19 @@ impl PyHand {
                     "stiff" => Solref::Stiff,
                     "mujoco" => Solref::MujocoDefault,
                     _ => {
-                        return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                            "to_mjcf: solref = {name:?} is invalid: expected \"stiff\", \
+                        return Err(argument_error(
+                            py,
+                            format!(
+                                "to_mjcf: solref = {name:?} is invalid: expected \"stiff\", \
                              \"mujoco\" or (time constant, damping ratio)"
-                        )));
+                            ),
+                        ));
                     }
                 }
             } else {
                 let (t, r) = s.extract::<(f64, f64)>().map_err(|_| {
-                    pyo3::exceptions::PyValueError::new_err(
+                    argument_error(
+                        py,
                         "to_mjcf: solref must be \"stiff\", \"mujoco\" or a pair \
                          (time constant s, damping ratio)",
                     )

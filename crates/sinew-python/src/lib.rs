@@ -16,6 +16,11 @@ mod errors;
 mod hand;
 mod simulate;
 
+/// How much work a long call does between checks for signals (Ctrl-C): `ClosedLoop.tick`,
+/// `Distributor.distribute_batch` and `simulate` take the GIL back this often (about) to call
+/// `Python::check_signals`, which raises `KeyboardInterrupt`.
+pub const SIGNAL_CHECK: std::time::Duration = std::time::Duration::from_millis(10);
+
 /// The compiled part of the `sinew` package (see `sinew/_sinew.pyi`).
 #[pymodule]
 fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {

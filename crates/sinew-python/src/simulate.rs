@@ -74,6 +74,44 @@ fn trace_dict<'py>(
     Ok(d)
 }
 
+/// The payload of the unwind that stops a run on a signal (`run` has no way to stop early
+/// but its progress callback).
+struct Interrupted;
+
+/// Every run of `scenario`, GIL released; the signals checked from the runs' progress
+/// callback (1 % of a run) at most every [`crate::SIGNAL_CHECK`]: Ctrl-C stops the run and
+/// raises `KeyboardInterrupt`.
+fn run_all(py: Python<'_>, scenario: &Scenario) -> PyResult<Vec<RunTrace>> {
+    let mut signal: Option<PyErr> = None;
+    let outcome = py.detach(|| {
+        let mut last = std::time::Instant::now();
+        let mut progress = |_: f64| {
+            if last.elapsed() < crate::SIGNAL_CHECK {
+                return;
+            }
+            last = std::time::Instant::now();
+            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                signal = Some(e);
+                // Not a panic: no hook, no message; caught below.
+                std::panic::resume_unwind(Box::new(Interrupted));
+            }
+        };
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            (0..scenario.runs().len())
+                .map(|i| run(scenario, i, &mut progress))
+                .collect::<Result<Vec<_>, _>>()
+        }))
+    });
+    match outcome {
+        Ok(runs) => runs.map_err(|e| simulation_error(py, e)),
+        Err(payload) if payload.is::<Interrupted>() => {
+            Err(signal
+                .unwrap_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted")))
+        }
+        Err(payload) => std::panic::resume_unwind(payload),
+    }
+}
+
 /// Runs a scenario file; see `sinew.simulate`.
 #[pyfunction]
 #[pyo3(signature = (path, duration=None, units="si", out_dir=None))]
@@ -88,9 +126,10 @@ pub fn simulate_raw<'py>(
         "si" => OutputUnits::Si,
         "imperial" => OutputUnits::Imperial,
         other => {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "units={other:?}: use \"si\" or \"imperial\""
-            )));
+            return Err(crate::errors::argument_error(
+                py,
+                format!("units={other:?}: use \"si\" or \"imperial\""),
+            ));
         }
     };
     let mut scenario = py
@@ -101,13 +140,7 @@ pub fn simulate_raw<'py>(
             .set_duration(d)
             .map_err(|e| scenario_error(py, &e))?;
     }
-    let runs: Vec<RunTrace> = py
-        .detach(|| {
-            (0..scenario.runs().len())
-                .map(|i| run(&scenario, i, &mut |_| {}))
-                .collect::<Result<Vec<_>, _>>()
-        })
-        .map_err(|e| simulation_error(py, e))?;
+    let runs = run_all(py, &scenario)?;
     let mut warnings = scenario.warnings().to_vec();
     warnings.extend(report::fault_report(&runs).map_err(|e| simulation_error(py, e))?);
     if let Some(dir) = out_dir {

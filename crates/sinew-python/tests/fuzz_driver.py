@@ -34,6 +34,10 @@ LAWS = ["tendon_space", "joint_space", "tendon_space_pi", "joint_space_pi"]
 MODES = ["stiffness", "impedance", "torque"]
 
 
+#: The built-in classes of bad-input errors: sinew raises its subclasses of them.
+PLAIN = (TypeError, ValueError, OverflowError, IndexError, KeyError)
+
+
 class Fuzz:
     def __init__(self, seed: int):
         self.rng = np.random.default_rng(seed)
@@ -53,6 +57,9 @@ class Fuzz:
             result = fn()
         except Exception as e:  # noqa: BLE001 - the point: any Exception is allowed
             self.raised[type(e).__name__] += 1
+            if isinstance(e, PLAIN) and not isinstance(e, sinew.SinewError):
+                # Bad input must raise sinew's subclass of the built-in class.
+                self.failures.append(f"{desc}: a plain {type(e).__name__}, not a sinew exception: {str(e)[:200]}")
             self.examples.setdefault(type(e).__name__, []).append(f"{desc} -> {str(e)[:300]}")
             if not str(e) and not isinstance(e, (OverflowError, MemoryError)):
                 # An exception should say something; not a crash, but worth reporting.

@@ -33,6 +33,11 @@ from ._sinew import (
     simulate_raw,
 )
 from .errors import (
+    ArgumentError,
+    ArgumentIndexError,
+    ArgumentKeyError,
+    ArgumentOverflowError,
+    ArgumentTypeError,
     ControlError,
     DistributionError,
     HandError,
@@ -40,7 +45,16 @@ from .errors import (
     ScenarioError,
     SimulationError,
     SinewError,
+    guard_class,
+    guarded,
 )
+
+# Every entry point raises sinew's exception classes for bad input (the plain TypeError,
+# ValueError, OverflowError, IndexError and KeyError of argument conversion become their
+# ``Argument…Error`` subclasses, which derive from both): ``except SinewError`` catches all.
+for _cls in (ClosedLoop, Distributor, Finger, FingerController, Hand, HandController):
+    guard_class(_cls)
+simulate_raw = guarded(simulate_raw)
 
 #: Per-sample trace columns holding one value per joint.
 JOINT_COLUMNS = ("q", "q_d", "tau", "tau_d", "tau_ref")
@@ -154,6 +168,7 @@ class Simulation:
         return self.trace(run, finger).to_frame()
 
 
+@guarded
 def simulate(
     path: Union[str, "os.PathLike[str]"],
     *,
@@ -194,6 +209,11 @@ def simulate(
 
 __all__ = [
     "MAX_JOINTS",
+    "ArgumentError",
+    "ArgumentIndexError",
+    "ArgumentKeyError",
+    "ArgumentOverflowError",
+    "ArgumentTypeError",
     "ClosedLoop",
     "Command",
     "ControlError",

@@ -30,6 +30,7 @@ from typing import Any, Dict, List, Union
 import numpy as np
 
 from . import ClosedLoop, Command, Hand
+from .errors import ArgumentError
 
 FingerKey = Union[int, str]
 
@@ -42,6 +43,15 @@ def _mujoco() -> Any:
     return mujoco
 
 
+def _is_elastic(mj: Any, model: Any, aid: int) -> bool:
+    """Whether actuator ``aid`` is one of ``Hand.to_mjcf(actuator="elastic")``'s: an affine
+    bias with a negative length gain (F = k (ctrl − L) + b0), ``ctrl`` a drive position."""
+    return bool(
+        model.actuator_biastype[aid] == mj.mjtBias.mjBIAS_AFFINE
+        and model.actuator_biasprm[aid, 1] < 0.0
+    )
+
+
 def _addresses(mj: Any, model: Any, hand: Hand, name: str) -> "tuple[List[int], List[int], List[int]]":
     """A finger's joints in MuJoCo's qpos and qvel, and its tendons' actuator ids (by the hand
     file's names, as ``Hand.to_mjcf`` writes them)."""
@@ -50,13 +60,13 @@ def _addresses(mj: Any, model: Any, hand: Hand, name: str) -> "tuple[List[int], 
     for j in finger.joints:
         jid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_JOINT, j)
         if jid < 0:
-            raise ValueError(f"finger `{name}`: joint `{j}` is not in the MuJoCo model")
+            raise ArgumentError(f"finger `{name}`: joint `{j}` is not in the MuJoCo model")
         qp.append(int(model.jnt_qposadr[jid]))
         qv.append(int(model.jnt_dofadr[jid]))
     for t in finger.tendons:
         aid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_ACTUATOR, t)
         if aid < 0:
-            raise ValueError(
+            raise ArgumentError(
                 f"finger `{name}`: no actuator named `{t}` (the tendon's name) in the model"
             )
         act.append(aid)
@@ -81,7 +91,7 @@ class Bridge:
         self.hand = hand
         self.loop = loop
         if abs(model.opt.timestep - loop.dt) > 1e-12 * loop.dt:
-            raise ValueError(
+            raise ArgumentError(
                 f"MuJoCo's timestep {model.opt.timestep} s differs from the loop's physics step "
                 f"{loop.dt} s; export with Hand.to_mjcf(timestep=loop.dt)"
             )
@@ -90,6 +100,15 @@ class Bridge:
         ctrl_index: List[List[int]] = []
         for name in loop.finger_names:
             qp, qv, ct = _addresses(mj, model, hand, name)
+            for t, aid in zip(hand[name].tendons, ct):
+                if _is_elastic(mj, model, aid):
+                    # Its ctrl is a drive position, not the tension Bridge writes.
+                    raise ArgumentError(
+                        f"finger `{name}`: actuator `{t}` is elastic (exported with "
+                        'Hand.to_mjcf(actuator="elastic"): ctrl is a drive position, not a '
+                        "tension); drive such a model with sinew.mujoco.ElasticBridge, or "
+                        "export with the default actuator=\"ideal\" for Bridge"
+                    )
             qpos_index.append(qp)
             qvel_index.append(qv)
             ctrl_index.append(ct)
@@ -192,7 +211,7 @@ class ElasticBridge:
         ratio = control_period / model.opt.timestep
         self.substeps = int(round(ratio))
         if self.substeps < 1 or abs(ratio - self.substeps) > 1e-6 * ratio:
-            raise ValueError(
+            raise ArgumentError(
                 f"control_period {control_period} s must be a whole multiple of MuJoCo's "
                 f"timestep {model.opt.timestep} s"
             )
@@ -202,12 +221,8 @@ class ElasticBridge:
         for name in self.names:
             qp, _, ac = _addresses(mj, model, hand, name)
             for t, aid in zip(hand[name].tendons, ac):
-                elastic = (
-                    model.actuator_biastype[aid] == mj.mjtBias.mjBIAS_AFFINE
-                    and model.actuator_biasprm[aid, 1] < 0.0
-                )
-                if not elastic:
-                    raise ValueError(
+                if not _is_elastic(mj, model, aid):
+                    raise ArgumentError(
                         f"finger `{name}`: actuator `{t}` is not elastic "
                         '(export with Hand.to_mjcf(actuator="elastic"))'
                     )
@@ -291,7 +306,7 @@ def contact_forces(model: Any, data: Any, body: str) -> Dict[str, Any]:
     mj = _mujoco()
     bid = mj.mj_name2id(model, mj.mjtObj.mjOBJ_BODY, body)
     if bid < 0:
-        raise ValueError(f"no body named `{body}` in the model")
+        raise ArgumentError(f"no body named `{body}` in the model")
     normal: List[float] = []
     friction: List[float] = []
     positions: List[np.ndarray] = []
