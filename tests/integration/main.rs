@@ -10,6 +10,7 @@ mod core_distribution;
 mod core_model;
 mod core_properties;
 mod guided_properties;
+mod hardware_loop;
 mod mjcf_export;
 mod mutations;
 mod sim_guided;

@@ -107,4 +107,12 @@ pub enum Fault {
          bounds break eq. 9 there); holding position"
     )]
     Posture,
+    /// No new measurement of this finger arrived in time for the tick (lost, late, or a
+    /// duplicate or reordered packet of one already used): a hardware loop's holding command
+    /// ([`crate::FingerController::hold`]). The next fresh measurement resumes control.
+    #[error("no new measurement for {ticks} tick(s) (lost, late or repeated); holding position")]
+    NoMeasurement {
+        /// Consecutive ticks without a fresh measurement, this one included.
+        ticks: u64,
+    },
 }

@@ -566,6 +566,15 @@ impl FingerController {
         &self.cmd
     }
 
+    /// The holding command without a measurement, for a loop whose measurement did not arrive
+    /// ([`Fault::NoMeasurement`]) or was refused before the controller saw it: x_d = the last
+    /// plausible actuator positions, integrators frozen, the fault counted as by
+    /// [`tick`](Self::tick). No allocation.
+    pub fn hold(&mut self, fault: Fault) -> &Command {
+        self.e.hold_last(fault, &mut self.cmd);
+        &self.cmd
+    }
+
     /// [`tick`](Self::tick) into a caller-owned command instead of the controller's own (which
     /// [`last_command`](Self::last_command) then does not see). Pass the same buffer every
     /// tick: in a fault, its f_d, τ_d, α and t_d are left as they were (the last valid ones).
@@ -963,6 +972,16 @@ impl Engine {
             // Unreachable when called after a failed validation; report something safe.
             None => Fault::Overflow,
         }
+    }
+
+    /// The safe command from the last plausible actuator positions alone.
+    #[cold]
+    #[inline(never)]
+    fn hold_last(&mut self, fault: Fault, cmd: &mut Command) {
+        let mut none = Measurement::zeroed(self.n);
+        // A size that matches no finger: `hold` keeps `last_x` untouched.
+        none.joints = usize::MAX;
+        self.hold(fault, &none, cmd);
     }
 
     /// The safe command: hold the actuator positions (x where finite and the size matches,

@@ -9,6 +9,9 @@
 //! * [`sim`] — the physics of a hand (`sinew-sim`).
 //! * [`scenario`] — closed loops, scenario files and their outputs (`sinew-scenario`).
 //! * [`mjcf`] — MJCF export of a hand for MuJoCo (`sinew-mjcf`).
+//! * [`hardware`] — the controller on a real hand: [`hardware::HandIo`] and the fixed-period
+//!   [`hardware::LoopRunner`]; [`udp`] a small UDP protocol for it and [`udp_plant`] a
+//!   simulated hand behind that protocol (`docs/hardware.md`).
 //!
 //! ```
 //! use sinew::{ClosedLoop, Hand, LoopOptions, PlantOptions};
@@ -23,6 +26,10 @@
 //! assert!(cl.commands().iter().all(|c| c.fault().is_none()));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+
+pub mod hardware;
+pub mod udp;
+pub mod udp_plant;
 
 pub use sinew_control as control;
 pub use sinew_core as core;
