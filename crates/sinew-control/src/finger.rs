@@ -11,13 +11,9 @@ use crate::{
     Signal, TensionLaw, TorqueLaw,
 };
 
-/// The torque law, stored without its gains.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum TorqueMode {
-    Stiffness,
-    Impedance,
-    Torque,
-}
+use crate::laws::{
+    TorqueMode, eq13_desired_torque, eq18_tension_error, eq22_correction, eq22_torque_error,
+};
 
 use crate::LawKind;
 
@@ -642,7 +638,6 @@ impl Engine {
 
         // 2. Desired joint torques (eq. 13 and its extensions). The position error includes
         // the position integrator's z (committed with the command, frozen in a fault).
-        let mut tau = [0.0; N];
         let mut q_err = [0.0; N];
         let mut z = [0.0; N];
         let integrator = match self.position_integrator {
@@ -663,34 +658,32 @@ impl Engine {
                 q_err[i] = e + z[i];
             }
         }
-        match self.torque.mode {
-            TorqueMode::Torque => tau.copy_from_slice(&sp.tau[..N]),
-            TorqueMode::Stiffness => {
-                for i in 0..N {
-                    tau[i] = self.torque.stiffness[i] * q_err[i] + sp.tau[i];
-                }
-            }
-            TorqueMode::Impedance => {
+        let a_t = &self.a_t;
+        let tau: [f64; N] = eq13_desired_torque(
+            self.torque.mode,
+            &self.torque.stiffness,
+            &self.torque.damping,
+            &q_err,
+            || {
                 let mut q_dot = [0.0; N];
                 match &ms.q_dot {
                     Some(v) => q_dot.copy_from_slice(&v[..N]),
+                    // q̇ = Aᵀ ẋ (eq. 20 inverted).
                     None => {
                         for j in 0..N {
                             let mut acc = 0.0;
                             for k in 0..M {
-                                acc += self.a_t[j][k] * ms.x_dot[k];
+                                acc += a_t[j][k] * ms.x_dot[k];
                             }
                             q_dot[j] = acc;
                         }
                     }
                 }
-                for i in 0..N {
-                    tau[i] = self.torque.stiffness[i] * q_err[i]
-                        + self.torque.damping[i] * (sp.q_dot_d[i] - q_dot[i])
-                        + sp.tau[i];
-                }
-            }
-        }
+                q_dot
+            },
+            &sp.q_dot_d,
+            &sp.tau,
+        );
 
         // 3. Tension distribution (eq. 14 with t_d from Sec. II).
         if self
@@ -721,19 +714,8 @@ impl Engine {
                 lift = lift.max((f_min - ms.f[k]) * self.inv_a[k]);
             }
         }
-        let mut e = [0.0; M];
-        if law.kind.is_joint_space() {
-            for i in 0..M {
-                let mut acc = 0.0;
-                for k in 0..M {
-                    acc += self.p[i][k] * ms.f[k];
-                }
-                e[i] = if i < N {
-                    alpha * tau[i] - acc
-                } else {
-                    (t_d - acc).max(lift)
-                };
-            }
+        let e: [f64; M] = if law.kind.is_joint_space() {
+            eq22_torque_error::<N, M>(&self.p, &ms.f, alpha, &tau, t_d, lift)
         } else {
             // The sensed internal tension t_s = W f; the target's is raised to t_s + lift.
             let mut raise = 0.0;
@@ -744,10 +726,8 @@ impl Engine {
                 }
                 raise = (t_s + lift - t_d).max(0.0);
             }
-            for k in 0..M {
-                e[k] = f_d[k] + self.a[k] * raise - ms.f[k];
-            }
-        }
+            eq18_tension_error(&f_d, &self.a, raise, &ms.f)
+        };
 
         // 5. Integrators (clamped: anti-windup / limited range), then v = k_p e + ip i.
         let mut v = [0.0; M];
@@ -772,18 +752,11 @@ impl Engine {
         }
 
         // 6. Δx: v itself (eq. 18) or Pᵀ v (eq. 22).
-        let mut dx = [0.0; M];
-        if law.kind.is_joint_space() {
-            for k in 0..M {
-                let mut acc = 0.0;
-                for i in 0..M {
-                    acc += self.p[i][k] * v[i];
-                }
-                dx[k] = acc;
-            }
+        let mut dx = if law.kind.is_joint_space() {
+            eq22_correction(&self.p, &v)
         } else {
-            dx = v;
-        }
+            v
+        };
         // Taut guard, take-up (joint-space law): a tendon below f_min is pulled by the law's
         // own per-tendon gain (Pᵀ K_p P)_kk = Σ_i K_p,i P_ik² times its shortfall f_min − f_k.
         // The internal-tension lift alone acts through the slow internal gain, and a tendon

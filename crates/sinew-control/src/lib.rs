@@ -50,6 +50,7 @@ mod fault;
 mod finger;
 mod gains;
 mod hand;
+mod laws;
 mod signals;
 pub mod table_i;
 
