@@ -77,6 +77,24 @@ class Fuzz:
                 self.failures.append(f"{desc}: reading the result raised {type(e).__name__}: {e}")
         return result
 
+    def must_raise(self, desc, fn, limit_s=None):
+        """fn() must raise a sinew exception (within ``limit_s`` seconds when given)."""
+        self.calls += 1
+        sys.stderr.write(f"{self.calls}: {desc} (must raise)\n")
+        sys.stderr.flush()
+        start = time.perf_counter()
+        try:
+            result = fn()
+        except sinew.SinewError as e:
+            self.raised[type(e).__name__] += 1
+        except BaseException as e:  # noqa: BLE001 - anything else is a failure here
+            self.failures.append(f"{desc}: raised {type(e).__module__}.{type(e).__name__}, not a sinew exception: {e}")
+        else:
+            self.failures.append(f"{desc}: accepted, returned {short(result)}")
+        took = time.perf_counter() - start
+        if limit_s is not None and took > limit_s:
+            self.failures.append(f"{desc}: took {took:.1f} s (limit {limit_s} s)")
+
     # -- garbage -------------------------------------------------------------------------
 
     def pick(self, items):
@@ -223,7 +241,7 @@ class Fuzz:
                 assert 0.0 < cmd.alpha
             else:
                 assert isinstance(fault.kind, str) and isinstance(fault.message, str)
-                assert fault.kind in ("wrong_size", "non_finite", "tension_out_of_range", "out_of_range", "posture", "other"), fault.kind
+                assert fault.kind in ("wrong_size", "non_finite", "tension_out_of_range", "out_of_range", "overflow", "posture", "other"), fault.kind
                 assert np.all(cmd.correction == 0.0), "a fault moved the actuators"
 
         return check
@@ -361,6 +379,8 @@ def fuzz_hand(fz: Fuzz, cases: int, tmp: Path):
         if hand is None:
             continue
         loaded += 1
+        if fz.chance(0.2):
+            _hostile_hand(fz, hand)
         for f in hand:
             c = fz.call(f"FingerController({f.name}) on mutant", lambda: sinew.FingerController(f, fz.pick(LAWS)))
             if c is not None:
@@ -388,6 +408,32 @@ def fuzz_hand(fz: Fuzz, cases: int, tmp: Path):
     for text in [None, b"<robot/>", 3, "", "<robot/>", "\ufeff", "x" * 10**6, "<robot>" * 10**5]:
         fz.call(f"Hand.from_string({short(text)})", lambda: sinew.Hand.from_string(text), fz.check_hand)
     return {"loaded": loaded}
+
+
+GRAVITIES = [(0.0, 0.0, -9.81), (float("nan"), 0.0, 0.0), (1e308,) * 3, (0.0, 0.0, -1000.0), (0.0, 0.0, -1000.1),
+             (float("inf"), 0.0, 0.0), (5e-324, 0.0, 0.0), (-1e4, 0.0, 0.0)]
+
+
+def _plausible_gravity(g):
+    return all(math.isfinite(x) for x in g) and math.sqrt(sum(x * x for x in g)) <= 1000.0
+
+
+def _hostile_hand(fz: Fuzz, hand):
+    """Hand.bias and Hand.to_mjcf with garbage gravity and rates: an answer is finite, and
+    non-finite or absurd gravity is refused (issue 25)."""
+    i = int(fz.rng.integers(len(hand)))
+    n = hand[i].n
+    g = fz.pick(GRAVITIES)
+    q_dot = fz.pick([np.zeros(n), np.full(n, 1e308), np.full(n, float("nan")), np.full(n, 10.0), fz.values(n)])
+    desc = f"Hand.bias({i}, q=0, q_dot={short(q_dot)}, gravity={g!r})"
+    if not _plausible_gravity(g) or not np.all(np.isfinite(q_dot)):
+        fz.must_raise(desc, lambda: hand.bias(i, np.zeros(n), q_dot=q_dot, gravity=g))
+    else:
+        fz.call(desc, lambda: hand.bias(i, np.zeros(n), q_dot=q_dot, gravity=g), lambda h: fz.finite_array(h, (n,)))
+    if not _plausible_gravity(g):
+        fz.must_raise(f"Hand.to_mjcf(gravity={g!r})", lambda: hand.to_mjcf(gravity=g))
+    name = fz.pick(["a\x00b", "a\nb", "\x1b[0m", "\x7f"])
+    fz.must_raise(f"Hand.from_string(text, name={name!r})", lambda: sinew.Hand.from_string("<robot/>", name))
 
 
 def fuzz_matrix(fz: Fuzz, cases: int, tmp: Path):
@@ -433,10 +479,19 @@ def fuzz_matrix(fz: Fuzz, cases: int, tmp: Path):
             fz.call(f"required_f_max({short(arg)})", lambda: f.required_f_max(arg),
                     lambda r, arg=arg: _required_f_max(r, arg))
             ts = fz.array(m, valid=np.full(m, f.f_min))
-            fz.call(f"apply({short(ts)})", lambda: f.apply(ts))
+            fz.call(f"apply({short(ts)})", lambda: f.apply(ts), _finite_apply)
+        bad = np.full(m, f.f_min)
+        bad[int(rng.integers(m))] = fz.pick([float("nan"), float("inf"), -float("inf"), 1e308])
+        fz.must_raise(f"apply({short(bad)})", lambda: f.apply(bad))
+        fz.must_raise("required_f_max(1e308)", lambda: f.required_f_max(1e308))
         fz.call("singular_values", lambda: f.singular_values, lambda s: fz.finite_array(s))
         fz.call("tendon_stiffness", lambda: f.tendon_stiffness, lambda s, m=m: _all_none(s, m))
     return {"built": built}
+
+
+def _finite_apply(r):
+    tau, t = r
+    assert isinstance(tau, np.ndarray) and np.all(np.isfinite(tau)) and math.isfinite(t), f"{r!r}"
 
 
 def _all_none(s, m):
@@ -447,8 +502,9 @@ def _required_f_max(r, arg):
     """f_min · max a / min a for a valid f_min: finite, at least f_min (garbage in: no check
     beyond the type, e.g. NaN gives NaN)."""
     assert isinstance(r, float), f"{r!r}"
+    assert math.isfinite(r), f"{r!r} for f_min = {arg!r}"
     if isinstance(arg, (float, int)) and not isinstance(arg, bool) and math.isfinite(arg) and 0 <= arg <= 1e300:
-        assert math.isfinite(r) and r >= arg * (1 - 1e-12), f"{r!r} for f_min = {arg!r}"
+        assert r >= arg * (1 - 1e-12), f"{r!r} for f_min = {arg!r}"
 
 
 def _fingers_for_fuzz(fz: Fuzz):
@@ -552,6 +608,14 @@ def fuzz_distributor(fz: Fuzz, cases: int, tmp: Path):
                     tau[i] = value
                     check = lambda r, n=f.n, lo=d.f_min, hi=d.f_max: _check_distribution(fz, r, n, lo, hi)
                     fz.call(f"Distributor({f.name}, f_max={f_max!r}).distribute({short(tau)})", lambda: d.distribute(tau), check)
+    # Hostile bounds and thread counts (issue 25): refused at once.
+    for f in fingers[:3]:
+        taus = np.zeros((4, f.n))
+        d = sinew.Distributor(f)
+        for threads in (0, 5000, 10**6, 4 * (os.cpu_count() or 1) + 1):
+            fz.must_raise(f"distribute_batch(threads={threads})", lambda: d.distribute_batch(taus, threads=threads), limit_s=1.0)
+        for lo, hi in ((0.0, 5e-324), (0.0, 1e-300), (1.0, 1.0 + 1e-12), (0.0, 1e300)):
+            fz.must_raise(f"Distributor({f.name}, f_min={lo}, f_max={hi})", lambda: sinew.Distributor(f, f_min=lo, f_max=hi))
     return {"distributed": distributed}
 
 
@@ -579,7 +643,7 @@ def fuzz_controller(fz: Fuzz, cases: int, tmp: Path):
         if fz.chance(0.2):
             kwargs["f_max"] = fz.scalar(f.f_max)
         if fz.chance(0.2):
-            kwargs["stiffness"] = fz.array(n, valid=np.ones(n))
+            kwargs["stiffness"] = fz.pick([fz.array(n, valid=np.ones(n)), fz.scalar(1.0)])
         if fz.chance(0.2):
             kwargs["damping"] = fz.array(n, valid=np.full(n, 0.01))
         if fz.chance(0.2):

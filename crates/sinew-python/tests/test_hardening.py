@@ -85,16 +85,16 @@ def _interrupt_after(seconds: float) -> threading.Timer:
     return timer
 
 
-def _interrupted_within(call, limit: float = 2.0) -> float:
-    """Seconds from the interrupt (0.2 s after the start) to KeyboardInterrupt."""
+def _interrupted_within(call, limit: float = 2.0, after: float = 0.2) -> float:
+    """Seconds from the interrupt (``after`` s after the start) to KeyboardInterrupt."""
     start = time.perf_counter()
-    timer = _interrupt_after(0.2)
+    timer = _interrupt_after(after)
     try:
         with pytest.raises(KeyboardInterrupt):
             call()
     finally:
         timer.cancel()
-    took = time.perf_counter() - start - 0.2
+    took = time.perf_counter() - start - after
     assert took < limit, f"KeyboardInterrupt {took:.2f} s after the interrupt"
     return took
 
@@ -110,19 +110,19 @@ def test_ctrl_c_interrupts_a_long_tick(hand):
 
 
 def test_ctrl_c_interrupts_a_huge_batch():
-    # A posture per row on a guided finger (~1 µs a row): some 4 s on one thread.
+    # A posture per row on a guided finger (~0.4 µs a row): about 1 s on one thread, 0.25 GB.
     finger = sinew.Hand.load(GUIDED)[0]
     assert finger.posture_dependent
     d = sinew.Distributor(finger)
-    rows = 4_000_000
+    rows = 2_000_000
     taus = np.zeros((rows, finger.n))
     qs = np.zeros((rows, finger.n))
     start = time.perf_counter()
     d.distribute_batch(taus[:100_000], q=qs[:100_000], threads=1)
     per_row = (time.perf_counter() - start) / 100_000
-    if per_row * rows < 1.0:  # pragma: no cover - a much faster machine
+    if per_row * rows < 0.4:  # pragma: no cover - a much faster machine
         pytest.skip(f"{rows} rows take only {per_row * rows:.2f} s here")
-    _interrupted_within(lambda: d.distribute_batch(taus, q=qs, threads=1))
+    _interrupted_within(lambda: d.distribute_batch(taus, q=qs, threads=1), after=0.1)
 
 
 def test_ctrl_c_interrupts_simulate(tmp_path):
@@ -133,7 +133,7 @@ def test_ctrl_c_interrupts_simulate(tmp_path):
     text = re.sub(r'^hand\s*=\s*"[^"]+"', f'hand = "{hand}"', text, count=1, flags=re.M)
     path = tmp_path / "long.toml"
     path.write_text(text, encoding="utf-8")
-    _interrupted_within(lambda: sinew.simulate(path, duration=600.0), limit=3.0)
+    _interrupted_within(lambda: sinew.simulate(path, duration=60.0), limit=3.0)
 
 
 def test_sigint_from_outside_stops_a_long_tick_in_a_subprocess():

@@ -23,7 +23,13 @@ NEWTON_METRES_PER_INCH_LBF: float
 RADIANS_PER_DEGREE: float
 STANDARD_GRAVITY: float
 
-# The exceptions are Python classes: see sinew/errors.py.
+# The exceptions are Python classes: see sinew/errors.py. Every entry point raises sinew's
+# classes for bad input: a wrong type is ``ArgumentTypeError`` (a ``TypeError``), an integer
+# out of range ``ArgumentOverflowError`` (an ``OverflowError``), an unknown finger
+# ``ArgumentIndexError``/``ArgumentKeyError``, any other bad value ``ArgumentError`` or the
+# class named below (all ``ValueError``s); each is a ``SinewError``. Tension bounds anywhere
+# must satisfy 0 ≤ f_min < f_max ≤ 1e9 N with f_max − f_min ≥ 1e-6 N (``ModelError`` or
+# ``ControlError``); a gravity vector must be finite with |g| ≤ 1000 m/s² (``ArgumentError``).
 
 class Finger:
     """One finger: n joints, n + 1 tendons, the validated tendon map and default bounds.
@@ -118,9 +124,12 @@ class Finger:
         """Each tendon's ``stiffness`` attribute, N/m, or None where the file gives none."""
     def required_f_max(self, f_min: float) -> float:
         """The least f_max for which every torque direction is feasible at f_min (eq. 9), N.
-        Raises ``ModelError`` for a negative or non-finite f_min."""
+        Raises ``ModelError`` for a negative or non-finite f_min, ``ArgumentError`` for one
+        above 1e9 N."""
     def apply(self, f: ArrayLike) -> tuple[Array, float]:
-        """(τ = R f, t = W f) for tensions f (N): joint torques (N·m) and internal tension."""
+        """(τ = R f, t = W f) for tensions f (N): joint torques (N·m) and internal tension.
+        Raises ``ArgumentError`` for a wrong length or a tension that is not finite or beyond
+        ±1e9 N (named ``f[k]``)."""
 
 class Hand:
     """A hand file: its fingers by name, each a validated n + 1 tendon finger."""
@@ -131,7 +140,9 @@ class Hand:
         Raises ``HandError`` with ``.problems``."""
     @staticmethod
     def from_string(text: str, name: str = "<string>") -> Hand:
-        """Loads a hand from URDF text; ``name`` is used as the file name in problems."""
+        """Loads a hand from URDF text; ``name`` is used as the file name in problems (and
+        written into ``to_mjcf``'s model): ``ArgumentError`` for a name with control
+        characters."""
     @property
     def name(self) -> str: ...
     @property
@@ -156,7 +167,9 @@ class Hand:
     ) -> Array:
         """The bias torques h = C(q, q̇) q̇ + g(q), N·m (n,), with ``gravity`` (m/s²) in the
         hand's root frame (default standard gravity along −z, as the Rust ``PlantOptions``;
-        ``(0, 0, 0)`` for C(q, q̇) q̇ alone)."""
+        ``(0, 0, 0)`` for C(q, q̇) q̇ alone). Raises ``ArgumentError`` for a gravity that is
+        not finite or above 1000 m/s², a non-finite ``q_dot``, or one so fast that the torques
+        overflow."""
     def to_mjcf(
         self,
         actuator: Literal["ideal", "elastic"] = "ideal",
@@ -185,7 +198,8 @@ class Hand:
         visual primitives), ``passive_joints`` "lock" (joints no finger drives are fixed, as
         the simulator locks them), ``solref`` "stiff" (the mimic equalities and joint limits
         get a time constant of two steps; "mujoco" leaves MuJoCo's 0.02 s, or give
-        (time constant, damping ratio)). Raises ``ValueError`` naming a bad option,
+        (time constant, damping ratio)). Raises ``ArgumentError`` (a ``ValueError``) naming a bad
+        option (also a ``gravity`` not finite or above 1000 m/s²),
         ``ModelError`` for a hand MJCF cannot express (also a tendon with both pulleys and
         guide sites, named)."""
     def __getitem__(self, key: FingerKey) -> Finger: ...
@@ -199,7 +213,8 @@ class Distributor:
     ``method="exact"``: the closed-form optimum (maximise α, then minimise t), always within
     bounds; ``"paper"``: the paper's algorithm with ``iterations`` re-solves of eq. 8 (1 = the
     paper's cap, 0 = stop after the first scaled solution). Bounds default to the finger's.
-    Raises ``ModelError`` when the bounds fail eq. 9."""
+    Raises ``ModelError`` when the bounds fail eq. 9 or are implausible (f_max above 1e9 N, or
+    f_max − f_min below 1e-6 N: a subnormal range gave α = 0)."""
 
     def __init__(
         self,
@@ -237,7 +252,9 @@ class Distributor:
         q: Optional[ArrayLike] = None,
     ) -> tuple[Array, Array, Array]:
         """``distribute`` for every row of an (N, n) array: (tensions (N, n+1), α (N,), t (N,)).
-        Releases the GIL; splits the rows over ``threads`` (default: all cores). ``out``: three
+        Releases the GIL; splits the rows over ``threads`` (default: all cores; at most 4 per
+        core, else ``ArgumentError`` naming ``threads``). Runs in chunks of some milliseconds,
+        checking for signals between them: Ctrl-C raises ``KeyboardInterrupt``. ``out``: three
         preallocated C-contiguous float64 arrays of those shapes to write into (and return),
         which saves allocating and faulting in fresh result memory on every call. ``q``: one
         posture (n,) for every row, or one per row (N, n), rad; default the reference posture.
@@ -332,8 +349,8 @@ class FingerController:
         f_max: Optional[float] = None,
         method: MethodName = "exact",
         iterations: int = 1,
-        stiffness: Optional[ArrayLike] = None,
-        damping: Optional[ArrayLike] = None,
+        stiffness: Union[None, float, ArrayLike] = None,
+        damping: Union[None, float, ArrayLike] = None,
         gains: Union[None, str, Mapping[str, Any]] = None,
         taut_guard: bool = True,
         position_integrator: Union[None, bool, Mapping[str, float]] = None,
@@ -455,7 +472,8 @@ class ClosedLoop:
         fingers: Optional[Mapping[str, Mapping[str, Any]]] = None,
     ) -> None:
         """``gravity`` (m/s², hand root frame) defaults to standard gravity along −z, as the
-        Rust ``PlantOptions::default()`` and the MJCF export; ``(0, 0, 0)`` turns it off.
+        Rust ``PlantOptions::default()`` and the MJCF export; ``(0, 0, 0)`` turns it off; it
+        must be finite with a magnitude of at most 1000 m/s² (else ``ArgumentError``).
         ``tension_gauge`` says where every finger's strain gauges sit: ``"actuator"`` (between
         drive and conduit) or ``"finger"`` (between conduit and finger, so the controllers see
         the tension that makes the joint torque; an assumption either way,
@@ -489,7 +507,9 @@ class ClosedLoop:
     def finger_index(self, key: FingerKey) -> int: ...
     def joints(self, finger: FingerKey) -> int: ...
     def tick(self, ticks: int = 1) -> None:
-        """Advances ``ticks`` control periods with the setpoints held (GIL released)."""
+        """Advances ``ticks`` control periods with the setpoints held (GIL released). Checks
+        for signals about every 10 ms of work: Ctrl-C raises ``KeyboardInterrupt`` (the loop
+        stays at the last whole tick, usable)."""
     def set_position(self, finger: FingerKey, q_d: ArrayLike) -> None: ...
     def set_torque(self, finger: FingerKey, tau: ArrayLike) -> None: ...
     def set_external_torque(self, finger: FingerKey, tau: ArrayLike) -> None:
@@ -544,4 +564,5 @@ def simulate_raw(
 ) -> tuple[str, list[dict[str, Any]], list[str]]:
     """Runs a scenario file: (summary JSON text, one dict per run of label, conduit_friction
     and fingers (each with names, bounds and the trace as arrays), warnings). Use
-    ``sinew.simulate``."""
+    ``sinew.simulate``. Checks for signals during the runs: Ctrl-C raises
+    ``KeyboardInterrupt``."""
