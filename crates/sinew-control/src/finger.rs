@@ -845,6 +845,7 @@ impl Engine {
         }
         let w = post.map.internal_row();
         let a = post.map.a();
+        let inv_a = self.distributor.inverse_a();
         for k in 0..M {
             self.p[N][k] = w[k];
             let row = post.map.a_row(k);
@@ -852,8 +853,7 @@ impl Engine {
                 self.a_t[j][k] = row[j];
             }
             self.a[k] = a[k];
-            // The distributor holds 1 / a_k already; recomputing it here keeps one source.
-            self.inv_a[k] = 1.0 / a[k];
+            self.inv_a[k] = inv_a[k];
         }
         true
     }

@@ -105,6 +105,8 @@ pub struct TensionDistributor {
     /// Rows of A divided by a_i: c = Â τ.
     a_hat: [[f64; MAX_JOINTS]; MAX_TENDONS],
     a: [f64; MAX_TENDONS],
+    /// 1 / a_k.
+    inv_a: [f64; MAX_TENDONS],
     lo: [f64; MAX_TENDONS],
     hi: [f64; MAX_TENDONS],
     /// gap[l][h] = hi_h − lo_l: the numerators of the pair limits on α.
@@ -128,8 +130,10 @@ impl TensionDistributor {
         let n = map.joints();
         let mut a_hat = [[0.0; MAX_JOINTS]; MAX_TENDONS];
         let mut a = [0.0; MAX_TENDONS];
+        let mut inv_a = [0.0; MAX_TENDONS];
         for (k, row) in map.a_matrix_raw().iter().enumerate().take(n + 1) {
             a[k] = map.a()[k];
+            inv_a[k] = 1.0 / a[k];
             for j in 0..n {
                 a_hat[k][j] = row[j] / a[k];
             }
@@ -138,6 +142,7 @@ impl TensionDistributor {
             n,
             a_hat,
             a,
+            inv_a,
             lo: [0.0; MAX_TENDONS],
             hi: [0.0; MAX_TENDONS],
             gap: [[0.0; MAX_TENDONS]; MAX_TENDONS],
@@ -184,6 +189,7 @@ impl TensionDistributor {
             let a = map.a()[k];
             let inv = 1.0 / a;
             self.a[k] = a;
+            self.inv_a[k] = inv;
             for j in 0..n {
                 self.a_hat[k][j] = row[j] * inv;
             }
@@ -233,6 +239,12 @@ impl TensionDistributor {
     /// Replaces the method.
     pub fn set_method(&mut self, method: Method) {
         self.method = method;
+    }
+
+    /// 1 / a_k for each tendon (n + 1 entries; a = W⁺ of the map in force, all positive).
+    #[inline]
+    pub fn inverse_a(&self) -> &[f64] {
+        &self.inv_a[..self.n + 1]
     }
 
     /// The bounds in force.

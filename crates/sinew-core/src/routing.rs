@@ -241,6 +241,8 @@ pub struct RoutingEval {
     /// l(q), the site-path lengths (0 for a tendon without sites), m.
     pub lengths: [f64; MAX_TENDONS],
     poses: Poses,
+    /// sin θ, cos θ of each frame.
+    frame_sin_cos: [(f64, f64); MAX_FRAMES],
     /// Per joint-crossing segment: sin θ, cos θ of its joint, its length and −∂l/∂θ · m.
     seg_sin: [f64; MAX_SEGMENTS],
     seg_cos: [f64; MAX_SEGMENTS],
@@ -258,6 +260,7 @@ impl Default for RoutingEval {
                 origin: [[0.0; 3]; MAX_FRAMES],
                 axis: [[0.0; 3]; MAX_FRAMES],
             },
+            frame_sin_cos: [(0.0, 1.0); MAX_FRAMES],
             seg_sin: [0.0; MAX_SEGMENTS],
             seg_cos: [0.0; MAX_SEGMENTS],
             seg_len: [0.0; MAX_SEGMENTS],
@@ -591,17 +594,20 @@ impl TendonRouting {
         let n = self.n;
         let m = n + 1;
         let q = &q[..n];
-        out.radii = self.radii;
+        for i in 0..n {
+            out.radii[i] = self.radii[i];
+        }
         if !self.has_sites() {
             out.lengths[..m].fill(0.0);
             return;
         }
         // sin θ, cos θ of every frame, once.
-        let mut sc = [(0.0, 1.0); MAX_FRAMES];
+        let sc = &mut out.frame_sin_cos;
         for f in 0..self.frame_count {
             let fr = &self.frames[f];
             sc[f] = sin_cos(fr.multiplier * q[fr.joint] + fr.offset);
         }
+        let sc = &out.frame_sin_cos;
         out.lengths = self.fixed_length;
         let t = &self.joints;
         let count = self.joint_count.min(MAX_SEGMENTS);
