@@ -1191,3 +1191,306 @@ fn columns_on_a_long_line_count_characters() {
         assert_eq!((p.location.line, p.location.column as usize), (1, expected));
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Hardening, second round (issue 25): hands `check` used to accept and MuJoCo then refused
+// or stepped to non-finite states, now refused at load at their element or attribute.
+
+/// The inline hand with `extra` URDF elements after the kinematics (links and joints) and
+/// `replace` applied to the whole text.
+fn hardened(extra: &str, replace: &[(&str, &str)]) -> String {
+    let mut text = robot(&format!("{extra}{}", good_finger()));
+    for (from, to) in replace {
+        assert!(text.contains(from), "{from:?} not in the test text");
+        text = text.replacen(from, to, 1);
+    }
+    text
+}
+
+/// The 1-based (line, column) of the first `needle` in `text`, the column in characters.
+fn position_of(text: &str, needle: &str) -> (u32, u32) {
+    let i = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("{needle:?} not in the text"));
+    let line_start = text[..i].rfind('\n').map_or(0, |j| j + 1);
+    let line = text[..i].matches('\n').count() as u32 + 1;
+    (line, text[line_start..i].chars().count() as u32 + 1)
+}
+
+/// Asserts an `Implausible` problem on `attribute` at exactly the attribute `needle` starts.
+fn expect_implausible(text: &str, needle: &str, attribute: &str, range_has: &str) {
+    let all = problems(text);
+    let p = all
+        .iter()
+        .find(|p| matches!(&p.problem, Problem::Implausible { attribute: a, .. } if a == attribute))
+        .unwrap_or_else(|| panic!("no Implausible {attribute}; got:\n{all:#?}"));
+    assert_eq!(
+        (p.location.line, p.location.column),
+        position_of(text, needle),
+        "{p}"
+    );
+    let msg = p.to_string();
+    assert!(
+        msg.contains("plausible range") && msg.contains(range_has),
+        "{msg}"
+    );
+}
+
+#[test]
+fn an_empty_tendon_or_finger_name_is_refused_at_the_attribute() {
+    let text = hardened(
+        "",
+        &[("<sinew:tendon name=\"t3\"", "<sinew:tendon name=\"\"")],
+    );
+    let all = problems(&text);
+    let p = all
+        .iter()
+        .find(|p| matches!(&p.problem, Problem::EmptyName { element } if element == "sinew:tendon"))
+        .unwrap_or_else(|| panic!("{all:#?}"));
+    let (line, col) = position_of(&text, "name=\"\"");
+    assert_eq!((p.location.line, p.location.column), (line, col));
+    assert!(p.to_string().contains("empty name"), "{p}");
+    for (from, to, element) in [
+        (
+            "<sinew:finger name=\"f\"",
+            "<sinew:finger name=\" \"",
+            "sinew:finger",
+        ),
+        (
+            "<link name=\"l6\"/>",
+            "<link name=\"l6\"/><link name=\"\"/>",
+            "link",
+        ),
+    ] {
+        let text = hardened("", &[(from, to)]);
+        assert!(
+            problems(&text)
+                .iter()
+                .any(|p| matches!(&p.problem, Problem::EmptyName { element: e } if e == element)),
+            "{element}"
+        );
+    }
+}
+
+#[test]
+fn mimic_factors_that_are_nan_or_huge_are_refused_at_the_attribute() {
+    for (attr, value) in [
+        ("multiplier", "NaN"),
+        ("offset", "NaN"),
+        ("multiplier", "1e308"),
+        ("offset", "-inf"),
+        ("multiplier", "1001"),
+    ] {
+        let needle = format!("{attr}=\"{value}\"");
+        let text = hardened(
+            "",
+            &[(
+                "<mimic joint=\"j2\"/>",
+                &format!("<mimic joint=\"j2\" {needle}/>"),
+            )],
+        );
+        expect_implausible(&text, &needle, attr, "1e3");
+    }
+    // The shipped range's edge is accepted.
+    let text = hardened(
+        "",
+        &[(
+            "<mimic joint=\"j2\"/>",
+            "<mimic joint=\"j2\" multiplier=\"-1000\" offset=\"1000\"/>",
+        )],
+    );
+    assert!(Hand::from_str(&text, FILE).is_ok());
+}
+
+#[test]
+fn physically_absurd_masses_lengths_and_limits_are_refused_saying_the_range() {
+    // A mass and a centre of mass of 1e308.
+    let inertial = |mass: &str, xyz: &str| {
+        format!(
+            "  <link name=\"heavy\"><inertial><origin xyz=\"{xyz}\"/><mass value=\"{mass}\"/>\
+             <inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/>\
+             </inertial></link>\n  <joint name=\"hf\" type=\"fixed\"><parent link=\"l6\"/>\
+             <child link=\"heavy\"/></joint>\n"
+        )
+    };
+    let text = hardened(&inertial("1e308", "0 0 0"), &[]);
+    expect_implausible(&text, "value=\"1e308\"", "value", "1e3 kg");
+    let text = hardened(&inertial("0.1", "0 1e308 0"), &[]);
+    expect_implausible(&text, "xyz=\"0 1e308 0\"", "xyz", "1e3 m");
+    let text = hardened(
+        &inertial("0.1", "0 0 0").replace("ixy=\"0\"", "ixy=\"-2e3\""),
+        &[],
+    );
+    expect_implausible(&text, "ixy=\"-2e3\"", "ixy", "kg·m²");
+    // Joint limits of 1e308, and a passive prismatic joint locked at −1e299.
+    let text = hardened(
+        "",
+        &[(
+            "<limit lower=\"0\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n  <joint name=\"j2\"",
+            "<limit lower=\"0\" upper=\"1e308\" effort=\"1\" velocity=\"1\"/></joint>\n  <joint name=\"j2\"",
+        )],
+    );
+    expect_implausible(&text, "upper=\"1e308\"", "upper", "1e3");
+    let text = hardened(
+        "",
+        &[(
+            "<limit lower=\"0\" upper=\"0.01\"",
+            "<limit lower=\"-1e299\" upper=\"-1e299\"",
+        )],
+    );
+    expect_implausible(&text, "lower=\"-1e299\"", "lower", "1e3");
+    // A joint origin far away, and ±inf limits (no limit) are still fine.
+    let text = hardened(
+        "",
+        &[(
+            "<joint name=\"jf\" type=\"fixed\">",
+            "<joint name=\"jf\" type=\"fixed\"><origin xyz=\"2e3 0 0\"/>",
+        )],
+    );
+    expect_implausible(&text, "xyz=\"2e3 0 0\"", "xyz", "1e3 m");
+    let text = hardened(
+        "",
+        &[(
+            "<limit lower=\"0\" upper=\"0.01\"",
+            "<limit lower=\"-inf\" upper=\"inf\"",
+        )],
+    );
+    assert!(Hand::from_str(&text, FILE).is_ok());
+}
+
+#[test]
+fn colours_outside_zero_one_are_refused_at_the_rgba() {
+    let link = |rgba: &str| {
+        format!(
+            "  <link name=\"painted\"><visual><geometry><sphere radius=\"0.01\"/></geometry>\
+             <material name=\"m\"><color rgba=\"{rgba}\"/></material></visual></link>\n  \
+             <joint name=\"pf\" type=\"fixed\"><parent link=\"l6\"/><child link=\"painted\"/></joint>\n"
+        )
+    };
+    for bad in ["1e308 0 0 1", "0 0 0 1.5", "0 -0.1 0 1", "NaN 0 0 1"] {
+        let text = hardened(&link(bad), &[]);
+        expect_implausible(&text, &format!("rgba=\"{bad}\""), "rgba", "[0, 1]");
+    }
+    assert!(Hand::from_str(&hardened(&link("0 0.5 1 1"), &[]), FILE).is_ok());
+}
+
+#[test]
+fn a_joint_that_mimics_itself_or_a_ball_joint_is_refused_at_the_mimic() {
+    let text = hardened("", &[("<mimic joint=\"j2\"/>", "<mimic joint=\"jm\"/>")]);
+    let all = problems(&text);
+    let p = all
+        .iter()
+        .find(|p| matches!(&p.problem, Problem::BadMimic { joint, target, .. } if joint == "jm" && target == "jm"))
+        .unwrap_or_else(|| panic!("{all:#?}"));
+    assert_eq!(
+        (p.location.line, p.location.column),
+        position_of(&text, "<mimic joint=\"jm\"/>")
+    );
+    assert!(p.to_string().contains("itself"), "{p}");
+    let ball = "  <link name=\"lb\"/><link name=\"lbm\"/>\n  <joint name=\"jb\" type=\"spherical\">\
+                <parent link=\"l6\"/><child link=\"lb\"/></joint>\n  <joint name=\"jbm\" \
+                type=\"revolute\"><parent link=\"lb\"/><child link=\"lbm\"/><axis xyz=\"0 1 0\"/>\
+                <limit lower=\"0\" upper=\"1\" effort=\"1\" velocity=\"1\"/><mimic joint=\"jb\"/></joint>\n";
+    let text = hardened(ball, &[]);
+    let all = problems(&text);
+    let p = all
+        .iter()
+        .find(|p| matches!(&p.problem, Problem::BadMimic { target, .. } if target == "jb"))
+        .unwrap_or_else(|| panic!("{all:#?}"));
+    assert_eq!(
+        (p.location.line, p.location.column),
+        position_of(&text, "<mimic joint=\"jb\"/>")
+    );
+    assert!(
+        p.to_string()
+            .contains("revolute, continuous, prismatic or fixed"),
+        "{p}"
+    );
+}
+
+#[test]
+fn a_chain_of_links_deeper_than_the_limit_is_refused_at_the_joint() {
+    use sinew_urdf::plausibility::MAX_TREE_DEPTH;
+    let chain = |n: usize| {
+        let mut s = String::new();
+        for i in 0..n {
+            let parent = if i == 0 {
+                "l6".to_owned()
+            } else {
+                format!("c{}", i - 1)
+            };
+            s.push_str(&format!(
+                "  <link name=\"c{i}\"/><joint name=\"cj{i}\" type=\"fixed\"><parent link=\"{parent}\"/><child link=\"c{i}\"/></joint>\n"
+            ));
+        }
+        s
+    };
+    // l6 is 6 links below the root: the chain's link k is 7 + k deep.
+    let fits = MAX_TREE_DEPTH - 6;
+    assert!(Hand::from_str(&hardened(&chain(fits), &[]), FILE).is_ok());
+    // 497 deep, as the fuzz run's hand (MuJoCo: XML_ELEMENT_DEPTH_EXCEEDED).
+    let text = hardened(&chain(497), &[]);
+    let all = problems(&text);
+    let deep: Vec<&LoadError> = all
+        .iter()
+        .filter(|p| matches!(p.problem, Problem::TreeTooDeep { .. }))
+        .collect();
+    assert_eq!(deep.len(), 1, "{all:#?}");
+    let first = format!("<joint name=\"cj{fits}\"");
+    assert_eq!(
+        (deep[0].location.line, deep[0].location.column),
+        position_of(&text, &first)
+    );
+    assert!(
+        deep[0].to_string().contains(&format!("c{fits}")),
+        "{}",
+        deep[0]
+    );
+}
+
+#[test]
+fn thousands_of_collision_shapes_are_refused_at_the_first_too_many() {
+    use sinew_urdf::plausibility::MAX_COLLISION_SHAPES;
+    let spheres = |n: usize| {
+        let one = "<collision><geometry><sphere radius=\"0.05\"/></geometry></collision>";
+        format!(
+            "  <link name=\"blob\">{}</link>\n  <joint name=\"bj\" type=\"fixed\"><parent link=\"l6\"/><child link=\"blob\"/></joint>\n",
+            one.repeat(n)
+        )
+    };
+    assert!(Hand::from_str(&hardened(&spheres(MAX_COLLISION_SHAPES), &[]), FILE).is_ok());
+    let text = hardened(&spheres(3_000), &[]);
+    let all = problems(&text);
+    let many: Vec<&LoadError> = all
+        .iter()
+        .filter(|p| matches!(p.problem, Problem::TooManyShapes { .. }))
+        .collect();
+    assert_eq!(many.len(), 1, "{all:#?}");
+    let one = "<collision><geometry><sphere radius=\"0.05\"/></geometry></collision>";
+    let (line, col) = position_of(&text, "<link name=\"blob\">");
+    assert_eq!(many[0].location.line, line);
+    let expected_col =
+        col as usize + "<link name=\"blob\">".len() + MAX_COLLISION_SHAPES * one.len();
+    assert_eq!(many[0].location.column as usize, expected_col);
+}
+
+#[test]
+fn joint_damping_and_friction_outside_zero_to_1e3_are_refused_at_the_attribute() {
+    for (attr, value) in [
+        ("damping", "-1e308"),
+        ("friction", "1e308"),
+        ("damping", "NaN"),
+    ] {
+        let needle = format!("{attr}=\"{value}\"");
+        let text = hardened(
+            "",
+            &[(
+                "<joint name=\"jc\" type=\"continuous\"><parent link=\"l2\"/>",
+                &format!(
+                    "<joint name=\"jc\" type=\"continuous\"><dynamics {needle}/><parent link=\"l2\"/>"
+                ),
+            )],
+        );
+        expect_implausible(&text, &needle, attr, "[0, 1e3]");
+    }
+}

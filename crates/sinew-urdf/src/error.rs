@@ -558,6 +558,55 @@ pub enum Problem {
         /// The core's reason.
         source: RoutingError,
     },
+    /// A `name` attribute that is empty (or only whitespace).
+    #[error("<{element}> has an empty name; give a non-empty, unique name")]
+    EmptyName {
+        /// Element name as written.
+        element: String,
+    },
+    /// A number outside the physically plausible range (docs/hand-format.md lists them).
+    #[error("{attribute}=\"{value}\" on <{element}> is outside the plausible range; give {range}")]
+    Implausible {
+        /// Element name as written.
+        element: String,
+        /// The attribute.
+        attribute: String,
+        /// The value as written.
+        value: String,
+        /// The plausible range, with its unit.
+        range: &'static str,
+    },
+    /// A `<mimic>` coupling that cannot be expressed (a joint mimicking itself, or a
+    /// non-scalar joint).
+    #[error("joint `{joint}` mimics joint `{target}`: {reason}")]
+    BadMimic {
+        /// The mimicking joint.
+        joint: String,
+        /// The mimicked joint.
+        target: String,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A chain of links deeper than the loader accepts.
+    #[error(
+        "link `{link}` is more than {max} links below the root; a hand's link tree must be \
+         at most {max} deep (merge links joined by fixed joints)"
+    )]
+    TreeTooDeep {
+        /// The first link too deep.
+        link: String,
+        /// The deepest chain accepted.
+        max: usize,
+    },
+    /// More collision shapes than the loader accepts.
+    #[error(
+        "more than {max} collision shapes (<collision>s, and the <visual>s of links without \
+         one); a simulator allocates for every pair that may touch, so give at most {max}"
+    )]
+    TooManyShapes {
+        /// The most accepted.
+        max: usize,
+    },
 }
 
 /// One located problem of a hand file.

@@ -94,6 +94,7 @@ impl Hand {
         let root = doc.root_element();
         let fingers = if is_robot(root) {
             let joints = kinematics::check(&mut src, root);
+            crate::plausibility::check(&mut src, root);
             annotations::read_fingers(&mut src, root, &joints)
         } else {
             src.report(

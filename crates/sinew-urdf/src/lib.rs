@@ -38,6 +38,11 @@
 //! ## What is checked
 //! * well-formed XML, root element `<robot>`, and whatever urdf-rs itself checks;
 //! * link and joint names unique, parent/child links and `<mimic>` targets defined;
+//! * names not empty; numbers physically plausible (masses ≤ 10³ kg, lengths and inertia
+//!   entries within ±10³, mimic factors finite within ±10³, colours in [0, 1], …: the ranges
+//!   are in [`plausibility`] and `docs/hand-format.md`); no joint mimicking itself or a
+//!   non-scalar joint; a link tree at most [`plausibility::MAX_TREE_DEPTH`] deep and at most
+//!   [`plausibility::MAX_COLLISION_SHAPES`] collision shapes;
 //! * per finger: name unique, joints defined, revolute or continuous, not mimic, listed once
 //!   and in one finger only; n + 1 tendons with hand-unique names; routes over the finger's
 //!   own joints, once per joint, with finite radii; every joint routed; finite tension
@@ -88,6 +93,7 @@ mod error;
 mod finger;
 mod hand;
 mod kinematics;
+pub mod plausibility;
 mod sites;
 mod source;
 mod text_file;
