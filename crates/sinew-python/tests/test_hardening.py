@@ -343,3 +343,25 @@ def test_errors_module_lists_every_class():
     for name in errors.__all__:
         cls = getattr(sinew, name)
         assert issubclass(cls, sinew.SinewError) and name in sinew.__all__
+
+
+def test_simulation_and_bridge_lookups_raise_sinew_errors():
+    sim = sinew.simulate(SCENARIO, duration=0.002)
+    for key, cls in ((99, IndexError), ("ghost", KeyError)):
+        with pytest.raises(sinew.SinewError) as e:
+            sim.run(key)
+        assert isinstance(e.value, cls)
+        with pytest.raises(sinew.SinewError) as e:
+            sim.trace(0, key)
+        assert isinstance(e.value, cls)
+    assert sim.run(-1) is sim.runs[-1]
+    from sinew.mujoco import data_index
+
+    values = np.arange(4.0)
+    index = [np.array([0, 1]), np.array([2, 3])]
+    np.testing.assert_array_equal(data_index(values, index, ["a", "b"], "b"), [2.0, 3.0])
+    np.testing.assert_array_equal(data_index(values, index, ["a", "b"], -2), [0.0, 1.0])
+    for key, cls in ((2, IndexError), ("c", KeyError), (None, TypeError)):
+        with pytest.raises(sinew.SinewError) as e:
+            data_index(values, index, ["a", "b"], key)
+        assert isinstance(e.value, cls)

@@ -143,25 +143,32 @@ class Simulation:
     warnings: List[str]
 
     def run(self, key: Union[int, str] = 0) -> Run:
-        """A run by index or label."""
+        """A run by index or label (``ArgumentIndexError``/``ArgumentKeyError`` if none)."""
         if isinstance(key, int):
+            if not -len(self.runs) <= key < len(self.runs):
+                raise ArgumentIndexError(f"run index {key} is out of range: there are {len(self.runs)} runs")
             return self.runs[key]
         for r in self.runs:
             if r.label == key:
                 return r
         labels = ", ".join(r.label for r in self.runs)
-        raise KeyError(f"no run labelled {key!r}; the runs are: {labels}")
+        raise ArgumentKeyError(f"no run labelled {key!r}; the runs are: {labels}")
 
     def trace(self, run: Union[int, str] = 0, finger: Union[int, str] = 0) -> Trace:
         """One finger's trace of one run (each by index or name)."""
         r = self.run(run)
         if isinstance(finger, int):
-            return list(r.traces.values())[finger]
+            traces = list(r.traces.values())
+            if not -len(traces) <= finger < len(traces):
+                raise ArgumentIndexError(
+                    f"finger index {finger} is out of range: run {r.label!r} has {len(traces)} fingers"
+                )
+            return traces[finger]
         try:
             return r.traces[finger]
         except KeyError:
             names = ", ".join(r.traces)
-            raise KeyError(f"no finger {finger!r} in run {r.label!r}; the fingers are: {names}") from None
+            raise ArgumentKeyError(f"no finger {finger!r} in run {r.label!r}; the fingers are: {names}") from None
 
     def frame(self, run: Union[int, str] = 0, finger: Union[int, str] = 0) -> Any:
         """``trace(run, finger).to_frame()``: a pandas DataFrame (needs pandas)."""

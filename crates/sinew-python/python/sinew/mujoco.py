@@ -30,7 +30,7 @@ from typing import Any, Dict, List, Union
 import numpy as np
 
 from . import ClosedLoop, Command, Hand
-from .errors import ArgumentError
+from .errors import ArgumentError, ArgumentIndexError, ArgumentKeyError, ArgumentTypeError
 
 FingerKey = Union[int, str]
 
@@ -280,7 +280,16 @@ class ElasticBridge:
 
 def data_index(values: Any, index: List[np.ndarray], names: List[str], finger: FingerKey) -> np.ndarray:
     """``values[index[finger]]`` for a finger given by index or name."""
-    i = finger if isinstance(finger, int) else names.index(finger)
+    if isinstance(finger, int) and not isinstance(finger, bool):
+        if not -len(names) <= finger < len(names):
+            raise ArgumentIndexError(f"finger index {finger} is out of range: there are {len(names)} fingers")
+        i = finger
+    elif isinstance(finger, str) and finger in names:
+        i = names.index(finger)
+    elif isinstance(finger, str):
+        raise ArgumentKeyError(f"no finger named {finger!r}; the fingers are: {', '.join(names)}")
+    else:
+        raise ArgumentTypeError(f"a finger is given by index (int) or name (str), not {type(finger).__name__}")
     return np.array(values[index[i]])
 
 
