@@ -1291,3 +1291,151 @@ fn hands_without_guide_sites_have_no_spatial_tendons_or_sites() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Hardening, second round (issue 25): what MuJoCo refused is written so that it loads
+// (crates/sinew-python/tests/test_mujoco_hardening.py loads and steps the same cases).
+
+/// A moving link `m` on joint `jm` (below l1) with the given `<inertial>` body.
+fn moving_link(inertial: &str, axis: &str) -> String {
+    format!(
+        r#"<link name="m"><inertial>{inertial}</inertial></link>
+  <joint name="jm" type="revolute"><parent link="l1"/><child link="m"/>
+    <axis xyz="{axis}"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+    <mimic joint="j1"/></joint>"#
+    )
+}
+
+/// The principal moments written for link `name`, and whether a `quat` came with them.
+fn written_moments(xml: &str, name: &str) -> (Vec<f64>, bool) {
+    let doc = Document::parse(xml).unwrap();
+    let body = named(&doc, "body", name)[0];
+    let ine = body
+        .children()
+        .find(|n| n.has_tag_name("inertial"))
+        .unwrap();
+    assert!(ine.attribute("fullinertia").is_none(), "{xml}");
+    (
+        attr_nums(ine, "diaginertia"),
+        ine.attribute("quat").is_some(),
+    )
+}
+
+/// MuJoCo's test, exactly as it makes it: every moment ≥ 0 and A + B ≥ C in doubles.
+fn mujoco_accepts(d: &[f64]) -> bool {
+    d.iter().all(|&e| e >= 0.0) && (0..3).all(|k| d[(k + 1) % 3] + d[(k + 2) % 3] >= d[k])
+}
+
+#[test]
+fn inertias_at_mujocos_bounds_are_written_as_balanced_principal_moments() {
+    // The triangle inequality broken by one ulp (the fuzz run's 1e-19 relative rounds here).
+    let c = f64::from_bits(2e-6_f64.to_bits() + 1);
+    let diag = format!(
+        r#"<mass value="0.01"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="{c:e}"/>"#
+    );
+    // Met with equality, then rotated by the inertial rpy.
+    let equal_rotated = r#"<origin rpy="0.3 -0.7 1.1"/><mass value="0.01"/>
+      <inertia ixx="1e-6" ixy="0" ixz="0" iyy="2e-6" iyz="0" izz="3e-6"/>"#;
+    // A near rod (ixx = 1e-14), rotated.
+    let rod_rotated = r#"<origin rpy="0.4 0.2 -0.9"/><mass value="0.01"/>
+      <inertia ixx="1e-14" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/>"#;
+    for (what, inertial, rotated) in [
+        ("one ulp over", diag.as_str(), false),
+        ("equal, rotated", equal_rotated, true),
+        ("rod, rotated", rod_rotated, true),
+    ] {
+        let hand = load(&inline_hand(&moving_link(inertial, "0 1 0")));
+        let xml = export(&hand, &ExportOptions::default()).unwrap();
+        let (d, quat) = written_moments(&xml, "m");
+        assert_eq!(quat, rotated, "{what}: {xml}");
+        assert!(mujoco_accepts(&d), "{what}: {d:?}");
+        let trace: f64 = d.iter().sum();
+        let want = match what {
+            "one ulp over" => 4e-6,
+            "equal, rotated" => 6e-6,
+            _ => 2e-6 + 1e-14,
+        };
+        assert!((trace - want).abs() < 1e-15, "{what}: {d:?}");
+    }
+    // A tensor well inside the bounds keeps its exact fullinertia.
+    let inside = r#"<origin rpy="0.3 -0.7 1.1"/><mass value="0.01"/>
+      <inertia ixx="1e-6" ixy="0" ixz="0" iyy="1.5e-6" iyz="0" izz="2e-6"/>"#;
+    let hand = load(&inline_hand(&moving_link(inside, "0 1 0")));
+    let xml = export(&hand, &ExportOptions::default()).unwrap();
+    let doc = Document::parse(&xml).unwrap();
+    let body = named(&doc, "body", "m")[0];
+    let ine = body
+        .children()
+        .find(|n| n.has_tag_name("inertial"))
+        .unwrap();
+    assert!(ine.attribute("fullinertia").is_some(), "{xml}");
+}
+
+#[test]
+fn a_tiny_joint_axis_is_written_as_a_unit_axis() {
+    // Length 1e-11: passes the loader's 1e-12, but MuJoCo refuses axes under MJ_MIN_AXIS.
+    let inertial = r#"<mass value="0.01"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/>"#;
+    let hand = load(&inline_hand(&moving_link(inertial, "0 6e-12 8e-12")));
+    let xml = export(&hand, &ExportOptions::default()).unwrap();
+    let doc = Document::parse(&xml).unwrap();
+    let axis = attr_nums(body_joint(&doc, "jm").unwrap(), "axis");
+    let n = axis.iter().map(|a| a * a).sum::<f64>().sqrt();
+    assert!(
+        (n - 1.0).abs() < 1e-15 && n > sinew_mjcf::MJ_MIN_AXIS,
+        "{axis:?}"
+    );
+    assert!(
+        (axis[1] - 0.6).abs() < 1e-15 && (axis[2] - 0.8).abs() < 1e-15,
+        "{axis:?}"
+    );
+    // A unit axis is written as given.
+    let xml = export(&load(&inline_hand("")), &ExportOptions::default()).unwrap();
+    assert!(xml.contains("axis=\"0 1 0\""), "{xml}");
+}
+
+#[test]
+fn padding_is_large_enough_to_step_and_the_arena_is_sized_for_many_contacts() {
+    const { assert!(PAD_MASS >= 1e-3 && PAD_INERTIA >= 1e-6) };
+    // 128 overlapping spheres on a moving link and 128 on the base: up to 16 384 contacts.
+    let spheres = |n: usize| {
+        "<collision><geometry><sphere radius=\"0.05\"/></geometry></collision>".repeat(n)
+    };
+    let text = inline_hand(&format!(
+        r#"<link name="blob">{}</link>
+  <joint name="bf" type="fixed"><parent link="l1"/><child link="blob"/></joint>"#,
+        spheres(128)
+    ))
+    .replace(
+        "<link name=\"base\"/>",
+        &format!("<link name=\"base\">{}</link>", spheres(128)),
+    );
+    let xml = export(&load(&text), &ExportOptions::default()).unwrap();
+    let doc = Document::parse(&xml).unwrap();
+    let size = elements(&doc, "size");
+    assert_eq!(size.len(), 1, "{xml}");
+    let mem = size[0].attribute("memory").unwrap();
+    let mib: u64 = mem.strip_suffix('M').unwrap().parse().unwrap();
+    // At least 1 KiB per possible contact.
+    assert!(mib >= 16_384 / 1024 + 16, "{mem}");
+    // A hand with a few shapes leaves the arena to MuJoCo.
+    for path in hand_files() {
+        let xml = export(&Hand::from_file(&path).unwrap(), &ExportOptions::default()).unwrap();
+        assert!(!xml.contains("<size"), "{}", path.display());
+    }
+}
+
+#[test]
+fn a_shape_whose_half_size_rounds_to_zero_is_skipped_with_a_note() {
+    // MuJoCo: "size must be positive"; 0.5 · 5e-324 is 0.
+    let text = inline_hand("").replace(
+        "<link name=\"base\"/>",
+        r#"<link name="base"><collision><geometry><box size="0.02 5e-324 0.06"/></geometry></collision></link>"#,
+    );
+    let e = export_with_report(&load(&text), &ExportOptions::default()).unwrap();
+    assert_eq!(e.report.collision_geoms, 0, "{}", e.xml);
+    assert!(
+        e.report.notes.iter().any(|n| n.contains("not positive")),
+        "{:?}",
+        e.report.notes
+    );
+}

@@ -91,6 +91,17 @@ pub enum ExportError {
         /// The missing link.
         link: String,
     },
+    /// The link tree is deeper than MuJoCo's XML reader accepts (its element-depth limit).
+    #[error(
+        "link `{link}` is more than {max} bodies deep; MuJoCo refuses deeper nesting \
+         (XML_ELEMENT_DEPTH_EXCEEDED): merge links joined by fixed joints"
+    )]
+    TooDeep {
+        /// The first link too deep.
+        link: String,
+        /// The deepest body nesting MuJoCo accepts.
+        max: usize,
+    },
     /// A number of the hand file the model needs is out of range (a non-finite origin, a
     /// negative damping, a tendon stiffness of zero for an elastic actuator, …).
     #[error("{what} is {value}; expected {expected}")]

@@ -13,9 +13,33 @@ use crate::{ActuatorKind, ExportError, ExportOptions, MissingCollision, PassiveJ
 
 /// Mass given to a moving body that MuJoCo would otherwise refuse (no link of its weld
 /// group has a mass and a positive-definite inertia), kg. Written only then, with a comment.
-pub const PAD_MASS: f64 = 1e-9;
-/// Isotropic inertia added to such a body, kg·m².
-pub const PAD_INERTIA: f64 = 1e-12;
+/// A gram: small beside a finger's links, large enough that the full tendon tension on such
+/// a body gives accelerations MuJoCo steps (1e-9 kg with 1e-12 kg·m² gave mjWARN_BADQACC).
+pub const PAD_MASS: f64 = 1e-3;
+/// Isotropic inertia added to such a body, kg·m² (a gram at 3 cm): a torque of 1 N·m on it
+/// accelerates it at 1e6 rad/s², far below MuJoCo's 1e10 bound on qacc.
+pub const PAD_INERTIA: f64 = 1e-6;
+/// MuJoCo's smallest accepted joint axis length (its "axis too small" below it, measured
+/// with MuJoCo 4.2): the exporter writes unit axes, so any axis the loader accepts passes.
+pub const MJ_MIN_AXIS: f64 = 1e-7;
+/// Deepest body nesting MuJoCo's XML reader accepts under `<worldbody>` (tinyxml2's element
+/// depth limit of 500, less `<mujoco>`, `<worldbody>` and a body's children): a chain of 497
+/// bodies gives XML_ELEMENT_DEPTH_EXCEEDED.
+pub const MJ_MAX_BODY_DEPTH: usize = 496;
+/// Relative margin by which an inertia must be inside MuJoCo's rules (positive principal
+/// moments, the triangle inequality) to be written as `fullinertia`, which MuJoCo
+/// re-diagonalises with its own rounding; otherwise the principal axes (`quat`) and the
+/// balanced principal moments (`diaginertia`) are written.
+const FULLINERTIA_MARGIN: f64 = 1e-6;
+/// Arena bytes per contact for MuJoCo's `mjContact` record (about 560 bytes), rounded up.
+const CONTACT_BYTES: u64 = 640;
+/// Constraint rows per contact (a pyramidal friction cone of condim 3 has 4).
+const CONTACT_ROWS: u64 = 4;
+/// Contacts' arena need below which `<size memory>` is left to MuJoCo (whose default for a
+/// small model is about 13 MB), bytes.
+const ARENA_DEFAULT_BYTES: u64 = 4 << 20;
+/// Added to the contacts' need for everything else in the arena, bytes.
+const ARENA_BASE_BYTES: u64 = 16 << 20;
 /// The name of MuJoCo's world body (a URDF root link of this name becomes it).
 const WORLD: &str = "world";
 /// MuJoCo's `mjMINVAL`: the smallest mass and principal inertia it accepts on a moving body.
@@ -203,13 +227,17 @@ fn lock_value(j: &urdf_rs::Joint) -> f64 {
 fn unit_axis(j: &urdf_rs::Joint) -> Result<Vec3, ExportError> {
     let a = j.axis.xyz.0;
     let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-    if !n.is_finite() || !(n > 1e-12) {
+    // The loader's test (length > 1e-12); a finite axis whose squares overflow is scaled.
+    let m = a.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if !m.is_finite() || !(n > 1e-12) {
         return Err(ExportError::BadAxis {
             joint: j.name.clone(),
             axis: a,
         });
     }
-    Ok([a[0] / n, a[1] / n, a[2] / n])
+    let s = a.map(|x| x / m);
+    let n = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+    Ok([s[0] / n, s[1] / n, s[2] / n])
 }
 
 impl<'h> Model<'h> {
@@ -447,12 +475,24 @@ impl<'h> Model<'h> {
         // bodies welded below it) has mass and a positive-definite inertia.
         let mut weld_root: Vec<usize> = (0..nl).collect();
         let mut order: Vec<usize> = Vec::with_capacity(nl);
+        // Nesting depth of each body under <worldbody> (a root link `world` is depth 0).
+        let mut depth: Vec<usize> = vec![0; nl];
         let mut stack: Vec<usize> = roots.iter().rev().copied().collect();
+        for &r in &roots {
+            depth[r] = usize::from(robot.links[r].name != WORLD);
+        }
         while let Some(l) = stack.pop() {
             order.push(l);
+            if depth[l] > MJ_MAX_BODY_DEPTH {
+                return Err(ExportError::TooDeep {
+                    link: robot.links[l].name.clone(),
+                    max: MJ_MAX_BODY_DEPTH,
+                });
+            }
             for &j in children[l].iter().rev() {
                 let c = child_of[j];
                 weld_root[c] = if exported[j] { c } else { weld_root[l] };
+                depth[c] = depth[l] + 1;
                 stack.push(c);
             }
         }
@@ -552,6 +592,15 @@ impl<'h> Model<'h> {
         x.close("default");
         x.close("default");
 
+        if let Some(bytes) = self.memory(options) {
+            let mib = bytes.div_ceil(1 << 20);
+            x.comment(&format!(
+                "up to {} contacts between the collision geoms: arena sized for them \
+                 (docs/mujoco.md)",
+                self.contact_bound(options)
+            ));
+            x.empty("size", &[("memory", format!("{mib}M"))]);
+        }
         x.open("worldbody", &[]);
         self.write_bodies(&mut x, options, &mut report);
         x.close("worldbody");
@@ -654,6 +703,74 @@ impl<'h> Model<'h> {
         }
     }
 
+    /// Per link: the most contacts each of its collision geoms can make with one other geom
+    /// (sphere 1, capsule 2, cylinder 4, box 8), as `write_geoms` will write them.
+    fn collision_geoms(&self, options: &ExportOptions) -> Vec<Vec<u64>> {
+        let per = |g: &Geometry| match shape(g) {
+            Ok(("sphere", _)) => Some(1),
+            Ok(("capsule", _)) => Some(2),
+            Ok(("cylinder", _)) => Some(4),
+            Ok(_) => Some(8),
+            Err(_) => None,
+        };
+        self.robot
+            .links
+            .iter()
+            .map(|link| {
+                if !link.collision.is_empty() {
+                    link.collision
+                        .iter()
+                        .filter_map(|c| per(&c.geometry))
+                        .collect()
+                } else if options.missing_collision == MissingCollision::FromVisual {
+                    link.visual
+                        .iter()
+                        .filter_map(|v| per(&v.geometry))
+                        .collect()
+                } else {
+                    Vec::new()
+                }
+            })
+            .collect()
+    }
+
+    /// An upper bound on the contacts MuJoCo may find in one step: over every pair of
+    /// collision geoms on different bodies, the fewer of their most contacts (geoms of one
+    /// body never collide; the bound ignores MuJoCo's other filters).
+    fn contact_bound(&self, options: &ExportOptions) -> u64 {
+        let geoms = self.collision_geoms(options);
+        let mut total = 0u64;
+        let mut seen: Vec<u64> = Vec::new();
+        for g in &geoms {
+            for &a in g {
+                total += seen.iter().map(|&b| a.min(b)).sum::<u64>();
+            }
+            seen.extend(g);
+        }
+        total
+    }
+
+    /// The arena (`<size memory>`) to write, bytes, when the contacts the geometry may make
+    /// need more than MuJoCo's default gives a small model; `None` when they do not.
+    fn memory(&self, options: &ExportOptions) -> Option<u64> {
+        let nv: u64 = self
+            .robot
+            .joints
+            .iter()
+            .zip(&self.exported)
+            .filter(|(_, e)| **e)
+            .map(|(j, _)| {
+                if j.joint_type == JointType::Spherical {
+                    3
+                } else {
+                    1
+                }
+            })
+            .sum();
+        let need = self.contact_bound(options) * (CONTACT_BYTES + CONTACT_ROWS * 8 * (2 * nv + 40));
+        (need > ARENA_DEFAULT_BYTES).then_some(need + ARENA_BASE_BYTES)
+    }
+
     /// The guide sites fixed in link `l`, in its body (whose frame is the link's).
     fn write_sites(&self, x: &mut Xml, l: usize, report: &mut ExportReport) {
         for (name, pos) in &self.sites[l] {
@@ -687,18 +804,21 @@ impl<'h> Model<'h> {
         let mut attrs = vec![("pos", nums(&ine.pos)), ("mass", num(ine.mass))];
         let t = &ine.tensor;
         if math::is_diagonal(t) {
-            attrs.push(("diaginertia", nums(&[t[0][0], t[1][1], t[2][2]])));
+            let d = balanced([t[0][0], t[1][1], t[2][2]]);
+            attrs.push(("diaginertia", nums(&d)));
         } else {
             let (d, v) = math::sym_eigen(t);
-            if d.iter().all(|&e| e > MJ_MINVAL) {
+            if well_inside(d) {
                 attrs.push((
                     "fullinertia",
                     nums(&[t[0][0], t[1][1], t[2][2], t[0][1], t[0][2], t[1][2]]),
                 ));
             } else {
-                // fullinertia needs positive eigenvalues: give the principal axes instead.
+                // Near MuJoCo's bounds its own diagonalisation of fullinertia may round out
+                // of them ("positive eigenvalues", "A + B >= C"): give the principal axes
+                // and the balanced principal moments instead.
                 attrs.push(("quat", nums(&Quat::from_matrix(&v).wxyz())));
-                attrs.push(("diaginertia", nums(&d.map(|e| e.max(0.0)))));
+                attrs.push(("diaginertia", nums(&balanced(d))));
             }
         }
         x.empty("inertial", &attrs);
@@ -811,6 +931,30 @@ fn inertial(l: &urdf_rs::Link) -> Result<Inertial, ExportError> {
     })
 }
 
+/// Principal moments as MuJoCo accepts them: each ≥ 0, and each at most the sum of the other
+/// two, compared as MuJoCo compares them (`A + B >= C`, exactly, in doubles). A moment above
+/// the sum of the others (only by rounding: `inertial` refuses a larger break) is lowered to
+/// that sum, a negative one (again only by rounding) raised to 0.
+fn balanced(d: Vec3) -> Vec3 {
+    let mut d = d.map(|e| e.max(0.0));
+    for k in 0..3 {
+        let s = d[(k + 1) % 3] + d[(k + 2) % 3];
+        if d[k] > s {
+            d[k] = s;
+        }
+    }
+    d
+}
+
+/// Whether principal moments `d` are inside MuJoCo's rules by the relative
+/// [`FULLINERTIA_MARGIN`] (and each above `mjMINVAL`), so that `fullinertia` is safe.
+fn well_inside(d: Vec3) -> bool {
+    let scale = d.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
+    let margin = FULLINERTIA_MARGIN * scale;
+    d.iter().all(|&e| e > MJ_MINVAL && e > margin)
+        && (0..3).all(|k| d[(k + 1) % 3] + d[(k + 2) % 3] - d[k] > margin)
+}
+
 fn write_joint(
     x: &mut Xml,
     j: &urdf_rs::Joint,
@@ -824,7 +968,15 @@ fn write_joint(
     };
     let mut attrs = vec![("name", j.name.clone()), ("type", kind.to_owned())];
     if axis {
-        attrs.push(("axis", nums(&j.axis.xyz.0)));
+        // A unit axis (MuJoCo refuses axes shorter than MJ_MIN_AXIS; `build` checked it).
+        let a = j.axis.xyz.0;
+        let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let a = if (n - 1.0).abs() > 1e-12 {
+            unit_axis(j).unwrap_or(a)
+        } else {
+            a
+        };
+        attrs.push(("axis", nums(&a)));
         match valid_range(j) {
             Some((lo, hi)) => {
                 attrs.push(("limited", "true".into()));
@@ -859,8 +1011,22 @@ fn write_joint(
     report.joints += 1;
 }
 
-/// The MJCF `type` and `size` of a URDF primitive, or why it is skipped.
+/// The MJCF `type` and `size` of a URDF primitive, or why it is skipped. MuJoCo refuses a
+/// size that is not positive: a half size that rounds to 0 (a denormal URDF size) is skipped
+/// as a degenerate shape too.
 fn shape(g: &Geometry) -> Result<(&'static str, Vec<f64>), String> {
+    let (kind, size) = urdf_shape(g)?;
+    if size.iter().all(|v| *v > 0.0) {
+        Ok((kind, size))
+    } else {
+        Err(format!(
+            "a {kind} whose MJCF size {size:?} is not positive (a URDF size below twice the \
+             smallest double)"
+        ))
+    }
+}
+
+fn urdf_shape(g: &Geometry) -> Result<(&'static str, Vec<f64>), String> {
     let positive = |v: &[f64]| v.iter().all(|x| x.is_finite() && *x > 0.0);
     match g {
         Geometry::Box { size } => {
@@ -908,7 +1074,10 @@ fn rgba(robot: &urdf_rs::Robot, m: Option<&urdf_rs::Material>) -> Option<[f64; 4
             .and_then(|r| r.color.as_ref())
     })?;
     let c = color.rgba.0;
-    c.iter().all(|v| v.is_finite()).then_some(c)
+    // MuJoCo reads colours as single floats (1e308 is "number is too large"): clamp to [0, 1].
+    c.iter()
+        .all(|v| v.is_finite())
+        .then(|| c.map(|v| v.clamp(0.0, 1.0)))
 }
 
 fn write_geoms(

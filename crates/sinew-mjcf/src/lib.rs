@@ -84,7 +84,14 @@
 //!   because MuJoCo refuses them. A moving body whose weld group (itself and the bodies fixed
 //!   to it) has no link with a mass and a positive-definite inertia is padded with
 //!   [`PAD_INERTIA`] (and [`PAD_MASS`] if massless), which MuJoCo needs and the simulator does
-//!   not; such a body is listed in the report's notes.
+//!   not; such a body is listed in the report's notes. Near MuJoCo's bounds (a moment within
+//!   rounding of the triangle inequality, a near-zero moment) the inertia is written as
+//!   principal axes and balanced principal moments, which MuJoCo accepts exactly.
+//! * **MuJoCo's limits** (docs/mujoco.md, "What MuJoCo refuses"): axes are written as unit
+//!   vectors (MuJoCo refuses axes shorter than [`MJ_MIN_AXIS`]); colours are clamped to
+//!   [0, 1]; a body tree deeper than [`MJ_MAX_BODY_DEPTH`] is refused
+//!   ([`ExportError::TooDeep`]); `<size memory>` is written when the collision geometry can
+//!   make more contacts than MuJoCo's default arena holds.
 //! * The URDF `effort` and `velocity` limits, `<calibration>`, `<safety_controller>`,
 //!   transmissions and Gazebo extensions are not exported; neither are the finger's f_min,
 //!   W or conduit parameters (controller and simulator matters). Contact parameters,
@@ -100,7 +107,10 @@ mod options;
 mod xml;
 
 pub use error::ExportError;
-pub use export::{Export, ExportReport, PAD_INERTIA, PAD_MASS, export, export_with_report};
+pub use export::{
+    Export, ExportReport, MJ_MAX_BODY_DEPTH, MJ_MIN_AXIS, PAD_INERTIA, PAD_MASS, export,
+    export_with_report,
+};
 pub use options::{
     ActuatorKind, DEFAULT_GRAVITY, DEFAULT_TENDON_DAMPING, DEFAULT_TENDON_STIFFNESS,
     DEFAULT_TIMESTEP, ExportOptions, Integrator, MissingCollision, PassiveJoints, Solref,
