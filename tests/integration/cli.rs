@@ -772,3 +772,59 @@ fn progress_labels_fit_their_width() {
     assert_eq!(long.chars().count(), 24);
     assert!(long.starts_with('…') && long.ends_with("joint_space_no_friction"));
 }
+
+/// Issue 25 ("Hardening, second round"): `simulate` with an absurd drive ran for minutes
+/// without output; it exits 1 at once naming the key and its plausible range. A scenario of
+/// 1 MHz physics and control is refused beyond the physics-step cap (`physics_rate_hz`) and,
+/// when accepted, prints its estimate first: checked on `estimate_notice` without running it.
+#[test]
+fn simulate_refuses_absurd_drives_and_estimates_long_runs() {
+    let dir = std::env::temp_dir().join(format!("sinew-absurd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let hand = hands_dir().join("robonaut2/hand.urdf");
+    let scenario = |top: &str, plant: &str| {
+        format!(
+            "hand = {:?}\nduration_s = 0.2\n{top}\n[plant]\n{plant}\n[[fingers]]\nname = \"index\"\nmode = \"stiffness\"\n[[runs]]\ncontroller = \"joint_space\"\n",
+            hand.display().to_string()
+        )
+    };
+    let out = dir.join("out");
+    let path = dir.join("s.toml");
+    for (top, plant, key) in [
+        ("", "actuator_mass_kg = 1e308", "plant.actuator_mass_kg"),
+        (
+            "",
+            "actuator_bandwidth_hz = 1e300",
+            "plant.actuator_bandwidth_hz",
+        ),
+        (
+            "duration_s = 200.0\nphysics_rate_hz = 1e6",
+            "",
+            "physics_rate_hz",
+        ),
+    ] {
+        let text =
+            scenario(top, plant).replacen("duration_s = 0.2\n", "", usize::from(!top.is_empty()));
+        std::fs::write(&path, text).unwrap();
+        let o = sinew(&[
+            "simulate",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.code, 1, "{plant}{top}: {}", o.stderr);
+        assert!(o.stderr.contains(&format!("key `{key}`")), "{}", o.stderr);
+        assert_eq!(o.stderr.lines().count(), 1, "{}", o.stderr);
+    }
+    let fast = scenario("physics_rate_hz = 1e6\ncontrol_rate_hz = 1e6", "")
+        .replace("duration_s = 0.2", "duration_s = 2.0");
+    std::fs::write(&path, fast).unwrap();
+    let s = sinew_scenario::scenario::Scenario::from_file(&path).unwrap();
+    let note = sinew_cli::simulate::estimate_notice(&s).expect("a note for a long run");
+    assert!(note.contains("2000000 control tick"), "{note}");
+    // A short scenario gets no note.
+    std::fs::write(&path, scenario("", "")).unwrap();
+    let s = sinew_scenario::scenario::Scenario::from_file(&path).unwrap();
+    assert_eq!(sinew_cli::simulate::estimate_notice(&s), None);
+    std::fs::remove_dir_all(&dir).ok();
+}

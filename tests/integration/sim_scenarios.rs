@@ -810,3 +810,133 @@ controller = "joint_space"
     assert_eq!(j2["reached_setpoint"], false, "{j2}");
     assert!(j2["steady_state_error_rad"].as_f64().unwrap() > 1.0);
 }
+
+/// Issue 25 ("Hardening, second round"): an absurd drive (`actuator_mass_kg = 1e308`,
+/// `actuator_bandwidth_hz = 1e300`) made k_p = m_a ω_a² overflow and the step bound's
+/// eigenvalue iteration spin for ever. Such values are refused at their key with the
+/// plausible range, before anything is built (bounded work: the file is only read).
+#[test]
+fn absurd_drive_values_are_refused_at_their_key_with_the_range() {
+    for (value, key) in [
+        ("actuator_mass_kg = 1e308", "plant.actuator_mass_kg"),
+        ("actuator_mass_kg = 1e-300", "plant.actuator_mass_kg"),
+        ("actuator_mass_kg = nan", "plant.actuator_mass_kg"),
+        (
+            "actuator_bandwidth_hz = 1e300",
+            "plant.actuator_bandwidth_hz",
+        ),
+        (
+            "actuator_bandwidth_hz = 1e-300",
+            "plant.actuator_bandwidth_hz",
+        ),
+        ("actuator_bandwidth_hz = inf", "plant.actuator_bandwidth_hz"),
+    ] {
+        let text = GOOD.replace(
+            "duration_s = 1.0",
+            &format!("duration_s = 1.0\n[plant]\n{value}"),
+        );
+        let msg = error_of(&text);
+        assert!(msg.contains(&format!("key `{key}`")), "{value}: {msg}");
+        assert!(msg.contains("plausible range"), "{value}: {msg}");
+    }
+    // The ends of the ranges are accepted.
+    use sinew_scenario::scenario::{ACTUATOR_BANDWIDTH_RANGE_HZ, ACTUATOR_MASS_RANGE_KG};
+    for (key, range) in [
+        ("actuator_mass_kg", ACTUATOR_MASS_RANGE_KG),
+        ("actuator_bandwidth_hz", ACTUATOR_BANDWIDTH_RANGE_HZ),
+    ] {
+        for v in range {
+            let text = GOOD.replace(
+                "duration_s = 1.0",
+                &format!("duration_s = 1.0\n[plant]\n{key} = {v:e}"),
+            );
+            assert!(
+                Scenario::from_str(&text, "ok.toml", &r2_dir(), "ok").is_ok(),
+                "{key} = {v:e} refused"
+            );
+        }
+    }
+}
+
+/// Issue 25: the step bound itself is NaN-safe and bounded. A drive whose k_p overflows,
+/// given through the simulator's API (no scenario range in the way), is a typed error, not
+/// an endless eigenvalue iteration; so is a non-finite tendon stiffness product.
+#[test]
+fn the_step_bound_refuses_non_finite_gains_with_a_typed_error() {
+    use sinew_sim::hand_model::{HandModel, PlantOptions};
+    use sinew_sim::{ActuatorParams, SimError};
+    let hand = sinew_urdf::Hand::from_file(r2_dir().join("hand.urdf")).unwrap();
+    for drive in [
+        ActuatorParams {
+            mass: 1e308,
+            ..ActuatorParams::default()
+        },
+        ActuatorParams {
+            bandwidth: 1e300,
+            integral_rate: 0.0,
+            ..ActuatorParams::default()
+        },
+        ActuatorParams {
+            bandwidth: 1e160,
+            integral_rate: 1e160,
+            ..ActuatorParams::default()
+        },
+    ] {
+        let options = PlantOptions {
+            drive,
+            ..PlantOptions::default()
+        };
+        let err = HandModel::from_hand_fingers(&hand, &["index"], &options)
+            .map(|_| ())
+            .unwrap_err();
+        assert!(
+            matches!(err.error, SimError::StepBoundInput { value, .. } if !value.is_finite()),
+            "{drive:?}: {err}"
+        );
+        assert!(
+            err.to_string()
+                .contains("largest stable step cannot be derived")
+        );
+    }
+}
+
+/// Issue 25: 1 MHz physics with 1 MHz control was slow without a word. A run's physics
+/// steps are capped at `MAX_PHYSICS_STEPS` (refused at `physics_rate_hz`, or at
+/// `duration_s` when the rate is automatic), and the work of what is accepted is estimated
+/// (`sinew simulate` prints it above 10 s). Only reads the files.
+#[test]
+fn physics_steps_are_capped_and_the_work_is_estimated() {
+    use sinew_scenario::scenario::MAX_PHYSICS_STEPS;
+    let fast = |duration: &str| {
+        GOOD.replace(
+            "duration_s = 1.0",
+            &format!("duration_s = {duration}\nphysics_rate_hz = 1e6\ncontrol_rate_hz = 1e6"),
+        )
+    };
+    let s = Scenario::from_str(&fast("2.0"), "fast.toml", &r2_dir(), "fast").unwrap();
+    let w = s.work_estimate();
+    assert_eq!((w.control_ticks, w.physics_steps, w.runs), (2e6, 2e6, 1));
+    assert!(w.seconds > 10.0, "{w:?}");
+    // 1 MHz physics at a 1 kHz tick: 200 s is 2e8 steps, beyond the cap.
+    let long = GOOD.replace(
+        "duration_s = 1.0",
+        "duration_s = 200.0\nphysics_rate_hz = 1e6",
+    );
+    let msg = error_of(&long);
+    assert!(msg.contains("key `physics_rate_hz`"), "{msg}");
+    assert!(msg.contains("physics steps"), "{msg}");
+    const { assert!(200.0 * 1e6 > MAX_PHYSICS_STEPS) };
+    // set_duration keeps the cap.
+    let mut s = Scenario::from_str(
+        &GOOD.replace(
+            "duration_s = 1.0",
+            "duration_s = 1.0\nphysics_rate_hz = 1e6",
+        ),
+        "ok.toml",
+        &r2_dir(),
+        "ok",
+    )
+    .unwrap();
+    assert!(s.set_duration(200.0).is_err());
+    assert!(s.set_duration(50.0).is_ok());
+}

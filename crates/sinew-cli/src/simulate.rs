@@ -58,7 +58,34 @@ pub fn simulate_in(
     progress: bool,
     units: report::OutputUnits,
 ) -> anyhow::Result<Simulated> {
-    let scenario = Scenario::from_file(path)?;
+    simulate_scenario(Scenario::from_file(path)?, out, progress, units)
+}
+
+/// Wall time above which `sinew simulate` prints its estimate before running, s.
+pub const ESTIMATE_NOTICE_S: f64 = 10.0;
+
+/// The note `sinew simulate` prints on stderr before a scenario whose runs are estimated to
+/// take more than [`ESTIMATE_NOTICE_S`] ([`Scenario::work_estimate`]), else `None`.
+pub fn estimate_notice(scenario: &Scenario) -> Option<String> {
+    let w = scenario.work_estimate();
+    (w.seconds > ESTIMATE_NOTICE_S).then(|| {
+        format!(
+            "{} run(s) of {} control tick(s) per finger and {} physics steps each; expect about {} s",
+            w.runs,
+            num(w.control_ticks),
+            num(w.physics_steps),
+            num(w.seconds.round())
+        )
+    })
+}
+
+/// [`simulate_in`] for a scenario already read.
+pub fn simulate_scenario(
+    scenario: Scenario,
+    out: Option<&Path>,
+    progress: bool,
+    units: report::OutputUnits,
+) -> anyhow::Result<Simulated> {
     let mut runs = Vec::new();
     for i in 0..scenario.runs().len() {
         let bar = if progress {
@@ -238,8 +265,12 @@ pub fn print_summary(
 
 impl Subcommand for SimulateArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
-        let done = simulate_in(
-            Path::new(&self.scenario),
+        let scenario = Scenario::from_file(Path::new(&self.scenario))?;
+        if let Some(note) = estimate_notice(&scenario) {
+            writeln!(ctx.err, "note: {note}")?;
+        }
+        let done = simulate_scenario(
+            scenario,
             self.out.as_deref(),
             ctx.progress,
             output_units(ctx.units),

@@ -252,6 +252,42 @@ fn short(v: f64) -> String {
 /// Largest gravity magnitude a scenario may give, m/s² (about 100 g).
 pub const MAX_GRAVITY: f64 = 1000.0;
 
+/// The plausible range of `plant.actuator_mass_kg`, kg (the default drive reflects 0.5 kg).
+/// Beyond it k_p = m_a ω_a² is absurd or overflows (a mass of 1e308 kg once hung the step
+/// bound's eigenvalue iteration).
+pub const ACTUATOR_MASS_RANGE_KG: [f64; 2] = [1e-4, 1e3];
+
+/// The plausible range of `plant.actuator_bandwidth_hz`, Hz (the default is 40 Hz).
+pub const ACTUATOR_BANDWIDTH_RANGE_HZ: [f64; 2] = [0.01, 1e4];
+
+/// Most physics steps one run may take, summed over its fingers (duration × physics rate ×
+/// fingers; 10 kHz where `physics_rate_hz` is not given). About a minute at
+/// [`SECONDS_PER_PHYSICS_STEP`]; checked when the scenario is read.
+pub const MAX_PHYSICS_STEPS: f64 = 1e8;
+
+/// Rough wall time of one finger's physics step in a run, s (measured on the development
+/// machine with `sinew simulate`, release build); for [`Scenario::work_estimate`].
+pub const SECONDS_PER_PHYSICS_STEP: f64 = 0.5e-6;
+
+/// Rough wall time of one finger's control tick in a run, with its recording and outputs, s
+/// (measured as [`SECONDS_PER_PHYSICS_STEP`]).
+pub const SECONDS_PER_CONTROL_TICK: f64 = 8e-6;
+
+/// How much work the runs of a scenario are, from the counts known when it is read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorkEstimate {
+    /// Control ticks per run and finger.
+    pub control_ticks: f64,
+    /// Physics steps per run, summed over the fingers (at 10 kHz where the file gives no
+    /// `physics_rate_hz`: the automatic rate is at least that).
+    pub physics_steps: f64,
+    /// Runs.
+    pub runs: usize,
+    /// Rough wall time of all runs, s ([`SECONDS_PER_PHYSICS_STEP`],
+    /// [`SECONDS_PER_CONTROL_TICK`]).
+    pub seconds: f64,
+}
+
 /// Most memory one run's recorded trace may take, bytes (2 GiB: about 4 · 10⁶ control ticks of
 /// one finger, over an hour at 1 kHz). Checked when the scenario is read.
 pub const MAX_TRACE_BYTES: u64 = 2 << 30;
@@ -579,7 +615,7 @@ impl Scenario {
     }
 
     /// Changes the simulated time, s, with the checks the file's `duration_s` gets (at least
-    /// one control tick, a trace within [`MAX_TRACE_BYTES`]).
+    /// one control tick, a trace within [`MAX_TRACE_BYTES`], at most [`MAX_PHYSICS_STEPS`]).
     ///
     /// # Errors
     /// [`ScenarioError::Invalid`] naming `duration_s`.
@@ -592,8 +628,28 @@ impl Scenario {
         };
         let d = cx.positive("duration_s", duration_s)?;
         cx.trace_limits(d, self.control_rate_hz, self.fingers.len())?;
+        cx.physics_limit(d, self.physics_rate_hz, self.fingers.len())?;
         self.duration_s = d;
         Ok(())
+    }
+
+    /// The counts of control ticks and physics steps of the runs, and a rough wall time.
+    pub fn work_estimate(&self) -> WorkEstimate {
+        let fingers = self.fingers.len().max(1) as f64;
+        let control_ticks = (self.duration_s * self.control_rate_hz).round();
+        let physics = self
+            .physics_rate_hz
+            .unwrap_or(1.0 / sinew_sim::DEFAULT_PHYSICS_STEP);
+        let physics_steps = (self.duration_s * physics).round() * fingers;
+        let runs = self.runs.len();
+        let per_run = physics_steps * SECONDS_PER_PHYSICS_STEP
+            + control_ticks * fingers * SECONDS_PER_CONTROL_TICK;
+        WorkEstimate {
+            control_ticks,
+            physics_steps,
+            runs,
+            seconds: per_run * runs as f64,
+        }
     }
 
     /// Keeps only the first `runs` runs (at least one).
@@ -626,6 +682,29 @@ impl Ctx<'_> {
             Ok(v)
         } else {
             Err(self.err(key, format!("must be a finite number > 0 (got {v})")))
+        }
+    }
+
+    /// A finite number within `[lo, hi]` (`unit` for the message).
+    fn within(
+        &self,
+        key: &str,
+        v: f64,
+        [lo, hi]: [f64; 2],
+        unit: &str,
+    ) -> Result<f64, ScenarioError> {
+        if v >= lo && v <= hi {
+            Ok(v)
+        } else {
+            Err(self.err(
+                key,
+                format!(
+                    "must be within the plausible range [{}, {}] {unit} (got {})",
+                    short(lo),
+                    short(hi),
+                    short(v)
+                ),
+            ))
         }
     }
 
@@ -696,6 +775,35 @@ impl Ctx<'_> {
         Ok(())
     }
 
+    /// At most [`MAX_PHYSICS_STEPS`] physics steps per run (10 kHz without a rate).
+    fn physics_limit(
+        &self,
+        duration_s: f64,
+        physics_rate_hz: Option<f64>,
+        fingers: usize,
+    ) -> Result<(), ScenarioError> {
+        let physics = physics_rate_hz.unwrap_or(1.0 / sinew_sim::DEFAULT_PHYSICS_STEP);
+        let steps = (duration_s * physics).round() * fingers.max(1) as f64;
+        if steps > MAX_PHYSICS_STEPS {
+            return Err(self.err(
+                if physics_rate_hz.is_some() {
+                    "physics_rate_hz"
+                } else {
+                    "duration_s"
+                },
+                format!(
+                    "a run of {} s at {} Hz physics over {} finger(s) would take {} physics steps; at most {} are allowed (about a minute; shorten the run or lower physics_rate_hz)",
+                    short(duration_s),
+                    short(physics),
+                    fingers,
+                    short(steps),
+                    short(MAX_PHYSICS_STEPS)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// The top-level timing keys: duration, rates, gravity.
     fn timing(
         &self,
@@ -730,6 +838,7 @@ impl Ctx<'_> {
                 ),
             ));
         }
+        self.physics_limit(duration_s, physics_rate_hz, raw.fingers.len())?;
         let gravity = raw
             .gravity_m_s2
             .unwrap_or([0.0, 0.0, -sinew_sim::STANDARD_GRAVITY]);
@@ -777,11 +886,18 @@ impl Ctx<'_> {
         let drives = DriveSettings {
             mass_kg: p
                 .actuator_mass_kg
-                .map(|v| self.positive("plant.actuator_mass_kg", v))
+                .map(|v| self.within("plant.actuator_mass_kg", v, ACTUATOR_MASS_RANGE_KG, "kg"))
                 .transpose()?,
             bandwidth_hz: p
                 .actuator_bandwidth_hz
-                .map(|v| self.positive("plant.actuator_bandwidth_hz", v))
+                .map(|v| {
+                    self.within(
+                        "plant.actuator_bandwidth_hz",
+                        v,
+                        ACTUATOR_BANDWIDTH_RANGE_HZ,
+                        "Hz",
+                    )
+                })
                 .transpose()?,
             integral_hz: p
                 .actuator_integral_hz

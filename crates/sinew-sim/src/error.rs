@@ -178,6 +178,30 @@ pub enum SimError {
         /// The step requested.
         dt: f64,
     },
+    /// An entry of the matrices the step bound is derived from (stiffnesses, masses, drive
+    /// gains) is NaN or infinite, e.g. k_p = m_a ω_a² overflowing for an absurd drive.
+    #[error(
+        "the largest stable step cannot be derived: {what} is {value}; the stiffnesses, masses \
+         and drive gains of the model must be finite"
+    )]
+    StepBoundInput {
+        /// Which quantity.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// An iterative computation of the step bound (an eigenvalue iteration) did not converge
+    /// within its iteration cap.
+    #[error(
+        "the largest stable step cannot be derived: the {what} did not converge in {iterations} \
+         iterations"
+    )]
+    StepBoundNoConvergence {
+        /// Which computation.
+        what: &'static str,
+        /// The iteration cap.
+        iterations: usize,
+    },
     /// A command or the state became NaN or infinite; the step was not applied.
     #[error(
         "the simulation faulted: {what} is not finite ({value}); the state was left as it was \

@@ -35,8 +35,15 @@
 //! D_ii = Σ_l Σ_k F_k max_q |∂R_ik/∂q_l| (Gershgorin: D ± K_geo is positive semidefinite),
 //! with F_k = F_max,k e^{μ_s,k Θ_k} the finger-side tension a saturated drive can hold. A
 //! finger without routing takes none of this and gets the same bound as before.
+//!
+//! ## Bounded work
+//! Every matrix entry is checked finite before an eigenvalue iteration sees it
+//! ([`SimError::StepBoundInput`]: k_p = m_a ω_a² overflows for an absurd drive, and an
+//! iteration on NaN or infinite entries need never converge). Each eigenvalue iteration
+//! stops after [`EIGEN_MAX_ITERATIONS`] sweeps ([`SimError::StepBoundNoConvergence`]), the
+//! bisection of a drive's step after 60 halvings; the sample counts are fixed by n.
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{DMatrix, Schur, SymmetricEigen};
 
 use sinew_core::{MAX_TENDONS, RoutingEval, TendonRouting};
 
@@ -51,6 +58,32 @@ use crate::tendon::TendonParams;
 /// Fraction of the derived stability limit that is accepted as the largest step (margin for
 /// configurations between the samples and for the nonlinear terms).
 pub const STEP_SAFETY: f64 = 0.8;
+
+/// Most iterations one eigenvalue computation of the bound may take (a converging one takes a
+/// few per eigenvalue on these matrices of at most 2 · 6 + 1 rows).
+pub const EIGEN_MAX_ITERATIONS: usize = 10_000;
+
+/// The first non-finite entry of `m`, as [`SimError::StepBoundInput`] naming `what`.
+fn finite_entries(what: &'static str, m: &DMatrix<f64>) -> Result<(), SimError> {
+    match m.iter().find(|x| !x.is_finite()) {
+        Some(&value) => Err(SimError::StepBoundInput { what, value }),
+        None => Ok(()),
+    }
+}
+
+/// The largest eigenvalue (at least 0) of the symmetric matrix L⁻¹ `mat` L⁻ᵀ, bounded work.
+fn lambda_max(linv: &DMatrix<f64>, mat: &DMatrix<f64>) -> Result<f64, SimError> {
+    let s = linv * mat * linv.transpose();
+    let s = 0.5 * (&s + s.transpose());
+    finite_entries("an entry of M⁻¹K (mass-normalised stiffness)", &s)?;
+    let eig = SymmetricEigen::try_new(s, f64::EPSILON, EIGEN_MAX_ITERATIONS).ok_or(
+        SimError::StepBoundNoConvergence {
+            what: "symmetric eigenvalue iteration of M⁻¹K",
+            iterations: EIGEN_MAX_ITERATIONS,
+        },
+    )?;
+    Ok(eig.eigenvalues.max().max(0.0))
+}
 
 /// The largest stable step and what limits it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -200,21 +233,19 @@ fn consider(
     c_tendon: &DMatrix<f64>,
     k_act: &DMatrix<f64>,
     k_stop: &DMatrix<f64>,
-) {
-    let lam = |mat: &DMatrix<f64>| -> f64 {
-        let s = linv * mat * linv.transpose();
-        let s = 0.5 * (&s + s.transpose());
-        SymmetricEigen::new(s).eigenvalues.max().max(0.0)
-    };
+) -> Result<(), SimError> {
+    let lam = |mat: &DMatrix<f64>| lambda_max(linv, mat);
+    finite_entries("an entry of the tendon stiffness matrix", k_tendon)?;
+    finite_entries("an entry of the tendon damping matrix", c_tendon)?;
     let k_all = k_tendon + k_act + k_stop;
-    let lk = lam(&k_all);
-    let lc = lam(c_tendon);
+    let lk = lam(&k_all)?;
+    let lc = lam(c_tendon)?;
     let h = 2.0 / (0.5 * lc + (lk + 0.25 * lc * lc).sqrt());
     if h < best.max_step {
         let parts = [
-            (lam(k_tendon), KIND_TENDON),
-            (lam(k_act), KIND_ACTUATOR),
-            (lam(k_stop), KIND_STOP),
+            (lam(k_tendon)?, KIND_TENDON),
+            (lam(k_act)?, KIND_ACTUATOR),
+            (lam(k_stop)?, KIND_STOP),
         ];
         let mut limited_by = KIND_TENDON;
         let mut top = -1.0;
@@ -230,6 +261,7 @@ fn consider(
             limited_by,
         };
     }
+    Ok(())
 }
 
 /// Derives the bound. Allocates (construction time only).
@@ -267,6 +299,8 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
             }
         }
     }
+    finite_entries("an actuator position gain k_p = m_a ω_a², N/m", &k_act)?;
+    finite_entries("an entry of the stop stiffness matrix", &k_stop)?;
 
     // Sample configurations.
     let mut values = [[0.0; 3]; MAX_ACTUATED];
@@ -327,6 +361,7 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
         for k in 0..m {
             ms[(n + k, n + k)] = inp.actuators[k].mass;
         }
+        finite_entries("an entry of the mass matrix", &ms)?;
         let chol = nalgebra::Cholesky::new(ms).ok_or(SimError::SingularMass {
             pivot: 0,
             value: 0.0,
@@ -336,7 +371,7 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
             value: 0.0,
         })?;
         if let Some((k_tendon, c_tendon)) = &constant {
-            consider(&mut best, &linv, k_tendon, c_tendon, &k_act, &k_stop);
+            consider(&mut best, &linv, k_tendon, c_tendon, &k_act, &k_stop)?;
         }
         if let Some((routing, env)) = &envelope {
             let mut eval = RoutingEval::default();
@@ -353,7 +388,7 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
                 for i in 0..n {
                     k_tendon[(i, i)] += env.geometric[i];
                 }
-                consider(&mut best, &linv, &k_tendon, &c_tendon, &k_act, &k_stop);
+                consider(&mut best, &linv, &k_tendon, &c_tendon, &k_act, &k_stop)?;
             }
         }
     }
@@ -361,7 +396,7 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
         if a.integral_rate > 0.0 {
             let k = inp.tendons.iter().map(|t| t.stiffness).fold(0.0, f64::max) * c.max_ratio();
             for load in [0.0, k] {
-                let h = drive_step_limit(a, load, best.max_step);
+                let h = drive_step_limit(a, load, best.max_step)?;
                 if h < best.max_step {
                     best.max_step = h;
                     best.limited_by = KIND_DRIVE_INTEGRAL;
@@ -380,8 +415,9 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
 }
 
 /// Spectral radius of one drive's (x, ẋ, I) update at step `h` against a load stiffness
-/// `load` (N/m), x_d = 0 (see the module docs).
-fn drive_radius(a: &ActuatorParams, load: f64, h: f64) -> f64 {
+/// `load` (N/m), x_d = 0 (see the module docs). Bounded work: non-finite entries are an
+/// error, and so is a Schur iteration that has not converged in [`EIGEN_MAX_ITERATIONS`].
+fn drive_radius(a: &ActuatorParams, load: f64, h: f64) -> Result<f64, SimError> {
     let den = a.mass + h * (a.kd() + a.viscous);
     let v = [-h * (a.kp() + load) / den, a.mass / den, h / den];
     let m = nalgebra::Matrix3::new(
@@ -395,26 +431,40 @@ fn drive_radius(a: &ActuatorParams, load: f64, h: f64) -> f64 {
         0.0,
         1.0,
     );
-    m.complex_eigenvalues()
+    if let Some(&value) = m.iter().find(|x| !x.is_finite()) {
+        return Err(SimError::StepBoundInput {
+            what: "an entry of a drive's one-step map (k_p, k_d, k_i against the drive mass)",
+            value,
+        });
+    }
+    let schur = Schur::try_new(m, f64::EPSILON, EIGEN_MAX_ITERATIONS).ok_or(
+        SimError::StepBoundNoConvergence {
+            what: "Schur iteration of a drive's one-step map",
+            iterations: EIGEN_MAX_ITERATIONS,
+        },
+    )?;
+    Ok(schur
+        .complex_eigenvalues()
         .iter()
         .map(|z| z.norm())
-        .fold(0.0, f64::max)
+        .fold(0.0, f64::max))
 }
 
-/// The largest step ≤ `h_max` at which one drive's update is stable (spectral radius ≤ 1).
-fn drive_step_limit(a: &ActuatorParams, load: f64, h_max: f64) -> f64 {
-    let stable = |h: f64| drive_radius(a, load, h) <= 1.0 + 1e-12;
-    if !h_max.is_finite() || stable(h_max) {
-        return h_max;
+/// The largest step ≤ `h_max` at which one drive's update is stable (spectral radius ≤ 1):
+/// a bisection of 60 halvings.
+fn drive_step_limit(a: &ActuatorParams, load: f64, h_max: f64) -> Result<f64, SimError> {
+    let stable = |h: f64| drive_radius(a, load, h).map(|r| r <= 1.0 + 1e-12);
+    if !h_max.is_finite() || stable(h_max)? {
+        return Ok(h_max);
     }
     let (mut lo, mut hi) = (0.0, h_max);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if stable(mid) {
+        if stable(mid)? {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    lo
+    Ok(lo)
 }
