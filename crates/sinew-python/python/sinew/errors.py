@@ -130,6 +130,13 @@ def sinewify(e: BaseException) -> BaseException:
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
+def unguarded(cls: type, name: str) -> Any:
+    """The compiled method ``name`` of ``cls`` without ``guarded``'s wrapper, for a hot loop
+    whose arguments are known good (``sinew.mujoco.Bridge.step``)."""
+    member = vars(cls)[name]
+    return getattr(member, "__wrapped__", member)
+
+
 def guarded(fn: _F) -> _F:
     """``fn`` with its plain ``TypeError``/``ValueError``/``OverflowError``/``IndexError``/
     ``KeyError`` (argument conversion by pyo3 or numpy, a bad string) raised as sinew's."""
@@ -163,5 +170,7 @@ def guard_class(cls: type) -> type:
         elif getattr(member, "__sinew_guarded__", False):
             continue
         elif type(member).__name__ in ("method_descriptor", "wrapper_descriptor"):
+            if getattr(member, "__text_signature__", None) == "($self)":
+                continue  # no arguments, nothing to convert: no wrapper, no cost
             setattr(cls, name, guarded(member))
     return cls

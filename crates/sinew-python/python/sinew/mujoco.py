@@ -30,7 +30,7 @@ from typing import Any, Dict, List, Union
 import numpy as np
 
 from . import ClosedLoop, Command, Hand
-from .errors import ArgumentError, ArgumentIndexError, ArgumentKeyError, ArgumentTypeError
+from .errors import ArgumentError, ArgumentIndexError, ArgumentKeyError, ArgumentTypeError, unguarded
 
 FingerKey = Union[int, str]
 
@@ -137,11 +137,15 @@ class Bridge:
         mj, model, data, loop = self._mj, self.model, self.data, self.loop
         qpos, qvel, ctrl = data.qpos, data.qvel, data.ctrl
         substeps = loop.substeps
+        # MuJoCo's own arrays, checked by ``attach``: the compiled methods directly, without
+        # the exception guard's ~0.1 µs a call (its errors are sinew's ControlError anyway).
+        sync_joints = unguarded(ClosedLoop, "sync_joints").__get__(loop)
+        substep = unguarded(ClosedLoop, "substep").__get__(loop)
         for _ in range(ticks):
-            loop.sync_joints(qpos, qvel)
+            sync_joints(qpos, qvel)
             loop.control()
             for _ in range(substeps):
-                loop.substep(qpos, qvel, ctrl)
+                substep(qpos, qvel, ctrl)
                 mj.mj_step(model, data)
             loop.count_tick()
 
