@@ -135,18 +135,33 @@ fn inverse_n<const N: usize, const M: usize>(
         let d = det::<N>(&mut sub);
         c[k] = if k % 2 == 0 { d } else { -d };
     }
-    let c_norm = crate::tendon_map::norm(&c);
-    let mut rows = 1.0;
-    for row in &r {
-        rows *= crate::tendon_map::norm(row);
+    // Squared, so that the test needs no square root per row: |c|² > tol² Π |R_i|².
+    let mut c2 = 0.0;
+    for v in &c {
+        c2 += v * v;
     }
-    let volume = if rows > 0.0 { c_norm / rows } else { 0.0 };
-    if !(volume > VOLUME_TOLERANCE) {
+    let mut rows2 = 1.0;
+    for row in &r {
+        let mut s = 0.0;
+        for v in row {
+            s += v * v;
+        }
+        rows2 *= s;
+    }
+    let volume = || {
+        if rows2 > 0.0 {
+            crate::tendon_map::sqrt(c2 / rows2)
+        } else {
+            0.0
+        }
+    };
+    if !(rows2 > 0.0 && c2 > VOLUME_TOLERANCE * VOLUME_TOLERANCE * rows2) {
         return Err(ModelError::NearlySingular {
-            volume,
+            volume: volume(),
             tolerance: VOLUME_TOLERANCE,
         });
     }
+    let c_norm = crate::tendon_map::sqrt(c2);
     let sum: f64 = c.iter().sum();
     let scale = if sum < 0.0 { -1.0 } else { 1.0 } / c_norm;
     let mut largest = 0.0_f64;
@@ -170,7 +185,7 @@ fn inverse_n<const N: usize, const M: usize>(
     };
     let Some(pinv) = pinv else {
         return Err(ModelError::NearlySingular {
-            volume,
+            volume: volume(),
             tolerance: VOLUME_TOLERANCE,
         });
     };
