@@ -125,16 +125,12 @@ fn inverse_n<const N: usize, const M: usize>(
     // Null vector c_k = (−1)^k det R₍₋ₖ₎ and the rank test on its length against Hadamard's
     // bound.
     let mut c = [0.0; M];
-    for k in 0..M {
-        let mut sub = [[0.0; N]; N];
-        for i in 0..N {
-            for j in 0..N {
-                sub[i][j] = r[i][if j < k { j } else { j + 1 }];
-            }
-        }
-        let d = det::<N>(&mut sub);
-        c[k] = if k % 2 == 0 { d } else { -d };
+    if N == 3 {
+        minors3(&r, &mut c);
+    } else {
+        minors_n::<N, M>(&r, &mut c);
     }
+
     // Squared, so that the test needs no square root per row: |c|² > tol² Π |R_i|².
     let mut c2 = 0.0;
     for v in &c {
@@ -348,4 +344,42 @@ fn pinv_cholesky<const N: usize, const M: usize>(r: &[[f64; M]; N]) -> Option<[[
         }
     }
     Some(pinv)
+}
+
+/// The signed minors c_k = (−1)^k det R₍₋ₖ₎ of an n × (n + 1) R.
+#[inline(always)]
+fn minors_n<const N: usize, const M: usize>(r: &[[f64; M]; N], c: &mut [f64; M]) {
+    for k in 0..M {
+        let mut sub = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                sub[i][j] = r[i][if j < k { j } else { j + 1 }];
+            }
+        }
+        let d = det::<N>(&mut sub);
+        c[k] = if k % 2 == 0 { d } else { -d };
+    }
+}
+
+/// [`minors_n`] for 3 × 4, from the six 2 × 2 minors of rows 1 and 2 (each shared by two of
+/// the four 3 × 3 minors, expanded along row 0).
+#[inline(always)]
+fn minors3<const N: usize, const M: usize>(r: &[[f64; M]; N], c: &mut [f64; M]) {
+    let mut t = [[0.0; 4]; 3];
+    for i in 0..N.min(3) {
+        for k in 0..M.min(4) {
+            t[i][k] = r[i][k];
+        }
+    }
+    let m = |a: usize, b: usize| t[1][a] * t[2][b] - t[1][b] * t[2][a];
+    let (m01, m02, m03, m12, m13, m23) = (m(0, 1), m(0, 2), m(0, 3), m(1, 2), m(1, 3), m(2, 3));
+    let d = [
+        t[0][1] * m23 - t[0][2] * m13 + t[0][3] * m12,
+        t[0][0] * m23 - t[0][2] * m03 + t[0][3] * m02,
+        t[0][0] * m13 - t[0][1] * m03 + t[0][3] * m01,
+        t[0][0] * m12 - t[0][1] * m02 + t[0][2] * m01,
+    ];
+    for k in 0..M.min(4) {
+        c[k] = if k % 2 == 0 { d[k] } else { -d[k] };
+    }
 }

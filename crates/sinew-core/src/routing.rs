@@ -612,7 +612,7 @@ impl TendonRouting {
         let t = &self.joints;
         let count = self.joint_count.min(MAX_SEGMENTS);
         for j in 0..count {
-            let (s, c) = sc[t.frame[j] % MAX_FRAMES];
+            let (s, c) = sc[t.frame[j].min(MAX_FRAMES - 1)];
             out.seg_sin[j] = s;
             out.seg_cos[j] = c;
         }
@@ -633,9 +633,9 @@ impl TendonRouting {
             out.seg_dl[j] = t.multiplier[j] * (dx * kx + dy * ky + dz * kz) * inv;
         }
         for j in 0..count {
-            let k = t.tendon[j] % MAX_TENDONS;
+            let k = t.tendon[j].min(MAX_TENDONS - 1);
             out.lengths[k] += out.seg_len[j];
-            out.radii[t.joint[j] % MAX_JOINTS][k] -= out.seg_dl[j];
+            out.radii[t.joint[j].min(MAX_JOINTS - 1)][k] -= out.seg_dl[j];
         }
         if self.general_count > 0 {
             self.poses_into(q, &mut out.poses);
@@ -895,6 +895,47 @@ mod tests {
                         (radii[i][k] - numeric).abs() <= 1e-9,
                         "q {q:?} R[{i}][{k}] = {} vs {numeric}",
                         radii[i][k]
+                    );
+                }
+            }
+        }
+    }
+
+    /// The closed form against the SVD for every size, on maps around a positive null vector.
+    #[test]
+    fn the_closed_form_equals_the_svd_for_every_size() {
+        for n in 1..=MAX_JOINTS {
+            let m = n + 1;
+            let null: Vec<f64> = (0..m).map(|k| 0.6 + 0.1 * (k % 3) as f64).collect();
+            let nn: f64 = null.iter().map(|x| x * x).sum();
+            let mut state = 0x5EED_u64 + n as u64;
+            let mut next = move || {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
+            };
+            let rows: Vec<Vec<f64>> = (0..n)
+                .map(|_| {
+                    let mut row: Vec<f64> = (0..m).map(|_| next()).collect();
+                    let d: f64 = row.iter().zip(&null).map(|(r, v)| r * v).sum::<f64>() / nn;
+                    row.iter_mut().zip(&null).for_each(|(r, v)| *r -= d * v);
+                    row
+                })
+                .collect();
+            let svd = TendonMap::new(&rows, None).unwrap();
+            let mut radii = [[0.0; MAX_TENDONS]; MAX_JOINTS];
+            for i in 0..n {
+                radii[i][..m].copy_from_slice(&rows[i]);
+            }
+            let closed = TendonMap::from_radii(n, &radii, None).unwrap();
+            for k in 0..m {
+                assert!((svd.a()[k] - closed.a()[k]).abs() < 1e-12, "n = {n}");
+                for j in 0..n {
+                    let (x, y) = (svd.a_row(k)[j], closed.a_row(k)[j]);
+                    assert!(
+                        (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                        "n = {n}: {x} vs {y}"
                     );
                 }
             }
