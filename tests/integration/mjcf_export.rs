@@ -951,11 +951,33 @@ fn the_cli_exports_to_stdout_or_a_file() {
     let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     assert_eq!(v["actuator"], "elastic");
     assert_eq!(v["tendons"], 8);
+    assert_eq!(
+        (v["spatial_tendons"].as_u64(), v["sites"].as_u64()),
+        (Some(0), Some(0))
+    );
     assert_eq!(v["equalities"], 2);
     assert!(
         std::fs::read_to_string(&file)
             .unwrap()
             .contains("<general ")
+    );
+    // A hand with guide sites: its tendons are spatial, counted in both summaries.
+    let guided = hands_dir().join("examples/guided_3dof.urdf");
+    let guided = guided.to_str().unwrap();
+    let run = sinew(&["export", "mjcf", guided, "-o", f, "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(
+        (v["tendons"].as_u64(), v["spatial_tendons"].as_u64()),
+        (Some(4), Some(4))
+    );
+    assert_eq!(v["sites"].as_u64(), Some(22));
+    let run = sinew(&["export", "mjcf", guided, "-o", f]);
+    assert!(
+        run.stdout
+            .contains("4 tendons (4 spatial through 22 sites) with 4 ideal actuators"),
+        "{}",
+        run.stdout
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

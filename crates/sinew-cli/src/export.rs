@@ -231,6 +231,8 @@ impl Subcommand for MjcfArgs {
                 "locked_joints": r.locked_joints.iter().map(|(j, v)| json!({"joint": j, "value": v})).collect::<Vec<_>>(),
                 "equalities": r.equalities,
                 "tendons": r.tendons,
+                "spatial_tendons": r.spatial_tendons,
+                "sites": r.sites,
                 "actuators": r.actuators,
                 "visual_geoms": r.visual_geoms,
                 "collision_geoms": r.collision_geoms,
@@ -241,9 +243,19 @@ impl Subcommand for MjcfArgs {
             let n = |k: usize, one: &str, many: &str| {
                 format!("{k} {}", if k == 1 { one } else { many })
             };
+            // Tendons through guide sites are spatial; said only where there are any.
+            let spatial = if r.spatial_tendons > 0 {
+                format!(
+                    " ({} through {})",
+                    n(r.spatial_tendons, "spatial", "spatial"),
+                    n(r.sites, "site", "sites")
+                )
+            } else {
+                String::new()
+            };
             writeln!(
                 ctx.out,
-                "wrote {}: hand `{}`, {}, {} ({} locked), {}, {} with {} {} actuators, {} and {}",
+                "wrote {}: hand `{}`, {}, {} ({} locked), {}, {}{spatial} with {} {} actuators, {} and {}",
                 path.display(),
                 hand.name(),
                 n(r.bodies, "body", "bodies"),
