@@ -11,25 +11,8 @@ use sinew_core::{Distribution, Method, TensionBounds, TensionDistributor};
 use sinew_urdf::Hand;
 
 use crate::alloc_counter;
+use crate::support::{CliRun as Output, sinew};
 use crate::urdf_hands::{hand_files, hands_dir};
-
-struct Output {
-    code: u8,
-    stdout: String,
-    stderr: String,
-}
-
-fn sinew(args: &[&str]) -> Output {
-    let mut out = Vec::new();
-    let mut err = Vec::new();
-    let argv = std::iter::once("sinew").chain(args.iter().copied());
-    let code = sinew_cli::run(argv, &mut out, &mut err, false);
-    Output {
-        code,
-        stdout: String::from_utf8(out).unwrap(),
-        stderr: String::from_utf8(err).unwrap(),
-    }
-}
 
 /// Element-wise equality up to JSON's last-digit rounding.
 fn assert_close(got: &[f64], want: &[f64]) {

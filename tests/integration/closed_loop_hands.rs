@@ -57,27 +57,13 @@ impl FingerFile {
         // At least MIN_F_MAX, so that the tendons can hold the links against gravity with a
         // wide margin (a finger that cannot lift itself is no test of the tension loop).
         let f_max = (map.required_f_max(self.f_min) * self.f_max_factor).max(MIN_F_MAX);
-        let mut s = String::from(
-            "<?xml version=\"1.0\"?>\n<robot name=\"gen\" xmlns:sinew=\"urn:sinew:tendon:1\">\n<link name=\"base\"/>\n",
+        let mut s = crate::support::chain_urdf(
+            "gen",
+            &self.lengths,
+            &self.masses,
+            "0 1 0",
+            &vec![[-0.5, 1.5]; n],
         );
-        for (i, (&l, &m)) in self.lengths.iter().zip(&self.masses).enumerate() {
-            let (ixx, iyy) = (m * 1e-5, m * l * l / 12.0 + m * 1e-5);
-            let _ = writeln!(
-                s,
-                "<link name=\"l{i}\"><inertial><origin xyz=\"{} 0 0\"/><mass value=\"{m}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{iyy}\"/></inertial></link>",
-                l / 2.0
-            );
-            let parent = if i == 0 {
-                "base".to_string()
-            } else {
-                format!("l{}", i - 1)
-            };
-            let x = if i == 0 { 0.0 } else { self.lengths[i - 1] };
-            let _ = writeln!(
-                s,
-                "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"l{i}\"/><origin xyz=\"{x} 0 0\"/><axis xyz=\"0 1 0\"/><limit lower=\"-0.5\" upper=\"1.5\" effort=\"5\" velocity=\"5\"/><dynamics damping=\"0.001\" friction=\"0.0005\"/></joint>"
-            );
-        }
         let joints: Vec<String> = (0..n).map(|i| format!("j{i}")).collect();
         let _ = writeln!(
             s,

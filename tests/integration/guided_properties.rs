@@ -34,29 +34,9 @@ impl GuidedFinger {
     pub fn urdf(&self, masses: &[f64], min_f_max: f64) -> String {
         use std::fmt::Write as _;
         let n = self.lengths.len();
-        let mut s = String::from(
-            "<?xml version=\"1.0\"?>\n<robot name=\"guided_gen\" xmlns:sinew=\"urn:sinew:tendon:1\">\n<link name=\"base\"/>\n",
-        );
-        for i in 0..n {
-            let (l, m) = (self.lengths[i], masses[i % masses.len()]);
-            let (ixx, iyy) = (m * 1e-5, m * l * l / 12.0 + m * 1e-5);
-            let _ = writeln!(
-                s,
-                "<link name=\"l{i}\"><inertial><origin xyz=\"{} 0 0\"/><mass value=\"{m}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{iyy}\"/></inertial></link>",
-                l / 2.0
-            );
-            let parent = if i == 0 {
-                "base".to_string()
-            } else {
-                format!("l{}", i - 1)
-            };
-            let x = if i == 0 { 0.0 } else { self.lengths[i - 1] };
-            let [lo, hi] = self.limits[i];
-            let _ = writeln!(
-                s,
-                "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"l{i}\"/><origin xyz=\"{x} 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"{lo}\" upper=\"{hi}\" effort=\"5\" velocity=\"5\"/><dynamics damping=\"0.001\" friction=\"0.0005\"/></joint>"
-            );
-        }
+        let masses: Vec<f64> = (0..n).map(|i| masses[i % masses.len()]).collect();
+        let mut s =
+            crate::support::chain_urdf("guided_gen", &self.lengths, &masses, "0 0 1", &self.limits);
         let joints: Vec<String> = (0..n).map(|i| format!("j{i}")).collect();
         let _ = writeln!(
             s,

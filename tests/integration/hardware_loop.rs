@@ -5,9 +5,7 @@
 
 use std::net::{SocketAddr, UdpSocket};
 
-use sinew::control::{
-    ControllerConfig, Fault, HandController, Measurement, Setpoint, TensionLaw, TorqueLaw,
-};
+use sinew::control::{ControllerConfig, Fault, HandController, LawKind, Measurement, Setpoint};
 use sinew::hardware::{HandIo, LoopRunner, Sample};
 use sinew::scenario::GainInputs;
 use sinew::sim::ActuatorParams;
@@ -27,18 +25,9 @@ fn configs(hand: &Hand) -> Vec<ControllerConfig> {
     hand.fingers()
         .iter()
         .map(|f| {
-            let d = GainInputs::of_finger(f, &ActuatorParams::default(), PERIOD)
-                .derive(f.map(), f.bounds())
-                .unwrap();
-            ControllerConfig::new(
-                TorqueLaw::Stiffness {
-                    stiffness: d.stiffness().to_vec(),
-                },
-                TensionLaw::JointSpace(d.joint_space()),
-                f.bounds(),
-            )
-            .with_period(PERIOD)
-            .with_position_integrator(Some(d.position_integrator()))
+            GainInputs::of_finger(f, &ActuatorParams::default(), PERIOD)
+                .controller_config(f.map(), f.bounds(), LawKind::JointSpace)
+                .unwrap()
         })
         .collect()
 }

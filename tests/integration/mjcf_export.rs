@@ -18,6 +18,7 @@ use sinew_mjcf::{
 use sinew_sim::nalgebra::{Matrix3, UnitQuaternion};
 use sinew_urdf::{Hand, urdf_rs};
 
+use crate::support::sinew;
 use crate::urdf_hands::{hand_files, hands_dir};
 
 fn nums(s: &str) -> Vec<f64> {
@@ -845,24 +846,6 @@ fn the_defaults_are_the_simulators() {
     assert_eq!(o.passive_joints, PassiveJoints::Lock);
     assert_eq!(o.solref.resolve(o.timestep), Some([2e-4, 1.0]));
     assert_eq!(Solref::MujocoDefault.resolve(1e-4), None);
-}
-
-struct Run {
-    code: u8,
-    stdout: String,
-    stderr: String,
-}
-
-fn sinew(args: &[&str]) -> Run {
-    let mut out = Vec::new();
-    let mut err = Vec::new();
-    let argv = std::iter::once("sinew").chain(args.iter().copied());
-    let code = sinew_cli::run(argv, &mut out, &mut err, false);
-    Run {
-        code,
-        stdout: String::from_utf8(out).unwrap(),
-        stderr: String::from_utf8(err).unwrap(),
-    }
 }
 
 #[test]

@@ -122,3 +122,60 @@ pub fn torques_of(map: &TendonMap, f: &[f64]) -> Vec<f64> {
         .map(|i| map.radii(i).iter().zip(f).map(|(r, f)| r * f).sum())
         .collect()
 }
+
+/// What one `sinew` CLI run printed, through its library entry point.
+pub struct CliRun {
+    pub code: u8,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Runs the `sinew` CLI with `args` (without the program name) in this process.
+pub fn sinew(args: &[&str]) -> CliRun {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let argv = std::iter::once("sinew").chain(args.iter().copied());
+    let code = sinew_cli::run(argv, &mut out, &mut err, false);
+    CliRun {
+        code,
+        stdout: String::from_utf8(out).unwrap(),
+        stderr: String::from_utf8(err).unwrap(),
+    }
+}
+
+/// The opening of a generated hand file: `<robot name>` with the sinew namespace, a `base`
+/// link and a serial chain along x of links `l0 …` (lengths m, `masses` kg, a slender
+/// inertia) on revolute joints `j0 …` about `axis` with `limits` [lower, upper] rad.
+/// The caller adds the `<sinew:finger>` and closes `</robot>`.
+pub fn chain_urdf(
+    name: &str,
+    lengths: &[f64],
+    masses: &[f64],
+    axis: &str,
+    limits: &[[f64; 2]],
+) -> String {
+    use std::fmt::Write as _;
+    let mut s = format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"{name}\" xmlns:sinew=\"urn:sinew:tendon:1\">\n<link name=\"base\"/>\n"
+    );
+    for (i, (&l, &m)) in lengths.iter().zip(masses).enumerate() {
+        let (ixx, iyy) = (m * 1e-5, m * l * l / 12.0 + m * 1e-5);
+        let _ = writeln!(
+            s,
+            "<link name=\"l{i}\"><inertial><origin xyz=\"{} 0 0\"/><mass value=\"{m}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{iyy}\"/></inertial></link>",
+            l / 2.0
+        );
+        let parent = if i == 0 {
+            "base".to_string()
+        } else {
+            format!("l{}", i - 1)
+        };
+        let x = if i == 0 { 0.0 } else { lengths[i - 1] };
+        let [lo, hi] = limits[i];
+        let _ = writeln!(
+            s,
+            "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"l{i}\"/><origin xyz=\"{x} 0 0\"/><axis xyz=\"{axis}\"/><limit lower=\"{lo}\" upper=\"{hi}\" effort=\"5\" velocity=\"5\"/><dynamics damping=\"0.001\" friction=\"0.0005\"/></joint>"
+        );
+    }
+    s
+}

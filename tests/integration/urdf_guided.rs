@@ -9,6 +9,7 @@ use serde_json::Value;
 use sinew_core::{RoutingEval, TendonMap, sample_postures};
 use sinew_urdf::{Hand, HandError, LoadError, Problem, urdf_rs};
 
+use crate::support::sinew;
 use crate::urdf_hands::hand_files;
 
 fn fixture_path() -> PathBuf {
@@ -494,22 +495,6 @@ fn several_site_problems_are_reported_together() {
     assert!(matches!(kinds[2], Problem::BadSiteXyz { .. }));
     let lines: Vec<u32> = list.iter().map(|p| p.location.line).collect();
     assert!(lines.windows(2).all(|w| w[0] < w[1]), "sorted: {lines:?}");
-}
-
-struct Output {
-    code: u8,
-    stdout: String,
-}
-
-fn sinew(args: &[&str]) -> Output {
-    let mut out = Vec::new();
-    let mut err = Vec::new();
-    let argv = std::iter::once("sinew").chain(args.iter().copied());
-    let code = sinew_cli::run(argv, &mut out, &mut err, false);
-    Output {
-        code,
-        stdout: String::from_utf8(out).unwrap(),
-    }
 }
 
 /// Equality up to JSON's last-digit rounding.

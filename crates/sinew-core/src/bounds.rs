@@ -58,6 +58,24 @@ impl TensionBounds {
         self.f_max
     }
 
+    /// Checks eq. 9 for a finger whose max a / min a is `ratio`: f_max ≥ f_min · ratio, with
+    /// the last few ulps allowed so that f_max = the bound (computed the same way) passes.
+    ///
+    /// # Errors
+    /// [`BoundsError::BelowExistenceBound`] naming the required f_max and the ratio.
+    pub fn check_existence(&self, ratio: f64) -> Result<(), BoundsError> {
+        let required = self.f_min * ratio;
+        if self.f_max < required * (1.0 - 4.0 * f64::EPSILON) {
+            return Err(BoundsError::BelowExistenceBound {
+                f_min: self.f_min,
+                f_max: self.f_max,
+                required,
+                ratio,
+            });
+        }
+        Ok(())
+    }
+
     /// Whether `f` lies in \[f_min − tol, f_max + tol\].
     pub fn contains(&self, f: f64, tol: f64) -> bool {
         f >= self.f_min - tol && f <= self.f_max + tol

@@ -172,16 +172,8 @@ impl TensionDistributor {
             });
         }
         let ratio = map.imbalance();
+        self.bounds.check_existence(ratio)?;
         let (f_min, f_max) = (self.bounds.f_min(), self.bounds.f_max());
-        let required = f_min * ratio;
-        if f_max < required * (1.0 - 4.0 * f64::EPSILON) {
-            return Err(BoundsError::BelowExistenceBound {
-                f_min,
-                f_max,
-                required,
-                ratio,
-            });
-        }
         let n = self.n;
         let m = n + 1;
         // One division per tendon; the rows, bounds and gaps by multiplication.
@@ -223,15 +215,7 @@ impl TensionDistributor {
     /// # Errors
     /// [`BoundsError::BelowExistenceBound`] when they violate eq. 9; the old bounds stay.
     pub fn set_bounds(&mut self, bounds: TensionBounds) -> Result<(), BoundsError> {
-        let required = bounds.f_min() * self.ratio;
-        if bounds.f_max() < required * (1.0 - 4.0 * f64::EPSILON) {
-            return Err(BoundsError::BelowExistenceBound {
-                f_min: bounds.f_min(),
-                f_max: bounds.f_max(),
-                required,
-                ratio: self.ratio,
-            });
-        }
+        bounds.check_existence(self.ratio)?;
         self.store_bounds(bounds);
         Ok(())
     }

@@ -765,6 +765,27 @@ mod tests {
         TendonRouting::new(&r0, &frames, &sites).unwrap()
     }
 
+    /// −∂l/∂q by central differences (h = 1e-6 rad) plus the pulley radii, for a 2-joint,
+    /// 3-tendon routing at `q`.
+    fn numeric_arms(routing: &TendonRouting, q: [f64; 2]) -> [[f64; 3]; 2] {
+        let mut eval = RoutingEval::default();
+        let mut out = [[0.0; 3]; 2];
+        let h = 1e-6;
+        for i in 0..2 {
+            let (mut qp, mut qm) = (q, q);
+            qp[i] += h;
+            qm[i] -= h;
+            routing.evaluate(&qp, &mut eval);
+            let lp = eval.lengths;
+            routing.evaluate(&qm, &mut eval);
+            let lm = eval.lengths;
+            for k in 0..3 {
+                out[i][k] = -(lp[k] - lm[k]) / (2.0 * h) + routing.pulley_radii()[i][k];
+            }
+        }
+        out
+    }
+
     #[test]
     fn arms_are_the_negative_gradient_of_the_path_length() {
         let routing = planar();
@@ -772,17 +793,10 @@ mod tests {
         for q in [[0.0, 0.0], [0.3, -0.4], [-0.6, 0.9], [1.1, 0.2]] {
             routing.evaluate(&q, &mut eval);
             let radii = eval.radii;
+            let numeric_arms = numeric_arms(&routing, q);
             for i in 0..2 {
-                let h = 1e-6;
-                let (mut qp, mut qm) = (q, q);
-                qp[i] += h;
-                qm[i] -= h;
-                routing.evaluate(&qp, &mut eval);
-                let lp = eval.lengths;
-                routing.evaluate(&qm, &mut eval);
-                let lm = eval.lengths;
                 for k in 0..3 {
-                    let numeric = -(lp[k] - lm[k]) / (2.0 * h) + routing.pulley_radii()[i][k];
+                    let numeric = numeric_arms[i][k];
                     assert!(
                         (radii[i][k] - numeric).abs() <= 1e-7 * radii[i][k].abs().max(1e-3),
                         "q {q:?} R[{i}][{k}] = {} vs {numeric}",
@@ -880,17 +894,10 @@ mod tests {
                     assert!((slow.radii[i][k] - radii[i][k]).abs() < 1e-15);
                 }
             }
+            let numeric_arms = numeric_arms(&routing, q);
             for i in 0..2 {
-                let h = 1e-6;
-                let (mut qp, mut qm) = (q, q);
-                qp[i] += h;
-                qm[i] -= h;
-                routing.evaluate(&qp, &mut eval);
-                let lp = eval.lengths;
-                routing.evaluate(&qm, &mut eval);
-                let lm = eval.lengths;
                 for k in 0..3 {
-                    let numeric = -(lp[k] - lm[k]) / (2.0 * h) + r0[i][k];
+                    let numeric = numeric_arms[i][k];
                     assert!(
                         (radii[i][k] - numeric).abs() <= 1e-9,
                         "q {q:?} R[{i}][{k}] = {} vs {numeric}",

@@ -37,9 +37,8 @@ pub struct TendonMap {
 /// R stored inline: row i (joint), column k (tendon), metres.
 pub type Radii = [[f64; MAX_TENDONS]; MAX_JOINTS];
 
-/// Checks the shape and finiteness of R given as rows; returns n and the inline copy.
-fn load_radii<Row: AsRef<[f64]>>(rows: &[Row]) -> Result<(usize, Radii), ModelError> {
-    let n = rows.len();
+/// Checks a joint count n: 1 to [`MAX_JOINTS`].
+fn check_joint_count(n: usize) -> Result<(), ModelError> {
     if n == 0 {
         return Err(ModelError::NoJoints);
     }
@@ -49,6 +48,13 @@ fn load_radii<Row: AsRef<[f64]>>(rows: &[Row]) -> Result<(usize, Radii), ModelEr
             max: MAX_JOINTS,
         });
     }
+    Ok(())
+}
+
+/// Checks the shape and finiteness of R given as rows; returns n and the inline copy.
+fn load_radii<Row: AsRef<[f64]>>(rows: &[Row]) -> Result<(usize, Radii), ModelError> {
+    let n = rows.len();
+    check_joint_count(n)?;
     let mut r = [[0.0; MAX_TENDONS]; MAX_JOINTS];
     for (i, row) in rows.iter().enumerate() {
         let row = row.as_ref();
@@ -279,15 +285,7 @@ impl TendonMap {
         radii: &Radii,
         internal: Option<&[f64]>,
     ) -> Result<Self, ModelError> {
-        if n == 0 {
-            return Err(ModelError::NoJoints);
-        }
-        if n > MAX_JOINTS {
-            return Err(ModelError::TooManyJoints {
-                joints: n,
-                max: MAX_JOINTS,
-            });
-        }
+        check_joint_count(n)?;
         let w = internal.map(|w| load_internal(w, n + 1)).transpose()?;
         let mut map = Self {
             n,
@@ -418,18 +416,7 @@ impl TendonMap {
 
     /// Checks `bounds` against the existence bound of eq. 9 for this finger.
     pub fn check_bounds(&self, bounds: &TensionBounds) -> Result<(), BoundsError> {
-        let ratio = self.imbalance();
-        let required = bounds.f_min() * ratio;
-        // Allow the last few ulps so that f_max = required (computed the same way) passes.
-        if bounds.f_max() < required * (1.0 - 4.0 * f64::EPSILON) {
-            return Err(BoundsError::BelowExistenceBound {
-                f_min: bounds.f_min(),
-                f_max: bounds.f_max(),
-                required,
-                ratio,
-            });
-        }
-        Ok(())
+        bounds.check_existence(self.imbalance())
     }
 
     /// How far W is from orthogonal to R: max over joints of |R_i · W| / (|R_i| |W|), the

@@ -222,17 +222,7 @@ impl WorkspaceSurvey {
     /// # Errors
     /// [`BoundsError::BelowExistenceBound`] with the worst posture's ratio.
     pub fn check_bounds(&self, bounds: &TensionBounds) -> Result<(), BoundsError> {
-        let ratio = self.imbalance_range[1];
-        let required = bounds.f_min() * ratio;
-        if bounds.f_max() < required * (1.0 - 4.0 * f64::EPSILON) {
-            return Err(BoundsError::BelowExistenceBound {
-                f_min: bounds.f_min(),
-                f_max: bounds.f_max(),
-                required,
-                ratio,
-            });
-        }
-        Ok(())
+        bounds.check_existence(self.imbalance_range[1])
     }
 }
 

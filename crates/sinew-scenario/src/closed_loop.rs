@@ -172,6 +172,28 @@ impl GainInputs {
         .with_workspace_of(finger)
     }
 
+    /// The default configuration of a controller for `map` with `bounds` on these inputs: the
+    /// stiffness law with the derived K and position integrator, and the tension law `law`
+    /// with the derived gains, at these inputs' period. From a hand file alone
+    /// ([`GainInputs::of_finger`]) this needs no plant model.
+    ///
+    /// # Errors
+    /// [`ControlError`] if the gains cannot be derived for this finger.
+    pub fn controller_config(
+        &self,
+        map: &TendonMap,
+        bounds: TensionBounds,
+        law: LawKind,
+    ) -> Result<ControllerConfig, ControlError> {
+        let d = self.derive(map, bounds)?;
+        let torque = TorqueLaw::Stiffness {
+            stiffness: d.stiffness().to_vec(),
+        };
+        Ok(ControllerConfig::new(torque, derived_law(&d, law), bounds)
+            .with_period(self.period)
+            .with_position_integrator(Some(d.position_integrator())))
+    }
+
     /// The derived defaults for `map` with `bounds` on these inputs ([`DefaultGains::derive`];
     /// with a [`workspace`](Self::workspace), [`DefaultGains::derive_over`] it, `map` first).
     ///
@@ -298,29 +320,7 @@ pub fn default_controller_config(
     law: LawKind,
     period: f64,
 ) -> Result<ControllerConfig, ControlError> {
-    default_config_from(
-        &GainInputs::of_model(model, period),
-        model.map(),
-        bounds,
-        law,
-    )
-}
-
-/// [`default_controller_config`] from gain inputs already gathered (with a finger's
-/// workspace, [`GainInputs::with_workspace_of`]).
-fn default_config_from(
-    inputs: &GainInputs,
-    map: &TendonMap,
-    bounds: TensionBounds,
-    law: LawKind,
-) -> Result<ControllerConfig, ControlError> {
-    let d = inputs.derive(map, bounds)?;
-    let torque = TorqueLaw::Stiffness {
-        stiffness: d.stiffness().to_vec(),
-    };
-    Ok(ControllerConfig::new(torque, derived_law(&d, law), bounds)
-        .with_period(inputs.period)
-        .with_position_integrator(Some(d.position_integrator())))
+    GainInputs::of_model(model, period).controller_config(model.map(), bounds, law)
 }
 
 /// A hand in closed loop: plant, sensors, controllers. See the module docs.
@@ -439,7 +439,8 @@ impl ClosedLoop {
                 source: Box::new(e),
             };
             let inputs = GainInputs::of_model(fm, options.control_period).with_workspace_of(finger);
-            let config = default_config_from(&inputs, fm.map(), finger.bounds(), options.law)
+            let config = inputs
+                .controller_config(fm.map(), finger.bounds(), options.law)
                 .map_err(named)?;
             configs.push(configure(i, config).map_err(named)?);
         }

@@ -23,7 +23,7 @@ use std::process::{Command as Process, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::json;
-use sinew::control::{ControllerConfig, HandController, Setpoint, TensionLaw, TorqueLaw};
+use sinew::control::{ControllerConfig, HandController, LawKind, Setpoint};
 use sinew::hardware::{HandIo, LoopRunner};
 use sinew::scenario::GainInputs;
 use sinew::sim::ActuatorParams;
@@ -177,24 +177,14 @@ fn run_plant(a: &Args, hand: &Hand, controller: SocketAddr) -> Result<(), String
     Ok(())
 }
 
-/// Each finger's default controller, from the hand file alone.
+/// Each finger's default controller (the joint-space law), from the hand file alone.
 fn configs(hand: &Hand) -> Result<Vec<ControllerConfig>, String> {
     hand.fingers()
         .iter()
         .map(|f| {
-            let inputs = GainInputs::of_finger(f, &ActuatorParams::default(), PERIOD);
-            let d = inputs
-                .derive(f.map(), f.bounds())
-                .map_err(|e| format!("finger `{}`: {e}", f.name()))?;
-            Ok(ControllerConfig::new(
-                TorqueLaw::Stiffness {
-                    stiffness: d.stiffness().to_vec(),
-                },
-                TensionLaw::JointSpace(d.joint_space()),
-                f.bounds(),
-            )
-            .with_period(PERIOD)
-            .with_position_integrator(Some(d.position_integrator())))
+            GainInputs::of_finger(f, &ActuatorParams::default(), PERIOD)
+                .controller_config(f.map(), f.bounds(), LawKind::JointSpace)
+                .map_err(|e| format!("finger `{}`: {e}", f.name()))
         })
         .collect()
 }
