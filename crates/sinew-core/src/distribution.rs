@@ -171,25 +171,49 @@ impl TensionDistributor {
                 ratio: f64::INFINITY,
             });
         }
-        let ratio = map.imbalance();
+        match self.n {
+            1 => self.set_map_sized::<1, 2>(map),
+            2 => self.set_map_sized::<2, 3>(map),
+            3 => self.set_map_sized::<3, 4>(map),
+            4 => self.set_map_sized::<4, 5>(map),
+            5 => self.set_map_sized::<5, 6>(map),
+            6 => self.set_map_sized::<6, 7>(map),
+            7 => self.set_map_sized::<7, 8>(map),
+            _ => self.set_map_sized::<8, 9>(map),
+        }
+    }
+
+    /// [`set_map`](Self::set_map) for n = N joints, M = N + 1 tendons (loops the compiler
+    /// unrolls; a guided finger calls it every tick).
+    #[inline(always)]
+    fn set_map_sized<const N: usize, const M: usize>(
+        &mut self,
+        map: &TendonMap,
+    ) -> Result<(), BoundsError> {
+        let a_vec = map.a_vector_raw();
+        let (mut lo_a, mut hi_a) = (f64::INFINITY, 0.0_f64);
+        for &a in &a_vec[..M] {
+            lo_a = lo_a.min(a);
+            hi_a = hi_a.max(a);
+        }
+        let ratio = hi_a / lo_a;
         self.bounds.check_existence(ratio)?;
         let (f_min, f_max) = (self.bounds.f_min(), self.bounds.f_max());
-        let n = self.n;
-        let m = n + 1;
+        let rows = map.a_matrix_raw();
         // One division per tendon; the rows, bounds and gaps by multiplication.
-        for (k, row) in map.a_matrix_raw().iter().enumerate().take(m) {
-            let a = map.a()[k];
+        for k in 0..M {
+            let a = a_vec[k];
             let inv = 1.0 / a;
             self.a[k] = a;
             self.inv_a[k] = inv;
-            for j in 0..n {
-                self.a_hat[k][j] = row[j] * inv;
+            for j in 0..N {
+                self.a_hat[k][j] = rows[k][j] * inv;
             }
             self.lo[k] = f_min * inv;
             self.hi[k] = f_max * inv;
         }
-        for l in 0..m {
-            for h in 0..m {
+        for l in 0..M {
+            for h in 0..M {
                 self.gap[l][h] = self.hi[h] - self.lo[l];
             }
         }

@@ -241,8 +241,10 @@ pub struct RoutingEval {
     /// l(q), the site-path lengths (0 for a tendon without sites), m.
     pub lengths: [f64; MAX_TENDONS],
     poses: Poses,
-    /// sin θ, cos θ of each frame.
-    frame_sin_cos: [(f64, f64); MAX_FRAMES],
+    /// θ, sin θ and cos θ of each frame.
+    frame_angle: [f64; MAX_FRAMES],
+    frame_sin: [f64; MAX_FRAMES],
+    frame_cos: [f64; MAX_FRAMES],
     /// Per joint-crossing segment: sin θ, cos θ of its joint, its length and −∂l/∂θ · m.
     seg_sin: [f64; MAX_SEGMENTS],
     seg_cos: [f64; MAX_SEGMENTS],
@@ -260,7 +262,9 @@ impl Default for RoutingEval {
                 origin: [[0.0; 3]; MAX_FRAMES],
                 axis: [[0.0; 3]; MAX_FRAMES],
             },
-            frame_sin_cos: [(0.0, 1.0); MAX_FRAMES],
+            frame_angle: [0.0; MAX_FRAMES],
+            frame_sin: [0.0; MAX_FRAMES],
+            frame_cos: [1.0; MAX_FRAMES],
             seg_sin: [0.0; MAX_SEGMENTS],
             seg_cos: [0.0; MAX_SEGMENTS],
             seg_len: [0.0; MAX_SEGMENTS],
@@ -601,20 +605,24 @@ impl TendonRouting {
             out.lengths[..m].fill(0.0);
             return;
         }
-        // sin θ, cos θ of every frame, once.
-        let sc = &mut out.frame_sin_cos;
-        for f in 0..self.frame_count {
+        // sin θ, cos θ of every frame, once (all frames together, in vector lanes).
+        let frames = self.frame_count.min(MAX_FRAMES);
+        for f in 0..frames {
             let fr = &self.frames[f];
-            sc[f] = sin_cos(fr.multiplier * q[fr.joint] + fr.offset);
+            out.frame_angle[f] = fr.multiplier * q[fr.joint] + fr.offset;
         }
-        let sc = &out.frame_sin_cos;
+        crate::trig::sin_cos_lanes(
+            &out.frame_angle[..frames],
+            &mut out.frame_sin,
+            &mut out.frame_cos,
+        );
         out.lengths = self.fixed_length;
         let t = &self.joints;
         let count = self.joint_count.min(MAX_SEGMENTS);
         for j in 0..count {
-            let (s, c) = sc[t.frame[j].min(MAX_FRAMES - 1)];
-            out.seg_sin[j] = s;
-            out.seg_cos[j] = c;
+            let f = t.frame[j].min(MAX_FRAMES - 1);
+            out.seg_sin[j] = out.frame_sin[f];
+            out.seg_cos[j] = out.frame_cos[f];
         }
         // The arithmetic, field by field (no indirection: vectorisable).
         for j in 0..count {

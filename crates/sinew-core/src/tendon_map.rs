@@ -467,6 +467,12 @@ impl TendonMap {
     pub(crate) fn a_matrix_raw(&self) -> &[[f64; MAX_JOINTS]; MAX_TENDONS] {
         &self.a_mat
     }
+
+    /// a as stored (inline, entries beyond n + 1 are zero).
+    #[inline]
+    pub(crate) fn a_vector_raw(&self) -> &[f64; MAX_TENDONS] {
+        &self.a_vec
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
