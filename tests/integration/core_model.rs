@@ -305,3 +305,43 @@ fn radii_far_from_a_finger_scale_are_refused() {
         assert!(TendonMap::new(&[[scale, -scale]], None).is_ok());
     }
 }
+
+/// The closed form (`set_radii`, as a guided finger's every tick) refuses a map that is not
+/// tendon-controllable as the SVD path does: the same tendon named, a unit null vector whose
+/// entry there is not positive, and the map left as it was.
+#[test]
+fn the_closed_form_names_the_tendon_that_is_not_controllable() {
+    use sinew_core::MAX_TENDONS;
+    let cases: [(&[[f64; 3]], usize); 2] = [
+        // The null vector (1, 1, 0)/√2 has a zero entry on tendon 2.
+        (&[[0.01, -0.01, 0.0], [0.0, 0.0, 0.01]], 2),
+        // Tendon 0 pulls against nothing: (0, 1, 1)/√2 up to sign.
+        (&[[0.0, 0.01, -0.01], [0.02, 0.0, 0.0]], 0),
+    ];
+    for (radii, expected) in cases {
+        let svd = TendonMap::new(radii, None).unwrap_err();
+        assert!(
+            matches!(svd, ModelError::NotTendonControllable { tendon, .. } if tendon == expected),
+            "{svd}"
+        );
+        let mut map = TendonMap::new(&[[0.01, -0.01, 0.005], [0.0, 0.01, -0.01]], None).unwrap();
+        let before = map.clone();
+        let mut stored = [[0.0; MAX_TENDONS]; sinew_core::MAX_JOINTS];
+        for (i, row) in radii.iter().enumerate() {
+            stored[i][..3].copy_from_slice(row);
+        }
+        match map.set_radii(&stored).unwrap_err() {
+            ModelError::NotTendonControllable {
+                null_vector,
+                tendon,
+            } => {
+                assert_eq!(tendon, expected);
+                let norm: f64 = null_vector.iter().map(|v| v * v).sum::<f64>().sqrt();
+                assert!((norm - 1.0).abs() < 1e-12, "unit null vector, |c| = {norm}");
+                assert!(null_vector[tendon] <= 1e-12, "{null_vector}");
+            }
+            other => panic!("expected NotTendonControllable, got {other}"),
+        }
+        assert_eq!(map, before, "a refused update leaves the map unchanged");
+    }
+}

@@ -157,22 +157,24 @@ fn inverse_n<const N: usize, const M: usize>(
             tolerance: VOLUME_TOLERANCE,
         });
     }
-    let c_norm = crate::tendon_map::sqrt(c2);
     let sum: f64 = c.iter().sum();
-    let scale = if sum < 0.0 { -1.0 } else { 1.0 } / c_norm;
+    let sign = if sum < 0.0 { -1.0 } else { 1.0 };
+    // Positivity is scale-invariant: tested on the signed minors, so that it need not wait
+    // for the square root and the division that normalise them.
     let mut largest = 0.0_f64;
-    for v in &mut c {
-        *v *= scale;
+    for v in &c {
         largest = largest.max(abs(*v));
     }
-    if let Some(tendon) = c
-        .iter()
-        .position(|&x| !(x > POSITIVITY_TOLERANCE * largest))
-    {
-        return Err(ModelError::NotTendonControllable {
-            null_vector: FixedVector::from_slice(&c),
-            tendon,
-        });
+    let mut positive = true;
+    for v in &c {
+        positive &= sign * v > POSITIVITY_TOLERANCE * largest;
+    }
+    let scale = sign / crate::tendon_map::sqrt(c2);
+    if !positive {
+        return Err(not_tendon_controllable(&c, sign, largest, scale));
+    }
+    for v in &mut c {
+        *v *= scale;
     }
     let pinv = if N <= 3 {
         pinv_adjugate::<N, M>(&r)
@@ -226,6 +228,25 @@ fn inverse_n<const N: usize, const M: usize>(
 
 /// R⁺ = Rᵀ G⁻¹ (G = R Rᵀ) with G⁻¹ = adj(G) / det G, for n ≤ 3 (no square roots); `None`
 /// if G is not positive definite.
+/// The error for signed minors `c` (largest magnitude `largest`) with an entry whose sign
+/// `sign` does not make strictly positive; `scale` normalises them for the report (cold).
+#[cold]
+#[inline(never)]
+fn not_tendon_controllable(c: &[f64], sign: f64, largest: f64, scale: f64) -> ModelError {
+    let tendon = c
+        .iter()
+        .position(|&v| !(sign * v > POSITIVITY_TOLERANCE * largest))
+        .unwrap_or(0);
+    let mut unit = FixedVector::from_slice(c);
+    for v in unit.iter_mut() {
+        *v *= scale;
+    }
+    ModelError::NotTendonControllable {
+        null_vector: unit,
+        tendon,
+    }
+}
+
 #[inline(always)]
 fn pinv_adjugate<const N: usize, const M: usize>(r: &[[f64; M]; N]) -> Option<[[f64; N]; M]> {
     let mut g = [[0.0; 3]; 3];
