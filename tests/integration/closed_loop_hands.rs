@@ -639,3 +639,85 @@ fn survey_generated_fingers() {
         worst_low
     );
 }
+
+/// The 1-joint finger on which a user-given stiffness far beyond the finger's torque breaks
+/// the tension targets (issue "Fig. 3 whole"; `docs/controllers.md`, "Taut guard", its
+/// limits): flexor 8.8 mm, extensor −3.2 mm, bounds [9.125, 72.6] N, a 42 mm, 22 g link.
+fn one_joint_user_finger() -> Hand {
+    let mut s = crate::support::chain_urdf("one", &[0.042], &[0.0219], "0 1 0", &[[-0.5, 1.5]]);
+    s.push_str(
+        "<sinew:finger name=\"finger\" joints=\"j0\"><sinew:tension min=\"9.125\" max=\"72.6\"/>\n\
+         <sinew:tendon name=\"flexor\"><sinew:route joint=\"j0\" radius=\"0.0088\"/></sinew:tendon>\n\
+         <sinew:tendon name=\"extensor\"><sinew:route joint=\"j0\" radius=\"-0.0032\"/></sinew:tendon>\n\
+         </sinew:finger>\n</robot>\n",
+    );
+    Hand::from_str(&s, "one_joint_user.urdf").unwrap()
+}
+
+/// A 0.6 rad step of that finger under the joint-space law with the paper's method and the
+/// user's stiffness `k` (N·m/rad), on a plant whose drives move at most `speed` m/s: the
+/// lowest sensed tension over f_min, the in-band fraction and the slack ticks.
+fn user_stiffness_step(k: f64, speed: f64) -> (f64, f64, usize) {
+    let hand = one_joint_user_finger();
+    let mut plant = PlantOptions::default();
+    plant.drive.speed_limit = speed;
+    let options = LoopOptions {
+        law: LawKind::JointSpace,
+        ..LoopOptions::default()
+    };
+    let mut cl = ClosedLoop::for_hand_with(&hand, &plant, &options, |_, mut c| {
+        c.torque = sinew_control::TorqueLaw::Stiffness { stiffness: vec![k] };
+        Ok(c.with_method(sinew_core::Method::Paper { iterations: 1 }))
+    })
+    .unwrap();
+    let mut meters = cl.tension_meters();
+    for _ in 0..700 {
+        let t = cl.time();
+        if t >= 0.1 {
+            cl.set_position(0, &[0.6]).unwrap();
+        }
+        cl.tick().unwrap();
+        cl.record_tensions(t, &mut meters);
+    }
+    let fig = meters[0].figures();
+    let lowest = meters[0].extremes().map_or(f64::NAN, |e| e.0);
+    let f_min = hand.fingers()[0].bounds().f_min();
+    (
+        lowest / f_min,
+        fig.in_bounds_fraction.unwrap_or(0.0),
+        fig.slack_ticks,
+    )
+}
+
+/// The taut guard's limit, measured. It acts on tension, through drives that can only move so
+/// fast. This finger can make at most 0.61 N·m (flexor at f_max, extensor at f_min). Up to
+/// K = 4 N·m/rad (2.4 N·m asked at the step) every target holds. K = 8 asks for 4.8 N·m, so
+/// the distribution scales the torque to the finger's most and the light link reaches about
+/// 27 rad/s: the flexor then has to be reeled in at about 0.23 m/s, past the default drive's
+/// 0.2 m/s, and drops below 0.5 f_min. With drives fast enough it never does, but about 4 % of
+/// the ticks still leave the band [0.9 f_min, 1.1 f_max] (the saturated, undamped stiffness
+/// law swinging through the target). `docs/controllers.md`, "Taut guard", states both.
+#[test]
+fn a_user_stiffness_beyond_the_fingers_torque_is_the_taut_guards_limit() {
+    let (lowest, inside, slack) = user_stiffness_step(4.0, 0.2);
+    assert!(
+        lowest >= 0.5 && inside >= 0.99 && slack == 0,
+        "K = 4: lowest {lowest:.3} f_min, {inside:.4} in band, {slack} slack ticks"
+    );
+    let (lowest, _, slack) = user_stiffness_step(8.0, 0.2);
+    assert!(
+        lowest < 0.5 && slack > 0,
+        "K = 8 at 0.2 m/s was the documented miss and now keeps the targets (lowest \
+         {lowest:.3} f_min, {slack} slack ticks): update docs/controllers.md and this test"
+    );
+    let (lowest, inside, slack) = user_stiffness_step(8.0, 1.0);
+    assert!(
+        lowest >= 0.5 && slack == 0,
+        "K = 8 at 1 m/s: lowest {lowest:.3} f_min, {slack} slack ticks"
+    );
+    assert!(
+        inside < 0.99,
+        "K = 8 at 1 m/s was documented to miss the band and now meets it ({inside:.4}): \
+         update docs/controllers.md and this test"
+    );
+}
