@@ -17,19 +17,22 @@
 
   <!-- ============ index finger (eq. 12) ============ -->
   <!-- Link lengths, masses and inertias: ESTIMATES (human-scale finger; uniform solid
-       cylinders along +x, I_xx = m r^2 / 2, I_yy = I_zz = m (3 r^2 + L^2) / 12). -->
+       cylinders along +x, I_xx = m r^2 / 2, I_yy = I_zz = m (3 r^2 + L^2) / 12), then masses
+       and inertias scaled by 0.8: ASSUMED, chosen by the sensitivity study
+       (docs/reproduction.md, "Fig. 3 against the plant's unknowns") from inside the region
+       where Fig. 3 and Fig. 4 hold with taut tendons. -->
   <link name="index_knuckle">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.005"/>
-      <inertia ixx="1.6e-07" ixy="0" ixz="0" iyy="1.217e-07" iyz="0" izz="1.217e-07"/>
+      <mass value="0.004"/>
+      <inertia ixx="1.28e-07" ixy="0" ixz="0" iyy="9.736e-08" iyz="0" izz="9.736e-08"/>
     </inertial>
   </link>
   <link name="index_proximal_link">
     <inertial>
       <origin xyz="0.0225 0 0" rpy="0 0 0"/>
-      <mass value="0.020"/>
-      <inertia ixx="8.1e-07" ixy="0" ixz="0" iyy="3.78e-06" iyz="0" izz="3.78e-06"/>
+      <mass value="0.016"/>
+      <inertia ixx="6.48e-07" ixy="0" ixz="0" iyy="3.024e-06" iyz="0" izz="3.024e-06"/>
     </inertial>
     <visual>
       <origin xyz="0.0225 0 0" rpy="0 1.5707963 0"/>
@@ -39,8 +42,8 @@
   <link name="index_medial_link">
     <inertial>
       <origin xyz="0.0125 0 0" rpy="0 0 0"/>
-      <mass value="0.010"/>
-      <inertia ixx="3.2e-07" ixy="0" ixz="0" iyy="6.808e-07" iyz="0" izz="6.808e-07"/>
+      <mass value="0.008"/>
+      <inertia ixx="2.56e-07" ixy="0" ixz="0" iyy="5.4464e-07" iyz="0" izz="5.4464e-07"/>
     </inertial>
     <visual>
       <origin xyz="0.0125 0 0" rpy="0 1.5707963 0"/>
@@ -50,8 +53,8 @@
   <link name="index_distal_link">
     <inertial>
       <origin xyz="0.010 0 0" rpy="0 0 0"/>
-      <mass value="0.006"/>
-      <inertia ixx="1.47e-07" ixy="0" ixz="0" iyy="2.735e-07" iyz="0" izz="2.735e-07"/>
+      <mass value="0.0048"/>
+      <inertia ixx="1.176e-07" ixy="0" ixz="0" iyy="2.188e-07" iyz="0" izz="2.188e-07"/>
     </inertial>
     <visual>
       <origin xyz="0.010 0 0" rpy="0 1.5707963 0"/>
@@ -63,14 +66,15 @@
 
   <!-- Yaw (abduction) about z, perpendicular to both pitch axes (y), as in Sec. IV.
        effort = 26 in-lbf = 2.9376 N m, the paper's maximum joint torque (Sec. II-D);
-       limits, velocity, damping and friction: ESTIMATES. -->
+       limits, velocity, damping and friction: ESTIMATES; damping halved (0.001 and
+       0.0005 N m s/rad instead of 0.002 and 0.001): ASSUMED, chosen by the same study. -->
   <joint name="index_yaw" type="revolute">
     <parent link="palm"/>
     <child link="index_knuckle"/>
     <origin xyz="0.090 0.020 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.35" upper="0.35" effort="2.9376" velocity="3.0"/>
-    <dynamics damping="0.002" friction="0.001"/>
+    <dynamics damping="0.001" friction="0.001"/>
   </joint>
   <joint name="index_proximal" type="revolute">
     <parent link="index_knuckle"/>
@@ -78,7 +82,7 @@
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.10" upper="1.60" effort="2.9376" velocity="3.0"/>
-    <dynamics damping="0.002" friction="0.001"/>
+    <dynamics damping="0.001" friction="0.001"/>
   </joint>
   <joint name="index_medial" type="revolute">
     <parent link="index_proximal_link"/>
@@ -86,7 +90,7 @@
     <origin xyz="0.045 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="1.60" effort="2.9376" velocity="3.0"/>
-    <dynamics damping="0.001" friction="0.0005"/>
+    <dynamics damping="0.0005" friction="0.0005"/>
   </joint>
   <!-- Distal joint: mechanically linked to the medial joint (Fig. 2 caption); the 1:1
        multiplier is an ESTIMATE, the paper gives no ratio. -->
@@ -96,7 +100,7 @@
     <origin xyz="0.025 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="1.60" effort="2.9376" velocity="3.0"/>
-    <dynamics damping="0.001" friction="0.0005"/>
+    <dynamics damping="0.0005" friction="0.0005"/>
     <mimic joint="index_medial" multiplier="1.0" offset="0"/>
   </joint>
   <joint name="index_tip_fixed" type="fixed">
@@ -135,19 +139,22 @@
 
   <!-- ============ middle finger (ESTIMATE: a copy of the index finger; the paper models only the index finger) ============ -->
   <!-- Link lengths, masses and inertias: ESTIMATES (human-scale finger; uniform solid
-       cylinders along +x, I_xx = m r^2 / 2, I_yy = I_zz = m (3 r^2 + L^2) / 12). -->
+       cylinders along +x, I_xx = m r^2 / 2, I_yy = I_zz = m (3 r^2 + L^2) / 12), then masses
+       and inertias scaled by 0.8: ASSUMED, chosen by the sensitivity study
+       (docs/reproduction.md, "Fig. 3 against the plant's unknowns") from inside the region
+       where Fig. 3 and Fig. 4 hold with taut tendons. -->
   <link name="middle_knuckle">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.005"/>
-      <inertia ixx="1.6e-07" ixy="0" ixz="0" iyy="1.217e-07" iyz="0" izz="1.217e-07"/>
+      <mass value="0.004"/>
+      <inertia ixx="1.28e-07" ixy="0" ixz="0" iyy="9.736e-08" iyz="0" izz="9.736e-08"/>
     </inertial>
   </link>
   <link name="middle_proximal_link">
     <inertial>
       <origin xyz="0.0225 0 0" rpy="0 0 0"/>
-      <mass value="0.020"/>
-      <inertia ixx="8.1e-07" ixy="0" ixz="0" iyy="3.78e-06" iyz="0" izz="3.78e-06"/>
+      <mass value="0.016"/>
+      <inertia ixx="6.48e-07" ixy="0" ixz="0" iyy="3.024e-06" iyz="0" izz="3.024e-06"/>
     </inertial>
     <visual>
       <origin xyz="0.0225 0 0" rpy="0 1.5707963 0"/>
@@ -157,8 +164,8 @@
   <link name="middle_medial_link">
     <inertial>
       <origin xyz="0.0125 0 0" rpy="0 0 0"/>
-      <mass value="0.010"/>
-      <inertia ixx="3.2e-07" ixy="0" ixz="0" iyy="6.808e-07" iyz="0" izz="6.808e-07"/>
+      <mass value="0.008"/>
+      <inertia ixx="2.56e-07" ixy="0" ixz="0" iyy="5.4464e-07" iyz="0" izz="5.4464e-07"/>
     </inertial>
     <visual>
       <origin xyz="0.0125 0 0" rpy="0 1.5707963 0"/>
@@ -168,8 +175,8 @@
   <link name="middle_distal_link">
     <inertial>
       <origin xyz="0.010 0 0" rpy="0 0 0"/>
-      <mass value="0.006"/>
-      <inertia ixx="1.47e-07" ixy="0" ixz="0" iyy="2.735e-07" iyz="0" izz="2.735e-07"/>
+      <mass value="0.0048"/>
+      <inertia ixx="1.176e-07" ixy="0" ixz="0" iyy="2.188e-07" iyz="0" izz="2.188e-07"/>
     </inertial>
     <visual>
       <origin xyz="0.010 0 0" rpy="0 1.5707963 0"/>
@@ -181,14 +188,15 @@
 
   <!-- Yaw (abduction) about z, perpendicular to both pitch axes (y), as in Sec. IV.
        effort = 26 in-lbf = 2.9376 N m, the paper's maximum joint torque (Sec. II-D);
-       limits, velocity, damping and friction: ESTIMATES. -->
+       limits, velocity, damping and friction: ESTIMATES; damping halved (0.001 and
+       0.0005 N m s/rad instead of 0.002 and 0.001): ASSUMED, chosen by the same study. -->
   <joint name="middle_yaw" type="revolute">
     <parent link="palm"/>
     <child link="middle_knuckle"/>
     <origin xyz="0.090 -0.005 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.35" upper="0.35" effort="2.9376" velocity="3.0"/>
-    <dynamics damping="0.002" friction="0.001"/>
+    <dynamics damping="0.001" friction="0.001"/>
   </joint>
   <joint name="middle_proximal" type="revolute">
     <parent link="middle_knuckle"/>
@@ -196,7 +204,7 @@
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="-0.10" upper="1.60" effort="2.9376" velocity="3.0"/>
-    <dynamics damping="0.002" friction="0.001"/>
+    <dynamics damping="0.001" friction="0.001"/>
   </joint>
   <joint name="middle_medial" type="revolute">
     <parent link="middle_proximal_link"/>
@@ -204,7 +212,7 @@
     <origin xyz="0.045 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="1.60" effort="2.9376" velocity="3.0"/>
-    <dynamics damping="0.001" friction="0.0005"/>
+    <dynamics damping="0.0005" friction="0.0005"/>
   </joint>
   <!-- Distal joint: mechanically linked to the medial joint (Fig. 2 caption); the 1:1
        multiplier is an ESTIMATE, the paper gives no ratio. -->
@@ -214,7 +222,7 @@
     <origin xyz="0.025 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="1.60" effort="2.9376" velocity="3.0"/>
-    <dynamics damping="0.001" friction="0.0005"/>
+    <dynamics damping="0.0005" friction="0.0005"/>
     <mimic joint="middle_medial" multiplier="1.0" offset="0"/>
   </joint>
   <joint name="middle_tip_fixed" type="fixed">

@@ -211,8 +211,9 @@ pub enum Solref {
     /// A time constant of two physics steps, damping ratio 1: the smallest time constant
     /// MuJoCo's documentation recommends (at least twice the step). The default: with MuJoCo's own 0.02 s a mimic distal joint of the Robonaut-2 index finger
     /// trails its medial joint by up to 0.89 rad under moderate tensions, and the medial
-    /// joint passes its limit by 0.34 rad (measured, 0.5 s at 0.1 ms); with 2 × 0.1 ms, by
-    /// 2.9 · 10⁻⁴ and 8.7 · 10⁻⁴ rad.
+    /// joint passes its limit by 0.34 rad (measured, 0.5 s at 0.1 ms, before the reference
+    /// plant's links were made lighter); with 2 × 0.1 ms, by 3.5 · 10⁻⁴ and 1.8 · 10⁻³ rad
+    /// (2.9 · 10⁻⁴ and 8.7 · 10⁻⁴ before).
     Stiff,
     /// MuJoCo's default (0.02 s, 1): no `solref` is written.
     MujocoDefault,

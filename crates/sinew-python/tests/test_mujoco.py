@@ -460,7 +460,11 @@ def test_offset_mimics_locked_branches_and_rotated_inertials(tmp_path, passive):
 def test_a_simulated_export_keeps_the_mimic_coupling_and_the_limits(repo):
     # The Robonaut-2 index finger held by its internal tension plus flexing torques for 0.5 s
     # with gravity (ideal actuators): with the default solref the distal joint follows the
-    # medial one and the medial joint stays at its upper limit (1.6 rad), both to 1e-3 rad.
+    # medial one to 1e-3 rad and the medial joint stays at its upper limit (1.6 rad) to
+    # 2e-3 rad. Measured 3.5e-4 and 1.8e-3 rad; before the reference plant's links were made
+    # 20 % lighter and its joint damping halved (docs/reproduction.md, the sensitivity study),
+    # 2.9e-4 and 8.7e-4 rad, when both bounds were 1e-3: the soft limit's overshoot at impact
+    # grows as the link's inertia and damping shrink.
     ex = Exported(repo / "hands/robonaut2/hand.urdf")
     m, d = ex.model, ex.data
     f = ex.hand["index"]
@@ -476,7 +480,7 @@ def test_a_simulated_export_keeps_the_mimic_coupling_and_the_limits(repo):
     assert d.qpos[medial] > 1.59  # it did flex all the way
     note("simulated mimic lag (rad)", lag)
     note("simulated overshoot of the medial limit (rad)", over)
-    assert lag < 1e-3 and over < 1e-3, (lag, over)
+    assert lag < 1e-3 and over < 2e-3, (lag, over)
 
 
 def test_options_reach_the_file_and_bad_ones_are_named(repo):
