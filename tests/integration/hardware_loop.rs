@@ -5,10 +5,11 @@
 
 use std::net::{SocketAddr, UdpSocket};
 
-use sinew::control::{ControllerConfig, Fault, HandController, LawKind, Measurement, Setpoint};
+use sinew::control::{
+    ControllerConfig, DriveStiffness, Fault, HandController, LawKind, Measurement, Setpoint,
+};
 use sinew::hardware::{HandIo, LoopRunner, Sample};
 use sinew::scenario::GainInputs;
-use sinew::sim::ActuatorParams;
 use sinew::udp::{
     self, MAX_DATAGRAM, UdpHandIo, encode_command, encode_measurement, measurement_size,
 };
@@ -25,7 +26,7 @@ fn configs(hand: &Hand) -> Vec<ControllerConfig> {
     hand.fingers()
         .iter()
         .map(|f| {
-            GainInputs::of_finger(f, &ActuatorParams::default(), PERIOD)
+            GainInputs::of_finger(f, DriveStiffness::Integrating, PERIOD, true)
                 .controller_config(f.map(), f.bounds(), LawKind::JointSpace)
                 .unwrap()
         })

@@ -9,6 +9,7 @@ mod control;
 mod core_distribution;
 mod core_model;
 mod core_properties;
+mod default_gains;
 mod guided_properties;
 mod hardware_loop;
 mod mjcf_export;

@@ -29,8 +29,8 @@
 use sinew_core::{MAX_JOINTS, MAX_TENDONS, RoutingEval, TendonMap, TendonRouting, TensionBounds};
 
 use crate::{
-    ControlError, JointPiGains, JointSpaceGains, PositionIntegrator, TendonPiGains,
-    TendonSpaceGains, TorqueLaw,
+    ControlError, JointPiGains, JointSpaceGains, LawKind, PositionIntegrator, TendonPiGains,
+    TendonSpaceGains, TensionLaw, TorqueLaw,
 };
 
 /// Largest eigenvalue of the joint-space law's per-tick map P S Pᵀ K_p (ideal inner loop).
@@ -364,6 +364,16 @@ impl DefaultGains {
     /// zero) within the bounds, the mean of its two directions.
     pub fn available_torque(&self) -> &[f64] {
         &self.available_torque
+    }
+
+    /// The tension law `kind` with these gains.
+    pub fn law(&self, kind: LawKind) -> TensionLaw {
+        match kind {
+            LawKind::TendonSpace => TensionLaw::TendonSpace(self.tendon_space()),
+            LawKind::TendonPi => TensionLaw::TendonPi(self.tendon_pi()),
+            LawKind::JointPi => TensionLaw::JointPi(self.joint_pi()),
+            LawKind::JointSpace => TensionLaw::JointSpace(self.joint_space()),
+        }
     }
 
     /// Gains of the tendon-space law (eq. 18).

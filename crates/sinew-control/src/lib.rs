@@ -17,7 +17,9 @@
 //! * [`HandController`]: one controller per finger, ticked together.
 //! * [`table_i`]: the paper's Table I gains and their conversion to SI.
 //! * [`defaults`]: default gains for any finger ([`DefaultGains`]), derived from its tendon
-//!   map, bounds, tendon stiffness and control period.
+//!   map, bounds, tendon stiffness and control period; [`default_config`]: a finger's
+//!   complete default [`ControllerConfig`] from what its hand file says
+//!   ([`FingerDescription`]), with no physics model.
 //!
 //! All quantities are SI (m, N, N·m, rad, s). See `docs/controllers.md`.
 //!
@@ -42,8 +44,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+extern crate alloc;
+
 mod command;
 mod config;
+mod default_config;
 pub mod defaults;
 mod error;
 mod fault;
@@ -59,6 +64,10 @@ pub use config::{
     ControllerConfig, DEFAULT_ABSURD_FACTOR, DEFAULT_MAX_ACTUATOR_POSITION,
     DEFAULT_MAX_ACTUATOR_VELOCITY, DEFAULT_MAX_JOINT_POSITION, DEFAULT_NEGATIVE_ALLOWANCE,
     DEFAULT_PERIOD, SensorLimits,
+};
+pub use default_config::{
+    DriveStiffness, FingerDescription, config_from, default_config, derive_defaults,
+    series_stiffness,
 };
 pub use defaults::{DefaultGains, PlantInfo, workspace_maps};
 pub use error::ControlError;

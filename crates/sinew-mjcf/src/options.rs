@@ -6,11 +6,13 @@ use std::str::FromStr;
 use crate::ExportError;
 
 /// Tendon stiffness used by [`ActuatorKind::Elastic`] for a tendon whose hand file gives
-/// none, N/m (the simulator's `sinew_sim::tendon::DEFAULT_STIFFNESS`).
-pub const DEFAULT_TENDON_STIFFNESS: f64 = 20_000.0;
+/// none, N/m (the hand file's default, [`sinew_urdf::DEFAULT_TENDON_STIFFNESS`], as the
+/// simulator's).
+pub const DEFAULT_TENDON_STIFFNESS: f64 = sinew_urdf::DEFAULT_TENDON_STIFFNESS;
 /// Tendon damping used by [`ActuatorKind::Elastic`] for a tendon whose hand file gives none,
-/// N·s/m (the simulator's `sinew_sim::tendon::DEFAULT_DAMPING`).
-pub const DEFAULT_TENDON_DAMPING: f64 = 5.0;
+/// N·s/m (the hand file's default, [`sinew_urdf::DEFAULT_TENDON_DAMPING`], as the
+/// simulator's).
+pub const DEFAULT_TENDON_DAMPING: f64 = sinew_urdf::DEFAULT_TENDON_DAMPING;
 /// Default physics step, s: the simulator's default step (0.1 ms).
 pub const DEFAULT_TIMESTEP: f64 = 1e-4;
 /// Default gravity in the hand's root frame, m/s² (the simulator's default).

@@ -206,8 +206,9 @@ impl PyClosedLoop {
                 })?;
                 let mut o = Options::new(law_name, "stiffness", control_period, "exact");
                 o.update(py, d)?;
-                // The controller runs at the loop's rate.
+                // The controller runs at the loop's rate, on the loop's conduits.
                 o.period = control_period;
+                o.conduit_friction = conduit_friction;
                 configs[i] = Some(o.config(py, &hand.fingers[i].data)?);
             }
         }

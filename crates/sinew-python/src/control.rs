@@ -11,7 +11,6 @@ use sinew_control::{
 };
 use sinew_core::MAX_JOINTS;
 use sinew_scenario::{GainInputs, GainSource, default_law_from};
-use sinew_sim::{ActuatorParams, TendonParams};
 
 use crate::arrays::{out1, with_slice};
 use crate::distribution::method;
@@ -60,6 +59,9 @@ pub struct Options {
     pub taut_guard: bool,
     /// The position integrator as asked for (`position_integrator=`).
     pub position_integrator: IntegratorChoice,
+    /// Whether the plant's conduits have friction (`ClosedLoop(conduit_friction=)`; true for
+    /// a controller on its own): it sizes the derived position integrator.
+    pub conduit_friction: bool,
 }
 
 /// What `position_integrator=` asked for: None, False, True or a dict.
@@ -212,6 +214,7 @@ impl Options {
             gains: Vec::new(),
             taut_guard: true,
             position_integrator: IntegratorChoice::Default,
+            conduit_friction: true,
         }
     }
 
@@ -338,7 +341,7 @@ impl Options {
             .map_err(|e| control_error(py, e))?;
         let method = method(py, &self.method, self.iterations)
             .map_err(|e| control_error(py, e.value(py).to_string()))?;
-        let inputs = gain_inputs(d, self.period);
+        let inputs = gain_inputs(d, self.period, self.conduit_friction);
         let source = if self.table_i {
             GainSource::TableI
         } else {
@@ -386,26 +389,13 @@ impl Options {
     }
 }
 
-/// What the derived gains are computed from: the file's tendon stiffness (or the default) in
-/// series with the default drive, and the control period (as `GainInputs::of_finger`).
-fn gain_inputs(d: &FingerData, period: f64) -> GainInputs {
-    let drive = ActuatorParams::default().static_stiffness();
+/// What the derived gains are computed from: the finger's (`FingerData::gains`) at the
+/// controller's period, with conduit friction as the options say.
+fn gain_inputs(d: &FingerData, period: f64, conduit_friction: bool) -> GainInputs {
     GainInputs {
-        tendon_stiffness: d
-            .tendon_stiffness
-            .iter()
-            .map(|k| {
-                let k = TendonParams::from_optional(*k, None).stiffness;
-                1.0 / (1.0 / k + 1.0 / drive)
-            })
-            .collect(),
         period,
-        conduit_ratio: d.conduit_ratio.clone(),
-        // A guided finger's defaults are sized over its joint box (as `GainInputs::of_finger`).
-        workspace: match &d.routing {
-            Some(routing) => sinew_control::workspace_maps(&d.map, routing, &d.joint_limits),
-            None => Vec::new(),
-        },
+        conduit_friction,
+        ..d.gains.clone()
     }
 }
 

@@ -7,7 +7,6 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sinew_core::{MapReport, RoutingEval, TendonMap, TendonRouting, TensionBounds};
-use sinew_sim::ConduitParams;
 use sinew_urdf::Hand;
 
 use crate::arrays::{out1, out2};
@@ -23,9 +22,11 @@ pub struct FingerData {
     pub bounds: TensionBounds,
     /// Each tendon's `stiffness` attribute, N/m.
     pub tendon_stiffness: Vec<Option<f64>>,
-    /// Each tendon's conduit's largest tension ratio e^{μ_s Θ} (the file's `conduit_friction`
-    /// and `wrap_angle`, or the defaults), for the derived position integrator.
-    pub conduit_ratio: Vec<f64>,
+    /// What the finger's derived gains come from (`GainInputs::of_finger` for a hand file's
+    /// finger: the tendon attributes or their defaults, the workspace of a guided finger),
+    /// for the default drive at the default period with conduit friction; a controller sets
+    /// its own period and friction switch.
+    pub gains: sinew_scenario::GainInputs,
     /// The file's `tension_gauge` attribute, if any.
     pub tension_gauge: Option<sinew_urdf::TensionGauge>,
     pub report: MapReport,
@@ -47,11 +48,12 @@ impl FingerData {
             map: f.map().clone(),
             bounds: f.bounds(),
             tendon_stiffness: f.tendons().iter().map(|t| t.stiffness).collect(),
-            conduit_ratio: f
-                .tendons()
-                .iter()
-                .map(|t| ConduitParams::of_tendon(t).max_ratio())
-                .collect(),
+            gains: sinew_scenario::GainInputs::of_finger(
+                f,
+                sinew_scenario::drive_stiffness(&sinew_sim::ActuatorParams::default()),
+                sinew_control::DEFAULT_PERIOD,
+                true,
+            ),
             tension_gauge: f.tension_gauge(),
             report: f.map().report(),
             routing: f.routing().cloned(),
@@ -153,7 +155,15 @@ impl PyFinger {
                 map,
                 bounds,
                 tendon_stiffness: vec![None; n + 1],
-                conduit_ratio: vec![ConduitParams::default().max_ratio(); n + 1],
+                // The hand file's defaults for every tendon.
+                gains: sinew_scenario::GainInputs {
+                    tendon_stiffness: vec![sinew_urdf::DEFAULT_TENDON_STIFFNESS; n + 1],
+                    conduit_ratio: vec![sinew_urdf::conduit_ratio(None, None); n + 1],
+                    conduit_friction: true,
+                    drive: sinew_scenario::drive_stiffness(&sinew_sim::ActuatorParams::default()),
+                    period: sinew_control::DEFAULT_PERIOD,
+                    workspace: Vec::new(),
+                },
                 tension_gauge: None,
                 report,
                 routing: None,

@@ -8,13 +8,14 @@
 //! a tick never allocates (but on the error path) and never panics.
 
 use sinew_control::{
-    ControlError, ControllerConfig, DefaultGains, HandController, JointPiGains, JointSpaceGains,
-    LawKind, Measurement, PlantInfo, Setpoint, TendonPiGains, TensionLaw, TorqueLaw, table_i,
+    ControlError, ControllerConfig, DefaultGains, DriveStiffness, FingerDescription,
+    HandController, JointPiGains, JointSpaceGains, LawKind, Measurement, Setpoint, TendonPiGains,
+    TensionLaw, table_i,
 };
 use sinew_core::{TendonMap, TensionBounds};
 use sinew_sim::{
-    ActuatorParams, ConduitParams, FingerModel, FingerStart, HandModel, HandSim, HandSimError,
-    PlantOptions, SensorParams, SensorReadings, Sensors, SimError, TendonParams, TendonVector,
+    ActuatorParams, FingerStart, HandModel, HandSim, HandSimError, PlantOptions, SensorParams,
+    SensorReadings, Sensors, SimError, TendonVector,
 };
 use sinew_urdf::{Finger, Hand};
 
@@ -94,88 +95,89 @@ impl GainSource {
     }
 }
 
-/// What default gains are derived from, besides the tendon map and the bounds.
+/// What a finger's default gains are derived from, besides its tendon map and bounds: the
+/// hand file's tendon attributes (or their defaults), the drive, the control period and the
+/// workspace of a guided finger. An owned [`FingerDescription`]; the derivation itself is
+/// [`sinew_control::default_config`] / [`sinew_control::derive_defaults`], which every path
+/// (the scenario runner, [`ClosedLoop::for_hand`], the hardware loop, the Python package)
+/// calls through [`GainInputs::controller_config`] / [`GainInputs::derive`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct GainInputs {
-    /// Stiffness of each tendon as the controller sees it, N/m: the tendon in series with the
-    /// drive's static stiffness ([`ActuatorParams::static_stiffness`]; infinite for the
-    /// default drive, whose position loop integrates).
+    /// Each tendon's own axial stiffness, N/m ([`sinew_urdf::Tendon::stiffness_or_default`]).
+    /// The drive is put in series by the derivation
+    /// ([`sinew_control::series_stiffness`]).
     pub tendon_stiffness: Vec<f64>,
+    /// Each tendon's conduit's largest tension ratio e^{μ_s Θ}
+    /// ([`sinew_urdf::Tendon::conduit_ratio`]). It sizes the position integrator's range.
+    pub conduit_ratio: Vec<f64>,
+    /// Whether the conduits have friction (off: the ratios are not used).
+    pub conduit_friction: bool,
+    /// The drive behind every tendon.
+    pub drive: DriveStiffness,
     /// Control period, s.
     pub period: f64,
-    /// Largest tension ratio of each tendon's conduit, e^{μ_s Θ} ([`ConduitParams::max_ratio`];
-    /// 1 without friction). It sizes the position integrator's range.
-    pub conduit_ratio: Vec<f64>,
     /// For a finger with guide sites: its tendon maps at the postures the defaults are sized
     /// over ([`sinew_control::workspace_maps`], [`DefaultGains::derive_over`]); empty for a
     /// finger with constant arms.
     pub workspace: Vec<TendonMap>,
 }
 
-/// Tendon and drive stiffness in series, N/m.
-fn series(tendon: f64, drive: f64) -> f64 {
-    1.0 / (1.0 / tendon + 1.0 / drive)
+/// How stiff the simulated drive `drive` is, as the derived gains see it
+/// ([`ActuatorParams::static_stiffness`]: none for a position loop with integral action).
+pub fn drive_stiffness(drive: &ActuatorParams) -> DriveStiffness {
+    DriveStiffness::from_stiffness(drive.static_stiffness())
 }
 
 impl GainInputs {
-    /// The inputs for the plant model `model` at control period `period`.
-    pub fn of_model(model: &FingerModel, period: f64) -> Self {
-        Self {
-            tendon_stiffness: (0..model.tendons())
-                .map(|k| {
-                    series(
-                        model.tendon(k).stiffness,
-                        model.actuator(k).static_stiffness(),
-                    )
-                })
-                .collect(),
-            period,
-            conduit_ratio: (0..model.tendons())
-                .map(|k| model.conduit(k).max_ratio())
-                .collect(),
-            workspace: Vec::new(),
-        }
-    }
-
-    /// These inputs with the workspace of `finger` (its maps at the corners and centre of its
-    /// joint box, when it has guide sites; unchanged otherwise).
-    pub fn with_workspace_of(mut self, finger: &Finger) -> Self {
-        self.workspace = match finger.routing() {
-            Some(routing) => {
-                sinew_control::workspace_maps(finger.map(), routing, finger.joint_limits())
-            }
-            None => Vec::new(),
-        };
-        self
-    }
-
     /// The inputs for `finger` of a hand file (its tendons' `stiffness` and conduits, or the
-    /// defaults) driven by `drive`.
-    pub fn of_finger(finger: &Finger, drive: &ActuatorParams, period: f64) -> Self {
+    /// defaults; its workspace when it has guide sites) driven by `drive` (for a simulated
+    /// drive, [`drive_stiffness`]), at control period `period`, with or without conduit
+    /// friction.
+    pub fn of_finger(
+        finger: &Finger,
+        drive: DriveStiffness,
+        period: f64,
+        conduit_friction: bool,
+    ) -> Self {
+        let tendons = finger.tendons();
         Self {
-            tendon_stiffness: finger
-                .tendons()
-                .iter()
-                .map(|t| {
-                    let k = TendonParams::from_optional(t.stiffness, t.damping).stiffness;
-                    series(k, drive.static_stiffness())
-                })
-                .collect(),
+            tendon_stiffness: tendons.iter().map(|t| t.stiffness_or_default()).collect(),
+            conduit_ratio: tendons.iter().map(|t| t.conduit_ratio()).collect(),
+            conduit_friction,
+            drive,
             period,
-            conduit_ratio: finger
-                .tendons()
-                .iter()
-                .map(|t| ConduitParams::of_tendon(t).max_ratio())
-                .collect(),
-            workspace: Vec::new(),
+            workspace: match finger.routing() {
+                Some(routing) => {
+                    sinew_control::workspace_maps(finger.map(), routing, finger.joint_limits())
+                }
+                None => Vec::new(),
+            },
         }
-        .with_workspace_of(finger)
     }
 
-    /// The default configuration of a controller for `map` with `bounds` on these inputs: the
-    /// stiffness law with the derived K and position integrator, and the tension law `law`
-    /// with the derived gains, at these inputs' period. From a hand file alone
-    /// ([`GainInputs::of_finger`]) this needs no plant model.
+    /// The finger with tendon map `map` and `bounds` on these inputs, as the derivation
+    /// takes it.
+    pub fn description<'a>(
+        &'a self,
+        map: &'a TendonMap,
+        bounds: TensionBounds,
+    ) -> FingerDescription<'a> {
+        FingerDescription {
+            map,
+            bounds,
+            tendon_stiffness: &self.tendon_stiffness,
+            conduit_ratio: &self.conduit_ratio,
+            conduit_friction: self.conduit_friction,
+            drive: self.drive,
+            period: self.period,
+            workspace: &self.workspace,
+        }
+    }
+
+    /// The default configuration of a controller for `map` with `bounds` on these inputs
+    /// ([`sinew_control::default_config`]): the stiffness law with the derived K and position
+    /// integrator, and the tension law `law` with the derived gains, at these inputs' period.
+    /// From a hand file alone ([`GainInputs::of_finger`]) this needs no plant model.
     ///
     /// # Errors
     /// [`ControlError`] if the gains cannot be derived for this finger.
@@ -185,17 +187,11 @@ impl GainInputs {
         bounds: TensionBounds,
         law: LawKind,
     ) -> Result<ControllerConfig, ControlError> {
-        let d = self.derive(map, bounds)?;
-        let torque = TorqueLaw::Stiffness {
-            stiffness: d.stiffness().to_vec(),
-        };
-        Ok(ControllerConfig::new(torque, derived_law(&d, law), bounds)
-            .with_period(self.period)
-            .with_position_integrator(Some(d.position_integrator())))
+        sinew_control::default_config(&self.description(map, bounds), law)
     }
 
-    /// The derived defaults for `map` with `bounds` on these inputs ([`DefaultGains::derive`];
-    /// with a [`workspace`](Self::workspace), [`DefaultGains::derive_over`] it, `map` first).
+    /// The derived defaults for `map` with `bounds` on these inputs
+    /// ([`sinew_control::derive_defaults`]).
     ///
     /// # Errors
     /// [`ControlError`] if they cannot be derived for this finger.
@@ -204,18 +200,7 @@ impl GainInputs {
         map: &TendonMap,
         bounds: TensionBounds,
     ) -> Result<DefaultGains, ControlError> {
-        let plant = PlantInfo {
-            tendon_stiffness: &self.tendon_stiffness,
-            period: self.period,
-            conduit_ratio: &self.conduit_ratio,
-        };
-        if self.workspace.is_empty() {
-            return DefaultGains::derive(map, bounds, &plant);
-        }
-        let mut maps = Vec::with_capacity(self.workspace.len() + 1);
-        maps.push(map.clone());
-        maps.extend(self.workspace.iter().cloned());
-        DefaultGains::derive_over(&maps, bounds, &plant)
+        sinew_control::derive_defaults(&self.description(map, bounds))
     }
 }
 
@@ -233,7 +218,7 @@ pub fn default_law(
     inputs: &GainInputs,
 ) -> Result<TensionLaw, ControlError> {
     match source {
-        GainSource::Derived => Ok(derived_law(&inputs.derive(map, bounds)?, kind)),
+        GainSource::Derived => Ok(inputs.derive(map, bounds)?.law(kind)),
         GainSource::TableI => Ok(table_i_law(kind)),
     }
 }
@@ -249,7 +234,7 @@ pub fn default_law_from(
     derived: &Result<DefaultGains, ControlError>,
 ) -> Result<TensionLaw, ControlError> {
     match source {
-        GainSource::Derived => Ok(derived_law(derived.as_ref().map_err(Clone::clone)?, kind)),
+        GainSource::Derived => Ok(derived.as_ref().map_err(Clone::clone)?.law(kind)),
         GainSource::TableI => Ok(table_i_law(kind)),
     }
 }
@@ -283,16 +268,6 @@ fn table_i_law(kind: LawKind) -> TensionLaw {
     }
 }
 
-/// The law `kind` with the derived gains `d`.
-fn derived_law(d: &DefaultGains, kind: LawKind) -> TensionLaw {
-    match kind {
-        LawKind::TendonSpace => TensionLaw::TendonSpace(d.tendon_space()),
-        LawKind::TendonPi => TensionLaw::TendonPi(d.tendon_pi()),
-        LawKind::JointPi => TensionLaw::JointPi(d.joint_pi()),
-        _ => TensionLaw::JointSpace(d.joint_space()),
-    }
-}
-
 /// The default stiffness diag K of eq. 13 for a finger, N·m/rad (always derived from the
 /// finger, [`DefaultGains::stiffness`]: Table I's K is for the three joints of R2's index
 /// finger only).
@@ -305,22 +280,6 @@ pub fn default_stiffness(
     inputs: &GainInputs,
 ) -> Result<Vec<f64>, ControlError> {
     Ok(inputs.derive(map, bounds)?.stiffness().to_vec())
-}
-
-/// The default configuration of the controller of `model`'s finger: the stiffness law with
-/// the default position integrator ([`DefaultGains::position_integrator`]) and the tension
-/// law `law`, with the gains derived from the finger, the bounds `bounds` and the control
-/// period `period`.
-///
-/// # Errors
-/// [`ControlError`] if the gains cannot be derived for this finger.
-pub fn default_controller_config(
-    model: &FingerModel,
-    bounds: TensionBounds,
-    law: LawKind,
-    period: f64,
-) -> Result<ControllerConfig, ControlError> {
-    GainInputs::of_model(model, period).controller_config(model.map(), bounds, law)
 }
 
 /// A hand in closed loop: plant, sensors, controllers. See the module docs.
@@ -407,8 +366,9 @@ impl ClosedLoop {
     /// The closed loop of every finger of `hand` with the plant of `plant`, each finger
     /// starting at rest at q = 0 with the default pre-tension
     /// ([`FingerStart::at_rest`]) and controlled in stiffness mode by `options.law` with
-    /// the defaults derived for it ([`default_controller_config`]) and the finger's bounds
-    /// from the hand file.
+    /// the defaults derived for it from the hand file, `plant.drive` and
+    /// `plant.conduit_friction` ([`GainInputs::of_finger`], [`sinew_control::default_config`])
+    /// and the finger's bounds from the hand file.
     ///
     /// # Errors
     /// [`LoopError`] naming the finger.
@@ -438,7 +398,12 @@ impl ClosedLoop {
                 finger: finger.name().to_string(),
                 source: Box::new(e),
             };
-            let inputs = GainInputs::of_model(fm, options.control_period).with_workspace_of(finger);
+            let inputs = GainInputs::of_finger(
+                finger,
+                drive_stiffness(&plant.drive),
+                options.control_period,
+                plant.conduit_friction,
+            );
             let config = inputs
                 .controller_config(fm.map(), finger.bounds(), options.law)
                 .map_err(named)?;

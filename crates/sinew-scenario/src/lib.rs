@@ -38,6 +38,6 @@ pub mod run;
 pub mod scenario;
 
 pub use closed_loop::{
-    ClosedLoop, GainInputs, GainSource, LoopError, LoopOptions, default_controller_config,
-    default_law, default_law_from, default_stiffness,
+    ClosedLoop, GainInputs, GainSource, LoopError, LoopOptions, default_law, default_law_from,
+    default_stiffness, drive_stiffness,
 };

@@ -1023,7 +1023,13 @@ impl Ctx<'_> {
             setpoints[j] = Some(self.waveform(&skey, mode, rs)?);
         }
         let stiffness = if stiffness.is_empty() {
-            let inputs = GainInputs::of_finger(finger, &self.drive, self.period);
+            // K does not depend on the conduits.
+            let inputs = GainInputs::of_finger(
+                finger,
+                crate::drive_stiffness(&self.drive),
+                self.period,
+                true,
+            );
             crate::default_stiffness(finger.map(), bounds, &inputs)
                 .map_err(|e| self.err(key("stiffness_nm_per_rad"), e.to_string()))?
         } else {
@@ -1193,11 +1199,13 @@ impl Ctx<'_> {
             let Some(finger) = hand.finger(&f.name) else {
                 return Err(self.err(key("gains"), format!("no finger `{}`", f.name)));
             };
-            let mut inputs = GainInputs::of_finger(finger, &self.drive, self.period);
-            if !rr.conduit_friction.unwrap_or(friction_default) {
-                // As `ClosedLoop::for_hand` on a plant without conduit friction.
-                inputs.conduit_ratio.fill(1.0);
-            }
+            let friction = rr.conduit_friction.unwrap_or(friction_default);
+            let inputs = GainInputs::of_finger(
+                finger,
+                crate::drive_stiffness(&self.drive),
+                self.period,
+                friction,
+            );
             let named = |e| self.err(key("gain_defaults"), format!("finger `{}`: {e}", f.name));
             // Derived once; its error counts only where the run uses it.
             let derived = inputs.derive(finger.map(), f.bounds);

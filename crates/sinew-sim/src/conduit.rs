@@ -25,10 +25,12 @@ use crate::SimError;
 
 /// Assumed sliding friction coefficient of tendon on conduit (not in the paper).
 pub const DEFAULT_COULOMB: f64 = 0.08;
-/// Assumed static friction coefficient (not in the paper).
-pub const DEFAULT_STATIC: f64 = 0.10;
-/// Assumed total wrap angle of a conduit, rad (not in the paper).
-pub const DEFAULT_WRAP_ANGLE: f64 = std::f64::consts::FRAC_PI_2;
+/// Assumed static friction coefficient (not in the paper;
+/// [`sinew_urdf::DEFAULT_CONDUIT_STATIC_FRICTION`], which the derived gains also use).
+pub const DEFAULT_STATIC: f64 = sinew_urdf::DEFAULT_CONDUIT_STATIC_FRICTION;
+/// Assumed total wrap angle of a conduit, rad (not in the paper;
+/// [`sinew_urdf::DEFAULT_WRAP_ANGLE`]).
+pub const DEFAULT_WRAP_ANGLE: f64 = sinew_urdf::DEFAULT_WRAP_ANGLE;
 /// Assumed Stribeck speed, m/s.
 pub const DEFAULT_STRIBECK_SPEED: f64 = 0.001;
 /// Assumed presliding distance, m.

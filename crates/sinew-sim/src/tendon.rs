@@ -19,10 +19,12 @@
 
 use crate::SimError;
 
-/// Assumed tendon stiffness when the hand file gives none, N/m (not in the paper).
-pub const DEFAULT_STIFFNESS: f64 = 20_000.0;
-/// Assumed tendon damping when the hand file gives none, N·s/m (not in the paper).
-pub const DEFAULT_DAMPING: f64 = 5.0;
+/// Assumed tendon stiffness when the hand file gives none, N/m (not in the paper; the hand
+/// file's default, [`sinew_urdf::DEFAULT_TENDON_STIFFNESS`]).
+pub const DEFAULT_STIFFNESS: f64 = sinew_urdf::DEFAULT_TENDON_STIFFNESS;
+/// Assumed tendon damping when the hand file gives none, N·s/m (not in the paper;
+/// [`sinew_urdf::DEFAULT_TENDON_DAMPING`]).
+pub const DEFAULT_DAMPING: f64 = sinew_urdf::DEFAULT_TENDON_DAMPING;
 
 /// Parameters of one tendon.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -42,10 +42,62 @@ pub struct Site {
     pub location: Location,
 }
 
+/// Assumed tendon stiffness when the hand file gives none, N/m (not in the paper). The one
+/// default of the `stiffness` attribute: the simulator's tendon and the derived gains use it.
+pub const DEFAULT_TENDON_STIFFNESS: f64 = 20_000.0;
+/// Assumed tendon damping when the hand file gives none, N·s/m (not in the paper).
+pub const DEFAULT_TENDON_DAMPING: f64 = 5.0;
+/// Assumed static friction coefficient μ_s of a conduit when the hand file gives no
+/// `conduit_friction` (not in the paper). A `conduit_friction` μ from the file is both the
+/// static and the sliding coefficient.
+pub const DEFAULT_CONDUIT_STATIC_FRICTION: f64 = 0.10;
+/// Assumed total wrap angle Θ of a conduit when the hand file gives no `wrap_angle`, rad (not
+/// in the paper).
+pub const DEFAULT_WRAP_ANGLE: f64 = core::f64::consts::FRAC_PI_2;
+
+/// The largest tension ratio e^{μ_s Θ} of a conduit with the hand file's optional
+/// `conduit_friction` μ and `wrap_angle` Θ (rad), each taking its documented default
+/// ([`DEFAULT_CONDUIT_STATIC_FRICTION`], [`DEFAULT_WRAP_ANGLE`]) when absent.
+pub fn conduit_ratio(conduit_friction: Option<f64>, wrap_angle: Option<f64>) -> f64 {
+    let mu = conduit_friction.unwrap_or(DEFAULT_CONDUIT_STATIC_FRICTION);
+    let theta = wrap_angle.unwrap_or(DEFAULT_WRAP_ANGLE);
+    (mu * theta).exp()
+}
+
 impl Tendon {
     /// The tendon's name.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// Its axial stiffness, N/m: the file's `stiffness`, else [`DEFAULT_TENDON_STIFFNESS`].
+    pub fn stiffness_or_default(&self) -> f64 {
+        self.stiffness.unwrap_or(DEFAULT_TENDON_STIFFNESS)
+    }
+
+    /// Its axial damping, N·s/m: the file's `damping`, else [`DEFAULT_TENDON_DAMPING`].
+    pub fn damping_or_default(&self) -> f64 {
+        self.damping.unwrap_or(DEFAULT_TENDON_DAMPING)
+    }
+
+    /// Its conduit's static friction coefficient μ_s: the file's `conduit_friction`, else
+    /// [`DEFAULT_CONDUIT_STATIC_FRICTION`].
+    pub fn static_friction_or_default(&self) -> f64 {
+        self.conduit_friction
+            .unwrap_or(DEFAULT_CONDUIT_STATIC_FRICTION)
+    }
+
+    /// Its conduit's wrap angle Θ, rad: the file's `wrap_angle`, else [`DEFAULT_WRAP_ANGLE`].
+    pub fn wrap_angle_or_default(&self) -> f64 {
+        self.wrap_angle.unwrap_or(DEFAULT_WRAP_ANGLE)
+    }
+
+    /// The largest tension ratio its conduit can hold, e^{μ_s Θ} (≥ 1), from
+    /// [`static_friction_or_default`](Self::static_friction_or_default) and
+    /// [`wrap_angle_or_default`](Self::wrap_angle_or_default). It sizes the default position
+    /// integrator (`sinew_control::default_config`).
+    pub fn conduit_ratio(&self) -> f64 {
+        conduit_ratio(self.conduit_friction, self.wrap_angle)
     }
 }
 

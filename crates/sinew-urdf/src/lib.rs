@@ -99,7 +99,10 @@ mod source;
 mod text_file;
 
 pub use error::{HandError, LoadError, Location, Problem};
-pub use finger::{Finger, Site, Tendon, TensionGauge};
+pub use finger::{
+    DEFAULT_CONDUIT_STATIC_FRICTION, DEFAULT_TENDON_DAMPING, DEFAULT_TENDON_STIFFNESS,
+    DEFAULT_WRAP_ANGLE, Finger, Site, Tendon, TensionGauge, conduit_ratio,
+};
 pub use hand::{Hand, MAX_DEPTH, MAX_NAME_LEN};
 pub use source::SINEW_NS;
 pub use text_file::{MAX_FILE_BYTES, read_text_file};

@@ -23,10 +23,9 @@ use std::process::{Command as Process, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::json;
-use sinew::control::{ControllerConfig, HandController, LawKind, Setpoint};
+use sinew::control::{ControllerConfig, DriveStiffness, HandController, LawKind, Setpoint};
 use sinew::hardware::{HandIo, LoopRunner};
 use sinew::scenario::GainInputs;
-use sinew::sim::ActuatorParams;
 use sinew::udp::UdpHandIo;
 use sinew::udp_plant::{NetworkFaults, UdpPlant};
 use sinew::urdf::Hand;
@@ -182,7 +181,7 @@ fn configs(hand: &Hand) -> Result<Vec<ControllerConfig>, String> {
     hand.fingers()
         .iter()
         .map(|f| {
-            GainInputs::of_finger(f, &ActuatorParams::default(), PERIOD)
+            GainInputs::of_finger(f, DriveStiffness::Integrating, PERIOD, true)
                 .controller_config(f.map(), f.bounds(), LawKind::JointSpace)
                 .map_err(|e| format!("finger `{}`: {e}", f.name()))
         })

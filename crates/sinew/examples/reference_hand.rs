@@ -3,11 +3,10 @@
 //!
 //! `cargo run -p sinew --example reference_hand [-- HAND]` (from the repository's top folder).
 
-use sinew::control::{HandController, LawKind};
+use sinew::control::{DriveStiffness, HandController, LawKind};
 use sinew::core::units::degrees_to_radians;
-use sinew::scenario::default_controller_config;
+use sinew::scenario::GainInputs;
 use sinew::urdf::Hand;
-use sinew::{HandModel, PlantOptions};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()
@@ -21,13 +20,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     // One controller per finger: the stiffness law and the joint-space law (eq. 22) with gains
-    // derived from the finger (its tendon map, bounds and tendon stiffness; the default plant).
-    let plant = HandModel::from_hand(&hand, &PlantOptions::default())?;
+    // derived from the hand file alone (tendon map, bounds, tendon stiffness and conduits) for
+    // a drive whose position loop integrates, at 1 kHz. No simulator model.
     let configs = hand
         .fingers()
         .iter()
-        .zip(plant.fingers())
-        .map(|(f, model)| default_controller_config(model, f.bounds(), LawKind::JointSpace, 1e-3))
+        .map(|f| {
+            GainInputs::of_finger(f, DriveStiffness::Integrating, 1e-3, true).controller_config(
+                f.map(),
+                f.bounds(),
+                LawKind::JointSpace,
+            )
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let mut controller = HandController::for_hand(&hand, &configs)?;
 
