@@ -14,6 +14,7 @@ mod guided_properties;
 mod hardware_loop;
 mod mjcf_export;
 mod mutations;
+mod names;
 mod sim_guided;
 mod sim_hand;
 mod sim_physics;

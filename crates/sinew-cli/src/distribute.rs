@@ -7,24 +7,9 @@ use sinew_core::{Method, TensionDistributor};
 
 use crate::{Context, FingerArgs, Subcommand, find_finger, load_hand, num, resolve_bounds};
 
-/// Which distribution method to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum MethodArg {
-    /// The exact optimum (always within bounds when eq. 9 holds).
-    #[default]
-    Exact,
-    /// The paper's algorithm capped at one iteration (Sec. II-B).
-    Paper,
-}
-
-impl MethodArg {
-    /// The core's method.
-    pub fn method(self) -> Method {
-        match self {
-            MethodArg::Exact => Method::Exact,
-            MethodArg::Paper => Method::PAPER,
-        }
-    }
+/// `--method`: a [`Method`] name, parsed by its `FromStr` (whose error lists the names).
+fn parse_method(s: &str) -> Result<Method, sinew_core::UnknownName> {
+    s.parse()
 }
 
 /// Arguments of `sinew distribute`.
@@ -43,9 +28,10 @@ pub struct DistributeArgs {
         num_args = 1
     )]
     pub torque: Vec<f64>,
-    /// Distribution method.
-    #[arg(long, value_enum, default_value_t = MethodArg::Exact)]
-    pub method: MethodArg,
+    /// Distribution method: exact (the exact optimum, always within bounds when eq. 9 holds)
+    /// or paper (the paper's algorithm capped at one iteration, Sec. II-B).
+    #[arg(long, default_value = "exact", value_parser = parse_method)]
+    pub method: Method,
 }
 
 impl Subcommand for DistributeArgs {
@@ -69,7 +55,7 @@ impl Subcommand for DistributeArgs {
             );
         }
         let bounds = resolve_bounds(finger, self.target.f_min, self.target.f_max, units)?;
-        let dist = TensionDistributor::new(finger.map(), bounds, self.method.method())
+        let dist = TensionDistributor::new(finger.map(), bounds, self.method)
             .context("cannot pair the finger with these bounds")?;
         let tau: Vec<f64> = self.torque.iter().map(|&t| units.torque_to_si(t)).collect();
         let d = dist.distribute(&tau)?;

@@ -365,13 +365,14 @@ impl FingerController {
         self.e.law.kind.name()
     }
 
-    /// The torque law's name (`"stiffness"`, `"impedance"`, `"torque"`).
+    /// The torque law's mode.
+    pub fn torque_mode(&self) -> TorqueMode {
+        self.e.torque.mode
+    }
+
+    /// The torque law's name ([`TorqueMode::name`]: `"stiffness"`, `"impedance"`, `"torque"`).
     pub fn torque_law_name(&self) -> &'static str {
-        match self.e.torque.mode {
-            TorqueMode::Stiffness => "stiffness",
-            TorqueMode::Impedance => "impedance",
-            TorqueMode::Torque => "torque",
-        }
+        self.e.torque.mode.name()
     }
 
     /// The distributor (bounds and method in force).

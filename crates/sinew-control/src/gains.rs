@@ -6,6 +6,8 @@
 //! construction; the setters on [`crate::FingerController`] take slices and never allocate.
 //! A per-joint gain vector may also hold a single value, which then applies to every joint.
 
+use sinew_core::UnknownName;
+
 /// Where the desired joint torques τ_d (N·m) come from.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -30,13 +32,69 @@ pub enum TorqueLaw {
 }
 
 impl TorqueLaw {
-    /// A short name: `"stiffness"`, `"impedance"` or `"torque"`.
-    pub fn name(&self) -> &'static str {
+    /// Its mode, without the gains.
+    pub fn mode(&self) -> TorqueMode {
         match self {
-            TorqueLaw::Stiffness { .. } => "stiffness",
-            TorqueLaw::Impedance { .. } => "impedance",
-            TorqueLaw::Torque => "torque",
+            TorqueLaw::Stiffness { .. } => TorqueMode::Stiffness,
+            TorqueLaw::Impedance { .. } => TorqueMode::Impedance,
+            TorqueLaw::Torque => TorqueMode::Torque,
         }
+    }
+
+    /// A short name ([`TorqueMode::name`]): `"stiffness"`, `"impedance"` or `"torque"`.
+    pub fn name(&self) -> &'static str {
+        self.mode().name()
+    }
+}
+
+/// Which torque law, without its gains (the *mode*): the one name of each, used by
+/// [`TorqueLaw::name`], the controllers, scenario files (`mode = …`) and Python (`mode=`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum TorqueMode {
+    /// The stiffness law (eq. 13).
+    Stiffness,
+    /// Its impedance extension.
+    Impedance,
+    /// Torque mode (Sec. IV-C).
+    Torque,
+}
+
+impl TorqueMode {
+    /// Every mode, in the order of [`NAMES`](Self::NAMES).
+    pub const ALL: [TorqueMode; 3] = [
+        TorqueMode::Stiffness,
+        TorqueMode::Impedance,
+        TorqueMode::Torque,
+    ];
+    /// Every mode's name.
+    pub const NAMES: [&'static str; 3] = ["stiffness", "impedance", "torque"];
+
+    /// The name in files, Python and summaries: `stiffness`, `impedance` or `torque`.
+    pub fn name(self) -> &'static str {
+        match self {
+            TorqueMode::Stiffness => Self::NAMES[0],
+            TorqueMode::Impedance => Self::NAMES[1],
+            TorqueMode::Torque => Self::NAMES[2],
+        }
+    }
+}
+
+impl core::fmt::Display for TorqueMode {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The mode called `name` ([`TorqueMode::name`]); the error lists the accepted names.
+impl core::str::FromStr for TorqueMode {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or(UnknownName::new("torque mode", &Self::NAMES))
     }
 }
 
@@ -155,18 +213,27 @@ impl LawKind {
         LawKind::JointPi,
     ];
 
+    /// Every law's name, in the order of [`ALL`](Self::ALL).
+    pub const NAMES: [&'static str; 4] = [
+        "tendon_space",
+        "joint_space",
+        "tendon_space_pi",
+        "joint_space_pi",
+    ];
+
     /// The name in files and summaries: `tendon_space`, `joint_space`, `tendon_space_pi`,
     /// `joint_space_pi`.
     pub fn name(self) -> &'static str {
         match self {
-            LawKind::TendonSpace => "tendon_space",
-            LawKind::JointSpace => "joint_space",
-            LawKind::TendonPi => "tendon_space_pi",
-            LawKind::JointPi => "joint_space_pi",
+            LawKind::TendonSpace => Self::NAMES[0],
+            LawKind::JointSpace => Self::NAMES[1],
+            LawKind::TendonPi => Self::NAMES[2],
+            LawKind::JointPi => Self::NAMES[3],
         }
     }
 
-    /// The law called `name` ([`name`](Self::name)), if any.
+    /// The law called `name` ([`name`](Self::name)), if any (`str::parse` says which names
+    /// are accepted).
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.name() == name)
     }
@@ -185,6 +252,15 @@ impl LawKind {
 impl core::fmt::Display for LawKind {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+/// The law called `name` ([`LawKind::name`]); the error lists the accepted names.
+impl core::str::FromStr for LawKind {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::from_name(s).ok_or(UnknownName::new("tension law", &Self::NAMES))
     }
 }
 
@@ -216,5 +292,185 @@ impl TensionLaw {
     /// The law's name ([`LawKind::name`]).
     pub fn name(&self) -> &'static str {
         self.kind().name()
+    }
+}
+
+/// One gain of the tension laws, by name: the one table of gain names and units shared by
+/// scenario files (`[runs.gains]`, keys with the unit in the name) and Python (`gains={…}`,
+/// `FingerController.gains`, the field names of the gain structs). See [`GAIN_NAMES`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GainName {
+    /// The name in Python and the field of the gain struct (`k_p`, `k_d`, …).
+    pub python: &'static str,
+    /// The key in scenario files (`k_p_m_per_n`, …).
+    pub toml: &'static str,
+    /// The SI unit.
+    pub unit: &'static str,
+    /// Whether one value per joint (else one number).
+    pub per_joint: bool,
+    /// The laws that have it.
+    pub laws: &'static [LawKind],
+}
+
+const TENDON_LAWS: &[LawKind] = &[LawKind::TendonSpace, LawKind::TendonPi];
+const JOINT_LAWS: &[LawKind] = &[LawKind::JointSpace, LawKind::JointPi];
+
+/// Every gain of the tension laws: Python name, scenario key, unit, per joint or not, laws.
+/// A Python name may stand for two scenario keys whose units differ by law (`k_p` is m/N in
+/// the tendon-space laws, rad/(N·m) in the joint-space laws).
+pub const GAIN_NAMES: &[GainName] = &[
+    GainName {
+        python: "k_p",
+        toml: "k_p_m_per_n",
+        unit: "m/N",
+        per_joint: false,
+        laws: TENDON_LAWS,
+    },
+    GainName {
+        python: "k_p",
+        toml: "k_p_rad_per_nm",
+        unit: "rad/(N·m)",
+        per_joint: true,
+        laws: JOINT_LAWS,
+    },
+    GainName {
+        python: "k_p_internal",
+        toml: "k_p_internal_m_per_n",
+        unit: "m/N",
+        per_joint: false,
+        laws: JOINT_LAWS,
+    },
+    GainName {
+        python: "k_d",
+        toml: "k_d_s",
+        unit: "s",
+        per_joint: false,
+        laws: &LawKind::ALL,
+    },
+    GainName {
+        python: "k_i",
+        toml: "k_i_m_per_n_s",
+        unit: "m/(N·s)",
+        per_joint: false,
+        laws: &[LawKind::TendonPi],
+    },
+    GainName {
+        python: "k_i",
+        toml: "k_i_rad_per_nm_s",
+        unit: "rad/(N·m·s)",
+        per_joint: true,
+        laws: &[LawKind::JointPi],
+    },
+    GainName {
+        python: "k_i_internal",
+        toml: "k_i_internal_m_per_n_s",
+        unit: "m/(N·s)",
+        per_joint: false,
+        laws: &[LawKind::JointPi],
+    },
+    GainName {
+        python: "windup",
+        toml: "windup_m",
+        unit: "m",
+        per_joint: false,
+        laws: &[LawKind::TendonPi],
+    },
+    GainName {
+        python: "windup_joint",
+        toml: "windup_rad",
+        unit: "rad",
+        per_joint: false,
+        laws: &[LawKind::JointPi],
+    },
+    GainName {
+        python: "windup_internal",
+        toml: "windup_internal_m",
+        unit: "m",
+        per_joint: false,
+        laws: &[LawKind::JointPi],
+    },
+    GainName {
+        python: "integrator_k_i",
+        toml: "integrator_k_i_per_s",
+        unit: "1/s",
+        per_joint: false,
+        laws: &[LawKind::JointSpace],
+    },
+    GainName {
+        python: "integrator_limit",
+        toml: "integrator_limit_nm",
+        unit: "N·m",
+        per_joint: false,
+        laws: &[LawKind::JointSpace],
+    },
+];
+
+impl LawKind {
+    /// This law's gains ([`GAIN_NAMES`]), in the table's order.
+    pub fn gains(self) -> impl Iterator<Item = &'static GainName> {
+        GAIN_NAMES.iter().filter(move |g| g.laws.contains(&self))
+    }
+
+    /// This law's gain whose Python name is `python`, if any.
+    pub fn gain_by_python_name(self, python: &str) -> Option<&'static GainName> {
+        self.gains().find(|g| g.python == python)
+    }
+
+    /// This law's gain whose scenario key is `toml`, if any.
+    pub fn gain_by_toml_key(self, toml: &str) -> Option<&'static GainName> {
+        self.gains().find(|g| g.toml == toml)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use alloc::string::ToString;
+
+    #[test]
+    fn names_round_trip_and_unknown_ones_list_the_accepted() {
+        for k in LawKind::ALL {
+            assert_eq!(k.to_string().parse::<LawKind>(), Ok(k));
+            assert_eq!(LawKind::from_name(k.name()), Some(k));
+        }
+        for m in TorqueMode::ALL {
+            assert_eq!(m.to_string().parse::<TorqueMode>(), Ok(m));
+        }
+        assert_eq!(
+            "pid".parse::<LawKind>().unwrap_err().to_string(),
+            "unknown tension law: use one of tendon_space, joint_space, tendon_space_pi, joint_space_pi"
+        );
+        assert_eq!(
+            "wiggle".parse::<TorqueMode>().unwrap_err().to_string(),
+            "unknown torque mode: use one of stiffness, impedance, torque"
+        );
+        assert_eq!(TorqueLaw::Torque.mode(), TorqueMode::Torque);
+        assert_eq!(TorqueLaw::Torque.name(), "torque");
+    }
+
+    /// Every law has k_d and a k_p; Python names are unique per law, scenario keys overall.
+    #[test]
+    fn the_gain_table_is_consistent() {
+        for k in LawKind::ALL {
+            let names: alloc::vec::Vec<&str> = k.gains().map(|g| g.python).collect();
+            assert!(names.contains(&"k_p") && names.contains(&"k_d"), "{k}");
+            for (i, a) in names.iter().enumerate() {
+                assert!(!names[i + 1..].contains(a), "{k}: {a} twice");
+            }
+            assert_eq!(k.gain_by_python_name("k_d").unwrap().toml, "k_d_s");
+        }
+        for (i, a) in GAIN_NAMES.iter().enumerate() {
+            assert!(GAIN_NAMES[i + 1..].iter().all(|b| b.toml != a.toml));
+        }
+        let kp = LawKind::JointSpace.gain_by_python_name("k_p").unwrap();
+        assert_eq!(
+            (kp.toml, kp.unit, kp.per_joint),
+            ("k_p_rad_per_nm", "rad/(N·m)", true)
+        );
+        assert!(
+            LawKind::TendonSpace
+                .gain_by_toml_key("k_p_rad_per_nm")
+                .is_none()
+        );
     }
 }

@@ -13,13 +13,7 @@
 
 use sinew_core::{MAX_JOINTS, MAX_TENDONS};
 
-/// Where τ_d comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum TorqueMode {
-    Stiffness,
-    Impedance,
-    Torque,
-}
+pub(crate) use crate::gains::TorqueMode;
 
 /// Eq. 13 and its extensions: the desired joint torques τ_d, N·m.
 /// * stiffness: τ_d = K (q_d − q + z) + τ_ff (z the position integrator's state, already in

@@ -74,8 +74,8 @@ pub use error::ControlError;
 pub use fault::{Fault, Signal};
 pub use finger::FingerController;
 pub use gains::{
-    JointPiGains, JointSpaceGains, LawKind, LimitedIntegrator, PositionIntegrator, TendonPiGains,
-    TendonSpaceGains, TensionLaw, TorqueLaw,
+    GAIN_NAMES, GainName, JointPiGains, JointSpaceGains, LawKind, LimitedIntegrator,
+    PositionIntegrator, TendonPiGains, TendonSpaceGains, TensionLaw, TorqueLaw, TorqueMode,
 };
 pub use hand::HandController;
 pub use signals::{Measurement, Setpoint};

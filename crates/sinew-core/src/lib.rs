@@ -44,6 +44,7 @@ mod fixed_vector;
 pub mod fixtures;
 #[cfg(feature = "std")]
 mod map_report;
+mod names;
 pub mod routing;
 pub mod tendon_map;
 mod trig;
@@ -58,6 +59,7 @@ pub use error::{BoundsError, DistributionError, ModelError};
 pub use fixed_vector::FixedVector;
 #[cfg(feature = "std")]
 pub use map_report::MapReport;
+pub use names::UnknownName;
 pub use routing::{RoutingError, RoutingEval, RoutingFrame, RoutingSite, TendonRouting};
 pub use tendon_map::{MAX_RADIUS, MIN_RADIUS, Radii, TendonMap};
 #[cfg(feature = "std")]

@@ -159,11 +159,11 @@ impl PyClosedLoop {
         let law = law_kind(py, law)?;
         let gauge = tension_gauge
             .map(|name| {
-                TensionGauge::from_name(name).ok_or_else(|| {
+                name.parse::<TensionGauge>().map_err(|e| {
                     simulation_error(
                         py,
                         format!(
-                            "tension_gauge={name:?}: use None (as the hand file says, else the actuator side), \"actuator\" (between drive and conduit) or \"finger\" (between conduit and finger)"
+                            "tension_gauge={name:?}: {e}, or None (as the hand file says, else the actuator side); actuator: between drive and conduit, finger: between conduit and finger"
                         ),
                     )
                 })

@@ -8,6 +8,7 @@ use pyo3::types::{PyDict, PyString};
 use sinew_control::{
     Command, ControllerConfig, Fault, FingerController, HandController, JointSpaceGains, LawKind,
     LimitedIntegrator, Measurement, PositionIntegrator, Setpoint, TensionLaw, TorqueLaw,
+    TorqueMode,
 };
 use sinew_core::MAX_JOINTS;
 use sinew_scenario::{GainInputs, GainSource, default_law_from};
@@ -17,20 +18,18 @@ use crate::distribution::method;
 use crate::errors::control_error;
 use crate::hand::{FingerData, PyFinger, PyHand, finger_index};
 
-/// The names of the torque laws.
-const MODES: [&str; 3] = ["stiffness", "impedance", "torque"];
-
-/// The tension law called `name`, or a `ControlError` listing the names.
+/// The tension law called `name` (`LawKind`'s `FromStr`), or a `ControlError` listing the
+/// names.
 pub fn law_kind(py: Python<'_>, name: &str) -> PyResult<LawKind> {
-    LawKind::from_name(name).ok_or_else(|| {
-        control_error(
-            py,
-            format!(
-                "unknown law {name:?}: use one of {}",
-                LawKind::ALL.map(LawKind::name).join(", ")
-            ),
-        )
-    })
+    name.parse()
+        .map_err(|e| control_error(py, format!("law={name:?}: {e}")))
+}
+
+/// The torque mode called `name` (`TorqueMode`'s `FromStr`), or a `ControlError` listing the
+/// names.
+pub fn torque_mode(py: Python<'_>, name: &str) -> PyResult<TorqueMode> {
+    name.parse()
+        .map_err(|e| control_error(py, format!("mode={name:?}: {e}")))
 }
 
 /// A per-joint gain vector for `n` joints: a single value applies to every joint.
@@ -228,22 +227,11 @@ impl Options {
         }
         if let Ok(s) = g.cast::<PyString>() {
             let s = s.to_str()?;
-            return match s {
-                "table_i" => {
-                    self.table_i = true;
-                    Ok(())
-                }
-                "derived" => {
-                    self.table_i = false;
-                    Ok(())
-                }
-                other => Err(control_error(
-                    py,
-                    format!(
-                        "gains={other:?} is not a gain source: use \"derived\" (the default), \"table_i\" or a dict of gains"
-                    ),
-                )),
-            };
+            let source: GainSource = s
+                .parse()
+                .map_err(|e| control_error(py, format!("gains={s:?}: {e}, or a dict of gains")))?;
+            self.table_i = source == GainSource::TableI;
+            return Ok(());
         }
         let d = g.cast::<PyDict>().map_err(|_| {
             control_error(
@@ -312,16 +300,7 @@ impl Options {
         d: &FingerData,
     ) -> PyResult<(ControllerConfig, Option<PositionIntegrator>)> {
         let kind = law_kind(py, &self.law)?;
-        if !MODES.contains(&self.mode.as_str()) {
-            return Err(control_error(
-                py,
-                format!(
-                    "unknown mode {:?}: use one of {}",
-                    self.mode,
-                    MODES.join(", ")
-                ),
-            ));
-        }
+        let mode = torque_mode(py, &self.mode)?;
         if !(self.period.is_finite() && self.period > 0.0) {
             return Err(control_error(
                 py,
@@ -360,9 +339,9 @@ impl Options {
             Some(k) => k.clone(),
             None => gains()?.stiffness().to_vec(),
         };
-        let torque = match self.mode.as_str() {
-            "torque" => TorqueLaw::Torque,
-            "impedance" => TorqueLaw::Impedance {
+        let torque = match mode {
+            TorqueMode::Torque => TorqueLaw::Torque,
+            TorqueMode::Impedance => TorqueLaw::Impedance {
                 stiffness,
                 damping: self.damping.clone().ok_or_else(|| {
                     control_error(
@@ -401,18 +380,28 @@ fn gain_inputs(d: &FingerData, period: f64, conduit_friction: bool) -> GainInput
 
 /// Sets gain `key` of `law`.
 fn set_gain(py: Python<'_>, law: &mut TensionLaw, key: &str, v: &GainValue) -> PyResult<()> {
-    let name = law.name();
-    let unknown = |valid: &str| {
+    let kind = law.kind();
+    // The names are those of the one table shared with scenario files
+    // (`sinew_control::GAIN_NAMES`).
+    let unknown = || {
+        let mut valid: Vec<&str> = kind.gains().map(|g| g.python).collect();
+        valid.dedup();
         Err(control_error(
             py,
-            format!("the {name} law has no gain `{key}`: its gains are {valid}"),
+            format!(
+                "the {kind} law has no gain `{key}`: its gains are {}",
+                valid.join(", ")
+            ),
         ))
     };
+    if kind.gain_by_python_name(key).is_none() {
+        return unknown();
+    }
     match law {
         TensionLaw::TendonSpace(g) => match key {
             "k_p" => g.k_p = v.scalar(py, key)?,
             "k_d" => g.k_d = v.scalar(py, key)?,
-            _ => return unknown("k_p, k_d"),
+            _ => return unknown(),
         },
         TensionLaw::JointSpace(g) => match key {
             "k_p" => g.k_p = v.vector(),
@@ -430,14 +419,14 @@ fn set_gain(py: Python<'_>, law: &mut TensionLaw, key: &str, v: &GainValue) -> P
                     i.limit = x;
                 }
             }
-            _ => return unknown("k_p, k_p_internal, k_d, integrator_k_i, integrator_limit"),
+            _ => return unknown(),
         },
         TensionLaw::TendonPi(g) => match key {
             "k_p" => g.k_p = v.scalar(py, key)?,
             "k_i" => g.k_i = v.scalar(py, key)?,
             "k_d" => g.k_d = v.scalar(py, key)?,
             "windup" => g.windup = v.scalar(py, key)?,
-            _ => return unknown("k_p, k_i, k_d, windup"),
+            _ => return unknown(),
         },
         TensionLaw::JointPi(g) => match key {
             "k_p" => g.k_p = v.vector(),
@@ -447,13 +436,9 @@ fn set_gain(py: Python<'_>, law: &mut TensionLaw, key: &str, v: &GainValue) -> P
             "k_d" => g.k_d = v.scalar(py, key)?,
             "windup_joint" => g.windup_joint = v.scalar(py, key)?,
             "windup_internal" => g.windup_internal = v.scalar(py, key)?,
-            _ => {
-                return unknown(
-                    "k_p, k_p_internal, k_i, k_i_internal, k_d, windup_joint, windup_internal",
-                );
-            }
+            _ => return unknown(),
         },
-        _ => return unknown("none"),
+        _ => return unknown(),
     }
     Ok(())
 }

@@ -171,13 +171,10 @@ pub fn method(py: Python<'_>, name: &str, iterations: i64) -> PyResult<Method> {
                 format!("iterations must be an integer from 0 to 100, not {iterations}"),
             )
         })?;
-    match name {
-        "exact" => Ok(Method::Exact),
-        "paper" => Ok(Method::Paper { iterations }),
-        other => Err(model_error(
-            py,
-            format!("unknown method {other:?}: use \"exact\" or \"paper\""),
-        )),
+    match name.parse::<Method>() {
+        Ok(Method::Paper { .. }) => Ok(Method::Paper { iterations }),
+        Ok(m) => Ok(m),
+        Err(e) => Err(model_error(py, format!("method={name:?}: {e}"))),
     }
 }
 

@@ -34,6 +34,12 @@ fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("RADIANS_PER_DEGREE", sinew_core::units::RADIANS_PER_DEGREE)?;
     m.add("STANDARD_GRAVITY", sinew_sim::STANDARD_GRAVITY)?;
+    // The one table of gain names shared with scenario files.
+    let gain_names: Vec<(&str, &str, &str, Vec<&str>)> = sinew_control::GAIN_NAMES
+        .iter()
+        .map(|g| (g.python, g.toml, g.unit, g.laws.iter().map(|l| l.name()).collect()))
+        .collect();
+    m.add("GAIN_NAMES", gain_names)?;
     m.add_class::<hand::PyFinger>()?;
     m.add_class::<hand::PyHand>()?;
     m.add_class::<distribution::PyDistributor>()?;

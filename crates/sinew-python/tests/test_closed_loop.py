@@ -509,7 +509,7 @@ def test_per_finger_controller_options_in_a_closed_loop():
         sinew.ClosedLoop(hand, fingers={"hook": {"position_integrator": "on"}})
     with pytest.raises(sinew.ControlError, match="no finger"):
         sinew.ClosedLoop(hand, fingers={"pinky": {"mode": "torque"}})
-    with pytest.raises(sinew.ControlError, match="unknown mode"):
+    with pytest.raises(sinew.ControlError, match="unknown torque mode: use one of stiffness, impedance, torque"):
         sinew.ClosedLoop(hand, fingers={"hook": {"mode": "wiggle"}})
 
 

@@ -76,3 +76,44 @@ def test_friction_sizes_the_overridden_fingers_integrator():
     # With friction, the loop's own and an overridden finger take the wide range.
     np.testing.assert_array_equal(_loaded(hand, True, {name: {}}), _loaded(hand, True))
     np.testing.assert_array_equal(_loaded(hand, True, {name: wide}), _loaded(hand, True))
+
+
+def test_gain_names_are_one_table():
+    """``sinew.GAIN_NAMES`` is the table scenario files use too: each law's gains
+    (``FingerController.gains``) are named by it, an unknown gain is refused listing the
+    table's names, and the scenario-file keys carry the unit."""
+    hand = sinew.Hand.load(STIFF)
+    finger = hand.fingers[hand.finger_names[0]]
+    laws = ["tendon_space", "joint_space", "tendon_space_pi", "joint_space_pi"]
+    for law in laws:
+        names = [g[0] for g in sinew.GAIN_NAMES if law in g[3]]
+        c = sinew.FingerController(finger, law)
+        # The joint-space integrator is off by default, so its two gains are absent.
+        assert set(c.gains) <= set(names), (law, c.gains, names)
+        assert set(names) - set(c.gains) <= {"integrator_k_i", "integrator_limit"}
+        with pytest.raises(sinew.ControlError, match=f"its gains are {', '.join(names)}$"):
+            sinew.FingerController(finger, law, gains={"k_x": 1.0})
+        # Every name of the table is accepted by its law.
+        for g in sinew.GAIN_NAMES:
+            if law in g[3]:
+                value = [0.5] * finger.n if g[0] in ("k_p", "k_i") and law.startswith("joint") else 0.5
+                sinew.FingerController(finger, law, gains={g[0]: value})
+    for python, toml, unit, laws_of in sinew.GAIN_NAMES:
+        assert toml.startswith(python.replace("windup_joint", "windup"))
+        assert unit and laws_of
+
+
+def test_unknown_names_list_the_accepted_ones():
+    hand = sinew.Hand.load(STIFF)
+    finger = hand.fingers[hand.finger_names[0]]
+    cases = [
+        (dict(law="pid"), "unknown tension law: use one of tendon_space, joint_space, tendon_space_pi, joint_space_pi"),
+        (dict(mode="wiggle"), "unknown torque mode: use one of stiffness, impedance, torque"),
+        (dict(method="simplex"), "unknown distribution method: use one of exact, paper"),
+        (dict(gains="made_up"), "unknown gain source: use one of derived, table_i"),
+    ]
+    for kwargs, message in cases:
+        with pytest.raises(sinew.SinewError, match=message):
+            sinew.FingerController(finger, **kwargs)
+    with pytest.raises(sinew.SimulationError, match="unknown tension gauge side: use one of actuator, finger"):
+        sinew.ClosedLoop(hand, tension_gauge="palm")

@@ -86,12 +86,33 @@ pub enum GainSource {
 }
 
 impl GainSource {
-    /// The name in scenario files: `derived` or `table_i`.
+    /// Every source's name.
+    pub const NAMES: [&'static str; 2] = ["derived", "table_i"];
+
+    /// The name in scenario files and Python (`gains=`): `derived` or `table_i`.
     pub fn name(self) -> &'static str {
         match self {
-            GainSource::Derived => "derived",
-            GainSource::TableI => "table_i",
+            GainSource::Derived => Self::NAMES[0],
+            GainSource::TableI => Self::NAMES[1],
         }
+    }
+}
+
+impl std::fmt::Display for GainSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The source called `name` ([`GainSource::name`]); the error lists the accepted names.
+impl std::str::FromStr for GainSource {
+    type Err = sinew_core::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        [GainSource::Derived, GainSource::TableI]
+            .into_iter()
+            .find(|g| g.name() == s)
+            .ok_or(sinew_core::UnknownName::new("gain source", &Self::NAMES))
     }
 }
 

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use sinew_control::{
     ControllerConfig, JointPiGains, JointSpaceGains, LawKind, LimitedIntegrator,
-    PositionIntegrator, TendonPiGains, TendonSpaceGains, TensionLaw, TorqueLaw,
+    PositionIntegrator, TendonPiGains, TendonSpaceGains, TensionLaw, TorqueLaw, TorqueMode,
 };
 use sinew_core::units::{degrees_to_radians, inch_lbf_to_newton_metres};
 use sinew_core::{Method, TensionBounds};
@@ -119,7 +119,8 @@ struct RawPlant {
 #[serde(deny_unknown_fields)]
 struct RawFinger {
     name: String,
-    mode: Mode,
+    /// A [`TorqueMode`] name.
+    mode: String,
     stiffness_nm_per_rad: Option<Vec<f64>>,
     damping_nms_per_rad: Option<Vec<f64>>,
     f_min_n: Option<f64>,
@@ -295,9 +296,10 @@ pub const MAX_TRACE_BYTES: u64 = 2 << 30;
 // ---------------------------------------------------------------------------------------
 // Validated scenario.
 
-/// What a finger's setpoints command (`mode = "stiffness"` or `"torque"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
+/// What a finger's setpoints command. Read from `mode`, a [`TorqueMode`] name
+/// (`"stiffness"`, `"impedance"` or `"torque"`; `"impedance"` is `"stiffness"` with
+/// `damping_nms_per_rad`, which it requires).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
     /// Joint positions q_d through the stiffness law (eq. 13).
     Stiffness,
@@ -860,10 +862,10 @@ impl Ctx<'_> {
 
     /// A tension gauge by name (`tension_gauge` keys).
     fn gauge(&self, key: &str, name: &str) -> Result<TensionGauge, ScenarioError> {
-        TensionGauge::from_name(name).ok_or_else(|| {
+        name.parse().map_err(|e| {
             self.err(
                 key,
-                format!("unknown tension gauge `{name}`; use actuator (between drive and conduit) or finger (between conduit and finger)"),
+                format!("`{name}`: {e} (actuator: between drive and conduit; finger: between conduit and finger)"),
             )
         })
     }
@@ -938,7 +940,20 @@ impl Ctx<'_> {
             ));
         };
         let n = finger.joints().len();
-        let mode = rf.mode;
+        let torque_mode: TorqueMode = rf
+            .mode
+            .parse()
+            .map_err(|e| self.err(key("mode"), format!("`{}`: {e}", rf.mode)))?;
+        let mode = match torque_mode {
+            TorqueMode::Torque => Mode::Torque,
+            _ => Mode::Stiffness,
+        };
+        if torque_mode == TorqueMode::Impedance && rf.damping_nms_per_rad.is_none() {
+            return Err(self.err(
+                key("damping_nms_per_rad"),
+                "mode = \"impedance\" needs damping_nms_per_rad (N·m·s/rad per joint): sinew has no default for D",
+            ));
+        }
         let stiffness = match (&rf.stiffness_nm_per_rad, mode) {
             (Some(k), _) => self.joint_vector(&key("stiffness_nm_per_rad"), k, n)?,
             (None, Mode::Torque) => vec![0.0; n],
@@ -964,15 +979,11 @@ impl Ctx<'_> {
             .map()
             .check_bounds(&bounds)
             .map_err(|e| self.err(key("f_max_n"), e.to_string()))?;
-        let method = match rf.method.as_deref().unwrap_or("exact") {
-            "exact" => Method::Exact,
-            "paper" => Method::PAPER,
-            other => {
-                return Err(self.err(
-                    key("method"),
-                    format!("unknown method `{other}`; use \"exact\" or \"paper\""),
-                ));
-            }
+        let method: Method = match &rf.method {
+            None => Method::default(),
+            Some(name) => name
+                .parse()
+                .map_err(|e| self.err(key("method"), format!("`{name}`: {e}")))?,
         };
         let initial_q = match &rf.initial_q_rad {
             None => vec![0.0; n],
@@ -1177,15 +1188,10 @@ impl Ctx<'_> {
         gauge_default: Option<TensionGauge>,
     ) -> Result<RunScenario, ScenarioError> {
         let key = |k: &str| format!("runs[{ri}].{k}");
-        let Some(controller) = LawKind::from_name(&rr.controller) else {
-            return Err(self.err(
-                key("controller"),
-                format!(
-                    "unknown controller `{}`; use tendon_space, joint_space, tendon_space_pi or joint_space_pi",
-                    rr.controller
-                ),
-            ));
-        };
+        let controller: LawKind = rr
+            .controller
+            .parse()
+            .map_err(|e| self.err(key("controller"), format!("`{}`: {e}", rr.controller)))?;
         let source = rr.gain_defaults.unwrap_or(self.gains);
         // Whether the run takes each finger's derived position integrator.
         let derived_integrator = match &rr.position_integrator {
@@ -1448,6 +1454,25 @@ fn setpoint_warnings(hand: &Hand, fingers: &[FingerScenario], duration_s: f64) -
     out
 }
 
+/// Every key of `[runs.gains]` (the fields of [`RawGains`]) and whether `g` sets it; the keys
+/// are [`sinew_control::GAIN_NAMES`]' scenario keys (tested).
+fn raw_gain_keys(g: &RawGains) -> [(&'static str, bool); 12] {
+    [
+        ("k_p_m_per_n", g.k_p_m_per_n.is_some()),
+        ("k_d_s", g.k_d_s.is_some()),
+        ("k_p_rad_per_nm", g.k_p_rad_per_nm.is_some()),
+        ("k_p_internal_m_per_n", g.k_p_internal_m_per_n.is_some()),
+        ("k_i_m_per_n_s", g.k_i_m_per_n_s.is_some()),
+        ("k_i_rad_per_nm_s", g.k_i_rad_per_nm_s.is_some()),
+        ("k_i_internal_m_per_n_s", g.k_i_internal_m_per_n_s.is_some()),
+        ("windup_m", g.windup_m.is_some()),
+        ("windup_rad", g.windup_rad.is_some()),
+        ("windup_internal_m", g.windup_internal_m.is_some()),
+        ("integrator_k_i_per_s", g.integrator_k_i_per_s.is_some()),
+        ("integrator_limit_nm", g.integrator_limit_nm.is_some()),
+    ]
+}
+
 /// The tension law `base` with the gains the file gives in place of its own (every key is
 /// checked and named; a gain of another law is an error).
 fn law_for(
@@ -1466,44 +1491,13 @@ fn law_for(
         Some(v) => cx.joint_vector(&k(name), v, n),
         None => cx.joint_vector(&k(name), default, n),
     };
-    // Gains that belong to other laws are rejected rather than silently ignored.
-    let allowed: &[&str] = match kind {
-        LawKind::JointSpace => &[
-            "k_p_rad_per_nm",
-            "k_p_internal_m_per_n",
-            "k_d_s",
-            "integrator_k_i_per_s",
-            "integrator_limit_nm",
-        ],
-        LawKind::TendonPi => &["k_p_m_per_n", "k_i_m_per_n_s", "k_d_s", "windup_m"],
-        LawKind::JointPi => &[
-            "k_p_rad_per_nm",
-            "k_p_internal_m_per_n",
-            "k_i_rad_per_nm_s",
-            "k_i_internal_m_per_n_s",
-            "k_d_s",
-            "windup_rad",
-            "windup_internal_m",
-        ],
-        _ => &["k_p_m_per_n", "k_d_s"],
-    };
-    let present = [
-        ("k_p_m_per_n", g.k_p_m_per_n.is_some()),
-        ("k_d_s", g.k_d_s.is_some()),
-        ("k_p_rad_per_nm", g.k_p_rad_per_nm.is_some()),
-        ("k_p_internal_m_per_n", g.k_p_internal_m_per_n.is_some()),
-        ("k_i_m_per_n_s", g.k_i_m_per_n_s.is_some()),
-        ("k_i_rad_per_nm_s", g.k_i_rad_per_nm_s.is_some()),
-        ("k_i_internal_m_per_n_s", g.k_i_internal_m_per_n_s.is_some()),
-        ("windup_m", g.windup_m.is_some()),
-        ("windup_rad", g.windup_rad.is_some()),
-        ("windup_internal_m", g.windup_internal_m.is_some()),
-        ("integrator_k_i_per_s", g.integrator_k_i_per_s.is_some()),
-        ("integrator_limit_nm", g.integrator_limit_nm.is_some()),
-    ];
+    // Gains that belong to other laws are rejected rather than silently ignored; the names
+    // are those of the one table (`sinew_control::GAIN_NAMES`).
+    let allowed: Vec<&str> = kind.gains().map(|g| g.toml).collect();
+    let present = raw_gain_keys(g);
     if let Some((name, _)) = present
         .iter()
-        .find(|(name, set)| *set && !allowed.contains(name))
+        .find(|(name, set)| *set && kind.gain_by_toml_key(name).is_none())
     {
         return Err(cx.err(
             k(name),
@@ -1569,4 +1563,23 @@ fn law_for(
         }),
         other => other.clone(),
     })
+}
+
+#[cfg(test)]
+mod gain_name_tests {
+    use super::*;
+
+    /// The scenario file's gain keys are exactly the table's.
+    #[test]
+    fn raw_gains_are_the_tables_keys() {
+        let keys: Vec<&str> = raw_gain_keys(&RawGains::default())
+            .iter()
+            .map(|(k, _)| *k)
+            .collect();
+        let mut table: Vec<&str> = sinew_control::GAIN_NAMES.iter().map(|g| g.toml).collect();
+        let mut sorted = keys.clone();
+        sorted.sort_unstable();
+        table.sort_unstable();
+        assert_eq!(sorted, table);
+    }
 }

@@ -129,14 +129,36 @@ impl TensionGauge {
     /// The name in files and summaries: `actuator` or `finger`.
     pub fn name(self) -> &'static str {
         match self {
-            TensionGauge::Actuator => "actuator",
-            TensionGauge::Finger => "finger",
+            TensionGauge::Actuator => Self::NAMES[0],
+            TensionGauge::Finger => Self::NAMES[1],
         }
     }
 
-    /// The side called `name` ([`name`](Self::name)), if any.
+    /// Every side's name, in the order of [`ALL`](Self::ALL).
+    pub const NAMES: [&'static str; 2] = ["actuator", "finger"];
+
+    /// The side called `name` ([`name`](Self::name)), if any (`str::parse` says which names
+    /// are accepted).
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|g| g.name() == name)
+    }
+}
+
+impl std::fmt::Display for TensionGauge {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The side called `name` ([`TensionGauge::name`]); the error lists the accepted names.
+impl std::str::FromStr for TensionGauge {
+    type Err = sinew_core::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::from_name(s).ok_or(sinew_core::UnknownName::new(
+            "tension gauge side",
+            &Self::NAMES,
+        ))
     }
 }
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from . import units
 from ._sinew import (
+    GAIN_NAMES,
     MAX_JOINTS,
     ClosedLoop,
     Command,
@@ -215,6 +216,7 @@ def simulate(
 
 
 __all__ = [
+    "GAIN_NAMES",
     "MAX_JOINTS",
     "ArgumentError",
     "ArgumentIndexError",

@@ -22,6 +22,9 @@ NEWTONS_PER_LBF: float
 NEWTON_METRES_PER_INCH_LBF: float
 RADIANS_PER_DEGREE: float
 STANDARD_GRAVITY: float
+#: The one table of gain names shared with scenario files (sinew_control::GAIN_NAMES): per
+#: gain, (Python name, scenario-file key under [runs.gains], SI unit, the laws that have it).
+GAIN_NAMES: list[tuple[str, str, str, list[str]]]
 
 # The exceptions are Python classes: see sinew/errors.py. Every entry point raises sinew's
 # classes for bad input: a wrong type is ``ArgumentTypeError`` (a ``TypeError``), an integer
