@@ -3,6 +3,7 @@
 //! test is fast and deterministic in its work; the sockets, datagrams, losses and delays are
 //! real). Bounded in count; binds to 127.0.0.1 only.
 
+use sinew::ForHand;
 use std::net::{SocketAddr, UdpSocket};
 
 use sinew::control::{

@@ -26,6 +26,9 @@
 //!   [`PI_INTEGRAL_TIME_PERIODS`] control periods and no derivative term; windup ranges from
 //!   the travel the integrators must supply.
 
+use alloc::vec;
+use alloc::vec::Vec;
+
 use sinew_core::{MAX_JOINTS, MAX_TENDONS, RoutingEval, TendonMap, TendonRouting, TensionBounds};
 
 use crate::{
@@ -80,7 +83,7 @@ pub const PI_INTEGRAL_TIME_PERIODS: f64 = 50.0;
 
 /// Joint travel the joint-space PI's integrator may supply, rad (anti-windup). **Design
 /// choice**: π, more than the range of a finger joint.
-pub const PI_WINDUP_JOINT: f64 = std::f64::consts::PI;
+pub const PI_WINDUP_JOINT: f64 = core::f64::consts::PI;
 
 /// What the defaults are derived from, besides the tendon map and the bounds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -190,7 +193,7 @@ impl DefaultGains {
         let mut s = [[0.0; MAX_TENDONS]; MAX_TENDONS];
         for a in 0..dim {
             for b in 0..dim {
-                s[a][b] = g[a][b] * (d[a] * d[b]).sqrt();
+                s[a][b] = g[a][b] * libm::sqrt(d[a] * d[b]);
             }
         }
         let mut modes = symmetric_eigenvalues(&mut s, dim);
@@ -455,7 +458,7 @@ fn per_tick_modes(map: &TendonMap, ks: &[f64], k_p: &[f64; MAX_TENDONS]) -> Vec<
     for a in 0..dim {
         for b in 0..dim {
             let g: f64 = (0..dim).map(|k| row(a)[k] * ks[k] * row(b)[k]).sum();
-            s[a][b] = g * (k_p[a] * k_p[b]).sqrt();
+            s[a][b] = g * libm::sqrt(k_p[a] * k_p[b]);
         }
     }
     let mut modes = symmetric_eigenvalues(&mut s, dim);
@@ -539,8 +542,8 @@ fn symmetric_eigenvalues(s: &mut [[f64; MAX_TENDONS]; MAX_TENDONS], dim: usize) 
                     continue;
                 }
                 let theta = (s[q][q] - s[p][p]) / (2.0 * s[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let c = 1.0 / (t * t + 1.0).sqrt();
+                let t = theta.signum() / (theta.abs() + libm::sqrt(theta * theta + 1.0));
+                let c = 1.0 / libm::sqrt(t * t + 1.0);
                 let sn = t * c;
                 for k in 0..dim {
                     let (skp, skq) = (s[k][p], s[k][q]);

@@ -1,5 +1,8 @@
 //! Typed errors for building and re-configuring controllers.
 
+use alloc::boxed::Box;
+use alloc::string::String;
+
 use sinew_core::BoundsError;
 
 /// Why a controller configuration, a gain update or an input buffer was rejected.

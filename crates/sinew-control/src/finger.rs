@@ -1,5 +1,7 @@
 //! One finger's controller: a validated model built once, then ticked in real time.
 
+use alloc::boxed::Box;
+
 use sinew_core::{
     Distribution, MAX_JOINTS, MAX_TENDONS, Method, RoutingEval, TendonMap, TendonRouting,
     TensionBounds, TensionDistributor,

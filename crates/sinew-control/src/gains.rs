@@ -6,6 +6,8 @@
 //! construction; the setters on [`crate::FingerController`] take slices and never allocate.
 //! A per-joint gain vector may also hold a single value, which then applies to every joint.
 
+use alloc::vec::Vec;
+
 use sinew_core::UnknownName;
 
 /// Where the desired joint torques τ_d (N·m) come from.

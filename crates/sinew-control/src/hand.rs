@@ -1,7 +1,12 @@
-//! A hand: one [`FingerController`] per finger, ticked together.
+//! A hand: one [`FingerController`] per finger, ticked together. (The controller of every
+//! finger of a hand file, `for_hand`, is where hand files and controllers meet:
+//! `sinew_scenario::ForHand`.)
+
+use alloc::boxed::Box;
+use alloc::string::String;
+use alloc::vec::Vec;
 
 use sinew_core::TendonMap;
-use sinew_urdf::{Finger, Hand};
 
 use crate::{Command, ControlError, ControllerConfig, FingerController, Measurement, Setpoint};
 
@@ -60,51 +65,6 @@ impl HandController {
                         source: Box::new(e),
                     }),
                 }
-            })
-            .collect::<Result<Vec<_>, ControlError>>()?;
-        Self::new(built)
-    }
-
-    /// The controller of every finger of `hand`, finger i configured by `configs[i]` (the
-    /// hand file's order; each finger's tendon map from the file, so joint and tendon order
-    /// cannot disagree). A finger with guide sites gets its routing
-    /// ([`FingerController::with_routing`]): R(q) at every tick.
-    ///
-    /// # Errors
-    /// [`ControlError::ConfigCount`] if `configs` has not one entry per finger; the first
-    /// failing finger's error as [`ControlError::Finger`].
-    pub fn for_hand(hand: &Hand, configs: &[ControllerConfig]) -> Result<Self, ControlError> {
-        if configs.len() != hand.fingers().len() {
-            return Err(ControlError::ConfigCount {
-                given: configs.len(),
-                fingers: hand.fingers().len(),
-            });
-        }
-        Self::from_fingers(hand.fingers().iter().zip(configs))
-    }
-
-    /// A hand from (finger of a hand file, configuration) pairs, in order: each controller
-    /// is built from the finger's map, and from its routing when it has guide sites
-    /// ([`FingerController::with_routing`]).
-    ///
-    /// # Errors
-    /// The first failing finger's error as [`ControlError::Finger`] (naming it), or
-    /// [`ControlError::DuplicateFinger`].
-    pub fn from_fingers<'a>(
-        fingers: impl IntoIterator<Item = (&'a Finger, &'a ControllerConfig)>,
-    ) -> Result<Self, ControlError> {
-        let built = fingers
-            .into_iter()
-            .map(|(f, config)| {
-                let ctrl = match f.routing() {
-                    Some(routing) => FingerController::with_routing(f.map(), routing, config),
-                    None => FingerController::new(f.map(), config),
-                };
-                ctrl.map(|c| (f.name().to_owned(), c))
-                    .map_err(|e| ControlError::Finger {
-                        finger: f.name().to_owned(),
-                        source: Box::new(e),
-                    })
             })
             .collect::<Result<Vec<_>, ControlError>>()?;
         Self::new(built)

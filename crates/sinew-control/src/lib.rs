@@ -23,6 +23,14 @@
 //!
 //! All quantities are SI (m, N, N·m, rad, s). See `docs/controllers.md`.
 //!
+//! ## Features
+//! * `std` (default) — sinew-core's model building from raw radii and `std` error types.
+//!   Without it the crate is `#![no_std]` and needs `alloc` only (configurations hold `Vec`s,
+//!   built once; the tick allocates nothing): `cargo build -p sinew-control
+//!   --no-default-features`. Build the tendon maps on a host and load them with
+//!   `TendonMap::from_parts`. The crate does not read hand files: the controller of every
+//!   finger of a hand file is `sinew_scenario::ForHand` (re-exported by `sinew`).
+//!
 //! ```
 //! use sinew_control::{table_i, ControllerConfig, FingerController, Measurement, Setpoint, TensionLaw};
 //! use sinew_core::{fixtures::r2_index, units::lbf_to_newtons, TensionBounds};
@@ -43,6 +51,8 @@
 //! assert!(cmd.x_d().iter().all(|x| x.is_finite()));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+
+#![cfg_attr(not(feature = "std"), no_std)]
 
 extern crate alloc;
 

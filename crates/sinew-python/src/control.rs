@@ -11,6 +11,7 @@ use sinew_control::{
     TorqueMode,
 };
 use sinew_core::MAX_JOINTS;
+use sinew_scenario::ForHand;
 use sinew_scenario::{GainInputs, GainSource, default_law_from};
 
 use crate::arrays::{out1, with_slice};

@@ -37,7 +37,14 @@ fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // The one table of gain names shared with scenario files.
     let gain_names: Vec<(&str, &str, &str, Vec<&str>)> = sinew_control::GAIN_NAMES
         .iter()
-        .map(|g| (g.python, g.toml, g.unit, g.laws.iter().map(|l| l.name()).collect()))
+        .map(|g| {
+            (
+                g.python,
+                g.toml,
+                g.unit,
+                g.laws.iter().map(|l| l.name()).collect(),
+            )
+        })
         .collect();
     m.add("GAIN_NAMES", gain_names)?;
     m.add_class::<hand::PyFinger>()?;

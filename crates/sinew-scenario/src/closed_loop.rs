@@ -7,6 +7,7 @@
 //! actuator positions x_d held (zero-order hold). Everything is allocated at construction;
 //! a tick never allocates (but on the error path) and never panics.
 
+use crate::ForHand;
 use sinew_control::{
     ControlError, ControllerConfig, DefaultGains, DriveStiffness, FingerDescription,
     HandController, JointPiGains, JointSpaceGains, LawKind, Measurement, Setpoint, TendonPiGains,

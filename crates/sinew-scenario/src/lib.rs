@@ -32,6 +32,7 @@
 //! ```
 
 pub mod closed_loop;
+mod hand_controller;
 pub mod metrics;
 pub mod report;
 pub mod run;
@@ -41,3 +42,4 @@ pub use closed_loop::{
     ClosedLoop, GainInputs, GainSource, LoopError, LoopOptions, default_law, default_law_from,
     default_stiffness, drive_stiffness,
 };
+pub use hand_controller::ForHand;

@@ -7,6 +7,7 @@
 //! allocated before the loop (the traces reserve one sample per tick), so the loop itself
 //! does not allocate.
 
+use crate::ForHand;
 use sinew_control::HandController;
 use sinew_core::{MAX_JOINTS, MAX_TENDONS};
 use sinew_sim::{

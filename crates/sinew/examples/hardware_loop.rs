@@ -17,6 +17,7 @@
 //! "tension_in_bounds_fraction", "final_error_rad"}]}`; the tensions are the plant's true
 //! ones (finger side of each conduit), the band [0.9 f_min, 1.1 f_max] after the first 50 ms.
 
+use sinew::ForHand;
 use std::io::{BufRead, BufReader, Write};
 use std::net::SocketAddr;
 use std::process::{Command as Process, Stdio};

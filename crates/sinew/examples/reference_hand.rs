@@ -3,6 +3,7 @@
 //!
 //! `cargo run -p sinew --example reference_hand [-- HAND]` (from the repository's top folder).
 
+use sinew::ForHand;
 use sinew::control::{DriveStiffness, HandController, LawKind};
 use sinew::core::units::degrees_to_radians;
 use sinew::scenario::GainInputs;

@@ -39,7 +39,7 @@ pub use sinew_sim as sim;
 pub use sinew_urdf as urdf;
 
 pub use sinew_control::HandController;
-pub use sinew_scenario::{ClosedLoop, LoopOptions};
+pub use sinew_scenario::{ClosedLoop, ForHand, LoopOptions};
 pub use sinew_sim::{HandModel, HandSim, PlantOptions};
 pub use sinew_urdf::Hand;
 
