@@ -115,3 +115,22 @@ fn the_cli_parses_the_method_by_its_name() {
         bad.stderr
     );
 }
+
+#[test]
+fn an_unknown_gain_source_lists_the_accepted_ones() {
+    let e = scenario(
+        "mode = \"stiffness\"",
+        "controller = \"joint_space\"\ngain_defaults = \"guessed\"",
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("gain_defaults")
+            && e.contains("unknown gain source: use one of derived, table_i"),
+        "{e}"
+    );
+    let ok = scenario(
+        "mode = \"stiffness\"",
+        "controller = \"joint_space\"\ngain_defaults = \"table_i\"",
+    );
+    assert!(ok.is_ok());
+}

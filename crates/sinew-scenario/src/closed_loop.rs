@@ -73,7 +73,7 @@ impl Default for LoopOptions {
 /// Where a controller's default gains come from (`gain_defaults = "derived"` or
 /// `"table_i"` in scenario files).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(try_from = "String")]
 pub enum GainSource {
     /// Derived from the finger's tendon map, bounds, tendon stiffness and control period
     /// (`docs/controllers.md`, "Default gains for any finger"). The default of
@@ -102,6 +102,15 @@ impl GainSource {
 impl std::fmt::Display for GainSource {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+/// Scenario files read the name through [`FromStr`](std::str::FromStr).
+impl TryFrom<String> for GainSource {
+    type Error = sinew_core::UnknownName;
+
+    fn try_from(s: String) -> Result<Self, Self::Error> {
+        s.parse()
     }
 }
 
