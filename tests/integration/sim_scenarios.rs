@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use sinew_control::{LawKind, PositionIntegrator, defaults};
 use sinew_core::units::{inch_lbf_to_newton_metres, lbf_to_newtons};
-use sinew_scenario::report::summary;
+use sinew_scenario::report::{WINDOW_MIN_S, step_windows, summary};
 use sinew_scenario::run::{RunTrace, run, run_reusing};
 use sinew_scenario::scenario::{Mode, Scenario};
 use sinew_sim::TensionGauge;
@@ -316,6 +316,29 @@ fn step_response() -> &'static (Vec<RunTrace>, Value) {
     })
 }
 
+/// The comparison plot of Fig. 3 has one column per step (0.5 s and 4.5 s), each reaching
+/// past the fast runs' transients but much shorter than the 4 s between the steps.
+#[test]
+fn step_response_compares_one_window_per_step() {
+    let (runs, _) = step_response();
+    let w = step_windows(runs, 0);
+    assert_eq!(w.len(), 2, "{w:?}");
+    for (w, (t, next)) in w.iter().zip([(0.5, 4.5), (4.5, 8.5)]) {
+        assert!((w.t_step - t).abs() < 2e-3, "{w:?}");
+        assert!(
+            w.start < w.t_step && w.t_step - w.start <= 0.05 + 1e-9,
+            "{w:?}"
+        );
+        let after = w.end - w.t_step;
+        assert!(after >= WINDOW_MIN_S - 1e-9, "{w:?}");
+        assert!(
+            after <= 0.5 * (next - t),
+            "window {after} s of a {} s segment",
+            next - t
+        );
+    }
+}
+
 #[test]
 fn step_response_joint_space_is_decoupled() {
     let (runs, sum) = step_response();
@@ -488,6 +511,8 @@ fn step_response_joint_space_settles_faster() {
 fn torque_ramp_saturates_without_coupling() {
     let s = scenario("torque-ramp.toml");
     let runs = run_all(&s);
+    // A triangle has no step: a comparison of it would span the whole run.
+    assert!(step_windows(&runs, 0).is_empty());
     let sum = summary(s.name(), &runs);
     let f = finger_of(&sum, "joint_space");
     let (lo, hi) = (

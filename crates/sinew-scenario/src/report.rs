@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use serde_json::{Value, json};
 
-use crate::metrics::{joint_step_metrics, ramp_metrics, scaling_onset, segments, tension_figures};
+use crate::metrics::{
+    SETTLING_BAND, joint_step_metrics, ramp_metrics, scaling_onset, segments, tension_figures,
+};
 use crate::run::{FingerTrace, RunTrace};
 use crate::scenario::Mode;
 
@@ -555,53 +557,558 @@ pub fn plot_finger_in(
     Ok(())
 }
 
-/// Overlays the joint angles of every run (one panel per joint): the Fig. 3 comparison.
+/// Time the comparison plot shows before each step, s.
+pub const WINDOW_BEFORE_S: f64 = 0.05;
+/// Shortest time the comparison plot shows after a step, s (unless the segment is shorter).
+pub const WINDOW_MIN_S: f64 = 0.3;
+/// The comparison plot shows this many times the step's typical settling time after it.
+pub const WINDOW_SETTLING_FACTOR: f64 = 3.0;
+/// With more steps than this, the comparison plot shows the whole run instead of one column
+/// per step.
+pub const MAX_STEP_WINDOWS: usize = 8;
+
+/// The time window of one column of the comparison plot: one setpoint step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepWindow {
+    /// When the setpoint stepped, s.
+    pub t_step: f64,
+    /// Start of the window: [`WINDOW_BEFORE_S`] before the step (not before the first
+    /// sample), s.
+    pub start: f64,
+    /// End of the window, s: [`WINDOW_SETTLING_FACTOR`] × `settling_s` after the step, at
+    /// least [`WINDOW_MIN_S`], and never past the end of the step's segment (the next step,
+    /// ramp or the end of the run); the whole segment if `settling_s` is `None`.
+    pub end: f64,
+    /// The settling time the window was sized from, s: the median over the runs of each
+    /// run's slowest joint (the upper median; a run that never settles counts as slowest).
+    /// `None` if that run did not settle within the segment.
+    pub settling_s: Option<f64>,
+}
+
+/// The reference of finger trace samples: q_d in stiffness mode, τ_ref in torque mode.
+fn reference_of(mode: Mode, x: &crate::run::Sample, n: usize) -> Vec<f64> {
+    match mode {
+        Mode::Stiffness => x.q_d[..n].to_vec(),
+        Mode::Torque => x.tau_ref[..n].to_vec(),
+    }
+}
+
+/// The time a run's finger took to settle after the step at sample `start` (segment
+/// `start..end`): the slowest of its joints. A joint in `changed` settles as
+/// [`joint_step_metrics`] says; in stiffness mode another joint settles once it stays within
+/// [`SETTLING_BAND`] of the largest step of the value it
+/// settles to (its coupled transient has died out). `None` if a joint never settled.
+fn run_settling(f: &FingerTrace, start: usize, end: usize, changed: &[usize]) -> Option<f64> {
+    let s = &f.samples;
+    let end = end.min(s.len());
+    if start >= end || start == 0 {
+        return None;
+    }
+    let t: Vec<f64> = s[start..end].iter().map(|x| x.t).collect();
+    let tail_start = t.len() - (t.len() / 10).max(1);
+    let settled_of =
+        |q: &[f64]| q[tail_start..].iter().sum::<f64>() / (q.len() - tail_start) as f64;
+    let largest_step = changed
+        .iter()
+        .map(|&j| (s[start].q_d[j] - s[start - 1].q_d[j]).abs())
+        .fold(0.0, f64::max);
+    let mut slowest = 0.0_f64;
+    for j in 0..f.joints.len() {
+        let q: Vec<f64> = s[start..end].iter().map(|x| x.q[j]).collect();
+        let settling = match (f.mode, changed.contains(&j)) {
+            (Mode::Stiffness, true) => {
+                let (from, to) = (s[start - 1].q_d[j], s[start].q_d[j]);
+                joint_step_metrics(&t, &q, from, to, MIN_STEP).settling_time_s
+            }
+            (Mode::Stiffness, false) => {
+                let (settled, band) = (settled_of(&q), SETTLING_BAND * largest_step);
+                match q.iter().rposition(|x| (x - settled).abs() > band) {
+                    None => Some(0.0),
+                    Some(i) if i + 1 < tail_start => Some(t[i + 1] - t[0]),
+                    Some(_) => None,
+                }
+            }
+            // A torque step has no angle to settle at: the travel to where the joint ends up
+            // (none against a stop: settled at once).
+            (Mode::Torque, true) => {
+                let to = settled_of(&q);
+                if (to - q[0]).abs() < 1e-4 {
+                    Some(0.0)
+                } else {
+                    joint_step_metrics(&t, &q, q[0], to, MIN_STEP).settling_time_s
+                }
+            }
+            (Mode::Torque, false) => Some(0.0),
+        };
+        slowest = slowest.max(settling?);
+    }
+    Some(slowest)
+}
+
+/// The step windows of finger `finger` for [`plot_comparison`]: one per setpoint step after
+/// the start of the run (found by [`segments`] in the first run's q_d, or τ_ref in torque
+/// mode), each sized from how the runs settled (see [`StepWindow`]). Empty if the setpoints
+/// never step (ramps and triangles only, or constant), or there are no runs.
+pub fn step_windows(runs: &[RunTrace], finger: usize) -> Vec<StepWindow> {
+    let Some(first) = runs.first().and_then(|r| r.fingers.get(finger)) else {
+        return Vec::new();
+    };
+    let s = &first.samples;
+    let n = first.joints.len();
+    let refs: Vec<Vec<f64>> = s.iter().map(|x| reference_of(first.mode, x, n)).collect();
+    let seg = segments(&refs, MIN_STEP);
+    let bounds = seg.boundaries();
+    let mut windows = Vec::new();
+    for &start in seg.steps.iter().filter(|&&i| i > 0) {
+        let end = bounds
+            .iter()
+            .copied()
+            .find(|&b| b > start)
+            .unwrap_or(s.len());
+        let t_step = s[start].t;
+        let t_seg_end = s[end.min(s.len()) - 1].t.max(t_step);
+        let changed: Vec<usize> = (0..n)
+            .filter(|&j| (refs[start][j] - refs[start - 1][j]).abs() > MIN_STEP)
+            .collect();
+        let mut settling: Vec<f64> = runs
+            .iter()
+            .filter_map(|r| r.fingers.get(finger))
+            .map(|f| run_settling(f, start, end, &changed).unwrap_or(f64::INFINITY))
+            .collect();
+        settling.sort_by(f64::total_cmp);
+        let median = settling
+            .get(settling.len() / 2)
+            .copied()
+            .filter(|x| x.is_finite());
+        let span = t_seg_end - t_step;
+        let after = median.map_or(span, |m| {
+            (WINDOW_SETTLING_FACTOR * m).max(WINDOW_MIN_S).min(span)
+        });
+        let start_t = (t_step - WINDOW_BEFORE_S).max(s[0].t);
+        windows.push(StepWindow {
+            t_step,
+            start: start_t,
+            end: (t_step + after).max(start_t + 1e-3),
+            settling_s: median,
+        });
+    }
+    windows
+}
+
+/// How the comparison plot draws a run: a colour per controller law, a line pattern per
+/// variant (what the label adds to the controller's name: `no_friction`, `drive_gauges`, …).
+#[derive(Debug, Clone, PartialEq)]
+struct RunStyle {
+    color: RGBColor,
+    /// On/off lengths in pixels; empty: solid.
+    dash: &'static [f64],
+}
+
+/// Line patterns of the variants, in order (on, off, … in pixels).
+const DASHES: [&[f64]; 5] = [
+    &[],
+    &[10.0, 5.0],
+    &[2.5, 3.5],
+    &[12.0, 4.0, 2.5, 4.0],
+    &[20.0, 6.0],
+];
+
+/// The variant named by a run's label: the label without its controller's name, "as
+/// shipped" if that leaves nothing.
+fn variant_of(run: &RunTrace) -> String {
+    match run.label.strip_prefix(run.controller) {
+        Some(rest) => {
+            let rest = rest.trim_start_matches(['_', '-', ' ']);
+            if rest.is_empty() {
+                "as shipped".to_string()
+            } else {
+                rest.to_string()
+            }
+        }
+        None => run.label.clone(),
+    }
+}
+
+/// A legend entry: text, colour, pattern.
+type Key = (String, RGBColor, &'static [f64]);
+
+/// The style of every run and the legend's rows (heading, entries; with a key for the
+/// setpoint if `setpoint`). Colour by controller and pattern by variant when that tells every
+/// run apart; else a colour per run.
+fn run_styles(runs: &[RunTrace], setpoint: bool) -> (Vec<RunStyle>, Vec<(String, Vec<Key>)>) {
+    let mut laws: Vec<&str> = Vec::new();
+    let mut variants: Vec<String> = Vec::new();
+    let mut pairs = Vec::new();
+    for r in runs {
+        if !laws.contains(&r.controller) {
+            laws.push(r.controller);
+        }
+        let v = variant_of(r);
+        if !variants.contains(&v) {
+            variants.push(v.clone());
+        }
+        let li = laws.iter().position(|&l| l == r.controller).unwrap_or(0);
+        let vi = variants.iter().position(|x| *x == v).unwrap_or(0);
+        pairs.push((li, vi));
+    }
+    let mut seen = pairs.clone();
+    seen.sort_unstable();
+    seen.dedup();
+    let grouped = seen.len() == pairs.len()
+        && laws.len() <= COLORS.len()
+        && variants.len() <= DASHES.len()
+        && runs.len() > 1;
+    if grouped {
+        let styles = pairs
+            .iter()
+            .map(|&(l, v)| RunStyle {
+                color: COLORS[l],
+                dash: DASHES[v],
+            })
+            .collect();
+        let mut law_row: Vec<Key> = laws
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.to_string(), COLORS[i], DASHES[0]))
+            .collect();
+        let setpoint = setpoint.then(|| ("q_d (setpoint)".to_string(), SETPOINT_COLOR, DASHES[0]));
+        if variants.len() > 1 {
+            let mut line_row: Vec<Key> = variants
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (v.clone(), RGBColor(60, 60, 60), DASHES[i]))
+                .collect();
+            line_row.extend(setpoint);
+            let rows = vec![
+                ("colour: controller".to_string(), law_row),
+                ("line: variant".to_string(), line_row),
+            ];
+            (styles, rows)
+        } else {
+            law_row.extend(setpoint);
+            (styles, vec![("colour: controller".to_string(), law_row)])
+        }
+    } else {
+        let styles: Vec<RunStyle> = (0..runs.len())
+            .map(|i| RunStyle {
+                color: COLORS[i % COLORS.len()],
+                dash: DASHES[(i / COLORS.len()) % DASHES.len()],
+            })
+            .collect();
+        let mut keys: Vec<Key> = runs
+            .iter()
+            .zip(&styles)
+            .map(|(r, s)| (r.label.clone(), s.color, s.dash))
+            .collect();
+        if setpoint {
+            keys.push(("q_d (setpoint)".into(), SETPOINT_COLOR, DASHES[0]));
+        }
+        (styles, vec![(String::new(), keys)])
+    }
+}
+
+/// The setpoint's colour in the comparison plot (drawn wide, under the runs).
+const SETPOINT_COLOR: RGBColor = RGBColor(175, 175, 175);
+
+/// `points` (data coordinates, `pixels` their backend coordinates) cut into the visible
+/// pieces of the on/off pattern `dash` (pixels); one piece if `dash` is empty.
+fn dashed(points: &[(f64, f64)], pixels: &[(f64, f64)], dash: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    if dash.is_empty() || points.len() < 2 {
+        return vec![points.to_vec()];
+    }
+    let mut pieces = Vec::new();
+    let mut current = vec![points[0]];
+    let (mut k, mut rem) = (0usize, dash[0]);
+    for i in 1..points.len().min(pixels.len()) {
+        let (d0, d1) = (points[i - 1], points[i]);
+        let (p0, p1) = (pixels[i - 1], pixels[i]);
+        let len = (p1.0 - p0.0).hypot(p1.1 - p0.1);
+        let mut pos = 0.0;
+        while len - pos > rem {
+            pos += rem;
+            let a = pos / len;
+            let cut = (d0.0 + a * (d1.0 - d0.0), d0.1 + a * (d1.1 - d0.1));
+            if k % 2 == 0 {
+                current.push(cut);
+                pieces.push(std::mem::take(&mut current));
+            } else {
+                current = vec![cut];
+            }
+            k = (k + 1) % dash.len();
+            rem = dash[k].max(0.5);
+        }
+        rem -= len - pos;
+        if k % 2 == 0 {
+            current.push(d1);
+        }
+    }
+    if k % 2 == 0 && current.len() > 1 {
+        pieces.push(current);
+    }
+    pieces
+}
+
+/// One panel of the comparison plot: `lines` (points, style) over x ∈ `x_range`, with the
+/// setpoint `reference` drawn under them; no legend (the figure has its own strip).
+fn comparison_panel(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    title: &str,
+    x_desc: &str,
+    x_range: (f64, f64),
+    lines: &[(Vec<(f64, f64)>, RunStyle)],
+    reference: Option<&[(f64, f64)]>,
+) -> PlotResult {
+    let values = lines
+        .iter()
+        .flat_map(|(p, _)| p.iter().map(|x| x.1))
+        .chain(reference.into_iter().flatten().map(|x| x.1));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        if v.is_finite() {
+            (lo.min(v), hi.max(v))
+        } else {
+            (lo, hi)
+        }
+    });
+    let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+        // At least ±0.5 deg, so that a joint that stays put is a line, not a blur of labels.
+        let pad = ((hi - lo) * 0.08).max(0.5);
+        (lo - pad, hi + pad)
+    } else {
+        (-1.0, 1.0)
+    };
+    let span = x_range.1 - x_range.0;
+    let decimals = match span {
+        s if s >= 50.0 => 0,
+        s if s >= 5.0 => 1,
+        s if s >= 0.5 => 2,
+        _ => 3,
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 16))
+        .margin(8)
+        .x_label_area_size(34)
+        .y_label_area_size(52)
+        .build_cartesian_2d(x_range.0..x_range.1, lo..hi)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc("deg")
+        .x_label_formatter(&|x| format!("{:.*}", decimals, x))
+        .x_labels(8)
+        .y_labels(7)
+        .label_style(("sans-serif", 13))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    if let Some(r) = reference {
+        let style = ShapeStyle {
+            color: SETPOINT_COLOR.to_rgba(),
+            filled: false,
+            stroke_width: 5,
+        };
+        chart
+            .draw_series(std::iter::once(PathElement::new(r.to_vec(), style)))
+            .map_err(|e| e.to_string())?;
+    }
+    for (points, run) in lines {
+        let style = ShapeStyle {
+            color: run.color.to_rgba(),
+            filled: false,
+            stroke_width: 2,
+        };
+        let pixels: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| {
+                let (x, y) = chart.backend_coord(p);
+                (f64::from(x), f64::from(y))
+            })
+            .collect();
+        chart
+            .draw_series(
+                dashed(points, &pixels, run.dash)
+                    .into_iter()
+                    .map(move |piece| PathElement::new(piece, style)),
+            )
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// One line of the legend: items `(x, text, key)` (a heading has no key).
+type LegendLine = Vec<(i32, String, Option<(RGBColor, &'static [f64])>)>;
+
+/// Lays out the legend rows `(heading, keys)` in `width` pixels, wrapping long rows.
+fn legend_lines(rows: &[(String, Vec<Key>)], width: i32) -> Vec<LegendLine> {
+    let font = ("sans-serif", 14).into_font();
+    let text_w = |s: &str| {
+        font.box_size(s)
+            .map_or(8 * s.chars().count() as i32, |(w, _)| w as i32)
+    };
+    let mut lines = Vec::new();
+    for (heading, keys) in rows {
+        let mut line: LegendLine = Vec::new();
+        let mut x = 20;
+        if !heading.is_empty() {
+            line.push((x, heading.clone(), None));
+            x += text_w(heading).max(150) + 16;
+        }
+        for (text, color, dash) in keys {
+            let w = 40 + text_w(text) + 26;
+            if x + w > width && !line.is_empty() {
+                lines.push(std::mem::take(&mut line));
+                x = 186;
+            }
+            line.push((x, text.clone(), Some((*color, *dash))));
+            x += w;
+        }
+        lines.push(line);
+    }
+    lines
+}
+
+/// Draws the legend `lines` in `area`, one 24-pixel line each.
+fn draw_legend(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    lines: &[LegendLine],
+) -> PlotResult {
+    for (row, line) in lines.iter().enumerate() {
+        let y = 12 + 24 * row as i32;
+        for (x, text, key) in line {
+            let mut tx = *x;
+            if let Some((color, dash)) = key {
+                let (width, points) = if *color == SETPOINT_COLOR {
+                    (5, vec![(*x as f64, y as f64), (*x as f64 + 34.0, y as f64)])
+                } else {
+                    (
+                        2,
+                        (0..=34).map(|i| (*x as f64 + i as f64, y as f64)).collect(),
+                    )
+                };
+                let style = ShapeStyle {
+                    color: color.to_rgba(),
+                    filled: false,
+                    stroke_width: width,
+                };
+                for piece in dashed(&points, &points, dash) {
+                    let piece: Vec<(i32, i32)> = piece
+                        .iter()
+                        .map(|p| (p.0.round() as i32, p.1.round() as i32))
+                        .collect();
+                    area.draw(&PathElement::new(piece, style))
+                        .map_err(|e| e.to_string())?;
+                }
+                tx += 40;
+            }
+            let style = ("sans-serif", 14).into_font().color(&BLACK).pos(
+                plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Left,
+                    plotters::style::text_anchor::VPos::Center,
+                ),
+            );
+            area.draw(&Text::new(text.clone(), (tx, y), style))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
+}
+
+/// Overlays the joint angles of every run: the Fig. 3 comparison. One row per joint; when
+/// the setpoints step, one column per step ([`step_windows`]: from shortly before the step
+/// until the runs have settled, x in ms after the step), else one column over the whole run.
+/// A run's colour is its controller law and its line pattern its variant (the rest of its
+/// label), explained in a legend strip above the panels; the setpoint is the wide grey line.
 pub fn plot_comparison(path: &Path, title: &str, runs: &[RunTrace], finger: usize) -> PlotResult {
     register_font();
     let Some(first) = runs.first().and_then(|r| r.fingers.get(finger)) else {
         return Ok(());
     };
     let n = first.joints.len();
-    let t_max = first.samples.last().map_or(1.0, |x| x.t).max(1e-3);
-    let root = BitMapBackend::new(path, (1100, 300 * n as u32 + 40)).into_drawing_area();
+    let t0 = first.samples.first().map_or(0.0, |x| x.t);
+    let t_max = first.samples.last().map_or(1.0, |x| x.t).max(t0 + 1e-3);
+    let windows = step_windows(runs, finger);
+    let windowed = !windows.is_empty() && windows.len() <= MAX_STEP_WINDOWS;
+    let cols = if windowed { windows.len() } else { 1 };
+    let width = (80 + 520 * cols as u32).max(1100);
+    let row_h = if windowed { 270 } else { 300 };
+    let (styles, mut rows) = run_styles(runs, first.mode == Mode::Stiffness);
+    if windowed {
+        rows.push((
+            format!(
+                "columns: from {:.0} ms before each step to {}× the median run's settling time (at least {} s); slower runs leave them still moving",
+                WINDOW_BEFORE_S * 1000.0,
+                WINDOW_SETTLING_FACTOR,
+                WINDOW_MIN_S
+            ),
+            Vec::new(),
+        ));
+    }
+    // Lay the legend out first, to know the height of its strip.
+    let legend = legend_lines(&rows, width as i32 - 20);
+    let strip = 24 * legend.len() as u32 + 8;
+    let height = 40 + strip + row_h * n.max(1) as u32;
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let root = root
         .titled(title, ("sans-serif", 22))
         .map_err(|e| e.to_string())?;
-    let areas = root.split_evenly((n, 1));
+    let (legend_area, plots) = root.split_vertically(strip);
+    draw_legend(&legend_area, &legend)?;
+    let areas = plots.split_evenly((n.max(1), cols));
     let deg = 180.0 / std::f64::consts::PI;
+    let traces: Vec<(&FingerTrace, RunStyle)> = runs
+        .iter()
+        .zip(styles)
+        .filter_map(|(r, s)| r.fingers.get(finger).map(|f| (f, s)))
+        .collect();
     for j in 0..n {
-        let mut lines: Vec<Line> = runs
-            .iter()
-            .filter_map(|r| r.fingers.get(finger))
-            .zip(runs)
-            .map(|(f, r)| {
-                (
-                    r.label.clone(),
-                    f.samples.iter().map(|x| (x.t, x.q[j] * deg)).collect(),
-                    Pen::Solid,
-                )
-            })
-            .collect();
-        if first.mode == Mode::Stiffness {
-            lines.push((
-                "q_d".into(),
+        for c in 0..cols {
+            let (from, to, origin, scale) = if windowed {
+                let w = windows[c];
+                (w.start, w.end, w.t_step, 1000.0)
+            } else {
+                (t0, t_max, 0.0, 1.0)
+            };
+            let x = |t: f64| (t - origin) * scale;
+            let inside = |t: f64| t >= from && t <= to;
+            let lines: Vec<(Vec<(f64, f64)>, RunStyle)> = traces
+                .iter()
+                .map(|(f, s)| {
+                    let points = f
+                        .samples
+                        .iter()
+                        .filter(|p| inside(p.t))
+                        .map(|p| (x(p.t), p.q.get(j).copied().unwrap_or(f64::NAN) * deg))
+                        .filter(|p| p.1.is_finite())
+                        .collect();
+                    (points, s.clone())
+                })
+                .collect();
+            let reference: Option<Vec<(f64, f64)>> = (first.mode == Mode::Stiffness).then(|| {
                 first
                     .samples
                     .iter()
-                    .map(|x| (x.t, x.q_d[j] * deg))
-                    .collect(),
-                Pen::Reference,
-            ));
+                    .filter(|p| inside(p.t))
+                    .map(|p| (x(p.t), p.q_d[j] * deg))
+                    .collect()
+            });
+            let (panel_title, x_desc) = if windowed {
+                (
+                    format!("{} — step at {:.2} s", first.joints[j], windows[c].t_step),
+                    "ms after the step",
+                )
+            } else {
+                (format!("{} (deg)", first.joints[j]), "t (s)")
+            };
+            comparison_panel(
+                &areas[j * cols + c],
+                &panel_title,
+                x_desc,
+                (x(from), x(to)),
+                &lines,
+                reference.as_deref(),
+            )?;
         }
-        panel(
-            &areas[j],
-            &format!("{} (deg)", first.joints[j]),
-            "deg",
-            t_max,
-            &lines,
-            None,
-        )?;
     }
     root.present().map_err(|e| e.to_string())?;
     Ok(())
@@ -699,4 +1206,180 @@ pub fn fault_report(runs: &[RunTrace]) -> Result<Vec<String>, String> {
         }
     }
     Ok(warnings)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::Sample;
+
+    /// A one-joint finger sampled at 1 kHz for `duration` s in stiffness mode: the setpoint is
+    /// `q_d(t)` and the joint follows it with time constant `tau` (s); a negative `tau` makes
+    /// it oscillate forever (0.2 rad at 5 Hz) instead of settling.
+    fn trace(duration: f64, q_d: impl Fn(f64) -> f64, tau: f64) -> FingerTrace {
+        let mut q = 0.0;
+        let samples = (0..(duration * 1000.0) as usize)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                let mut s = Sample::zeroed(t);
+                s.q_d[0] = q_d(t);
+                if tau > 0.0 {
+                    s.q[0] = q;
+                    q += (s.q_d[0] - q) * (1e-3 / tau);
+                } else {
+                    s.q[0] = 0.2 * (std::f64::consts::TAU * 5.0 * t).sin();
+                }
+                s
+            })
+            .collect();
+        FingerTrace {
+            name: "f".into(),
+            joints: vec!["j".into()],
+            tendons: Vec::new(),
+            mode: Mode::Stiffness,
+            f_min: 1.0,
+            f_max: 10.0,
+            tension_gauge: sinew_sim::TensionGauge::Finger,
+            position_integrator: None,
+            samples,
+        }
+    }
+
+    fn run(label: &str, controller: &'static str, finger: FingerTrace) -> RunTrace {
+        RunTrace {
+            controller,
+            label: label.into(),
+            conduit_friction: true,
+            tension_gauge: None,
+            taut_guard: true,
+            fingers: vec![finger],
+        }
+    }
+
+    /// Up at 0.5 s, back down at 2.5 s, over 4 s.
+    fn two_steps(t: f64) -> f64 {
+        if (0.5..2.5).contains(&t) { 1.0 } else { 0.0 }
+    }
+
+    #[test]
+    fn one_window_per_step_sized_from_the_median_run() {
+        // Settling times (2 %) τ ln 50: 0.078 s and 0.196 s; the upper median of two is the
+        // slower one, so each window ends 3 × 0.196 s after its step.
+        let runs = [
+            run("a", "joint_space", trace(4.0, two_steps, 0.02)),
+            run("b", "tendon_space", trace(4.0, two_steps, 0.05)),
+        ];
+        let w = step_windows(&runs, 0);
+        assert_eq!(w.len(), 2, "{w:?}");
+        for (w, t) in w.iter().zip([0.5, 2.5]) {
+            assert!((w.t_step - t).abs() < 1e-9, "{w:?}");
+            assert!((w.start - (t - WINDOW_BEFORE_S)).abs() < 1e-9);
+            let settling = w.settling_s.unwrap();
+            assert!((settling - 0.05 * 50f64.ln()).abs() < 0.01, "{w:?}");
+            assert!((w.end - w.t_step - WINDOW_SETTLING_FACTOR * settling).abs() < 1e-9);
+        }
+        // A fast response still gets the shortest window.
+        let fast = [run("a", "joint_space", trace(4.0, two_steps, 0.005))];
+        let w = step_windows(&fast, 0);
+        assert_eq!(w.len(), 2);
+        assert!(
+            (w[0].end - w[0].t_step - WINDOW_MIN_S).abs() < 1e-9,
+            "{w:?}"
+        );
+    }
+
+    #[test]
+    fn a_run_that_never_settles_widens_the_window_to_the_segment() {
+        // Two of three runs never settle: the median run has not settled, so each window runs
+        // to the end of its segment (the next step, or the end of the run).
+        let runs = [
+            run("a", "joint_space", trace(4.0, two_steps, 0.02)),
+            run("b", "joint_space_pi", trace(4.0, two_steps, -1.0)),
+            run("c", "tendon_space", trace(4.0, two_steps, -1.0)),
+        ];
+        let w = step_windows(&runs, 0);
+        assert_eq!(w.len(), 2);
+        assert_eq!(w[0].settling_s, None);
+        assert!((w[0].end - 2.5).abs() < 2e-3, "{w:?}");
+        assert!((w[1].end - 3.999).abs() < 2e-3, "{w:?}");
+    }
+
+    #[test]
+    fn no_steps_no_windows() {
+        let ramp = |t: f64| 0.1 * t;
+        let flat = |_: f64| 0.3;
+        for f in [trace(1.0, ramp, 0.02), trace(1.0, flat, 0.02)] {
+            assert!(step_windows(&[run("a", "joint_space", f)], 0).is_empty());
+        }
+        let empty = trace(0.0, two_steps, 0.02);
+        assert!(empty.samples.is_empty());
+        assert!(step_windows(&[run("a", "joint_space", empty)], 0).is_empty());
+        assert!(step_windows(&[], 0).is_empty());
+        let one = [run("a", "joint_space", trace(1.0, two_steps, 0.02))];
+        assert!(step_windows(&one, 1).is_empty(), "no such finger");
+        // A step on the last sample: a window of its own, never inverted.
+        let last = [run(
+            "a",
+            "joint_space",
+            trace(1.0, |t| f64::from(t > 0.9985), 0.02),
+        )];
+        let w = step_windows(&last, 0);
+        assert_eq!(w.len(), 1);
+        assert!(w[0].end > w[0].start);
+    }
+
+    #[test]
+    fn styles_group_by_controller_and_variant_and_tell_runs_apart() {
+        let f = || trace(0.1, two_steps, 0.02);
+        let runs = [
+            run("tendon_space", "tendon_space", f()),
+            run("joint_space", "joint_space", f()),
+            run("tendon_space_no_friction", "tendon_space", f()),
+            run("joint_space_no_friction", "joint_space", f()),
+        ];
+        let (styles, rows) = run_styles(&runs, true);
+        assert_eq!(styles[0].color, styles[2].color);
+        assert_ne!(styles[0].color, styles[1].color);
+        assert_eq!(styles[0].dash, styles[1].dash);
+        assert_ne!(styles[0].dash, styles[2].dash);
+        assert_eq!(rows.len(), 2, "a row of laws and one of variants");
+        // Two runs of one law and variant cannot be told apart by group: a colour each.
+        let same = [
+            run("x", "joint_space", f()),
+            run("joint_space_x", "joint_space", f()),
+        ];
+        let (styles, rows) = run_styles(&same, true);
+        assert_ne!(styles[0], styles[1]);
+        assert_eq!(rows[0].1.len(), 3, "both runs and the setpoint");
+    }
+
+    #[test]
+    fn dashes_cut_a_line_into_pieces() {
+        let line: Vec<(f64, f64)> = (0..=100).map(|i| (f64::from(i), 0.0)).collect();
+        assert_eq!(dashed(&line, &line, &[]).len(), 1);
+        let pieces = dashed(&line, &line, &[10.0, 5.0]);
+        assert_eq!(pieces.len(), 7, "{pieces:?}");
+        assert!((pieces[0].last().unwrap().0 - 10.0).abs() < 1e-9);
+        assert!((pieces[1][0].0 - 15.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn odd_runs_still_plot() {
+        let dir = std::env::temp_dir().join(format!("sinew-compare-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cases = [
+            vec![run("a", "joint_space", trace(1.0, two_steps, 0.02))],
+            vec![
+                run("a", "joint_space", trace(4.0, two_steps, -1.0)),
+                run("b", "joint_space", trace(4.0, |t| 0.1 * t, 0.02)),
+            ],
+            vec![run("a", "joint_space", trace(0.0, two_steps, 0.02))],
+            Vec::new(),
+        ];
+        for (i, runs) in cases.iter().enumerate() {
+            let p = dir.join(format!("c{i}.png"));
+            plot_comparison(&p, "t", runs, 0).unwrap();
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
