@@ -3,6 +3,7 @@
 //! Heavier property-test runs: `SINEW_PROPTEST_CASES=10000 cargo test --release -p sinew-tests`.
 
 mod alloc_counter;
+mod capability;
 mod cli;
 mod closed_loop_hands;
 mod control;

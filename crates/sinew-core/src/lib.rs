@@ -7,6 +7,9 @@
 //! * [`TendonMap`] — the immutable, validated model of one finger: the tendon map R
 //!   (n × (n+1), signed radii in metres, τ = R f), the internal-tension row W and the
 //!   precomputed inverse P⁻¹ = [A a] of P = [R; W] (eqs. 1–3).
+//! * [`TorquePolytope`] — what a finger can do: the zonotope T = { R f : f_min ≤ f ≤ f_max }
+//!   of its joint torques, its capacity margin for a required torque box and the largest
+//!   torque of each joint alone ([`capability`]; over a workspace, [`CapabilitySurvey`]).
 //! * [`TensionDistributor`] — a tendon map plus tension bounds \[f_min, f_max\] and a
 //!   [`Method`], validated against the existence bound (eq. 9) once; its
 //!   [`distribute`](TensionDistributor::distribute) call is the real-time path: it never
@@ -37,6 +40,9 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 mod bounds;
+pub mod capability;
+#[cfg(feature = "std")]
+mod capability_survey;
 mod closed_form;
 mod distribution;
 mod error;
@@ -53,6 +59,14 @@ pub mod units;
 mod workspace;
 
 pub use bounds::{MAX_TENSION, TensionBounds};
+pub use capability::{
+    CapabilityError, MAX_FACETS, TorquePolytope, max_joint_torque, max_joint_torques,
+};
+#[cfg(feature = "std")]
+pub use capability_survey::{
+    CapabilityFigures, CapabilitySurvey, MAX_GRID_POSTURES, PostureCapability, posture_grid,
+    slice_polygon,
+};
 pub use closed_form::VOLUME_TOLERANCE;
 pub use distribution::{Distribution, Method, TensionDistributor};
 pub use error::{BoundsError, DistributionError, ModelError};
