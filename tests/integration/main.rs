@@ -4,6 +4,7 @@
 
 mod alloc_counter;
 mod capability;
+mod capability_cli;
 mod cli;
 mod closed_loop_hands;
 mod control;

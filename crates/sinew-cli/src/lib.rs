@@ -11,6 +11,8 @@
 //! * `sinew simulate SCENARIO [--out DIR]` — closed-loop simulation of a scenario file.
 //! * `sinew demo` — the sweep and the three Robonaut-2 scenarios with a Markdown report.
 //! * `sinew export mjcf HAND [-o FILE]` — an MJCF model of the hand for MuJoCo.
+//! * `sinew analyze HAND [--finger F] [--required LO:HI,…]` — what each finger can do: its
+//!   torque polytope, each joint's torque alone and the capacity margin for a required box.
 //!
 //! Every command takes `--units si|imperial` and `--json`. Adding a subcommand is one
 //! [`Command`] variant and one file with its `Args` type implementing [`Subcommand`].
@@ -22,6 +24,8 @@ use anyhow::Context as _;
 use clap::Parser;
 use sinew_urdf::{Finger, Hand, HandError};
 
+pub mod analyze;
+pub mod analyze_plots;
 pub mod check;
 pub mod demo;
 pub mod distribute;
@@ -66,6 +70,8 @@ pub enum Command {
     Demo(demo::DemoArgs),
     /// Export the hand to another format (MJCF for MuJoCo).
     Export(export::ExportArgs),
+    /// What each finger can do: torque polytope, torques alone, capacity margin.
+    Analyze(analyze::AnalyzeArgs),
 }
 
 impl Command {
@@ -77,6 +83,7 @@ impl Command {
             Command::Simulate(a) => a,
             Command::Demo(a) => a,
             Command::Export(a) => a,
+            Command::Analyze(a) => a,
         }
     }
 }
