@@ -7,6 +7,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+mod capability;
+
 use serde_json::{Value, json};
 use sinew_benches::{MatVec, lp_distribute, paper_grid_sample, r2_distributor};
 use sinew_control::{
@@ -441,6 +443,7 @@ fn main() {
     );
 
     guided_cases(&mut results);
+    capability::capability_cases(&mut results, &map, exact.bounds());
 
     // The whole reference hand simulated at the scenario rates (10 kHz physics, 1 kHz
     // control), joint-space law, a step on every pitch joint: simulated s per wall s, one core.

@@ -107,30 +107,8 @@ impl Default for TorquePolytope {
     }
 }
 
-/// The offset of the supporting hyperplane of T with normal `u`: max over the tension box of
-/// u · R f = Σₖ (u · rₖ) · (f_max if u · rₖ > 0 else f_min), which is the hyperplane-shifting
-/// offset c · u + Σₖ |u · rₖ| (f_max − f_min) / 2 with c = R 1 (f_min + f_max) / 2.
-fn support(map: &TendonMap, bounds: &TensionBounds, u: &[f64]) -> f64 {
-    let n = map.joints();
-    let r = map.radii_matrix();
-    let mut h = 0.0;
-    for k in 0..n + 1 {
-        let g: f64 = (0..n).map(|i| u[i] * r[i][k]).sum();
-        h += g * if g > 0.0 {
-            bounds.f_max()
-        } else {
-            bounds.f_min()
-        };
-    }
-    h
-}
-
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-fn norm(a: &[f64]) -> f64 {
-    crate::tendon_map::sqrt(dot(a, a))
 }
 
 impl TorquePolytope {
@@ -157,6 +135,10 @@ impl TorquePolytope {
         self.n = n;
         self.count = 0;
         let a = map.a();
+        let mut norms2 = [0.0; MAX_TENDONS];
+        for k in 0..m {
+            norms2[k] = dot(map.a_row(k), map.a_row(k));
+        }
         for k in 0..m {
             for l in k + 1..m {
                 let (ak, al) = (map.a_row(k), map.a_row(l));
@@ -164,34 +146,63 @@ impl TorquePolytope {
                 for i in 0..n {
                     u[i] = a[l] * ak[i] - a[k] * al[i];
                 }
-                let size = norm(&u[..n]);
-                let scale = a[l] * norm(ak) + a[k] * norm(al);
-                if !(size > DEGENERACY_TOLERANCE * scale) {
+                // |u| against a_l |A_k| + a_k |A_l| (within a factor √2), squared: one root
+                // per facet pair.
+                let size2 = dot(&u[..n], &u[..n]);
+                let scale2 = a[l] * a[l] * norms2[k] + a[k] * a[k] * norms2[l];
+                if !(size2 > DEGENERACY_TOLERANCE * DEGENERACY_TOLERANCE * scale2) {
                     continue;
                 }
-                for s in [1.0, -1.0] {
-                    let mut v = [0.0; MAX_JOINTS];
-                    for i in 0..n {
-                        v[i] = s * u[i] / size;
-                    }
-                    self.push(map, bounds, &v);
+                let inv = 1.0 / crate::tendon_map::sqrt(size2);
+                let mut v = [0.0; MAX_JOINTS];
+                for i in 0..n {
+                    v[i] = u[i] * inv;
                 }
+                self.push_pair(map, bounds, &v);
             }
         }
     }
 
-    /// Adds facet `v` (unit) unless a parallel one is there.
-    fn push(&mut self, map: &TendonMap, bounds: &TensionBounds, v: &[f64; MAX_JOINTS]) {
+    /// Adds facets `v` (unit) and −`v` unless a parallel pair is there. The pairs are stored
+    /// next to each other (+v at an even index), so only the even ones are compared.
+    fn push_pair(&mut self, map: &TendonMap, bounds: &TensionBounds, v: &[f64; MAX_JOINTS]) {
         let n = self.n;
         let duplicate = self.normals[..self.count]
             .iter()
-            .any(|w| dot(&w[..n], &v[..n]) > 1.0 - PARALLEL_TOLERANCE);
-        if duplicate || self.count == MAX_FACETS {
+            .step_by(2)
+            .any(|w| abs(dot(&w[..n], &v[..n])) > 1.0 - PARALLEL_TOLERANCE);
+        if duplicate || self.count + 2 > MAX_FACETS {
             return;
         }
+        // The offsets are the support values of T along ±v, max over the tension box of
+        // ±v · R f = Σₖ gₖ f_k with gₖ = v · rₖ: f_max where the sign of ±gₖ is positive,
+        // f_min elsewhere — the hyperplane-shifting offset c · v + Σₖ |gₖ| (f_max − f_min) / 2
+        // with c = R 1 (f_min + f_max) / 2. Both in one pass.
+        let r = map.radii_matrix();
+        let (lo, hi) = (bounds.f_min(), bounds.f_max());
+        let (mut up, mut down) = (0.0, 0.0);
+        for k in 0..n + 1 {
+            let mut g = 0.0;
+            for i in 0..n {
+                g += v[i] * r[i][k];
+            }
+            if g > 0.0 {
+                up += g * hi;
+                down -= g * lo;
+            } else {
+                up += g * lo;
+                down -= g * hi;
+            }
+        }
         self.normals[self.count] = *v;
-        self.offsets[self.count] = support(map, bounds, &v[..n]);
-        self.count += 1;
+        self.offsets[self.count] = up;
+        let mut w = [0.0; MAX_JOINTS];
+        for i in 0..n {
+            w[i] = -v[i];
+        }
+        self.normals[self.count + 1] = w;
+        self.offsets[self.count + 1] = down;
+        self.count += 2;
     }
 
     /// Joints n (0 before [`compute`](Self::compute)).
@@ -242,7 +253,8 @@ impl TorquePolytope {
     /// The capacity margin for the required torque box [`lo`, `hi`] (n entries each, N·m):
     /// the smallest [`slack`](Self::slack) over the box's 2ⁿ corners — the distance from the
     /// box to T's boundary when the whole box is inside T (the minimum of the concave slack
-    /// over a box is at a corner), and otherwise minus the worst facet violation. A point
+    /// over a box is at a corner), and otherwise minus the worst facet violation. Computed
+    /// per facet in O(n), without listing the corners. A point
     /// box `lo = hi = 0` gives the largest isotropic torque.
     ///
     /// # Errors
@@ -263,13 +275,21 @@ impl TorquePolytope {
                 });
             }
         }
+        // min over corners of min over facets = min over facets of bⱼ − max over the box of
+        // nⱼ · τ, and that maximum is Σᵢ max(nⱼᵢ loᵢ, nⱼᵢ hiᵢ): O(facets · n), not 2ⁿ.
         let mut worst = f64::INFINITY;
-        let mut corner = [0.0; MAX_JOINTS];
-        for c in 0..(1usize << n) {
+        for j in 0..self.count {
+            let nj = &self.normals[j][..n];
+            let mut reach = 0.0;
             for i in 0..n {
-                corner[i] = if c >> i & 1 == 0 { lo[i] } else { hi[i] };
+                reach += (nj[i] * lo[i]).max(nj[i] * hi[i]);
             }
-            worst = worst.min(self.slack(&corner[..n]));
+            let s = self.offsets[j] - reach;
+            worst = if s.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                worst.min(s)
+            };
         }
         Ok(worst)
     }
