@@ -408,6 +408,49 @@ impl PyFinger {
         Ok((out1(py, &tau), t))
     }
 
+    /// T = { R f : f_min ≤ f ≤ f_max } at posture q (default: the reference) as
+    /// (normals (k, n), offsets (k,)) with T = { τ : normals · τ ≤ offsets }, N·m.
+    #[pyo3(signature = (q=None))]
+    fn torque_polytope<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+        crate::capability::torque_polytope(py, self, q)
+    }
+
+    /// The vertices of T at q, shape (k, n), N·m (n ≤ 3).
+    #[pyo3(signature = (q=None))]
+    fn torque_vertices<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::capability::torque_vertices(py, self, q)
+    }
+
+    /// [lowest, highest] torque of each joint alone (the others at zero) at q, (n, 2), N·m.
+    #[pyo3(signature = (q=None))]
+    fn max_joint_torques<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        crate::capability::max_torques(py, self, q)
+    }
+
+    /// The capacity margin of the required box [lo, hi] at q, N·m.
+    #[pyo3(signature = (lo, hi, q=None))]
+    fn capacity_margin(
+        &self,
+        py: Python<'_>,
+        lo: &Bound<'_, PyAny>,
+        hi: &Bound<'_, PyAny>,
+        q: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<f64> {
+        crate::capability::capacity_margin(py, self, lo, hi, q)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Finger({:?}, joints={:?}, tendons={:?}, f_min={} N, f_max={} N)",

@@ -4,7 +4,7 @@ re-exported by ``sinew``. All quantities are SI: m, N, N·m, rad, s."""
 from __future__ import annotations
 
 import os
-from typing import Any, Iterator, Literal, Mapping, Optional, Sequence, Union
+from typing import Any, Iterator, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -86,6 +86,19 @@ class Finger:
         """P⁻¹(q) = [A a] at posture q, shape (n+1, n+1): the inverse of [R(q); W] (W the
         file's, kept, or the unit null vector of R(q)). Raises ``ModelError`` where the map is
         not valid (rank-deficient, not tendon-controllable) or for a bad q."""
+    def torque_polytope(self, q: Optional[ArrayLike] = None) -> Tuple[Array, Array]:
+        """T = { R f : f_min ≤ f ≤ f_max } at posture q (default: the reference posture) as
+        ``(normals, offsets)``, shapes (k, n) and (k,), with T = { τ : normals · τ ≤ offsets };
+        unit normals, offsets in N·m. Exact (hyperplane shifting), at most n (n + 1) facets."""
+    def torque_vertices(self, q: Optional[ArrayLike] = None) -> Array:
+        """The vertices of T at q, shape (k, n), N·m; for n ≤ 3 (``ArgumentError`` beyond)."""
+    def max_joint_torques(self, q: Optional[ArrayLike] = None) -> Array:
+        """[lowest, highest] torque each joint produces alone (the others at zero) with
+        tensions in the bounds, at q, shape (n, 2), N·m."""
+    def capacity_margin(self, lo: ArrayLike, hi: ArrayLike, q: Optional[ArrayLike] = None) -> float:
+        """The capacity margin of the required torque box [lo, hi] (n entries each, N·m) at q:
+        the smallest distance from a box corner to T's boundary when the box is inside T,
+        otherwise minus the worst facet violation, N·m."""
     def tendon_lengths(self, q: ArrayLike) -> Array:
         """l(q), each tendon's path length through its guide sites at posture q, m, shape
         (n+1,); 0 for a tendon without sites. Raises ``ModelError`` for a bad q."""
