@@ -116,3 +116,170 @@ fn analyze_rejects_bad_arguments_by_name() {
     assert_eq!(run.code, 1);
     assert!(run.stderr.contains("no finger `nope`"), "{}", run.stderr);
 }
+
+/// The byte ranges where `a` and `b` differ, merged per line (both files have the same lines).
+fn changed_values(a: &str, b: &str) -> Vec<(String, String)> {
+    let la: Vec<&str> = a.lines().collect();
+    let lb: Vec<&str> = b.lines().collect();
+    assert_eq!(la.len(), lb.len(), "the design keeps every line");
+    let mut out = Vec::new();
+    for (x, y) in la.iter().zip(&lb) {
+        if x != y {
+            out.push((x.to_string(), y.to_string()));
+        }
+    }
+    out
+}
+
+/// Every changed line differs only inside one `radius="…"` value.
+fn only_radius_values_differ(old: &str, new: &str) {
+    let attr = |line: &str| -> (String, String) {
+        let at = line.find("radius=\"").expect("a route line") + 8;
+        let end = at + line[at..].find('"').unwrap();
+        (
+            format!("{}{}", &line[..at], &line[end..]),
+            line[at..end].to_string(),
+        )
+    };
+    for (x, y) in changed_values(old, new) {
+        let (rx, vx) = attr(&x);
+        let (ry, vy) = attr(&y);
+        assert_eq!(rx, ry, "only the value changes:\n{x}\n{y}");
+        assert_ne!(vx, vy);
+        let (fx, fy): (f64, f64) = (vx.parse().unwrap(), vy.parse().unwrap());
+        assert_eq!(fx.signum(), fy.signum(), "the sign is kept: {x} → {y}");
+    }
+}
+
+fn design_run(hand: &str, args: &[&str]) -> (String, serde_json::Value) {
+    let out = std::env::temp_dir().join(format!(
+        "sinew-design-{}-{}.urdf",
+        std::process::id(),
+        args.join("").len()
+    ));
+    let mut all = vec!["design", hand, "--json", "-o", out.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let run = sinew(&all);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let _ = std::fs::remove_file(&out);
+    (text, serde_json::from_str(&run.stdout).unwrap())
+}
+
+#[test]
+fn design_improves_the_margin_and_rewrites_only_radii() {
+    for (rel, finger, required) in [
+        (
+            "robonaut2/hand.urdf",
+            "index",
+            "--required=-0.5:0.5,-0.5:1,-0.3:0.3",
+        ),
+        (
+            "examples/gripper_3finger.urdf",
+            "left",
+            "--required=-0.5:0.5,-0.2:0.6",
+        ),
+    ] {
+        let path = hand_path(rel);
+        let old = std::fs::read_to_string(&path).unwrap();
+        for extra in [None, Some("--keep-balanced")] {
+            let mut args = vec!["--finger", finger, required];
+            args.extend(extra);
+            let (new, report) = design_run(&path, &args);
+            only_radius_values_differ(&old, &new);
+            let before = report["before"]["margin"].as_f64().unwrap();
+            let after = report["after"]["margin"].as_f64().unwrap();
+            assert!(after >= before, "{rel} {extra:?}: {after} < {before}");
+            // The new file passes `sinew check`, and its margin is the reported one.
+            let file = std::env::temp_dir()
+                .join(format!("sinew-design-check-{}.urdf", std::process::id()));
+            std::fs::write(&file, &new).unwrap();
+            let check = sinew(&["check", file.to_str().unwrap()]);
+            assert_eq!(check.code, 0, "{}", check.stderr);
+            let hand = Hand::from_file(&file).unwrap();
+            let _ = std::fs::remove_file(&file);
+            let f = hand.finger(finger).unwrap();
+            let n = f.joints().len();
+            let p = TorquePolytope::of(f.map(), &f.bounds());
+            let (lo, hi) = required_box(required, n);
+            let margin = p.capacity_margin(&lo, &hi).unwrap();
+            assert!((margin - after).abs() < 1e-9, "{margin} vs {after}");
+            if extra.is_some() {
+                assert!(f.map().is_balanced(), "{rel}: --keep-balanced");
+            }
+            assert_eq!(report["feasible"], after >= 0.0);
+        }
+    }
+}
+
+fn required_box(arg: &str, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let v = arg.trim_start_matches("--required=");
+    let pairs: Vec<(f64, f64)> = v
+        .split(',')
+        .map(|p| {
+            let (a, b) = p.split_once(':').unwrap();
+            (a.parse().unwrap(), b.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(pairs.len(), n);
+    (
+        pairs.iter().map(|p| p.0).collect(),
+        pairs.iter().map(|p| p.1).collect(),
+    )
+}
+
+#[test]
+fn design_of_an_impossible_box_says_the_margin_stays_negative() {
+    let path = hand_path("examples/gripper_3finger.urdf");
+    let out = std::env::temp_dir().join(format!("sinew-design-neg-{}.urdf", std::process::id()));
+    let run = sinew(&[
+        "design",
+        &path,
+        "--finger",
+        "left",
+        "--required=-50:50,-50:50",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let _ = std::fs::remove_file(&out);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("stays negative"), "{}", run.stdout);
+}
+
+#[test]
+fn design_rejects_bad_arguments_by_name() {
+    let path = hand_path("examples/gripper_3finger.urdf");
+    for (args, message) in [
+        (vec!["--required=1:0,0:1"], "LO = 1 > HI = 0"),
+        (vec!["--required=0:1"], "--required has 1 entries"),
+        (vec!["--required=0:nan,0:1"], "not a finite number"),
+        (
+            vec!["--required=0:1,0:1", "--radius-range", "0.02,0.01"],
+            "--radius-range is empty",
+        ),
+        (
+            vec!["--required=0:1,0:1", "--radius-range", "0.01"],
+            "--radius-range must be MIN,MAX",
+        ),
+        (
+            vec!["--required=0:1,0:1", "--radius-range", "-1,0.01"],
+            "--radius-range: MIN",
+        ),
+    ] {
+        let mut all = vec!["design", path.as_str(), "--finger", "left"];
+        all.extend(args.iter().copied());
+        let run = sinew(&all);
+        assert_eq!(run.code, 1, "{args:?}");
+        assert!(run.stderr.contains(message), "{args:?}: {}", run.stderr);
+    }
+    let guided = hand_path("examples/guided_3dof.urdf");
+    let run = sinew(&[
+        "design",
+        &guided,
+        "--finger",
+        "finger",
+        "--required=0:0.1,0:0.1,0:0.01",
+    ]);
+    assert_eq!(run.code, 1);
+    assert!(run.stderr.contains("guide sites"), "{}", run.stderr);
+}

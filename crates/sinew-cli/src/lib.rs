@@ -13,6 +13,8 @@
 //! * `sinew export mjcf HAND [-o FILE]` — an MJCF model of the hand for MuJoCo.
 //! * `sinew analyze HAND [--finger F] [--required LO:HI,…]` — what each finger can do: its
 //!   torque polytope, each joint's torque alone and the capacity margin for a required box.
+//! * `sinew design HAND --finger F --required LO:HI,… [-o OUT]` — radii optimised for a
+//!   required torque box, written into a copy of the hand file.
 //!
 //! Every command takes `--units si|imperial` and `--json`. Adding a subcommand is one
 //! [`Command`] variant and one file with its `Args` type implementing [`Subcommand`].
@@ -28,6 +30,7 @@ pub mod analyze;
 pub mod analyze_plots;
 pub mod check;
 pub mod demo;
+pub mod design;
 pub mod distribute;
 pub mod export;
 pub mod simulate;
@@ -72,6 +75,8 @@ pub enum Command {
     Export(export::ExportArgs),
     /// What each finger can do: torque polytope, torques alone, capacity margin.
     Analyze(analyze::AnalyzeArgs),
+    /// Optimise a finger's tendon radii for a required torque box; write a new hand file.
+    Design(design::DesignArgs),
 }
 
 impl Command {
@@ -84,6 +89,7 @@ impl Command {
             Command::Demo(a) => a,
             Command::Export(a) => a,
             Command::Analyze(a) => a,
+            Command::Design(a) => a,
         }
     }
 }

@@ -89,6 +89,7 @@
 //!   nested at most [`MAX_DEPTH`] levels deep.
 
 mod annotations;
+pub mod design;
 mod error;
 mod finger;
 mod hand;
