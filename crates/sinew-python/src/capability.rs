@@ -31,12 +31,15 @@ fn map_at<'a>(
     }
 }
 
+/// (normals (k, n), offsets (k,)) as numpy arrays.
+pub type Halfspaces<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// (normals (k, n), offsets (k,)) of T at `q`.
 pub fn torque_polytope<'py>(
     py: Python<'py>,
     finger: &PyFinger,
     q: Option<&Bound<'py, PyAny>>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<Halfspaces<'py>> {
     let map = map_at(py, finger, q)?;
     let p = TorquePolytope::of(&map, &finger.data.bounds);
     let n = map.joints();
@@ -94,4 +97,38 @@ pub fn capacity_margin(
     TorquePolytope::of(&map, &finger.data.bounds)
         .capacity_margin(&lo, &hi)
         .map_err(|e| argument_error(py, format!("finger `{}`: {e}", finger.data.name)))
+}
+
+/// The hand file `text` with finger `finger`'s radii optimised for the capacity margin of the
+/// required box [lo, hi] (N·m) with the file's bounds (`sinew design`): only the changed
+/// radius values differ from `text`.
+#[pyfunction]
+#[pyo3(signature = (text, finger, lo, hi, radius_range=None, keep_balanced=false, name="<string>"))]
+#[allow(clippy::too_many_arguments)]
+pub fn design_radii(
+    py: Python<'_>,
+    text: &str,
+    finger: &str,
+    lo: &Bound<'_, PyAny>,
+    hi: &Bound<'_, PyAny>,
+    radius_range: Option<(f64, f64)>,
+    keep_balanced: bool,
+    name: &str,
+) -> PyResult<String> {
+    let lo = vector(py, lo, "lo")?;
+    let hi = vector(py, hi, "hi")?;
+    check_finite(py, &lo, "lo")?;
+    check_finite(py, &hi, "hi")?;
+    let opts = sinew_urdf::design::DesignOptions {
+        lo,
+        hi,
+        radius_range: radius_range.map(|(a, b)| [a, b]),
+        keep_balanced,
+        max_evaluations: 4000,
+    };
+    match sinew_urdf::design::design_radii(text, name, finger, &opts) {
+        Ok(d) => Ok(d.text),
+        Err(sinew_urdf::design::DesignError::Hand(e)) => Err(crate::errors::hand_error(py, &e)),
+        Err(e) => Err(argument_error(py, e)),
+    }
 }

@@ -415,7 +415,7 @@ impl PyFinger {
         &self,
         py: Python<'py>,
         q: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<crate::capability::Halfspaces<'py>> {
         crate::capability::torque_polytope(py, self, q)
     }
 

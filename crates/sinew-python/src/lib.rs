@@ -57,5 +57,6 @@ fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::PyHandController>()?;
     m.add_class::<closed_loop::PyClosedLoop>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(capability::design_radii, m)?)?;
     Ok(())
 }

@@ -162,3 +162,22 @@ def test_bad_arguments_raise():
         f.capacity_margin([np.nan, 0], [0, 0])
     with pytest.raises(sinew.errors.SinewError):
         f.torque_polytope([0.0])
+
+
+def test_design_radii_returns_a_better_hand_text(r2_hand_path):
+    text = r2_hand_path.read_text(encoding="utf-8")
+    lo, hi = [-0.5, -0.5, -0.3], [0.5, 1.0, 0.3]
+    new = sinew.design_radii(text, "index", lo, hi)
+    before = sinew.Hand.from_string(text)["index"].capacity_margin(lo, hi)
+    after = sinew.Hand.from_string(new)["index"].capacity_margin(lo, hi)
+    assert after >= before and after > 0 > before
+    old_lines, new_lines = text.splitlines(), new.splitlines()
+    assert len(old_lines) == len(new_lines)
+    changed = [(a, b) for a, b in zip(old_lines, new_lines) if a != b]
+    assert changed and all("radius=" in a for a, _ in changed)
+    balanced = sinew.design_radii(text, "index", lo, hi, keep_balanced=True)
+    assert sinew.Hand.from_string(balanced)["index"].balanced
+    with pytest.raises(sinew.errors.SinewError, match="radius range"):
+        sinew.design_radii(text, "index", lo, hi, radius_range=(0.02, 0.01))
+    with pytest.raises(sinew.errors.SinewError, match="no finger"):
+        sinew.design_radii(text, "nope", lo, hi)

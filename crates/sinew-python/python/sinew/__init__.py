@@ -31,6 +31,7 @@ from ._sinew import (
     Hand,
     HandController,
     __version__,
+    design_radii,
     simulate_raw,
 )
 from .errors import (
@@ -56,6 +57,7 @@ from .errors import (
 for _cls in (ClosedLoop, Distributor, Finger, FingerController, Hand, HandController):
     guard_class(_cls)
 simulate_raw = guarded(simulate_raw)
+design_radii = guarded(design_radii)
 
 #: Per-sample trace columns holding one value per joint.
 JOINT_COLUMNS = ("q", "q_d", "tau", "tau_d", "tau_ref")
@@ -240,6 +242,7 @@ __all__ = [
     "Simulation",
     "SimulationError",
     "SinewError",
+    "design_radii",
     "Trace",
     "__version__",
     "simulate",

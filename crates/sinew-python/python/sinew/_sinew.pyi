@@ -582,3 +582,20 @@ def simulate_raw(
     and fingers (each with names, bounds and the trace as arrays), warnings). Use
     ``sinew.simulate``. Checks for signals during the runs: Ctrl-C raises
     ``KeyboardInterrupt``."""
+
+def design_radii(
+    text: str,
+    finger: str,
+    lo: ArrayLike,
+    hi: ArrayLike,
+    radius_range: Optional[Tuple[float, float]] = None,
+    keep_balanced: bool = False,
+    name: str = "<string>",
+) -> str:
+    """The hand file ``text`` with finger ``finger``'s tendon radii optimised (COBYLA) for the
+    capacity margin of the required torque box [lo, hi] (N·m) with the file's bounds, keeping
+    each radius's sign and zeros, tendon-controllability and eq. 9 (and balance, eq. 11, with
+    ``keep_balanced``); ``radius_range`` (m) bounds every |radius| (default ½ · the smallest,
+    2 · the largest). Only the changed radius values differ from ``text`` (``sinew design``).
+    Raises ``HandError`` when ``text`` does not load, ``ArgumentError`` for a bad box, range,
+    finger or a finger with guide sites."""
