@@ -150,6 +150,7 @@ fn slice_plot(
         .map_err(err)?;
     chart
         .configure_mesh()
+        .light_line_style(WHITE)
         .x_desc(format!("τ {} ({tu})", finger.joints()[i]))
         .y_desc(format!("τ {} ({tu})", finger.joints()[j]))
         .label_style(("sans-serif", 14))
