@@ -348,3 +348,38 @@ fn guided_finger_survey() {
         }
     }
 }
+
+/// After set-up, recomputing T, the torques alone, the margin, the isotropic torque and the
+/// vertices allocates nothing (caller-owned fixed arrays), also at a new posture of a guided
+/// finger.
+#[test]
+fn capability_calls_do_not_allocate() {
+    use crate::alloc_counter::count;
+    let hand = Hand::from_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../hands/examples/guided_3dof.urdf"
+    ))
+    .unwrap();
+    let finger = &hand.fingers()[0];
+    let routing = finger.routing().unwrap();
+    let b = finger.bounds();
+    let mut map = finger.map().clone();
+    let mut eval = sinew_core::RoutingEval::default();
+    let mut p = TorquePolytope::new();
+    let mut ranges = [[0.0; 2]; 3];
+    let mut v = [[0.0; 3]; MAX_VERTICES];
+    let ((), allocations) = count(|| {
+        for q in [[0.1, 0.2, 0.3], [0.5, 0.6, 0.2]] {
+            routing.map_at(&q, &mut eval, &mut map).unwrap();
+            p.compute(&map, &b);
+            max_joint_torques(&map, &b, &mut ranges).unwrap();
+            let m = p
+                .capacity_margin(&[-0.1, 0.0, -0.01], &[0.1, 0.2, 0.01])
+                .unwrap();
+            let iso = p.isotropic_torque(Some(&[1.0, 2.0, 0.5])).unwrap();
+            let k = p.vertices(&map, &b, &mut v).unwrap();
+            assert!(m.is_finite() && iso > 0.0 && k > 3);
+        }
+    });
+    assert_eq!(allocations, 0);
+}
