@@ -197,6 +197,44 @@ proptest! {
         prop_assert!(ranges.iter().all(|r| iso <= r[1] + 1e-9 * sc && iso <= -r[0] + 1e-9 * sc));
     }
 
+    /// The weighted isotropic torque ρ: every τ = ρ W u (‖u‖ = 1) is LP-feasible, and the
+    /// ellipsoid touches T's boundary where it meets the closest facet.
+    #[test]
+    fn weighted_isotropic_torque_touches_t(c in case(8), w in proptest::collection::vec(0.2f64..5.0, 8), dirs in proptest::collection::vec(proptest::collection::vec(-1.0f64..1.0, 8), 4)) {
+        let Some((map, b)) = c.setup() else { return Ok(()) };
+        let n = map.joints();
+        let p = TorquePolytope::of(&map, &b);
+        let rho = p.isotropic_torque(Some(&w[..n])).unwrap();
+        prop_assert!(rho > 0.0, "eq. 9 holds, so 0 is inside T");
+        let sc = scale(&map, &b);
+        for d in &dirs {
+            let norm = d[..n].iter().map(|x| x * x).sum::<f64>().sqrt();
+            if norm < 1e-3 {
+                continue;
+            }
+            // Slightly inside, so that the LP's tolerance does not decide.
+            let tau: Vec<f64> = (0..n).map(|i| 0.999 * rho * w[i] * d[i] / norm).collect();
+            prop_assert!(lp_feasible(&map, &b, &tau), "τ = {tau:?} on the ellipsoid is outside T");
+        }
+        // The touching point: for the facet that sets ρ, τ* = ρ W (W n) / ‖W n‖ has zero slack.
+        let (j, _) = (0..p.len())
+            .map(|j| {
+                let wn: f64 = (0..n).map(|i| (w[i] * p.normal(j)[i]).powi(2)).sum::<f64>().sqrt();
+                (j, p.offsets()[j] / wn)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        let nj = p.normal(j);
+        let wn: f64 = (0..n).map(|i| (w[i] * nj[i]).powi(2)).sum::<f64>().sqrt();
+        let star: Vec<f64> = (0..n).map(|i| rho * w[i] * w[i] * nj[i] / wn).collect();
+        prop_assert!(p.slack(&star).abs() <= 1e-9 * sc, "slack {}", p.slack(&star));
+        let outside: Vec<f64> = star.iter().map(|x| 1.01 * x).collect();
+        // 1 % beyond, facet j is violated by 0.01 bⱼ: the LP finds no tensions.
+        if 0.01 * p.offsets()[j] > 1e-6 * sc {
+            prop_assert!(!lp_feasible(&map, &b, &outside), "τ = {outside:?} beyond T is LP-feasible");
+        }
+    }
+
     /// Vertices (n ≤ 3): in T, and in any direction as far as the LP gets.
     #[test]
     fn vertices_reach_the_lp_support(c in case(3), dirs in proptest::collection::vec(proptest::collection::vec(-1.0f64..1.0, 3), 4)) {
@@ -205,7 +243,7 @@ proptest! {
         let p = TorquePolytope::of(&map, &b);
         let mut v = [[0.0; 3]; MAX_VERTICES];
         let count = p.vertices(&map, &b, &mut v).unwrap();
-        prop_assert!(count > n && count <= 1 << (n + 1));
+        prop_assert_eq!(count, (1 << (n + 1)) - 2);
         let sc = scale(&map, &b);
         for x in &v[..count] {
             prop_assert!(p.slack(&x[..n]).abs() <= 1e-9 * sc);

@@ -328,8 +328,14 @@ impl TorquePolytope {
     }
 
     /// The vertices of T for n ≤ 3 into `out` (first n coordinates of each, N·m); returns how
-    /// many. A vertex is an image R f of a corner of the tension box at which the active
-    /// facets' normals span ℝⁿ; coincident images are listed once. Unordered.
+    /// many: always 2ⁿ⁺¹ − 2, unordered.
+    ///
+    /// A corner of the tension box (sign vector s: +1 where f_k = f_max) maps to a vertex iff
+    /// some u has sₖ (u · rₖ) > 0 for every k. The vectors Rᵀu are exactly those orthogonal to
+    /// the null vector ν of R, and ν > 0 (tendon-controllability), so every sign pattern is
+    /// reachable except all-positive and all-negative: the vertices are the images of the
+    /// 2ⁿ⁺¹ − 2 mixed corners (distinct, since two corners differ by a multiple of ν only
+    /// when they are the two uniform ones). No tolerance is involved.
     ///
     /// # Errors
     /// [`CapabilityError::TooManyJointsForVertices`] for n > 3; an empty polytope.
@@ -347,12 +353,10 @@ impl TorquePolytope {
             return Err(CapabilityError::TooManyJointsForVertices { joints: n });
         }
         let m = n + 1;
-        let scale = self.offsets().iter().fold(0.0_f64, |s, &b| s.max(abs(b)));
-        let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
         let mut count = 0;
         let mut f = [0.0; MAX_TENDONS];
         let mut tau = [0.0; MAX_JOINTS];
-        for c in 0..(1usize << m) {
+        for c in 1..(1usize << m) - 1 {
             for k in 0..m {
                 f[k] = if c >> k & 1 == 0 {
                     bounds.f_min()
@@ -361,44 +365,10 @@ impl TorquePolytope {
                 };
             }
             map.apply(&f[..m], &mut tau[..n]);
-            // Σ nⱼ nⱼᵀ over the active facets: full rank iff they span ℝⁿ.
-            let mut g = [[0.0; 3]; 3];
-            for j in 0..self.count {
-                let nj = &self.normals[j][..n];
-                if self.offsets[j] - dot(nj, &tau[..n]) <= tol {
-                    for p in 0..n {
-                        for q in 0..n {
-                            g[p][q] += nj[p] * nj[q];
-                        }
-                    }
-                }
-            }
-            if det3(&g, n) <= 1e-9 {
-                continue;
-            }
-            let v = [tau[0], tau[1], tau[2]];
-            let seen = out[..count]
-                .iter()
-                .any(|w| (0..n).all(|i| abs(w[i] - v[i]) <= tol));
-            if !seen {
-                out[count] = v;
-                count += 1;
-            }
+            out[count] = [tau[0], tau[1], tau[2]];
+            count += 1;
         }
         Ok(count)
-    }
-}
-
-/// The determinant of the leading n × n block of `g` (n ≤ 3).
-fn det3(g: &[[f64; 3]; 3], n: usize) -> f64 {
-    match n {
-        1 => g[0][0],
-        2 => g[0][0] * g[1][1] - g[0][1] * g[1][0],
-        _ => {
-            g[0][0] * (g[1][1] * g[2][2] - g[1][2] * g[2][1])
-                - g[0][1] * (g[1][0] * g[2][2] - g[1][2] * g[2][0])
-                + g[0][2] * (g[1][0] * g[2][1] - g[1][1] * g[2][0])
-        }
     }
 }
 
