@@ -25,13 +25,31 @@ impl FixedVector {
         }
     }
 
-    /// Copies up to [`MAX_TENDONS`] values from `values` (the rest are dropped).
+    /// A vector of `len` copies of `value`. `len` is clamped to [`MAX_TENDONS`].
+    pub const fn filled(value: f64, len: usize) -> Self {
+        let len = if len > MAX_TENDONS { MAX_TENDONS } else { len };
+        Self {
+            data: [value; MAX_TENDONS],
+            len: len as u8,
+        }
+    }
+
+    /// Copies up to [`MAX_TENDONS`] values from `values` (the rest are dropped; where the
+    /// length is user input, use [`try_from_slice`](Self::try_from_slice)).
     pub fn from_slice(values: &[f64]) -> Self {
         let mut v = Self::zeros(values.len());
         let len = v.len();
         v.data[..len].copy_from_slice(&values[..len]);
         v
     }
+
+    /// Copies `values`, or `None` if there are more than [`MAX_TENDONS`] of them.
+    pub fn try_from_slice(values: &[f64]) -> Option<Self> {
+        (values.len() <= MAX_TENDONS).then(|| Self::from_slice(values))
+    }
+
+    /// The most entries a vector can hold, [`MAX_TENDONS`].
+    pub const CAPACITY: usize = MAX_TENDONS;
 }
 
 impl FixedVector {
@@ -101,5 +119,21 @@ impl fmt::LowerExp for FixedVector {
             Some(p) => write!(f, "{x:.p$e}"),
             None => write!(f, "{x:e}"),
         })
+    }
+}
+
+impl<'a> IntoIterator for &'a FixedVector {
+    type Item = &'a f64;
+    type IntoIter = core::slice::Iter<'a, f64>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl<'a> IntoIterator for &'a mut FixedVector {
+    type Item = &'a mut f64;
+    type IntoIter = core::slice::IterMut<'a, f64>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter_mut()
     }
 }
