@@ -17,7 +17,7 @@ use sinew_control::{
 };
 use sinew_core::fixtures::r2_index;
 use sinew_core::units::lbf_to_newtons;
-use sinew_core::{Distribution, MAX_TENDONS, Method, TendonMap, TensionBounds};
+use sinew_core::{Distribution, FixedVector, MAX_TENDONS, Method, TendonMap, TensionBounds};
 
 /// The scenario timed by `sim_realtime_factor`: both fingers of the reference hand.
 const SIM_SCENARIO: &str = r#"
@@ -115,7 +115,7 @@ fn guided_cases(results: &mut serde_json::Map<String, Value>) {
     let limits = finger.joint_limits();
     let config = ControllerConfig::new(
         TorqueLaw::Stiffness {
-            stiffness: vec![0.3; n],
+            stiffness: FixedVector::filled(0.3, n),
         },
         TensionLaw::JointSpace(table_i::joint_space_gains()),
         finger.bounds(),

@@ -11,6 +11,7 @@ use std::fmt::Write as _;
 
 use proptest::prelude::*;
 use sinew_control::{LawKind, PositionIntegrator};
+use sinew_core::FixedVector;
 use sinew_scenario::metrics::TensionFigures;
 use sinew_scenario::{ClosedLoop, LoopOptions};
 use sinew_sim::PlantOptions;
@@ -666,7 +667,9 @@ fn user_stiffness_step(k: f64, speed: f64) -> (f64, f64, usize) {
         ..LoopOptions::default()
     };
     let mut cl = ClosedLoop::for_hand_with(&hand, &plant, &options, |_, mut c| {
-        c.torque = sinew_control::TorqueLaw::Stiffness { stiffness: vec![k] };
+        c.torque = sinew_control::TorqueLaw::Stiffness {
+            stiffness: FixedVector::from_slice(&[k]),
+        };
         Ok(c.with_method(sinew_core::Method::Paper { iterations: 1 }))
     })
     .unwrap();

@@ -11,7 +11,7 @@ use sinew_control::{
 };
 use sinew_core::fixtures::r2_index;
 use sinew_core::units::lbf_to_newtons as lbf;
-use sinew_core::{BoundsError, Method, TendonMap, TensionBounds};
+use sinew_core::{BoundsError, FixedVector, Method, TendonMap, TensionBounds};
 
 fn bounds(lo_lb: f64, hi_lb: f64) -> TensionBounds {
     TensionBounds::new(lbf(lo_lb), lbf(hi_lb)).unwrap()
@@ -43,9 +43,9 @@ fn tendon_pi() -> TensionLaw {
 
 fn joint_pi(n: usize) -> TensionLaw {
     TensionLaw::JointPi(JointPiGains {
-        k_p: vec![0.2; n],
+        k_p: FixedVector::filled(0.2, n),
         k_p_internal: 1e-5,
-        k_i: vec![100.0; n],
+        k_i: FixedVector::filled(100.0, n),
         k_i_internal: 0.005,
         k_d: 0.0,
         windup_joint: 1.0,
@@ -55,7 +55,7 @@ fn joint_pi(n: usize) -> TensionLaw {
 
 fn joint_integrating(n: usize) -> TensionLaw {
     TensionLaw::JointSpace(JointSpaceGains {
-        k_p: vec![0.44; n],
+        k_p: FixedVector::filled(0.44, n),
         k_p_internal: 1.7e-5,
         k_d: 0.0,
         integrator: Some(LimitedIntegrator {
@@ -68,7 +68,7 @@ fn joint_integrating(n: usize) -> TensionLaw {
 /// Every tension law, for a finger of n joints.
 fn all_laws(n: usize) -> Vec<TensionLaw> {
     let mut jp = table_i::joint_space_gains();
-    jp.k_p = vec![0.44; n];
+    jp.k_p = FixedVector::filled(0.44, n);
     vec![
         TensionLaw::TendonSpace(table_i::tendon_space_gains()),
         TensionLaw::JointSpace(jp),
@@ -138,7 +138,7 @@ fn construction_rejects_bad_configurations() {
 
     let mut c = ok.clone();
     c.torque = TorqueLaw::Stiffness {
-        stiffness: vec![1.0, -2.0, 1.0],
+        stiffness: FixedVector::from_slice(&[1.0, -2.0, 1.0]),
     };
     assert!(matches!(
         FingerController::new(&map, &c),
@@ -149,7 +149,7 @@ fn construction_rejects_bad_configurations() {
         })
     ));
     c.torque = TorqueLaw::Stiffness {
-        stiffness: vec![1.0, 1.0],
+        stiffness: FixedVector::from_slice(&[1.0, 1.0]),
     };
     assert!(matches!(
         FingerController::new(&map, &c),
@@ -182,7 +182,7 @@ fn construction_rejects_bad_configurations() {
     ));
     let mut c = ok.clone();
     c.law = TensionLaw::JointSpace(JointSpaceGains {
-        k_p: vec![0.4; 4],
+        k_p: FixedVector::filled(0.4, 4),
         ..table_i::joint_space_gains()
     });
     assert!(matches!(
@@ -283,7 +283,7 @@ fn stiffness_law_commands_k_times_the_position_error() {
     let k = [1.9, 1.3, 1.3];
     let mut c = r2(
         TorqueLaw::Stiffness {
-            stiffness: k.to_vec(),
+            stiffness: FixedVector::from_slice(&k),
         },
         joint_law(),
     );
@@ -313,8 +313,8 @@ fn stiffness_law_commands_k_times_the_position_error() {
 fn impedance_estimates_joint_velocity_from_actuator_velocity() {
     let map = r2_index();
     let law = TorqueLaw::Impedance {
-        stiffness: vec![1.0; 3],
-        damping: vec![0.02, 0.03, 0.04],
+        stiffness: FixedVector::filled(1.0, 3),
+        damping: FixedVector::from_slice(&[0.02, 0.03, 0.04]),
     };
     let mut c = r2(law, joint_law());
     // ẋ = Pᵀ (q̇, θ̇) (eq. 20) for a known q̇.
@@ -846,8 +846,8 @@ fn ticks_never_allocate_for_any_law_or_torque_mode() {
     let torque_laws = [
         table_i::stiffness_law(),
         TorqueLaw::Impedance {
-            stiffness: vec![1.0; 3],
-            damping: vec![0.01; 3],
+            stiffness: FixedVector::filled(1.0, 3),
+            damping: FixedVector::filled(0.01, 3),
         },
         TorqueLaw::Torque,
     ];
@@ -951,7 +951,7 @@ fn sparse_joint_gains() -> impl Strategy<Value = JointSpaceGains> {
         0.0f64..0.05,
     )
         .prop_map(|(k_p, k_p_internal, k_d)| JointSpaceGains {
-            k_p,
+            k_p: FixedVector::from_slice(&k_p),
             k_p_internal,
             k_d,
             integrator: None,
@@ -971,7 +971,7 @@ proptest! {
     ) {
         let torque_law = [
             table_i::stiffness_law(),
-            TorqueLaw::Impedance { stiffness: vec![2.0; 3], damping: vec![0.05; 3] },
+            TorqueLaw::Impedance { stiffness: FixedVector::filled(2.0, 3), damping: FixedVector::filled(0.05, 3) },
             TorqueLaw::Torque,
         ][torque].clone();
         let mut c = r2(torque_law, all_laws(3)[law].clone());
@@ -1194,7 +1194,7 @@ fn taut_guard_lifts_a_slack_tendon_to_f_min() {
 fn position_integrator_adds_a_limited_integral_of_the_position_error() {
     let k = [0.4, 0.3, 0.5];
     let stiffness = TorqueLaw::Stiffness {
-        stiffness: k.to_vec(),
+        stiffness: FixedVector::from_slice(&k),
     };
     let p = PositionIntegrator {
         rate: 5.0,

@@ -12,7 +12,7 @@ use sinew_control::{
     ControllerConfig, DriveStiffness, FingerDescription, LawKind, TensionLaw, default_config,
     defaults::POSITION_INTEGRATOR_LIMIT,
 };
-use sinew_core::TensionBounds;
+use sinew_core::{FixedVector, TensionBounds};
 use sinew_scenario::scenario::Scenario;
 use sinew_scenario::{ClosedLoop, GainInputs, LoopOptions, drive_stiffness};
 use sinew_sim::{ActuatorParams, PlantOptions};
@@ -220,7 +220,7 @@ fn per_finger_overrides_agree() {
     for (rel, hand) in shipped_hands() {
         let f0 = &hand.fingers()[0];
         let bounds = TensionBounds::new(f0.bounds().f_min(), 1.25 * f0.bounds().f_max()).unwrap();
-        let k = vec![0.5; f0.joints().len()];
+        let k = FixedVector::filled(0.5, f0.joints().len());
         let first = format!("f_max_n = {}\nstiffness_nm_per_rad = {k:?}", bounds.f_max());
         for friction in [true, false] {
             let law = LawKind::JointSpace;

@@ -10,8 +10,8 @@ use sinew_control::{
     TendonPiGains, TendonSpaceGains, TensionLaw, TorqueLaw,
 };
 use sinew_core::{
-    MAX_JOINTS, Method, RoutingEval, RoutingFrame, RoutingSite, TendonMap, TendonRouting,
-    TensionBounds, TensionDistributor,
+    FixedVector, MAX_JOINTS, Method, RoutingEval, RoutingFrame, RoutingSite, TendonMap,
+    TendonRouting, TensionBounds, TensionDistributor,
 };
 
 /// A generated guided finger: routing, its map at q = 0, bounds valid over `limits`.
@@ -318,11 +318,11 @@ proptest! {
         let laws = [
             TensionLaw::TendonSpace(TendonSpaceGains { k_p: 5e-5, k_d: 0.01 }),
             TensionLaw::JointSpace(JointSpaceGains {
-                k_p: vec![0.4; n], k_p_internal: 1e-5, k_d: 0.01, integrator: None,
+                k_p: FixedVector::filled(0.4, n), k_p_internal: 1e-5, k_d: 0.01, integrator: None,
             }),
             TensionLaw::TendonPi(TendonPiGains { k_p: 2e-5, k_i: 0.02, k_d: 0.0, windup: 0.01 }),
             TensionLaw::JointPi(JointPiGains {
-                k_p: vec![0.2; n], k_p_internal: 1e-5, k_i: vec![100.0; n], k_i_internal: 0.005,
+                k_p: FixedVector::filled(0.2, n), k_p_internal: 1e-5, k_i: FixedVector::filled(100.0, n), k_i_internal: 0.005,
                 k_d: 0.0, windup_joint: 1.0, windup_internal: 0.02,
             }),
         ];
@@ -333,7 +333,7 @@ proptest! {
         prop_assume!(check.set_map(&at_q).is_ok());
         for law in laws {
             let config = ControllerConfig::new(
-                TorqueLaw::Stiffness { stiffness: vec![0.5; n] }, law, f.bounds,
+                TorqueLaw::Stiffness { stiffness: FixedVector::filled(0.5, n) }, law, f.bounds,
             );
             let mut ctrl = FingerController::with_routing(&f.map, &f.routing, &config).unwrap();
             let mut ms = Measurement::zeroed(n);
@@ -375,7 +375,7 @@ fn a_routing_without_sites_changes_no_command() {
     let bounds = TensionBounds::new(5.0, 150.0).unwrap();
     let config = ControllerConfig::new(
         TorqueLaw::Stiffness {
-            stiffness: vec![0.3, 0.2, 0.2],
+            stiffness: FixedVector::from_slice(&[0.3, 0.2, 0.2]),
         },
         TensionLaw::JointSpace(sinew_control::table_i::joint_space_gains()),
         bounds,

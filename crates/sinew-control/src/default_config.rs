@@ -105,13 +105,7 @@ pub fn derive_defaults(finger: &FingerDescription<'_>) -> Result<DefaultGains, C
             &[]
         },
     };
-    if finger.workspace.is_empty() {
-        return DefaultGains::derive(finger.map, finger.bounds, &plant);
-    }
-    let mut maps = alloc::vec::Vec::with_capacity(finger.workspace.len() + 1);
-    maps.push(finger.map.clone());
-    maps.extend(finger.workspace.iter().cloned());
-    DefaultGains::derive_over(&maps, finger.bounds, &plant)
+    DefaultGains::derive_over_parts(finger.map, finger.workspace, finger.bounds, &plant)
 }
 
 /// The complete default configuration of the finger `finger`'s controller with tension law
@@ -158,7 +152,7 @@ pub fn config_from(
     law: LawKind,
 ) -> ControllerConfig {
     let torque = TorqueLaw::Stiffness {
-        stiffness: gains.stiffness().to_vec(),
+        stiffness: sinew_core::FixedVector::from_slice(gains.stiffness()),
     };
     ControllerConfig::new(torque, gains.law(law), finger.bounds)
         .with_period(finger.period)

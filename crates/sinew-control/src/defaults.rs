@@ -26,10 +26,12 @@
 //!   [`PI_INTEGRAL_TIME_PERIODS`] control periods and no derivative term; windup ranges from
 //!   the travel the integrators must supply.
 
-use alloc::vec;
-use alloc::vec::Vec;
+#[cfg(feature = "alloc")]
+use alloc::{vec, vec::Vec};
 
-use sinew_core::{MAX_JOINTS, MAX_TENDONS, RoutingEval, TendonMap, TendonRouting, TensionBounds};
+use sinew_core::{FixedVector, MAX_JOINTS, MAX_TENDONS, TendonMap, TensionBounds};
+#[cfg(feature = "alloc")]
+use sinew_core::{RoutingEval, TendonRouting};
 
 use crate::{
     ControlError, JointPiGains, JointSpaceGains, LawKind, PositionIntegrator, TendonPiGains,
@@ -103,13 +105,13 @@ pub struct PlantInfo<'a> {
 /// tension laws. Built by [`DefaultGains::derive`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct DefaultGains {
-    stiffness: Vec<f64>,
-    available_torque: Vec<f64>,
+    stiffness: FixedVector,
+    available_torque: FixedVector,
     tendon_space: TendonSpaceGains,
     joint_space: JointSpaceGains,
     tendon_pi: TendonPiGains,
     joint_pi: JointPiGains,
-    joint_space_modes: Vec<f64>,
+    joint_space_modes: FixedVector,
     position_integrator: PositionIntegrator,
 }
 
@@ -205,13 +207,15 @@ impl DefaultGains {
         for v in &mut modes {
             *v *= scale;
         }
-        modes.sort_by(f64::total_cmp);
+        modes.sort_unstable_by(f64::total_cmp);
 
-        let available_torque: Vec<f64> = (0..n).map(|i| available_torque(map, bounds, i)).collect();
-        let stiffness: Vec<f64> = available_torque
-            .iter()
-            .map(|t| STIFFNESS_TORQUE_FRACTION * t)
-            .collect();
+        let mut available = FixedVector::zeros(n);
+        let mut stiffness = FixedVector::zeros(n);
+        for i in 0..n {
+            available[i] = available_torque(map, bounds, i);
+            stiffness[i] = STIFFNESS_TORQUE_FRACTION * available[i];
+        }
+        let available_torque = available;
 
         // The integrator's range must let K (e + z) reach the torque the conduits can hold.
         let holding = conduit_holding_torque(map, bounds, plant.conduit_ratio);
@@ -242,7 +246,11 @@ impl DefaultGains {
             .zip(ks)
             .map(|(w, k)| bounds.f_max() / (w.abs() * k))
             .fold(0.0, f64::max);
-        let joint_k_p = d[..n].to_vec();
+        let joint_k_p = FixedVector::from_slice(&d[..n]);
+        let mut joint_k_i = joint_k_p;
+        for k in joint_k_i.iter_mut() {
+            *k /= integral_time;
+        }
         let internal_k_p = d[n];
         Ok(Self {
             stiffness,
@@ -252,7 +260,7 @@ impl DefaultGains {
                 k_d: DEFAULT_K_D,
             },
             joint_space: JointSpaceGains {
-                k_p: joint_k_p.clone(),
+                k_p: joint_k_p,
                 k_p_internal: internal_k_p,
                 k_d: DEFAULT_K_D,
                 integrator: None,
@@ -264,7 +272,7 @@ impl DefaultGains {
                 windup: windup_tendon,
             },
             joint_pi: JointPiGains {
-                k_i: joint_k_p.iter().map(|k| k / integral_time).collect(),
+                k_i: joint_k_i,
                 k_p: joint_k_p,
                 k_p_internal: internal_k_p,
                 k_i_internal: internal_k_p / integral_time,
@@ -305,6 +313,17 @@ impl DefaultGains {
                 expected: 1,
             });
         };
+        Self::derive_over_parts(first, rest, bounds, plant)
+    }
+
+    /// [`derive_over`](Self::derive_over) the maps `first` then `rest`, without collecting
+    /// them into one slice (no allocation).
+    pub(crate) fn derive_over_parts(
+        first: &TendonMap,
+        rest: &[TendonMap],
+        bounds: TensionBounds,
+        plant: &PlantInfo<'_>,
+    ) -> Result<Self, ControlError> {
         let mut out = Self::derive(first, bounds, plant)?;
         if rest.is_empty() {
             return Ok(out);
@@ -328,7 +347,7 @@ impl DefaultGains {
         }
         // The integrator's range with the kept (smallest) K, at every posture.
         let mut limit = POSITION_INTEGRATOR_LIMIT;
-        for map in maps {
+        for map in core::iter::once(first).chain(rest) {
             let holding = conduit_holding_torque(map, bounds, plant.conduit_ratio);
             for (t, k) in holding.iter().zip(&out.stiffness) {
                 limit = limit.max(t / k);
@@ -359,7 +378,7 @@ impl DefaultGains {
     /// The stiffness law τ_d = K (q_d − q) with [`stiffness`](Self::stiffness).
     pub fn stiffness_law(&self) -> TorqueLaw {
         TorqueLaw::Stiffness {
-            stiffness: self.stiffness.clone(),
+            stiffness: self.stiffness,
         }
     }
 
@@ -417,23 +436,24 @@ pub fn conduit_holding_torque(
     map: &TendonMap,
     bounds: TensionBounds,
     conduit_ratio: &[f64],
-) -> Vec<f64> {
+) -> FixedVector {
     let n = map.joints();
+    let mut out = FixedVector::zeros(n);
     if conduit_ratio.is_empty() {
-        return vec![0.0; n];
+        return out;
     }
     let a = map.a();
     let a_min = a.iter().copied().fold(f64::INFINITY, f64::min);
-    (0..n)
-        .map(|i| {
-            map.radii(i)
-                .iter()
-                .zip(a)
-                .zip(conduit_ratio)
-                .map(|((r, ak), rho)| r.abs() * bounds.f_min() * ak / a_min * (rho - 1.0))
-                .sum()
-        })
-        .collect()
+    for (i, t) in out.iter_mut().enumerate() {
+        *t = map
+            .radii(i)
+            .iter()
+            .zip(a)
+            .zip(conduit_ratio)
+            .map(|((r, ak), rho)| r.abs() * bounds.f_min() * ak / a_min * (rho - 1.0))
+            .sum();
+    }
+    out
 }
 
 /// The largest |τ_i| joint `i` can produce with the other torques zero and every tension in
@@ -444,7 +464,7 @@ pub fn conduit_holding_torque(
 /// f_min / a_l with Â_k = A_ki / a_k; the right-hand side is ≥ 0 by eq. 9.
 /// The eigenvalues (ascending) of the joint-space law's per-tick map P S Pᵀ K_p for diagonal
 /// `k_p` (n + 1 entries), as the symmetric K_p^½ P S Pᵀ K_p^½.
-fn per_tick_modes(map: &TendonMap, ks: &[f64], k_p: &[f64; MAX_TENDONS]) -> Vec<f64> {
+fn per_tick_modes(map: &TendonMap, ks: &[f64], k_p: &[f64; MAX_TENDONS]) -> FixedVector {
     let n = map.joints();
     let dim = n + 1;
     let row = |j: usize| -> &[f64] {
@@ -462,7 +482,7 @@ fn per_tick_modes(map: &TendonMap, ks: &[f64], k_p: &[f64; MAX_TENDONS]) -> Vec<
         }
     }
     let mut modes = symmetric_eigenvalues(&mut s, dim);
-    modes.sort_by(f64::total_cmp);
+    modes.sort_unstable_by(f64::total_cmp);
     modes
 }
 
@@ -473,7 +493,9 @@ pub const WORKSPACE_GAIN_POSTURES: usize = 1 + (1 << MAX_JOINTS) + 1;
 /// ([`DefaultGains::derive_over`]): `map` (the reference posture's) first, then the 2^n
 /// corners of the joint box `limits` ([lower, upper] per joint, rad) and its centre.
 /// Postures where the map is invalid (outside what the hand file was validated for) are
-/// skipped; the loader refuses fingers that are invalid anywhere in the box.
+/// skipped; the loader refuses fingers that are invalid anywhere in the box. Needs the
+/// `alloc` feature (it returns a `Vec`).
+#[cfg(feature = "alloc")]
 pub fn workspace_maps(
     map: &TendonMap,
     routing: &TendonRouting,
@@ -526,7 +548,7 @@ fn available_torque(map: &TendonMap, bounds: TensionBounds, i: usize) -> f64 {
 
 /// Eigenvalues of the symmetric `dim` × `dim` matrix in `s` (overwritten) by cyclic Jacobi
 /// rotations.
-fn symmetric_eigenvalues(s: &mut [[f64; MAX_TENDONS]; MAX_TENDONS], dim: usize) -> Vec<f64> {
+fn symmetric_eigenvalues(s: &mut [[f64; MAX_TENDONS]; MAX_TENDONS], dim: usize) -> FixedVector {
     for _sweep in 0..64 {
         let off: f64 = (0..dim)
             .flat_map(|p| (0..dim).filter(move |&q| q != p).map(move |q| (p, q)))
@@ -558,7 +580,11 @@ fn symmetric_eigenvalues(s: &mut [[f64; MAX_TENDONS]; MAX_TENDONS], dim: usize) 
             }
         }
     }
-    (0..dim).map(|p| s[p][p]).collect()
+    let mut out = FixedVector::zeros(dim);
+    for (p, v) in out.iter_mut().enumerate() {
+        *v = s[p][p];
+    }
+    out
 }
 
 #[cfg(test)]

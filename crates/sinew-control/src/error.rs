@@ -1,7 +1,7 @@
 //! Typed errors for building and re-configuring controllers.
 
-use alloc::boxed::Box;
-use alloc::string::String;
+#[cfg(feature = "alloc")]
+use alloc::{boxed::Box, string::String};
 
 use sinew_core::BoundsError;
 
@@ -108,7 +108,8 @@ pub enum ControlError {
         /// The supported maximum.
         max: usize,
     },
-    /// A finger's controller could not be built (in a hand).
+    /// A finger's controller could not be built (in a hand). Needs the `alloc` feature.
+    #[cfg(feature = "alloc")]
     #[error("finger `{finger}`: {source}")]
     Finger {
         /// The finger's name.
@@ -136,7 +137,8 @@ pub enum ControlError {
         /// The value found.
         value: f64,
     },
-    /// Two fingers of a hand share a name.
+    /// Two fingers of a hand share a name. Needs the `alloc` feature.
+    #[cfg(feature = "alloc")]
     #[error("finger name `{name}` is used twice; finger names must be unique within a hand")]
     DuplicateFinger {
         /// The repeated name.

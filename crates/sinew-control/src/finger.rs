@@ -1,7 +1,5 @@
 //! One finger's controller: a validated model built once, then ticked in real time.
 
-use alloc::boxed::Box;
-
 use sinew_core::{
     Distribution, MAX_JOINTS, MAX_TENDONS, Method, RoutingEval, TendonMap, TendonRouting,
     TensionBounds, TensionDistributor,
@@ -229,8 +227,9 @@ struct Engine {
     last_x: [f64; MAX_TENDONS],
     scratch: Distribution,
     /// A finger whose moment arms depend on the posture: its routing, R(q) and P⁻¹(q) at the
-    /// last tick's q. `None` for constant arms (nothing is evaluated per tick then).
-    posture: Option<Box<Posture>>,
+    /// last tick's q. `None` for constant arms (nothing is evaluated per tick then). Inline,
+    /// so that a guided finger needs no allocator either.
+    posture: Option<Posture>,
     fault_events: u64,
     fault_ticks: u64,
     in_fault: bool,
@@ -269,11 +268,11 @@ impl FingerController {
             });
         }
         let mut c = Self::new(map, config)?;
-        c.e.posture = Some(Box::new(Posture {
+        c.e.posture = Some(Posture {
             routing: routing.clone(),
             map: map.clone(),
             eval: RoutingEval::default(),
-        }));
+        });
         Ok(c)
     }
 
@@ -829,7 +828,7 @@ impl Engine {
     /// nothing changed in the law's rows) when the map or eq. 9 fails there.
     #[inline(always)]
     fn update_posture<const N: usize, const M: usize>(&mut self, q: &[f64; MAX_JOINTS]) -> bool {
-        let Some(post) = self.posture.as_deref_mut() else {
+        let Some(post) = self.posture.as_mut() else {
             return true;
         };
         if post
@@ -1024,6 +1023,7 @@ fn check_period(period: f64) -> Result<f64, ControlError> {
 mod tests {
     use super::*;
     use crate::{JointPiGains, TendonSpaceGains, table_i};
+    use sinew_core::FixedVector;
     use sinew_core::fixtures::r2_index;
 
     fn controller(law: TensionLaw) -> FingerController {
@@ -1065,9 +1065,9 @@ mod tests {
     fn narrowing_the_windup_clamps_the_state() {
         let pi = |windup_joint: f64| {
             TensionLaw::JointPi(JointPiGains {
-                k_p: vec![0.1; 3],
+                k_p: FixedVector::filled(0.1, 3),
                 k_p_internal: 1e-5,
-                k_i: vec![10.0; 3],
+                k_i: FixedVector::filled(10.0, 3),
                 k_i_internal: 1e-3,
                 k_d: 0.0,
                 windup_joint,

@@ -2,13 +2,12 @@
 //!
 //! A controller is a [`TorqueLaw`] (where the desired joint torques τ_d come from) followed by
 //! a [`TensionLaw`] (how τ_d, distributed to tensions, becomes commanded actuator positions
-//! x_d for the inner position loop). Gain vectors are `Vec`s because they are only read at
-//! construction; the setters on [`crate::FingerController`] take slices and never allocate.
+//! x_d for the inner position loop). Gain vectors are [`FixedVector`]s (inline, at most
+//! [`sinew_core::MAX_TENDONS`] entries, no heap), so a configuration is built without an
+//! allocator; the setters on [`crate::FingerController`] take slices and never allocate.
 //! A per-joint gain vector may also hold a single value, which then applies to every joint.
 
-use alloc::vec::Vec;
-
-use sinew_core::UnknownName;
+use sinew_core::{FixedVector, UnknownName};
 
 /// Where the desired joint torques τ_d (N·m) come from.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,7 +16,7 @@ pub enum TorqueLaw {
     /// The stiffness law (eq. 13): τ_d = K (q_d − q) + τ_ff, K diagonal.
     Stiffness {
         /// Diagonal of K, one entry per joint, N·m/rad (≥ 0).
-        stiffness: Vec<f64>,
+        stiffness: FixedVector,
     },
     /// The impedance extension of Sec. III: τ_d = K (q_d − q) + D (q̇_d − q̇) + τ_ff.
     ///
@@ -25,9 +24,9 @@ pub enum TorqueLaw {
     /// inverting eq. 20: (q̇, θ̇) = P⁻ᵀ ẋ, i.e. q̇ = Aᵀ ẋ.
     Impedance {
         /// Diagonal of K, N·m/rad (≥ 0).
-        stiffness: Vec<f64>,
+        stiffness: FixedVector,
         /// Diagonal of D, N·m·s/rad (≥ 0).
-        damping: Vec<f64>,
+        damping: FixedVector,
     },
     /// Torque mode (Sec. IV-C): τ_d is the setpoint's torque, commanded directly.
     Torque,
@@ -141,7 +140,7 @@ pub struct PositionIntegrator {
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointSpaceGains {
     /// Joint entries of diag(K_p), rad/(N·m), one per joint (≥ 0).
-    pub k_p: Vec<f64>,
+    pub k_p: FixedVector,
     /// Internal-tension entry of diag(K_p), m/N (per unit of t = W f; W as given to the map).
     pub k_p_internal: f64,
     /// k_d, s (scalar, so that the damping maps to the tendon space).
@@ -176,11 +175,11 @@ pub struct TendonPiGains {
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointPiGains {
     /// Joint entries of diag(K_p), rad/(N·m).
-    pub k_p: Vec<f64>,
+    pub k_p: FixedVector,
     /// Internal entry of diag(K_p), m/N.
     pub k_p_internal: f64,
     /// Joint entries of diag(K_i), rad/(N·m·s).
-    pub k_i: Vec<f64>,
+    pub k_i: FixedVector,
     /// Internal entry of diag(K_i), m/(N·s).
     pub k_i_internal: f64,
     /// k_d, s.

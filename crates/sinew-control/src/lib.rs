@@ -24,12 +24,17 @@
 //! All quantities are SI (m, N, N·m, rad, s). See `docs/controllers.md`.
 //!
 //! ## Features
-//! * `std` (default) — sinew-core's model building from raw radii and `std` error types.
-//!   Without it the crate is `#![no_std]` and needs `alloc` only (configurations hold `Vec`s,
-//!   built once; the tick allocates nothing): `cargo build -p sinew-control
-//!   --no-default-features`. Build the tendon maps on a host and load them with
-//!   `TendonMap::from_parts`. The crate does not read hand files: the controller of every
-//!   finger of a hand file is `sinew_scenario::ForHand` (re-exported by `sinew`).
+//! * `std` (default, implies `alloc`) — sinew-core's model building from raw radii and `std`
+//!   error types. Without it the crate is `#![no_std]`. Build the tendon maps on a host and
+//!   load them with `TendonMap::from_parts`. The crate does not read hand files: the
+//!   controller of every finger of a hand file is `sinew_scenario::ForHand` (re-exported by
+//!   `sinew`).
+//! * `alloc` — what needs a heap: [`HandController`], `workspace_maps`, and the hand's error
+//!   variants (`ControlError::Finger`, `ControlError::DuplicateFinger`). Without it
+//!   (`cargo build -p sinew-control --no-default-features`, no allocator at all) the
+//!   per-finger path is complete: configurations hold inline [`sinew_core::FixedVector`]s,
+//!   a [`FingerController`] (guided or not) is built and ticked, and the derived defaults
+//!   ([`DefaultGains`], [`default_config`]) work.
 //!
 //! ```
 //! use sinew_control::{table_i, ControllerConfig, FingerController, Measurement, Setpoint, TensionLaw};
@@ -54,6 +59,7 @@
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
+#[cfg(feature = "alloc")]
 extern crate alloc;
 
 mod command;
@@ -64,6 +70,7 @@ mod error;
 mod fault;
 mod finger;
 mod gains;
+#[cfg(feature = "alloc")]
 mod hand;
 mod laws;
 mod signals;
@@ -79,7 +86,9 @@ pub use default_config::{
     DriveStiffness, FingerDescription, config_from, default_config, derive_defaults,
     series_stiffness,
 };
-pub use defaults::{DefaultGains, PlantInfo, workspace_maps};
+#[cfg(feature = "alloc")]
+pub use defaults::workspace_maps;
+pub use defaults::{DefaultGains, PlantInfo};
 pub use error::ControlError;
 pub use fault::{Fault, Signal};
 pub use finger::FingerController;
@@ -87,5 +96,6 @@ pub use gains::{
     GAIN_NAMES, GainName, JointPiGains, JointSpaceGains, LawKind, LimitedIntegrator,
     PositionIntegrator, TendonPiGains, TendonSpaceGains, TensionLaw, TorqueLaw, TorqueMode,
 };
+#[cfg(feature = "alloc")]
 pub use hand::HandController;
 pub use signals::{Measurement, Setpoint};

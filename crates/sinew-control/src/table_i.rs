@@ -27,6 +27,8 @@ use sinew_core::units::{
     METRES_PER_INCH, NEWTON_METRES_PER_INCH_LBF, NEWTONS_PER_LBF, RADIANS_PER_DEGREE,
 };
 
+use sinew_core::FixedVector;
+
 use crate::{JointSpaceGains, TendonSpaceGains, TorqueLaw};
 
 /// Table I: diag(K), in·lbf/deg (yaw, proximal, medial); the same for both controllers.
@@ -58,7 +60,7 @@ pub fn joint_gain_to_si(rad_per_inlb: f64) -> f64 {
 /// Table I's stiffness law (eq. 13) in SI: K = diag(1.942, 1.295, 1.295) N·m/rad.
 pub fn stiffness_law() -> TorqueLaw {
     TorqueLaw::Stiffness {
-        stiffness: STIFFNESS_INLB_PER_DEG.map(stiffness_to_si).to_vec(),
+        stiffness: FixedVector::from_slice(&STIFFNESS_INLB_PER_DEG.map(stiffness_to_si)),
     }
 }
 
@@ -74,7 +76,7 @@ pub fn tendon_space_gains() -> TendonSpaceGains {
 /// k_d = 0.01 s, no integrator.
 pub fn joint_space_gains() -> JointSpaceGains {
     JointSpaceGains {
-        k_p: JOINT_K_P_RAD_PER_INLB.map(joint_gain_to_si).to_vec(),
+        k_p: FixedVector::from_slice(&JOINT_K_P_RAD_PER_INLB.map(joint_gain_to_si)),
         k_p_internal: compliance_to_si(INTERNAL_K_P_IN_PER_LB),
         k_d: K_D_SECONDS,
         integrator: None,

@@ -10,7 +10,7 @@ use sinew_control::{
     LimitedIntegrator, Measurement, PositionIntegrator, Setpoint, TensionLaw, TorqueLaw,
     TorqueMode,
 };
-use sinew_core::MAX_JOINTS;
+use sinew_core::{FixedVector, MAX_JOINTS};
 use sinew_scenario::ForHand;
 use sinew_scenario::{GainInputs, GainSource, default_law_from};
 
@@ -40,6 +40,21 @@ fn per_joint(v: &[f64], n: usize) -> Vec<f64> {
     } else {
         v.to_vec()
     }
+}
+
+/// A per-joint gain from Python as the configurations hold it (inline, at most
+/// [`MAX_JOINTS`] entries): a longer one is a `ControlError`, never truncated.
+fn fixed(py: Python<'_>, gain: &str, v: &[f64]) -> PyResult<FixedVector> {
+    if v.len() > MAX_JOINTS {
+        return Err(control_error(
+            py,
+            format!(
+                "gain `{gain}` has {} entries; a finger has at most {MAX_JOINTS} joints",
+                v.len()
+            ),
+        ));
+    }
+    Ok(FixedVector::from_slice(v))
 }
 
 /// The keyword arguments that configure one finger's controller.
@@ -189,10 +204,10 @@ impl GainValue {
         }
     }
 
-    fn vector(&self) -> Vec<f64> {
+    fn vector(&self, py: Python<'_>, key: &str) -> PyResult<FixedVector> {
         match self {
-            GainValue::Scalar(x) => vec![*x],
-            GainValue::Vector(v) => v.clone(),
+            GainValue::Scalar(x) => Ok(FixedVector::filled(*x, 1)),
+            GainValue::Vector(v) => fixed(py, key, v),
         }
     }
 }
@@ -337,14 +352,17 @@ impl Options {
             set_gain(py, &mut law, key, value)?;
         }
         let stiffness = match &self.stiffness {
-            Some(k) => k.clone(),
-            None => gains()?.stiffness().to_vec(),
+            Some(k) => fixed(py, "stiffness", k)?,
+            None => FixedVector::from_slice(gains()?.stiffness()),
         };
         let torque = match mode {
             TorqueMode::Torque => TorqueLaw::Torque,
             TorqueMode::Impedance => TorqueLaw::Impedance {
                 stiffness,
-                damping: self.damping.clone().ok_or_else(|| {
+                damping: fixed(
+                    py,
+                    "damping",
+                    self.damping.as_deref().ok_or_else(|| {
                     control_error(
                         py,
                         format!(
@@ -353,6 +371,7 @@ impl Options {
                         ),
                     )
                 })?,
+                )?,
             },
             _ => TorqueLaw::Stiffness { stiffness },
         };
@@ -405,7 +424,7 @@ fn set_gain(py: Python<'_>, law: &mut TensionLaw, key: &str, v: &GainValue) -> P
             _ => return unknown(),
         },
         TensionLaw::JointSpace(g) => match key {
-            "k_p" => g.k_p = v.vector(),
+            "k_p" => g.k_p = v.vector(py, key)?,
             "k_p_internal" => g.k_p_internal = v.scalar(py, key)?,
             "k_d" => g.k_d = v.scalar(py, key)?,
             "integrator_k_i" | "integrator_limit" => {
@@ -430,9 +449,9 @@ fn set_gain(py: Python<'_>, law: &mut TensionLaw, key: &str, v: &GainValue) -> P
             _ => return unknown(),
         },
         TensionLaw::JointPi(g) => match key {
-            "k_p" => g.k_p = v.vector(),
+            "k_p" => g.k_p = v.vector(py, key)?,
             "k_p_internal" => g.k_p_internal = v.scalar(py, key)?,
-            "k_i" => g.k_i = v.vector(),
+            "k_i" => g.k_i = v.vector(py, key)?,
             "k_i_internal" => g.k_i_internal = v.scalar(py, key)?,
             "k_d" => g.k_d = v.scalar(py, key)?,
             "windup_joint" => g.windup_joint = v.scalar(py, key)?,
@@ -448,13 +467,7 @@ fn set_gain(py: Python<'_>, law: &mut TensionLaw, key: &str, v: &GainValue) -> P
 fn gains_dict<'py>(py: Python<'py>, law: &TensionLaw, n: usize) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     // A per-joint gain given as one value applies to every joint: show it per joint.
-    let per_joint = |v: &Vec<f64>| {
-        if v.len() == 1 {
-            vec![v[0]; n]
-        } else {
-            v.clone()
-        }
-    };
+    let per_joint = |v: &[f64]| per_joint(v, n);
     match law {
         TensionLaw::TendonSpace(g) => {
             d.set_item("k_p", g.k_p)?;
@@ -893,8 +906,9 @@ impl PyFingerController {
             .set_stiffness(&k)
             .map_err(|e| control_error(py, e))?;
         match &mut self.config.torque {
+            // The controller accepted it: one value or one per joint (n ≤ MAX_JOINTS).
             TorqueLaw::Stiffness { stiffness } | TorqueLaw::Impedance { stiffness, .. } => {
-                *stiffness = k;
+                *stiffness = FixedVector::from_slice(&k);
             }
             _ => {}
         }

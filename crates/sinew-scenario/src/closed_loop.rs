@@ -13,7 +13,7 @@ use sinew_control::{
     HandController, JointPiGains, JointSpaceGains, LawKind, Measurement, Setpoint, TendonPiGains,
     TensionLaw, table_i,
 };
-use sinew_core::{TendonMap, TensionBounds};
+use sinew_core::{FixedVector, TendonMap, TensionBounds};
 use sinew_sim::{
     ActuatorParams, FingerStart, HandModel, HandSim, HandSimError, PlantOptions, SensorParams,
     SensorReadings, Sensors, SimError, TendonVector,
@@ -284,16 +284,16 @@ fn table_i_law(kind: LawKind) -> TensionLaw {
             windup: 0.02,
         }),
         LawKind::JointPi => TensionLaw::JointPi(JointPiGains {
-            k_p: vec![js.k_p[0]],
+            k_p: FixedVector::from_slice(&[js.k_p[0]]),
             k_p_internal: js.k_p_internal,
-            k_i: vec![js.k_p[0] / 0.1],
+            k_i: FixedVector::from_slice(&[js.k_p[0] / 0.1]),
             k_i_internal: js.k_p_internal / 0.1,
             k_d: 0.0,
             windup_joint: 2.0,
             windup_internal: 0.02,
         }),
         _ => TensionLaw::JointSpace(JointSpaceGains {
-            k_p: vec![js.k_p[0]],
+            k_p: FixedVector::from_slice(&[js.k_p[0]]),
             ..js
         }),
     }

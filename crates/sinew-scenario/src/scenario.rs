@@ -14,7 +14,7 @@ use sinew_control::{
     PositionIntegrator, TendonPiGains, TendonSpaceGains, TensionLaw, TorqueLaw, TorqueMode,
 };
 use sinew_core::units::{degrees_to_radians, inch_lbf_to_newton_metres};
-use sinew_core::{Method, TensionBounds};
+use sinew_core::{FixedVector, Method, TensionBounds};
 use sinew_sim::TensionGauge;
 use sinew_urdf::Hand;
 
@@ -1380,12 +1380,13 @@ impl Scenario {
         let f = &self.fingers[finger];
         let torque = match (f.mode, &f.damping) {
             (Mode::Torque, _) => TorqueLaw::Torque,
+            // Both were checked against the finger's n ≤ MAX_JOINTS joints when parsed.
             (Mode::Stiffness, None) => TorqueLaw::Stiffness {
-                stiffness: f.stiffness.clone(),
+                stiffness: FixedVector::from_slice(&f.stiffness),
             },
             (Mode::Stiffness, Some(d)) => TorqueLaw::Impedance {
-                stiffness: f.stiffness.clone(),
-                damping: d.clone(),
+                stiffness: FixedVector::from_slice(&f.stiffness),
+                damping: FixedVector::from_slice(d),
             },
         };
         ControllerConfig::new(torque, self.runs[run].laws[finger].clone(), f.bounds)
@@ -1487,9 +1488,13 @@ fn law_for(
     let scalar =
         |name: &str, v: Option<f64>, default: f64| cx.non_negative(&k(name), v.unwrap_or(default));
     // A default vector of one entry applies to every joint.
-    let vector = |name: &str, v: &Option<Vec<f64>>, default: &[f64]| match v {
-        Some(v) => cx.joint_vector(&k(name), v, n),
-        None => cx.joint_vector(&k(name), default, n),
+    // (`joint_vector` checks the length against n ≤ MAX_JOINTS: nothing is truncated.)
+    let vector = |name: &str, v: &Option<Vec<f64>>, default: &[f64]| {
+        let v = match v {
+            Some(v) => cx.joint_vector(&k(name), v, n),
+            None => cx.joint_vector(&k(name), default, n),
+        };
+        v.map(|v| FixedVector::from_slice(&v))
     };
     // Gains that belong to other laws are rejected rather than silently ignored; the names
     // are those of the one table (`sinew_control::GAIN_NAMES`).
