@@ -17,6 +17,7 @@ mod hardware_loop;
 mod mjcf_export;
 mod mutations;
 mod names;
+mod no_alloc;
 mod sim_guided;
 mod sim_hand;
 mod sim_physics;
