@@ -232,7 +232,7 @@ fn per_finger_overrides_agree() {
             let drive = drive_stiffness(&plant.drive);
             let mut want = direct(f0, bounds, drive, friction, law);
             want.torque = sinew_control::TorqueLaw::Stiffness {
-                stiffness: k.clone(),
+                stiffness: k,
             };
             assert_eq!(
                 s.controller_config(0, 0),
@@ -251,7 +251,7 @@ fn per_finger_overrides_agree() {
                     let mut c = GainInputs::of_finger(f0, drive, PERIOD, friction)
                         .controller_config(f0.map(), bounds, law)?;
                     c.torque = sinew_control::TorqueLaw::Stiffness {
-                        stiffness: k.clone(),
+                        stiffness: k,
                     };
                     c
                 } else {
