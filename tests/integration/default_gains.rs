@@ -231,9 +231,7 @@ fn per_finger_overrides_agree() {
             };
             let drive = drive_stiffness(&plant.drive);
             let mut want = direct(f0, bounds, drive, friction, law);
-            want.torque = sinew_control::TorqueLaw::Stiffness {
-                stiffness: k,
-            };
+            want.torque = sinew_control::TorqueLaw::Stiffness { stiffness: k };
             assert_eq!(
                 s.controller_config(0, 0),
                 want,
@@ -250,9 +248,7 @@ fn per_finger_overrides_agree() {
                 let config = if i == 0 {
                     let mut c = GainInputs::of_finger(f0, drive, PERIOD, friction)
                         .controller_config(f0.map(), bounds, law)?;
-                    c.torque = sinew_control::TorqueLaw::Stiffness {
-                        stiffness: k,
-                    };
+                    c.torque = sinew_control::TorqueLaw::Stiffness { stiffness: k };
                     c
                 } else {
                     config

@@ -9,7 +9,8 @@ use crate::MAX_TENDONS;
 ///
 /// Used for tensions, null vectors and singular values in results and errors, so that neither
 /// needs an allocator.
-#[derive(Clone, Copy, PartialEq)]
+/// Two vectors are equal when their entries are (the storage past `len` is not compared).
+#[derive(Clone, Copy)]
 pub struct FixedVector {
     data: [f64; MAX_TENDONS],
     len: u8,
@@ -27,11 +28,13 @@ impl FixedVector {
 
     /// A vector of `len` copies of `value`. `len` is clamped to [`MAX_TENDONS`].
     pub const fn filled(value: f64, len: usize) -> Self {
-        let len = if len > MAX_TENDONS { MAX_TENDONS } else { len };
-        Self {
-            data: [value; MAX_TENDONS],
-            len: len as u8,
+        let mut v = Self::zeros(len);
+        let mut i = 0;
+        while i < v.len as usize {
+            v.data[i] = value;
+            i += 1;
         }
+        v
     }
 
     /// Copies up to [`MAX_TENDONS`] values from `values` (the rest are dropped; where the
@@ -59,6 +62,12 @@ impl FixedVector {
         let len = values.len().min(MAX_TENDONS);
         self.data[..len].copy_from_slice(&values[..len]);
         self.len = len as u8;
+    }
+}
+
+impl PartialEq for FixedVector {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
     }
 }
 
@@ -135,5 +144,24 @@ impl<'a> IntoIterator for &'a mut FixedVector {
     type IntoIter = core::slice::IterMut<'a, f64>;
     fn into_iter(self) -> Self::IntoIter {
         self.iter_mut()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equality_is_of_the_entries_only() {
+        let mut a = FixedVector::from_slice(&[1.0, 2.0, 3.0]);
+        a.set(&[0.5, 0.5]);
+        assert_eq!(a, FixedVector::filled(0.5, 2));
+        assert_ne!(a, FixedVector::filled(0.5, 3));
+        assert_eq!(
+            &*FixedVector::filled(2.0, MAX_TENDONS + 3),
+            &[2.0; MAX_TENDONS]
+        );
+        assert!(FixedVector::try_from_slice(&[0.0; MAX_TENDONS + 1]).is_none());
+        assert_eq!(FixedVector::CAPACITY, MAX_TENDONS);
     }
 }
