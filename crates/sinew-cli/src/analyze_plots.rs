@@ -10,39 +10,16 @@ use plotters::prelude::*;
 use sinew_core::{TorquePolytope, slice_polygon};
 use sinew_urdf::Finger;
 
+use sinew::scenario::report::{self, slug};
+
 use crate::Units;
 use crate::analyze::FingerAnalysis;
 
 /// Cells per axis of a margin heatmap.
 pub const HEATMAP_CELLS: usize = 41;
 
-/// Registers the embedded DejaVu Sans as plotters' "sans-serif" (once per process).
-fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
-    });
-}
-
 fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
-}
-
-/// A file name part from a finger or joint name (letters, digits, `_`, `-`).
-fn safe(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
 }
 
 /// Writes every plot of one finger into `dir`; returns the files written.
@@ -52,7 +29,7 @@ pub fn write_plots(
     a: &FingerAnalysis,
     units: Units,
 ) -> Result<Vec<PathBuf>, String> {
-    register_font();
+    report::register_font();
     let n = finger.joints().len();
     let mut out = Vec::new();
     let worst = a.survey.as_ref().and_then(|s| {
@@ -66,16 +43,16 @@ pub fn write_plots(
         for j in i + 1..n {
             let path = dir.join(format!(
                 "{}_slice_{}_{}.png",
-                safe(finger.name()),
-                safe(&finger.joints()[i]),
-                safe(&finger.joints()[j])
+                slug(finger.name()),
+                slug(&finger.joints()[i]),
+                slug(&finger.joints()[j])
             ));
             slice_plot(&path, finger, a, worst.as_ref(), i, j, units)?;
             out.push(path);
         }
     }
     if n == 1 {
-        let path = dir.join(format!("{}_interval.png", safe(finger.name())));
+        let path = dir.join(format!("{}_interval.png", slug(finger.name())));
         interval_plot(&path, finger, a, units)?;
         out.push(path);
     }
@@ -84,9 +61,9 @@ pub fn write_plots(
             for j in i + 1..n {
                 let path = dir.join(format!(
                     "{}_margin_{}_{}.png",
-                    safe(finger.name()),
-                    safe(&finger.joints()[i]),
-                    safe(&finger.joints()[j])
+                    slug(finger.name()),
+                    slug(&finger.joints()[i]),
+                    slug(&finger.joints()[j])
                 ));
                 heatmap(&path, finger, a, i, j, units)?;
                 out.push(path);

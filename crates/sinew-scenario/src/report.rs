@@ -296,8 +296,9 @@ pub fn slug(s: &str) -> String {
         .collect()
 }
 
-/// Registers the embedded DejaVu Sans as plotters' "sans-serif" (once per process).
-fn register_font() {
+/// Registers the embedded DejaVu Sans as plotters' "sans-serif" (once per process), so that
+/// every PNG sinew draws has its text without a system font.
+pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font(
