@@ -191,12 +191,7 @@ impl TensionDistributor {
         map: &TendonMap,
     ) -> Result<(), BoundsError> {
         let a_vec = map.a_vector_raw();
-        let (mut lo_a, mut hi_a) = (f64::INFINITY, 0.0_f64);
-        for &a in &a_vec[..M] {
-            lo_a = lo_a.min(a);
-            hi_a = hi_a.max(a);
-        }
-        let ratio = hi_a / lo_a;
+        let ratio = crate::tendon_map::imbalance_of(&a_vec[..M]);
         self.bounds.check_existence(ratio)?;
         let (f_min, f_max) = (self.bounds.f_min(), self.bounds.f_max());
         let rows = map.a_matrix_raw();

@@ -395,11 +395,7 @@ impl TendonMap {
 
     /// max a / min a: 1 for a balanced finger (eq. 11), larger the more it is biased.
     pub fn imbalance(&self) -> f64 {
-        let a = self.a();
-        let (lo, hi) = a.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &x| {
-            (lo.min(x), hi.max(x))
-        });
-        hi / lo
+        imbalance_of(self.a())
     }
 
     /// Whether the finger has a balanced configuration (eq. 11): all a_i equal, i.e. the
@@ -499,4 +495,15 @@ pub(crate) fn sqrt(x: f64) -> f64 {
         y = 0.5 * (y + x / y);
     }
     y
+}
+
+/// max a / min a over the internal-tension column `a` (eq. 9's factor): one definition for
+/// [`TendonMap::imbalance`] and the distributor's per-size update, where `a`'s length is a
+/// constant and the fold unrolls.
+#[inline(always)]
+pub(crate) fn imbalance_of(a: &[f64]) -> f64 {
+    let (lo, hi) = a.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &x| {
+        (lo.min(x), hi.max(x))
+    });
+    hi / lo
 }
