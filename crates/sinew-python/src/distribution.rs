@@ -17,7 +17,7 @@ use sinew_core::{
     TensionDistributor,
 };
 
-use crate::arrays::{out1, out2, with_slice};
+use crate::arrays::{out1, with_slice};
 use crate::errors::{model_error, num, raise};
 use crate::hand::{FingerData, PyFinger};
 
@@ -555,28 +555,15 @@ impl PyDistributor {
             // A finger with constant arms ignores the postures (after checking them).
             BatchPostures::PerRow(qs) => (&self.dist, Some((&*self.finger, qs.as_slice()))),
         };
-        let failed = match &out {
-            None => {
-                let mut tensions = vec![0.0; rows * m];
-                let mut alpha = vec![0.0; rows];
-                let mut internal = vec![0.0; rows];
-                let failed = run_batch(
-                    py,
-                    dist,
-                    per_row,
-                    input,
-                    &mut tensions,
-                    &mut alpha,
-                    &mut internal,
-                    threads,
-                );
-                check(py, failed)?;
-                return Ok((
-                    out2(py, tensions, rows, m)?,
-                    PyArray1::from_vec(py, alpha),
-                    PyArray1::from_vec(py, internal),
-                ));
-            }
+        // Fresh results are numpy's own zeroed arrays (calloc: the pages are mapped as the
+        // worker threads first write them, and numpy advises huge pages for large arrays, so a
+        // fresh batch faults in 2 MB pages instead of 4 kB ones), filled in place as `out=` is.
+        let (f, a, t) = match &out {
+            None => (
+                PyArray2::<f64>::zeros(py, [rows, m], false),
+                PyArray1::<f64>::zeros(py, rows, false),
+                PyArray1::<f64>::zeros(py, rows, false),
+            ),
             Some(o) => {
                 let (f, a, t) = out_arrays(o)?;
                 let shape_ok = f.shape() == [rows, m] && a.shape() == [rows] && t.shape() == [rows];
@@ -588,38 +575,38 @@ impl PyDistributor {
                         t.shape()
                     )));
                 }
-                let mut fw = f.try_readwrite().map_err(|e| {
-                    pyo3::exceptions::PyValueError::new_err(format!("out tensions: {e}"))
-                })?;
-                let mut aw = a.try_readwrite().map_err(|e| {
-                    pyo3::exceptions::PyValueError::new_err(format!("out alpha: {e}"))
-                })?;
-                let mut tw = t
-                    .try_readwrite()
-                    .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("out t: {e}")))?;
-                if !(f.is_c_contiguous() && a.is_c_contiguous() && t.is_c_contiguous()) {
-                    return Err(pyo3::exceptions::PyValueError::new_err(
-                        "out arrays must be C-contiguous (row-major), e.g. from np.empty",
-                    ));
-                }
-                let contiguous = |e| {
-                    pyo3::exceptions::PyValueError::new_err(format!(
-                        "out arrays must be C-contiguous: {e}"
-                    ))
-                };
-                let fs = fw.as_slice_mut().map_err(contiguous)?;
-                let as_ = aw.as_slice_mut().map_err(contiguous)?;
-                let ts = tw.as_slice_mut().map_err(contiguous)?;
-                run_batch(py, dist, per_row, input, fs, as_, ts, threads)
+                (f, a, t)
             }
         };
-        check(py, failed)?;
-        match &out {
-            Some(o) => out_arrays(o),
-            None => Err(pyo3::exceptions::PyRuntimeError::new_err(
-                "no output arrays",
-            )),
+        {
+            let mut fw = f.try_readwrite().map_err(|e| {
+                pyo3::exceptions::PyValueError::new_err(format!("out tensions: {e}"))
+            })?;
+            let mut aw = a
+                .try_readwrite()
+                .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("out alpha: {e}")))?;
+            let mut tw = t
+                .try_readwrite()
+                .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("out t: {e}")))?;
+            if !(f.is_c_contiguous() && a.is_c_contiguous() && t.is_c_contiguous()) {
+                return Err(pyo3::exceptions::PyValueError::new_err(
+                    "out arrays must be C-contiguous (row-major), e.g. from np.empty",
+                ));
+            }
+            let contiguous = |e| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "out arrays must be C-contiguous: {e}"
+                ))
+            };
+            let fs = fw.as_slice_mut().map_err(contiguous)?;
+            let as_ = aw.as_slice_mut().map_err(contiguous)?;
+            let ts = tw.as_slice_mut().map_err(contiguous)?;
+            check(
+                py,
+                run_batch(py, dist, per_row, input, fs, as_, ts, threads),
+            )?;
         }
+        Ok((f, a, t))
     }
 
     fn __repr__(&self) -> String {
