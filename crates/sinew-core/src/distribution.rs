@@ -295,20 +295,20 @@ impl TensionDistributor {
         }
         // One monomorphised kernel per size: constant loop bounds, unrolled, no bounds checks.
         match self.n {
-            1 => self.run::<1, 2>(tau, out),
-            2 => self.run::<2, 3>(tau, out),
-            3 => self.run::<3, 4>(tau, out),
-            4 => self.run::<4, 5>(tau, out),
-            5 => self.run::<5, 6>(tau, out),
-            6 => self.run::<6, 7>(tau, out),
-            7 => self.run::<7, 8>(tau, out),
-            _ => self.run::<8, 9>(tau, out),
+            1 => self.run::<1, 2, 1>(tau, out),
+            2 => self.run::<2, 3, 3>(tau, out),
+            3 => self.run::<3, 4, 6>(tau, out),
+            4 => self.run::<4, 5, 10>(tau, out),
+            5 => self.run::<5, 6, 15>(tau, out),
+            6 => self.run::<6, 7, 21>(tau, out),
+            7 => self.run::<7, 8, 28>(tau, out),
+            _ => self.run::<8, 9, 36>(tau, out),
         }
     }
 
-    /// The kernel for n = N joints and M = N + 1 tendons.
+    /// The kernel for n = N joints, M = N + 1 tendons and P = M (M − 1) / 2 tendon pairs.
     #[inline(always)]
-    fn run<const N: usize, const M: usize>(
+    fn run<const N: usize, const M: usize, const P: usize>(
         &self,
         tau: &[f64],
         out: &mut Distribution,
@@ -351,11 +351,12 @@ impl TensionDistributor {
         let (f_min, f_max) = (self.bounds.f_min(), self.bounds.f_max());
         let (alpha_prime, t, solutions, fallback, clamp) = match self.method {
             Method::Exact => {
-                let (alpha_prime, t) = exact_kernel(&c, lo, hi, &self.gap, cap);
+                let (alpha_prime, t) = exact_kernel::<M, P>(&c, lo, hi, &self.gap, cap);
                 (alpha_prime, t, u8::from(alpha_prime < cap), false, true)
             }
             Method::Paper { iterations } => {
-                let p = paper_kernel(&c, lo, hi, a, &self.gap, cap, f_min, f_max, iterations);
+                let p =
+                    paper_kernel::<M, P>(&c, lo, hi, a, &self.gap, cap, f_min, f_max, iterations);
                 (
                     p.alpha_prime,
                     p.internal,
@@ -388,50 +389,100 @@ impl TensionDistributor {
 /// (eq. 5 in normalised form).
 #[inline(always)]
 fn least_internal<const M: usize>(c: &[f64; M], lo: &[f64; M], alpha: f64) -> f64 {
-    let mut t = f64::NEG_INFINITY;
+    let mut t = [0.0; M];
     for k in 0..M {
-        t = t.max(lo[k] - alpha * c[k]);
+        t[k] = lo[k] - alpha * c[k];
     }
-    t
+    tree_max(t)
+}
+
+/// The larger of `a` and `b`, for values that are never NaN: one `maxsd` (`f64::max` also
+/// skips a NaN, at three more instructions).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// The smaller of `a` and `b`, for values that are never NaN (see [`larger`]).
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// The largest entry of `v` (never NaN), reduced as a balanced tree: ⌈log₂ P⌉ dependent
+/// operations instead of P − 1 for a fold. The kernel's time is mostly such chains (c, the
+/// pair limits, α, t, f), so the shorter chain is what makes it cheaper.
+#[inline(always)]
+fn tree_max<const P: usize>(mut v: [f64; P]) -> f64 {
+    let mut len = P;
+    while len > 1 {
+        let half = len / 2;
+        for i in 0..half {
+            v[i] = larger(v[i], v[len - 1 - i]);
+        }
+        len -= half;
+    }
+    v[0]
+}
+
+/// The smallest entry of `v` (never NaN), as [`tree_max`].
+#[inline(always)]
+fn tree_min<const P: usize>(mut v: [f64; P]) -> f64 {
+    let mut len = P;
+    while len > 1 {
+        let half = len / 2;
+        for i in 0..half {
+            v[i] = smaller(v[i], v[len - 1 - i]);
+        }
+        len -= half;
+    }
+    v[0]
 }
 
 /// The exact optimum (α*, t): α* = min(cap, min over pairs (l, h) with c_h > c_l of
-/// (hi_h − lo_l) / (c_h − c_l)) and t = max_i (lo_i − α* c_i).
+/// (hi_h − lo_l) / (c_h − c_l)) and t = max_i (lo_i − α* c_i), over the P = M (M − 1) / 2
+/// pairs.
 ///
 /// `gap[l][h] = hi_h − lo_l` is precomputed with the bounds (≥ 0 by eq. 9). Each unordered
 /// pair {i, j} gives one limit, for whichever of its two orderings has c_h > c_l; with
 /// q = 1 / (c_j − c_i) that limit is max(gap_ij q, −gap_ji q), because the other ordering's
-/// ratio is ≤ 0. So the loop has no data-dependent branch: (n + 1) n / 2 reciprocals and
-/// min/max operations.
+/// ratio is ≤ 0. So the loop has no data-dependent branch: P reciprocals and max operations,
+/// then the minimum of the limits (and of the bounds' fit test, and t) as balanced trees.
+/// Every value reduced is a number (`f64::max` takes the limit when one product is 0 · ∞,
+/// and a pair with c_j = c_i gives `cap`), so the trees need no NaN handling.
 #[inline(always)]
-fn exact_kernel<const M: usize>(
+fn exact_kernel<const M: usize, const P: usize>(
     c: &[f64; M],
     lo: &[f64; M],
     hi: &[f64; M],
     gap: &[[f64; MAX_TENDONS]; MAX_TENDONS],
     cap: f64,
 ) -> (f64, f64) {
+    const { assert!(P == M * (M - 1) / 2) };
     // Does the initial solution (α' = cap) fit?
-    let (mut low, mut high) = (f64::NEG_INFINITY, f64::INFINITY);
+    let (mut low, mut high) = ([0.0; M], [0.0; M]);
     for k in 0..M {
         let ac = cap * c[k];
-        low = low.max(lo[k] - ac);
-        high = high.min(hi[k] - ac);
+        low[k] = lo[k] - ac;
+        high[k] = hi[k] - ac;
     }
-    if low <= high {
+    let low = tree_max(low);
+    if low <= tree_min(high) {
         return (cap, low);
     }
-    let mut best = cap;
+    let mut limits = [cap; P];
+    let mut p = 0;
     for i in 0..M {
         for j in i + 1..M {
             let dc = c[j] - c[i];
             let q = 1.0 / dc;
             let limit = (gap[i][j] * q).max(-gap[j][i] * q);
             // dc = 0 constrains nothing (and would give 0 · ∞ when a gap is 0).
-            best = if dc != 0.0 { best.min(limit) } else { best };
+            limits[p] = if dc != 0.0 { limit } else { cap };
+            p += 1;
         }
     }
-    let alpha = best.max(0.0);
+    let alpha = larger(smaller(tree_min(limits), cap), 0.0);
     (alpha, least_internal(c, lo, alpha))
 }
 
@@ -448,7 +499,7 @@ struct PaperOutcome {
 /// a_l a_h (d = a_l a_h (c_l − c_h)). Extremes are chosen by tension, as in the paper.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn paper_kernel<const M: usize>(
+fn paper_kernel<const M: usize, const P: usize>(
     c: &[f64; M],
     lo: &[f64; M],
     hi: &[f64; M],
@@ -489,7 +540,7 @@ fn paper_kernel<const M: usize>(
         let dc = c[h] - c[l];
         let alpha_prime = (hi[h] - lo[l]) / dc;
         if !(dc > 0.0 && alpha_prime > 0.0 && alpha_prime <= cap) {
-            let (alpha_prime, internal) = exact_kernel(c, lo, hi, gap, cap);
+            let (alpha_prime, internal) = exact_kernel::<M, P>(c, lo, hi, gap, cap);
             return PaperOutcome {
                 alpha_prime,
                 internal,
