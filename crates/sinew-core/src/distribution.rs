@@ -341,9 +341,11 @@ impl TensionDistributor {
             1.0
         };
         let mut c = [0.0; M];
+        // Started from the first product rather than 0 (one add fewer on the kernel's
+        // longest chain; the same value, but for the sign of a zero).
         for (ck, row) in c.iter_mut().zip(&self.a_hat) {
-            let mut acc = 0.0;
-            for j in 0..N {
+            let mut acc = row[0] * unit[0];
+            for j in 1..N {
                 acc += row[j] * unit[j];
             }
             *ck = acc;
