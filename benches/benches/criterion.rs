@@ -5,7 +5,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use sinew_benches::{MatVec, paper_grid_sample, r2_distributor};
 use sinew_core::fixtures::r2_index;
-use sinew_core::{MAX_TENDONS, Method};
+use sinew_core::{Distribution, MAX_TENDONS, Method};
 
 fn distribution(c: &mut Criterion) {
     let grid = paper_grid_sample(4096);
@@ -20,15 +20,27 @@ fn distribution(c: &mut Criterion) {
             }
         })
     });
+    group.bench_function("matvec_sized", |b| {
+        let mut out = [0.0; MAX_TENDONS];
+        b.iter(|| {
+            for tau in &grid {
+                matvec.apply_sized(black_box(tau), &mut out);
+                black_box(&out);
+            }
+        })
+    });
+    // The same loop body as the products': into a buffer, then the buffer black-boxed.
     for (name, method) in [
         ("distribute_exact", Method::Exact),
         ("distribute_paper", Method::PAPER),
     ] {
         let d = r2_distributor(method);
         group.bench_function(name, |b| {
+            let mut out = Distribution::zeroed(4);
             b.iter(|| {
                 for tau in &grid {
-                    let _ = black_box(d.distribute(black_box(tau)));
+                    let _ = d.distribute_into(black_box(tau), &mut out);
+                    black_box(&out);
                 }
             })
         });

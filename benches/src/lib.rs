@@ -45,12 +45,42 @@ impl MatVec {
         Self { n: map.joints(), a }
     }
 
-    /// out = A τ.
+    /// out = A τ, with loops over the map's n (the baseline of the figures).
     #[inline(never)]
     pub fn apply(&self, tau: &[f64], out: &mut [f64; MAX_TENDONS]) {
         let n = self.n;
         for (o, row) in out[..n + 1].iter_mut().zip(&self.a) {
             *o = row[..n].iter().zip(tau).map(|(a, t)| a * t).sum();
+        }
+    }
+
+    /// out = A τ with loops of constant length, one copy per size, as the distributor's
+    /// kernel computes its c = Â τ: the cost of the product alone inside the distribution.
+    #[inline(never)]
+    pub fn apply_sized(&self, tau: &[f64], out: &mut [f64; MAX_TENDONS]) {
+        match self.n {
+            1 => self.sized::<1, 2>(tau, out),
+            2 => self.sized::<2, 3>(tau, out),
+            3 => self.sized::<3, 4>(tau, out),
+            4 => self.sized::<4, 5>(tau, out),
+            5 => self.sized::<5, 6>(tau, out),
+            6 => self.sized::<6, 7>(tau, out),
+            7 => self.sized::<7, 8>(tau, out),
+            _ => self.sized::<8, 9>(tau, out),
+        }
+    }
+
+    #[inline(always)]
+    fn sized<const N: usize, const M: usize>(&self, tau: &[f64], out: &mut [f64; MAX_TENDONS]) {
+        let Some(tau) = tau.first_chunk::<N>() else {
+            return;
+        };
+        for k in 0..M {
+            let mut acc = 0.0;
+            for j in 0..N {
+                acc += self.a[k][j] * tau[j];
+            }
+            out[k] = acc;
         }
     }
 }

@@ -271,7 +271,7 @@ fn main() {
     let map = r2_index();
 
     let matvec = MatVec::new(&map);
-    let mut out = [0.0; MAX_TENDONS];
+    let (mut out, mut out_sized) = ([0.0; MAX_TENDONS], [0.0; MAX_TENDONS]);
     let exact = r2_distributor(Method::Exact);
     let paper = r2_distributor(Method::PAPER);
     let (mut result_exact, mut result_paper) = (Distribution::zeroed(4), Distribution::zeroed(4));
@@ -328,25 +328,23 @@ fn main() {
                 }
             },
             &mut || {
-                scaled_exact = 0;
                 for tau in &grid {
-                    if exact
-                        .distribute_into(black_box(tau), &mut result_exact)
-                        .is_ok()
-                    {
-                        scaled_exact += usize::from(black_box(&result_exact).scaled());
-                    }
+                    matvec.apply_sized(black_box(tau), &mut out_sized);
+                    black_box(&out_sized);
+                }
+            },
+            // The same loop body as the product's: the results' counts are taken in an
+            // untimed pass below.
+            &mut || {
+                for tau in &grid {
+                    let _ = exact.distribute_into(black_box(tau), &mut result_exact);
+                    black_box(&result_exact);
                 }
             },
             &mut || {
-                scaled_paper = 0;
                 for tau in &grid {
-                    if paper
-                        .distribute_into(black_box(tau), &mut result_paper)
-                        .is_ok()
-                    {
-                        scaled_paper += usize::from(black_box(&result_paper).scaled());
-                    }
+                    let _ = paper.distribute_into(black_box(tau), &mut result_paper);
+                    black_box(&result_paper);
                 }
             },
             // Each pass counts faulted ticks (of every finger) in a local; all must be zero.
@@ -389,16 +387,28 @@ fn main() {
         0,
         "the benchmark inputs are valid measurements"
     );
+    // The sized product's median moves to the end, so that the rest keep their indices.
+    let mut medians = medians;
+    let sized = medians.remove(1);
     let baseline = medians[0];
+    // The counts, outside the timed loops.
+    for tau in &grid {
+        scaled_exact += usize::from(exact.distribute(tau).is_ok_and(|r| r.scaled()));
+        scaled_paper += usize::from(paper.distribute(tau).is_ok_and(|r| r.scaled()));
+    }
     let mut results = serde_json::Map::new();
     results.insert("matvec_baseline".into(), json!({ "ns_per_call": baseline }));
+    results.insert(
+        "matvec_sized".into(),
+        json!({ "ns_per_call": sized, "what": "A τ with constant loop bounds per size, as the distributor computes c = Â τ" }),
+    );
     for (key, ns, scaled) in [
         ("distribute_exact", medians[1], scaled_exact),
         ("distribute_paper", medians[2], scaled_paper),
     ] {
         results.insert(
             key.into(),
-            json!({ "ns_per_call": ns, "x_matvec": ns / baseline, "scaled_fraction": scaled as f64 / grid.len() as f64 }),
+            json!({ "ns_per_call": ns, "x_matvec": ns / baseline, "x_matvec_sized": ns / sized, "scaled_fraction": scaled as f64 / grid.len() as f64 }),
         );
     }
     for (key, ns) in [
