@@ -9,12 +9,14 @@
 * ``sinew sweep`` on the same grid, per point (the CLI's own ``elapsed_s`` and
   ``points_per_second`` per method, from ``--json``), run with
   ``cargo run --release -p sinew-cli -- sweep …`` from the repository root, or with the
-  binary given by ``--sinew PATH``;
+  binary given by ``--sinew PATH``, on as many threads as the batch (``RAYON_NUM_THREADS``,
+  which sizes the sweep's rayon pool);
 * the per-call overhead of ``Distributor.distribute`` and ``FingerController.tick`` from
   Python (median over batches of calls, µs).
 
-Targets (reported with ``met`` flags, not enforced): batch ≥ 20× the numpy reference;
-batch within 2× of ``sinew sweep`` per point; per call < 2 µs.
+Targets (reported with ``met`` flags, not enforced): batch ≥ 30× the numpy reference and
+within 1.2× of ``sinew sweep`` per point, both into fresh arrays and with ``out=``; per call
+< 2 µs. The ratios are printed to stderr as they are measured, each from one run.
 
 Usage: ``python bench/bench.py [--quick] [--repeat K] [--sinew PATH] [--no-sweep]``
 (``--quick``: 51 points per joint instead of 151). Progress goes to stderr.
@@ -48,8 +50,8 @@ from sinew import units  # noqa: E402
 METHODS = [("paper_first", "paper", 0), ("paper_capped", "paper", 1), ("exact", "exact", 1)]
 TORQUE_RANGE_INLBF = (-50.0, 100.0)
 BOUNDS_LBF = (2.0, 40.0)
-TARGET_SPEEDUP_VS_NUMPY = 20.0
-TARGET_RATIO_VS_SWEEP = 2.0
+TARGET_SPEEDUP_VS_NUMPY = 30.0
+TARGET_RATIO_VS_SWEEP = 1.2
 TARGET_PER_CALL_US = 2.0
 
 
@@ -107,8 +109,9 @@ def per_call_us(fn, calls: int, batches: int) -> dict:
     }
 
 
-def run_sweep(args, points: int) -> dict:
-    """`sinew sweep … --json`, best elapsed per method over `args.repeat` runs."""
+def run_sweep(args, points: int, threads: int) -> dict:
+    """`sinew sweep … --json` on `threads` threads, best elapsed per method over `args.repeat`
+    runs."""
     lo, hi = TORQUE_RANGE_INLBF
     sweep_args = [
         "sweep", "hands/robonaut2/hand.urdf", "--finger", "index", "--units", "imperial",
@@ -124,7 +127,8 @@ def run_sweep(args, points: int) -> dict:
     reports = []
     for i in range(max(1, args.repeat)):
         log(f"sweep run {i + 1}: {shlex.join(cmd)}")
-        p = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+        env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
+        p = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, env=env)
         if p.returncode != 0:
             raise RuntimeError(f"{shlex.join(cmd)} failed ({p.returncode}):\n{p.stderr[-2000:]}")
         report = json.loads(p.stdout)
@@ -141,7 +145,7 @@ def run_sweep(args, points: int) -> dict:
                     "max_tension_lbf": m.get("max_tension"),
                     "min_tension_lbf": m.get("min_tension"),
                 }
-    return {"command": shlex.join(cmd), "runs": len(reports), "methods": best}
+    return {"command": shlex.join(cmd), "threads": threads, "runs": len(reports), "methods": best}
 
 
 def main() -> int:
@@ -166,6 +170,8 @@ def main() -> int:
     f_min, f_max = units.lbf_to_newtons(BOUNDS_LBF[0]), units.lbf_to_newtons(BOUNDS_LBF[1])
     taus = grid(points)
     n_points = len(taus)
+    # distribute_batch(threads=None) uses one thread per available core (rayon's default pool).
+    threads = args.threads if args.threads is not None else len(os.sched_getaffinity(0))
     log(f"grid: {points}^3 = {n_points} points; {os.cpu_count()} CPUs")
 
     result: dict = {
@@ -177,7 +183,7 @@ def main() -> int:
             "finger": "hands/robonaut2/hand.urdf:index",
         },
         "repeat": args.repeat,
-        "threads": args.threads if args.threads is not None else os.cpu_count(),
+        "threads": threads,
         "methods": {},
     }
 
@@ -226,7 +232,7 @@ def main() -> int:
 
     if not args.no_sweep:
         try:
-            sweep = run_sweep(args, points)
+            sweep = run_sweep(args, points, threads)
         except (OSError, RuntimeError, ValueError) as e:
             sweep = {"error": str(e), "methods": {}}
             log(f"sweep failed: {e}")
@@ -238,6 +244,11 @@ def main() -> int:
                 m["batch_vs_sweep_per_point"] = m["distribute_batch"]["ns_per_point"] / s["ns_per_point"]
                 m["batch_out_vs_sweep_per_point"] = (
                     m["distribute_batch_out"]["ns_per_point"] / s["ns_per_point"]
+                )
+                log(
+                    f"{name}: × numpy {m['speedup_vs_numpy']:.1f} / {m['speedup_vs_numpy_out']:.1f} (fresh / out=);"
+                    f" ÷ sweep on {threads} threads {m['batch_vs_sweep_per_point']:.2f} /"
+                    f" {m['batch_out_vs_sweep_per_point']:.2f}"
                 )
 
     # Per-call overheads from Python.
@@ -270,12 +281,14 @@ def main() -> int:
             "measured": m["speedup_vs_numpy_out"],
             "met": m["speedup_vs_numpy_out"] >= TARGET_SPEEDUP_VS_NUMPY,
         })
-        if "batch_vs_sweep_per_point" in m:
-            targets.append({
-                "target": f"{name}: distribute_batch within {TARGET_RATIO_VS_SWEEP:g}× of sinew sweep per point",
-                "measured": m["batch_vs_sweep_per_point"],
-                "met": m["batch_vs_sweep_per_point"] <= TARGET_RATIO_VS_SWEEP,
-            })
+        for key, what in (("batch_vs_sweep_per_point", "distribute_batch"),
+                          ("batch_out_vs_sweep_per_point", "distribute_batch(out=)")):
+            if key in m:
+                targets.append({
+                    "target": f"{name}: {what} within {TARGET_RATIO_VS_SWEEP:g}× of sinew sweep per point",
+                    "measured": m[key],
+                    "met": m[key] <= TARGET_RATIO_VS_SWEEP,
+                })
     for k in ("Distributor.distribute", "FingerController.tick"):
         targets.append({
             "target": f"{k} < {TARGET_PER_CALL_US:g} µs per call",
