@@ -2,7 +2,8 @@
 //!
 //! Inputs are `PyArrayLike` (numpy arrays, lists, other dtypes converted by numpy): a
 //! contiguous float64 array is read in place; anything else is converted once. Outputs are
-//! Rust buffers handed over to numpy, which then owns them (no copy).
+//! Rust buffers handed over to numpy, which then owns them (no copy); `distribute_batch` instead
+//! fills arrays numpy allocated (its huge-page advice makes a fresh batch's page faults cheaper).
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
