@@ -517,17 +517,21 @@ fn paper_kernel<const M: usize, const P: usize>(
     let slack = EXIT_TOLERANCE * f_max;
     // Step 1: the initial solution (eqs. 5–6) at α' = cap, evaluated as f⁰ / cap so that it
     // stays finite for normalised huge torques (for cap = 1 it is f⁰ itself).
-    let mut u = f64::NEG_INFINITY;
+    // (lo / cap is lo itself for cap = 1, the usual case: no division then.) A tree, as in
+    // `exact_kernel`; no entry is NaN (lo, c finite, cap ≥ 1).
+    let mut u = [0.0; M];
     for k in 0..M {
-        u = u.max(lo[k] / cap - c[k]);
+        let lo_k = if cap == 1.0 { lo[k] } else { lo[k] / cap };
+        u[k] = lo_k - c[k];
     }
+    let u = tree_max(u);
     let mut f = [0.0; M];
     for k in 0..M {
         f[k] = a[k] * (c[k] + u);
     }
     // Step 2: extremes. Step 3: exit if the highest tension fits.
-    let (mut l, mut h) = extremes(&f);
-    if f[h] <= (f_max + slack) / cap {
+    let (mut l, mut h, _, f_h) = extremes(&f);
+    if f_h <= (f_max + slack) / cap {
         return PaperOutcome {
             alpha_prime: cap,
             internal: cap * u,
@@ -564,8 +568,9 @@ fn paper_kernel<const M: usize, const P: usize>(
         for k in 0..M {
             f[k] = a[k] * (alpha_prime * c[k] + t);
         }
-        (l, h) = extremes(&f);
-        if f[h] <= f_max + slack && f[l] >= f_min - slack {
+        let (f_l, f_h);
+        (l, h, f_l, f_h) = extremes(&f);
+        if f_h <= f_max + slack && f_l >= f_min - slack {
             return PaperOutcome {
                 alpha_prime,
                 internal: t,
@@ -576,17 +581,21 @@ fn paper_kernel<const M: usize, const P: usize>(
     }
 }
 
-/// Indices of the lowest and highest entries (first of equals).
+/// Indices of the lowest and highest entries (first of equals), and those entries. Branch-free: the running
+/// extremes are kept in registers and chosen by selects, since which tendon is lowest or
+/// highest changes from call to call (a branch per entry was mispredicted).
 #[inline(always)]
-fn extremes(f: &[f64]) -> (usize, usize) {
+fn extremes<const M: usize>(f: &[f64; M]) -> (usize, usize, f64, f64) {
     let (mut l, mut h) = (0, 0);
-    for (k, &v) in f.iter().enumerate().skip(1) {
-        if v < f[l] {
-            l = k;
-        }
-        if v > f[h] {
-            h = k;
-        }
+    let (mut f_l, mut f_h) = (f[0], f[0]);
+    for k in 1..M {
+        let v = f[k];
+        let lower = v < f_l;
+        l = if lower { k } else { l };
+        f_l = if lower { v } else { f_l };
+        let higher = v > f_h;
+        h = if higher { k } else { h };
+        f_h = if higher { v } else { f_h };
     }
-    (l, h)
+    (l, h, f_l, f_h)
 }
