@@ -68,25 +68,30 @@ def grid(points: int) -> np.ndarray:
 
 
 def timed(fn, repeat: int):
-    """(last result, list of wall times in s) of `repeat` calls."""
+    """(last result, list of (wall, CPU) times in s) of `repeat` calls; CPU time is the
+    process's, all threads together."""
     times = []
     out = None
     for _ in range(repeat):
         out = None  # free the previous result first
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
-        times.append(time.perf_counter() - t0)
+        times.append((time.perf_counter() - t0, time.process_time() - c0))
     return out, times
 
 
 def throughput(times, points: int) -> dict:
-    best = min(times)
+    """Best wall time and its rate; also the least CPU time per point (every thread's), which
+    other processes on the machine disturb less than the wall time."""
+    wall = [w for w, _ in times]
+    best = min(wall)
     return {
         "best_s": best,
-        "median_s": statistics.median(times),
+        "median_s": statistics.median(wall),
         "runs": len(times),
         "points_per_second": points / best,
         "ns_per_point": 1e9 * best / points,
+        "cpu_ns_per_point": 1e9 * min(c for _, c in times) / points,
     }
 
 
@@ -211,6 +216,10 @@ def main() -> int:
         )
         numpy_t = throughput(ntimes, n_points)
         log(f"{name}: numpy reference {numpy_t['ns_per_point']:.2f} ns/point")
+        log(
+            f"{name}: CPU ns/point batch {batch['cpu_ns_per_point']:.1f} / out= "
+            f"{batch_out['cpu_ns_per_point']:.1f}, numpy {numpy_t['cpu_ns_per_point']:.1f}"
+        )
         out = ref.out_of_bounds(f, f_min, f_max, tol)
         result["methods"][name] = {
             "method": method,
@@ -220,6 +229,9 @@ def main() -> int:
             "numpy_reference": numpy_t,
             "speedup_vs_numpy": numpy_t["best_s"] / batch["best_s"],
             "speedup_vs_numpy_out": numpy_t["best_s"] / batch_out["best_s"],
+            # The same in CPU time (all threads): the work per point, whatever the load.
+            "cpu_ratio_vs_numpy": numpy_t["cpu_ns_per_point"] / batch["cpu_ns_per_point"],
+            "cpu_ratio_vs_numpy_out": numpy_t["cpu_ns_per_point"] / batch_out["cpu_ns_per_point"],
             # Agreement of the two implementations over the whole grid.
             "max_abs_diff_tension_N": float(np.max(np.abs(f - rf))),
             "max_abs_diff_alpha": float(np.max(np.abs(alpha - ralpha))),
