@@ -123,6 +123,8 @@ impl Default for SensorReadings {
 pub struct Sensors {
     params: SensorParams,
     rng: Rng,
+    /// Per-tendon offsets of the tension gauges, N, added to `params.tension.bias`.
+    tension_offsets: [f64; MAX_TENDONS],
 }
 
 impl Sensors {
@@ -135,7 +137,41 @@ impl Sensors {
         Ok(Self {
             params,
             rng: Rng::new(seed),
+            tension_offsets: [0.0; MAX_TENDONS],
         })
+    }
+
+    /// These sensors with a constant offset per tension gauge (tendon k's gauge reads
+    /// f_k + bias + `offsets[k]`), N; tendons past `offsets.len()` get none. For a hand whose
+    /// gauges are calibrated one by one (the identification's test plants).
+    ///
+    /// # Errors
+    /// [`SimError::BadParameter`] for a non-finite offset or more than `MAX_TENDONS`.
+    pub fn with_tension_offsets(mut self, offsets: &[f64]) -> Result<Self, SimError> {
+        if offsets.len() > MAX_TENDONS {
+            return Err(SimError::BadParameter {
+                what: "number of tension-gauge offsets".to_string(),
+                value: offsets.len() as f64,
+                expected: "at most MAX_TENDONS",
+            });
+        }
+        for (k, &o) in offsets.iter().enumerate() {
+            if !o.is_finite() {
+                return Err(SimError::BadParameter {
+                    what: format!("tension-gauge offset of tendon {k} (N)"),
+                    value: o,
+                    expected: "finite",
+                });
+            }
+        }
+        self.tension_offsets = [0.0; MAX_TENDONS];
+        self.tension_offsets[..offsets.len()].copy_from_slice(offsets);
+        Ok(self)
+    }
+
+    /// The per-gauge offsets ([`with_tension_offsets`](Self::with_tension_offsets)), N.
+    pub fn tension_offsets(&self) -> &[f64; MAX_TENDONS] {
+        &self.tension_offsets
     }
 
     /// The side of the conduit the tension channel reads ([`SensorParams::gauge`]).
@@ -148,6 +184,7 @@ impl Sensors {
         Self {
             params: SensorParams::default(),
             rng: Rng::new(0),
+            tension_offsets: [0.0; MAX_TENDONS],
         }
     }
 
@@ -164,7 +201,9 @@ impl Sensors {
             TensionGauge::Finger => &o.tension_finger,
         };
         for k in 0..m {
-            out.tension[k] = p.tension.apply(gauge[k], &mut self.rng);
+            out.tension[k] = p
+                .tension
+                .apply(gauge[k] + self.tension_offsets[k], &mut self.rng);
             out.actuator_position[k] = p.actuator_position.apply(s.x[k], &mut self.rng);
             out.actuator_velocity[k] = p.actuator_velocity.apply(s.xd[k], &mut self.rng);
         }

@@ -158,8 +158,11 @@ fn radii_of(entries: &Entries, x: &[f64], balanced: bool) -> sinew_core::Radii {
     r
 }
 
-/// The byte ranges of the `radius` values of finger `name`'s routes: `[tendon][joint]`.
-fn radius_ranges(
+/// The byte ranges of the `radius` values of finger `name`'s routes in the hand file's
+/// `text`: `[tendon][joint]` (`None` where the tendon has no route over the joint); `None`
+/// if the text does not parse or has no such finger. For writing radii back into the text
+/// (here and in `sinew-identify`).
+pub fn radius_ranges(
     text: &str,
     name: &str,
     joints: &[String],

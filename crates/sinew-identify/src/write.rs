@@ -1,0 +1,120 @@
+//! The identified values written into the hand file's text: only the changed `radius`,
+//! `stiffness` and `conduit_friction` values differ (an attribute the file lacks is inserted
+//! after the tendon's `name`); every other byte is kept.
+
+use roxmltree::Document;
+use sinew_urdf::{Hand, HandError, SINEW_NS};
+
+use crate::fit::Identification;
+
+/// Why the identified values cannot be written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum WriteError {
+    /// The hand file does not load (before or after writing).
+    #[error("the hand file does not load: {0}")]
+    Hand(#[from] HandError),
+    /// The identification is of a finger the file does not have, or its tendons differ.
+    #[error("the hand file has no finger `{finger}` with the identified tendons")]
+    NoFinger {
+        /// The finger.
+        finger: String,
+    },
+}
+
+/// A value for the file: 7 significant digits (radii to 0.1 µm at 1 mm and above,
+/// stiffness to 0.1 ‰), shortest form.
+pub fn format_value(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return "0".into();
+    }
+    let digits = 7 - 1 - v.abs().log10().floor() as i32;
+    let s = if digits > 0 {
+        format!("{:.*}", digits as usize, v)
+    } else {
+        let p = 10f64.powi(-digits);
+        format!("{}", (v / p).round() * p)
+    };
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" { "0".into() } else { s }
+}
+
+/// `text` (the hand file `source_name`) with finger `id.finger`'s determined radii,
+/// stiffness and friction replaced by the identified values. Offsets are not written (the
+/// format has no gauge-offset attribute; subtract them in the logger).
+///
+/// # Errors
+/// [`WriteError`]: the file does not load, has no such finger, or does not load after the
+/// edit.
+pub fn write_hand(
+    text: &str,
+    source_name: &str,
+    id: &Identification,
+) -> Result<String, WriteError> {
+    let hand = Hand::from_str(text, source_name)?;
+    let no_finger = || WriteError::NoFinger {
+        finger: id.finger.clone(),
+    };
+    let finger = hand.finger(&id.finger).ok_or_else(no_finger)?;
+    let names_match = finger.tendons().len() == id.tendons.len()
+        && finger
+            .tendons()
+            .iter()
+            .zip(&id.tendons)
+            .all(|(a, b)| a.name() == b.name);
+    if !names_match {
+        return Err(no_finger());
+    }
+    // (byte range, replacement): a value replaced, or an empty range where to insert.
+    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    let ranges = sinew_urdf::design::radius_ranges(text, &id.finger, finger.joints())
+        .ok_or_else(no_finger)?;
+    for (k, t) in id.tendons.iter().enumerate() {
+        for (i, e) in t.radii.iter().enumerate() {
+            if let (Some(e), Some(Some(range))) = (e, ranges.get(k).and_then(|r| r.get(i))) {
+                if e.determined {
+                    edits.push((range.clone(), format_value(e.value)));
+                }
+            }
+        }
+    }
+    let doc = Document::parse(text).map_err(|_| no_finger())?;
+    let fnode = doc
+        .descendants()
+        .find(|n| {
+            n.tag_name().namespace() == Some(SINEW_NS)
+                && n.tag_name().name() == "finger"
+                && n.attribute("name") == Some(id.finger.as_str())
+        })
+        .ok_or_else(no_finger)?;
+    let tendons = fnode
+        .children()
+        .filter(|n| n.tag_name().namespace() == Some(SINEW_NS) && n.tag_name().name() == "tendon");
+    for (node, t) in tendons.zip(&id.tendons) {
+        let mut set = |attr: &str, v: String| {
+            if let Some(a) = node.attributes().find(|a| a.name() == attr) {
+                edits.push((a.range_value(), v));
+            } else if let Some(a) = node.attributes().find(|a| a.name() == "name") {
+                let end = a.range_value().end + 1;
+                edits.push((end..end, format!(" {attr}=\"{v}\"")));
+            }
+        };
+        if t.stiffness.determined {
+            set("stiffness", format_value(t.stiffness.value));
+        }
+        if t.friction.determined {
+            set("conduit_friction", format_value(t.friction.value.max(0.0)));
+        }
+    }
+    edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
+    let mut out = text.to_string();
+    for (range, v) in edits {
+        out.replace_range(range, &v);
+    }
+    Hand::from_str(&out, source_name)?;
+    Ok(out)
+}

@@ -1,0 +1,327 @@
+//! Identification from logs (issue 22), shown on simulated hands whose truth is known: a
+//! "true" copy of a hand file (radii perturbed by up to ±10 %, stiffness by up to ±30 %, gauge
+//! offsets of up to 1 N, sensor noise on every channel) is run through the excitation scenario
+//! of `sinew excite`; the log, identified against the nominal file, must give back R within
+//! 1 % of the largest radius and the stiffness within 5 % with frictionless conduits (2 % and
+//! 10 % with the file's conduit friction), and the observable part of the offsets within
+//! 0.1 N.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use sinew_control::HandController;
+use sinew_identify::{
+    Estimate, ExciteOptions, FitSet, Identification, IdentifyOptions, Log, LogColumns, TendonFit,
+    excitation_scenario, identify, write_hand,
+};
+use sinew_scenario::scenario::Scenario;
+use sinew_scenario::{ClosedLoop, ForHand};
+use sinew_sim::{ChannelNoise, FingerStart, HandModel, HandSim, SensorParams, Sensors};
+use sinew_urdf::Hand;
+
+/// Sensor noise of the test plants (ASSUMPTION: a good bench hand): tension σ 0.05 N,
+/// actuator position σ 1 µm, joint angle σ 0.2 mrad.
+pub const NOISE: SensorParams = SensorParams {
+    tension: ChannelNoise {
+        std_dev: 0.05,
+        bias: 0.0,
+        quantum: 0.0,
+    },
+    actuator_position: ChannelNoise {
+        std_dev: 1e-6,
+        bias: 0.0,
+        quantum: 0.0,
+    },
+    actuator_velocity: ChannelNoise {
+        std_dev: 0.0,
+        bias: 0.0,
+        quantum: 0.0,
+    },
+    joint_position: ChannelNoise {
+        std_dev: 2e-4,
+        bias: 0.0,
+        quantum: 0.0,
+    },
+    tension_gauge: None,
+};
+
+/// The true parameters of a perturbed finger.
+#[derive(Debug, Clone)]
+pub struct Truth {
+    /// The true hand file.
+    pub text: String,
+    /// R, rows per joint.
+    pub radii: Vec<Vec<f64>>,
+    /// Stiffness per tendon, N/m.
+    pub stiffness: Vec<f64>,
+    /// Gauge offsets, N.
+    pub offsets: Vec<f64>,
+}
+
+/// A deterministic stream of numbers in [−1, 1].
+fn stream(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// The true copy of finger `finger` of the hand file `text`: every radius scaled by up to
+/// ±10 %, every stiffness by up to ±30 %, gauge offsets of up to ±1 N (from `seed`).
+pub fn perturb(text: &str, finger: &str, seed: u64) -> Truth {
+    let hand = Hand::from_str(text, "nominal.urdf").expect("nominal hand");
+    let f = hand.finger(finger).expect("finger");
+    let (n, m) = (f.joints().len(), f.tendons().len());
+    let mut u = stream(seed);
+    let radii: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            f.map()
+                .radii(i)
+                .iter()
+                .map(|r| r * (1.0 + 0.1 * u()))
+                .collect()
+        })
+        .collect();
+    let stiffness: Vec<f64> = (f.tendons().iter())
+        .map(|t| t.stiffness_or_default() * (1.0 + 0.3 * u()))
+        .collect();
+    let offsets: Vec<f64> = (0..m).map(|_| u()).collect();
+    let est = |v: f64| Estimate {
+        value: v,
+        std_error: 0.0,
+        file: v,
+        determined: true,
+    };
+    let tendons = (f.tendons().iter().enumerate())
+        .map(|(k, t)| TendonFit {
+            name: t.name().to_string(),
+            radii: (0..n)
+                .map(|i| (radii[i][k] != 0.0).then(|| est(radii[i][k])))
+                .collect(),
+            stiffness: est(stiffness[k]),
+            friction: Estimate {
+                determined: false,
+                ..est(0.0)
+            },
+            wrap_angle: t.wrap_angle_or_default(),
+            excursion_offset: est(0.0),
+            residual_rms: 0.0,
+            condition: 1.0,
+        })
+        .collect();
+    let id = Identification {
+        finger: finger.to_string(),
+        joints: f.joints().to_vec(),
+        fit: FitSet::all(),
+        tension_gauge: Default::default(),
+        tendons,
+        offsets: None,
+        condition: 1.0,
+        undetermined: Vec::new(),
+        warnings: Vec::new(),
+        rows: 0,
+    };
+    let text = write_hand(text, "nominal.urdf", &id).expect("the true hand writes");
+    Truth {
+        text,
+        radii,
+        stiffness,
+        offsets,
+    }
+}
+
+/// A file in the temporary directory unique to this process and `tag`.
+fn temp_file(tag: &str, ext: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("sinew-identify-{}-{tag}.{ext}", std::process::id()))
+}
+
+/// Runs `scenario_text` (of finger `finger`, naming its hand as `hand.urdf`) on the plant of
+/// the hand file `plant_text` with the controller of `controller_text`, sensors `sensors`
+/// plus per-gauge `offsets`, conduit friction on or off; returns the log as the CSV of
+/// `sinew simulate` (from the sensed signals, one row per control tick) and the closed loop's
+/// lowest and highest sensed tension after 50 ms, and the fraction of ticks outside
+/// [0.9 f_min, 1.1 f_max] after 50 ms.
+#[allow(clippy::too_many_arguments)]
+pub fn run_log(
+    tag: &str,
+    scenario_text: &str,
+    finger: &str,
+    plant_text: &str,
+    controller_text: &str,
+    sensors: SensorParams,
+    offsets: &[f64],
+    friction: bool,
+) -> (String, [f64; 3]) {
+    let hand_path = temp_file(tag, "urdf");
+    std::fs::write(&hand_path, controller_text).expect("write the hand");
+    let text = scenario_text.replace(
+        "hand = \"hand.urdf\"",
+        &format!("hand = {:?}", hand_path.display().to_string()),
+    );
+    let text = text.replace(
+        "[[runs]]\n",
+        &format!("[[runs]]\nconduit_friction = {friction}\n"),
+    );
+    let scenario = Scenario::from_str(&text, "excite.toml", &std::env::temp_dir(), "excite")
+        .expect("the excitation scenario loads");
+    let _ = std::fs::remove_file(&hand_path);
+    let plant_hand = Hand::from_str(plant_text, "true.urdf").expect("true hand");
+    let plant = sinew_scenario::run::plant_options(&scenario, 0);
+    let model = HandModel::from_hand_fingers(&plant_hand, &[finger], &plant).expect("plant");
+    let fs = &scenario.fingers()[0];
+    let sim = HandSim::from_model(model, &[FingerStart::at(fs.initial_q.clone(), fs.bounds)])
+        .expect("sim");
+    let sensors = Sensors::new(sensors, 7)
+        .and_then(|s| s.with_tension_offsets(offsets))
+        .expect("sensors");
+    let finger_file = scenario.hand().finger(finger).expect("finger");
+    let config = scenario.controller_config(0, 0);
+    let controller = HandController::from_fingers([(finger_file, &config)]).expect("controller");
+    let mut cl = ClosedLoop::new(
+        sim,
+        vec![sensors],
+        controller,
+        1.0 / scenario.control_rate_hz(),
+    )
+    .expect("closed loop");
+    let (n, m) = (fs.joints.len(), fs.tendons.len());
+    let mut csv = String::from("t_s");
+    for j in &fs.joints {
+        let _ = write!(csv, ",q_{j}_rad");
+    }
+    for k in &fs.tendons {
+        let _ = write!(csv, ",f_{k}_n,x_{k}_m");
+    }
+    csv.push('\n');
+    let ticks = (scenario.duration_s() * scenario.control_rate_hz()).round() as usize;
+    let (mut lo, mut hi, mut outside, mut counted) = (f64::INFINITY, 0.0f64, 0usize, 0usize);
+    for tick in 0..ticks {
+        let t = tick as f64 / scenario.control_rate_hz();
+        sinew_scenario::run::apply_inputs(&scenario, 0, &mut cl, t).expect("inputs");
+        cl.tick().expect("tick");
+        let meas = &cl.measurements()[0];
+        let _ = write!(csv, "{t}");
+        for i in 0..n {
+            let _ = write!(csv, ",{}", meas.q[i]);
+        }
+        for k in 0..m {
+            let _ = write!(csv, ",{},{}", meas.f[k], meas.x[k]);
+        }
+        csv.push('\n');
+        if t > 0.05 {
+            counted += 1;
+            let f = &meas.f[..m];
+            let (a, b) = (fs.bounds.f_min(), fs.bounds.f_max());
+            if f.iter().any(|&v| v < 0.9 * a || v > 1.1 * b) {
+                outside += 1;
+            }
+            lo = f.iter().copied().fold(lo, f64::min);
+            hi = f.iter().copied().fold(hi, f64::max);
+        }
+    }
+    (csv, [lo, hi, outside as f64 / counted.max(1) as f64])
+}
+
+/// Identifies finger `finger` of the hand file `nominal` from a log of its true copy (seed
+/// `seed`), with or without conduit friction; returns the truth and the identification.
+pub fn recover(nominal: &str, finger: &str, seed: u64, friction: bool) -> (Truth, Identification) {
+    let truth = perturb(nominal, finger, seed);
+    let hand = Hand::from_str(nominal, "nominal.urdf").expect("nominal");
+    let scenario = excitation_scenario(&hand, finger, "hand.urdf", &ExciteOptions::default())
+        .expect("scenario");
+    let (csv, _) = run_log(
+        &format!("{finger}-{seed}"),
+        &scenario,
+        finger,
+        &truth.text,
+        &truth.text,
+        NOISE,
+        &truth.offsets,
+        friction,
+    );
+    let f = hand.finger(finger).expect("finger");
+    let log = Log::from_csv(&csv, &LogColumns::of_finger(f)).expect("the log reads");
+    let id = identify(&hand, finger, &log, &IdentifyOptions::default()).expect("identifies");
+    (truth, id)
+}
+
+/// (largest |ΔR| / max |R|, largest |Δk| / k, largest |Δo| of the observable part, N).
+pub fn errors(truth: &Truth, id: &Identification) -> (f64, f64, f64) {
+    let r = id.radii();
+    let rmax = truth
+        .radii
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    let dr = (r.iter().flatten().zip(truth.radii.iter().flatten()))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+        / rmax;
+    let dk = (id.stiffness().iter().zip(&truth.stiffness))
+        .map(|(a, b)| ((a - b) / b).abs())
+        .fold(0.0, f64::max);
+    let d_o = id.offsets.as_ref().map_or(f64::INFINITY, |of| {
+        let est = of.observable_part(&id.offsets());
+        let tru = of.observable_part(&truth.offsets);
+        est.iter()
+            .zip(&tru)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    });
+    (dr, dk, d_o)
+}
+
+fn shipped(path: &str) -> String {
+    std::fs::read_to_string(format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"))).expect(path)
+}
+
+#[test]
+fn balanced_3dof_frictionless_recovers_radii_stiffness_offsets() {
+    let (truth, id) = recover(
+        &shipped("hands/examples/balanced_3dof.urdf"),
+        "finger",
+        1,
+        false,
+    );
+    let (dr, dk, d_o) = errors(&truth, &id);
+    eprintln!(
+        "frictionless: dR {dr:.4} dk {dk:.4} do {d_o:.4} N; {:?} {:?}",
+        id.undetermined, id.warnings
+    );
+    for t in &id.tendons {
+        eprintln!(
+            "  {} k {:.1} friction {:.4} rms {:.3e} cond {:.1}",
+            t.name, t.stiffness.value, t.friction.value, t.residual_rms, t.condition
+        );
+    }
+    assert!(dr < 0.01, "R off by {dr} of the largest radius");
+    assert!(dk < 0.05, "stiffness off by {dk}");
+    assert!(d_o < 0.1, "offsets off by {d_o} N");
+}
+
+#[test]
+fn balanced_3dof_with_friction_recovers_radii_stiffness_offsets() {
+    let (truth, id) = recover(
+        &shipped("hands/examples/balanced_3dof.urdf"),
+        "finger",
+        2,
+        true,
+    );
+    let (dr, dk, d_o) = errors(&truth, &id);
+    eprintln!(
+        "friction: dR {dr:.4} dk {dk:.4} do {d_o:.4} N; {:?} {:?}",
+        id.undetermined, id.warnings
+    );
+    for t in &id.tendons {
+        eprintln!(
+            "  {} k {:.1} friction {:.4} rms {:.3e} cond {:.1}",
+            t.name, t.stiffness.value, t.friction.value, t.residual_rms, t.condition
+        );
+    }
+    assert!(dr < 0.02, "R off by {dr} of the largest radius");
+    assert!(dk < 0.10, "stiffness off by {dk}");
+    assert!(d_o < 0.1, "offsets off by {d_o} N");
+}
