@@ -174,10 +174,10 @@ pub fn run_log(
     let fs = &scenario.fingers()[0];
     let sim = HandSim::from_model(model, &[FingerStart::at(fs.initial_q.clone(), fs.bounds)])
         .expect("sim");
-    let sensors = Sensors::new(sensors, 7)
+    let finger_file = scenario.hand().finger(finger).expect("finger");
+    let sensors = Sensors::new(sensors.for_finger(finger_file.tension_gauge()), 7)
         .and_then(|s| s.with_tension_offsets(offsets))
         .expect("sensors");
-    let finger_file = scenario.hand().finger(finger).expect("finger");
     let config = scenario.controller_config(0, 0);
     let controller = HandController::from_fingers([(finger_file, &config)]).expect("controller");
     let mut cl = ClosedLoop::new(
@@ -324,4 +324,112 @@ fn balanced_3dof_with_friction_recovers_radii_stiffness_offsets() {
     assert!(dr < 0.02, "R off by {dr} of the largest radius");
     assert!(dk < 0.10, "stiffness off by {dk}");
     assert!(d_o < 0.1, "offsets off by {d_o} N");
+}
+
+/// Limits with the file's conduit friction: R within 2 % of the largest radius, stiffness
+/// within 10 %, observable offsets within 0.1 N.
+const FRICTION_LIMITS: (f64, f64, f64) = (0.02, 0.10, 0.1);
+
+/// Every pulley finger of the hand file at `path` recovered with the file's conduit
+/// friction (seed per finger); a guided finger gives the typed "not yet supported" error.
+fn every_finger_of(path: &str) {
+    let text = shipped(path);
+    let hand = Hand::from_str(&text, path).expect("shipped hand");
+    for (i, f) in hand.fingers().iter().enumerate() {
+        if f.posture_dependent() {
+            let log = Log {
+                t: (0..60).map(|r| r as f64 * 1e-3).collect(),
+                q: vec![vec![0.0; f.joints().len()]; 60],
+                f: vec![vec![10.0; f.tendons().len()]; 60],
+                x: vec![vec![0.0; f.tendons().len()]; 60],
+            };
+            let e = identify(&hand, f.name(), &log, &IdentifyOptions::default()).unwrap_err();
+            assert!(
+                matches!(e, sinew_identify::IdentifyError::GuidedNotSupported { .. }),
+                "{path} {}: {e}",
+                f.name()
+            );
+            continue;
+        }
+        let (truth, id) = recover(&text, f.name(), 10 + i as u64, true);
+        let (dr, dk, d_o) = errors(&truth, &id);
+        eprintln!(
+            "{path} {}: dR {:.3} % of max, dk {:.2} %, offsets {d_o:.3} N; undetermined {:?}",
+            f.name(),
+            100.0 * dr,
+            100.0 * dk,
+            id.undetermined
+        );
+        let (lr, lk, lo) = FRICTION_LIMITS;
+        assert!(dr < lr, "{path} {}: R off by {dr}", f.name());
+        assert!(dk < lk, "{path} {}: stiffness off by {dk}", f.name());
+        assert!(d_o < lo, "{path} {}: offsets off by {d_o} N", f.name());
+    }
+}
+
+#[test]
+fn robonaut2_every_finger() {
+    every_finger_of("hands/robonaut2/hand.urdf");
+}
+
+#[test]
+fn grasp_every_finger() {
+    every_finger_of("hands/grasp/hand.urdf");
+}
+
+#[test]
+fn examples_every_finger() {
+    for p in [
+        "hands/examples/gripper_3finger.urdf",
+        "hands/examples/guided_3dof.urdf",
+        "hands/examples/planar_2dof.urdf",
+        "hands/examples/thumb_4dof.urdf",
+    ] {
+        every_finger_of(p);
+    }
+}
+
+/// The closed loop on the true plant (R2's index finger, perturbed, with gauge offsets and
+/// noise) meets the tension targets of "Any hand, end to end" (after 50 ms: every sensed
+/// tension within [0.9 f_min, 1.1 f_max] on ≥ 99 % of ticks, none below 0.5 f_min) when its
+/// controller is built from the identified file; the same with the nominal file is reported.
+#[test]
+fn closed_loop_on_the_true_plant_with_the_identified_file() {
+    let nominal = shipped("hands/robonaut2/hand.urdf");
+    let (truth, id) = recover(&nominal, "index", 3, true);
+    let identified = write_hand(&nominal, "nominal.urdf", &id).expect("writes");
+    let hand = Hand::from_str(&nominal, "nominal.urdf").expect("nominal");
+    let bounds = hand.finger("index").expect("index").bounds();
+    let scenario = excitation_scenario(&hand, "index", "hand.urdf", &ExciteOptions::default())
+        .expect("scenario");
+    let figures = |tag: &str, controller: &str| {
+        run_log(
+            tag,
+            &scenario,
+            "index",
+            &truth.text,
+            controller,
+            NOISE,
+            &truth.offsets,
+            true,
+        )
+        .1
+    };
+    let with_identified = figures("cl-identified", &identified);
+    let with_nominal = figures("cl-nominal", &nominal);
+    eprintln!(
+        "R2 index on the true plant: identified file: lowest {:.3} N, highest {:.3} N, {:.3} % of ticks outside; nominal file: lowest {:.3} N, highest {:.3} N, {:.3} % outside (f_min {} N)",
+        with_identified[0],
+        with_identified[1],
+        100.0 * with_identified[2],
+        with_nominal[0],
+        with_nominal[1],
+        100.0 * with_nominal[2],
+        bounds.f_min()
+    );
+    assert!(with_identified[2] <= 0.01, "{with_identified:?}");
+    assert!(
+        with_identified[0] >= 0.5 * bounds.f_min(),
+        "{with_identified:?}"
+    );
 }

@@ -15,6 +15,9 @@
 //!   torque polytope, each joint's torque alone and the capacity margin for a required box.
 //! * `sinew design HAND --finger F --required LO:HI,… [-o OUT]` — radii optimised for a
 //!   required torque box, written into a copy of the hand file.
+//! * `sinew identify LOG.csv --hand HAND --finger F [--fit …] [-o OUT]` — a finger's radii,
+//!   stiffness, gauge offsets and conduit friction fitted to a logged motion.
+//! * `sinew excite HAND --finger F [-o SCENARIO]` — a scenario whose log excites them all.
 //!
 //! Every command takes `--units si|imperial` and `--json`. Adding a subcommand is one
 //! [`Command`] variant and one file with its `Args` type implementing [`Subcommand`].
@@ -32,7 +35,9 @@ pub mod check;
 pub mod demo;
 pub mod design;
 pub mod distribute;
+pub mod excite;
 pub mod export;
+pub mod identify;
 pub mod simulate;
 pub mod sweep;
 pub mod units;
@@ -77,6 +82,10 @@ pub enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// Optimise a finger's tendon radii for a required torque box; write a new hand file.
     Design(design::DesignArgs),
+    /// Fit a finger's radii, stiffness, gauge offsets and friction to a logged motion.
+    Identify(identify::IdentifyArgs),
+    /// Write a scenario that excites every parameter `identify` fits.
+    Excite(excite::ExciteArgs),
 }
 
 impl Command {
@@ -90,6 +99,8 @@ impl Command {
             Command::Export(a) => a,
             Command::Analyze(a) => a,
             Command::Design(a) => a,
+            Command::Identify(a) => a,
+            Command::Excite(a) => a,
         }
     }
 }

@@ -142,7 +142,7 @@ pub fn excitation_scenario(
         "description = \"staircase excitation of every joint of {finger} for sinew identify\""
     );
     let _ = writeln!(s, "hand = {}", toml_string(hand_ref));
-    let _ = writeln!(s, "duration_s = {duration}");
+    let _ = writeln!(s, "duration_s = {}", short(duration));
     let _ = writeln!(s, "control_rate_hz = {}", options.control_rate_hz);
     let _ = writeln!(s, "gain_defaults = \"derived\"\n");
     let _ = writeln!(s, "[[fingers]]\nname = \"{finger}\"\nmode = \"stiffness\"");
@@ -158,7 +158,7 @@ pub fn excitation_scenario(
         let steps: Vec<String> = values
             .iter()
             .enumerate()
-            .map(|(l, v)| format!("[{}, {:.4}]", options.hold_s * (l as f64 + 0.5), v))
+            .map(|(l, v)| format!("[{}, {v:.4}]", short(options.hold_s * (l as f64 + 0.5))))
             .collect();
         let _ = writeln!(
             s,
@@ -171,6 +171,13 @@ pub fn excitation_scenario(
         "\n[[runs]]\ncontroller = \"joint_space\"\nlabel = \"excite\""
     );
     Ok(s)
+}
+
+/// A time for the file: at most 6 decimals, trailing zeros trimmed.
+fn short(v: f64) -> String {
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
 }
 
 /// `v` as a TOML basic string.

@@ -296,6 +296,9 @@ pub struct OffsetFit {
     /// Unit vectors of the offset combinations the log cannot determine (with constant
     /// friction states: the null vector of R scaled by D⁻¹, i.e. internal tension at rest).
     pub unobservable: Vec<Vec<f64>>,
+    /// Each joint's Coulomb friction F_i, N·m, fitted alongside (a creeping joint is held by
+    /// −F_i tanh(q̇_i / ω_f)); not written to the file.
+    pub joint_friction: Vec<Estimate>,
     /// Quasi-static rows used.
     pub rows: usize,
     /// RMS of the torque-balance residual, N·m.
@@ -993,6 +996,7 @@ fn fit_offsets(
         .map(|i| noise_of(&d.log.q.iter().map(|q| q[i]).collect::<Vec<_>>()))
         .collect();
     let mut chosen = Vec::new();
+    let mut speeds: Vec<Vec<f64>> = Vec::new();
     let (mut lo, mut hi) = (0usize, 0usize);
     for r in 0..rows {
         while t[r] - t[lo] > options.quasi_static_window {
@@ -1014,10 +1018,24 @@ fn fit_offsets(
         });
         if !near_limit && still && hi > lo {
             chosen.push(r);
+            // Each joint's speed: the slope of a straight line through the window.
+            let tm = t[lo..=hi].iter().sum::<f64>() / (hi - lo + 1) as f64;
+            let stt: f64 = t[lo..=hi].iter().map(|x| (x - tm).powi(2)).sum();
+            speeds.push(
+                (0..n)
+                    .map(|i| {
+                        let qm = d.log.q[lo..=hi].iter().map(|q| q[i]).sum::<f64>()
+                            / (hi - lo + 1) as f64;
+                        let sqt: f64 = (lo..=hi).map(|j| (t[j] - tm) * (d.log.q[j][i] - qm)).sum();
+                        sqt / stt
+                    })
+                    .collect::<Vec<f64>>(),
+            );
         }
     }
     let nothing = || OffsetFit {
         value: (0..m).map(|_| Estimate::fixed(0.0)).collect(),
+        joint_friction: (0..n).map(|_| Estimate::fixed(0.0)).collect(),
         unobservable: Vec::new(),
         rows: 0,
         residual_rms: 0.0,
@@ -1031,12 +1049,18 @@ fn fit_offsets(
         ));
         return nothing();
     }
+    // Unknowns: the m offsets, then each joint's Coulomb friction F_i (N·m), which holds
+    // a creeping joint as −F_i tanh(q̇_i / ω_f) (the simulator's joint friction, ω_f its
+    // DEFAULT_FRICTION_SPEED: ASSUMPTION); without it, joint friction of 1 mN·m on a 5 mm
+    // radius biases the offsets by 0.2 N.
+    let p = m + n;
     let eq = chosen.len() * n;
-    let mut a = DMatrix::zeros(eq, m);
+    let mut a = DMatrix::zeros(eq, p);
     let mut b = DVector::zeros(eq);
     for (e, &r) in chosen.iter().enumerate() {
         for i in 0..n {
             let row = e * n + i;
+            a[(row, m + i)] = (speeds[e][i] / sinew_sim::finger_sim::DEFAULT_FRICTION_SPEED).tanh();
             let mut rhs = -gravity[r][i];
             for k in 0..m {
                 let dk = (-beta[k] * states[k][r]).exp();
@@ -1079,6 +1103,7 @@ fn fit_offsets(
     // resolution asked for, or that is numerically null.
     // Square (zero rows below R D̄), so that the SVD has all m right singular vectors.
     let mut rd = DMatrix::zeros(m.max(n), m);
+    let mut unobservable_o: Vec<Vec<f64>> = Vec::new();
     for k in 0..m {
         let mean = chosen
             .iter()
@@ -1100,10 +1125,13 @@ fn fit_offsets(
             } else {
                 1.0
             };
-            unobservable.push(v.iter().map(|x| sign * x).collect());
+            let mut u: Vec<f64> = v.iter().map(|x| sign * x).collect();
+            unobservable_o.push(u.clone());
+            u.resize(p, 0.0);
+            unobservable.push(u);
         }
     }
-    let mut proj = DMatrix::<f64>::identity(m, m);
+    let mut proj = DMatrix::<f64>::identity(p, p);
     for u in &unobservable {
         let uv = DVector::from_column_slice(u);
         proj -= &uv * uv.transpose();
@@ -1112,7 +1140,7 @@ fn fit_offsets(
     let vt = svd.v_t.unwrap_or_default();
     let smax = svd.singular_values.max();
     let sigma = sigma2.sqrt();
-    let mut variance = vec![0.0; m];
+    let mut variance = vec![0.0; p];
     for (i, &s) in svd.singular_values.iter().enumerate() {
         let v: Vec<f64> = vt.row(i).iter().copied().collect();
         let along_known = unobservable
@@ -1123,14 +1151,20 @@ fn fit_offsets(
             continue;
         }
         if s < OFFSET_TOLERANCE * smax || sigma / s > options.offset_resolution {
-            let sign = if v.iter().sum::<f64>() < 0.0 {
-                -1.0
-            } else {
-                1.0
-            };
-            unobservable.push(v.iter().map(|x| sign * x).collect());
+            // Its offset part, if it has one (a direction of joint friction alone is the
+            // friction of a joint that never crept, not an offset).
+            let norm = v[..m].iter().map(|x| x * x).sum::<f64>().sqrt();
+            if norm > 0.3 {
+                let sign = if v[..m].iter().sum::<f64>() < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                unobservable_o.push(v[..m].iter().map(|x| sign * x / norm).collect());
+            }
+            unobservable.push(v);
         } else {
-            for k in 0..m {
+            for k in 0..p {
                 variance[k] += (sigma * v[k] / s).powi(2);
             }
         }
@@ -1144,7 +1178,15 @@ fn fit_offsets(
                 determined: true,
             })
             .collect(),
-        unobservable,
+        joint_friction: (0..n)
+            .map(|i| Estimate {
+                value: sol.x[m + i],
+                std_error: variance[m + i].sqrt(),
+                file: 0.0,
+                determined: true,
+            })
+            .collect(),
+        unobservable: unobservable_o,
         rows: chosen.len(),
         residual_rms: (sol.rss / wsum.max(1.0)).sqrt(),
     };

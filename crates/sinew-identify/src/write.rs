@@ -110,10 +110,14 @@ pub fn write_hand(
             set("conduit_friction", format_value(t.friction.value.max(0.0)));
         }
     }
-    edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
+    // From the end, so that earlier ranges stay valid; insertions at one place keep their
+    // order (the later one first).
+    let mut order: Vec<usize> = (0..edits.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse((edits[i].0.start, i)));
     let mut out = text.to_string();
-    for (range, v) in edits {
-        out.replace_range(range, &v);
+    for i in order {
+        let (range, v) = &edits[i];
+        out.replace_range(range.clone(), v);
     }
     Hand::from_str(&out, source_name)?;
     Ok(out)
