@@ -556,6 +556,48 @@ impl TendonRouting {
         self.site_count[..self.n + 1].iter().any(|&c| c > 0)
     }
 
+    /// The moving frames, in parent-first order (axes normalised).
+    pub fn frames(&self) -> &[RoutingFrame] {
+        &self.frames[..self.frame_count]
+    }
+
+    /// Tendon `k`'s guide sites from the actuator end (empty for a pulley-only tendon or a
+    /// `k` beyond the last tendon).
+    pub fn sites(&self, k: usize) -> &[RoutingSite] {
+        if k > self.n {
+            return &[];
+        }
+        &self.sites[k][..self.site_count[k]]
+    }
+
+    /// Where tendon `k`'s sites are at posture `q`: `positions[j]` = Rot_f(q) p_j + o_f(q) in
+    /// the base frame, m, and `rotations[j]` = Rot_f(q), the rotation of site j's frame (so
+    /// ∂positions[j]/∂p_j = rotations[j], for fitting site positions). Writes the first
+    /// [`site_count`](Self::site_count)`(k)` entries of each, no more than the slices hold.
+    /// Never allocates.
+    ///
+    /// # Panics
+    /// If `q` has fewer than n entries.
+    pub fn site_poses(
+        &self,
+        q: &[f64],
+        k: usize,
+        positions: &mut [[f64; 3]],
+        rotations: &mut [[[f64; 3]; 3]],
+    ) {
+        let mut poses = Poses {
+            rot: [IDENTITY; MAX_FRAMES],
+            origin: [[0.0; 3]; MAX_FRAMES],
+            axis: [[0.0; 3]; MAX_FRAMES],
+        };
+        self.poses_into(&q[..self.n], &mut poses);
+        let sites = self.sites(k);
+        for ((s, pos), rot) in sites.iter().zip(positions).zip(rotations) {
+            *pos = self.site_position(&poses, s);
+            *rot = s.frame.map_or(IDENTITY, |f| poses.rot[f]);
+        }
+    }
+
     /// The path lengths l(0) at the zero posture, m (0 without sites).
     pub fn reference_lengths(&self) -> &[f64] {
         &self.reference[..self.n + 1]

@@ -335,14 +335,14 @@ fn read_finger(
             rows[route.joint][k] = route.radius;
         }
     }
-    let raw: Vec<RawTendon> = tendons.into_iter().map(|(_, t)| t).collect();
+    let mut raw: Vec<RawTendon> = tendons.into_iter().map(|(_, t)| t).collect();
     let resolved = if raw.iter().any(|t| !t.tendon.sites.is_empty()) {
         Some(sites::resolve(
             src,
             &name,
             &joint_names,
             joints,
-            &raw,
+            &mut raw,
             &location,
         )?)
     } else {
@@ -906,6 +906,8 @@ fn read_site(
             link: link.value().to_owned(),
             xyz: point?,
             location: src.node(node),
+            xyz_span: xyz.as_ref().map_or(0..0, Attribute::range_value),
+            frame_transform: crate::SiteTransform::IDENTITY,
         },
         src.attr(&link),
     ))

@@ -40,6 +40,44 @@ pub struct Site {
     pub xyz: [f64; 3],
     /// Where its `<sinew:site>` element starts.
     pub location: Location,
+    /// The byte range of its `xyz` attribute's value in the text the hand was read from
+    /// (between the quotes), for writing a corrected position back.
+    pub xyz_span: std::ops::Range<usize>,
+    /// From the link's frame to the frame of the finger's routing the site is fixed in
+    /// ([`sinew_core::RoutingSite::point`] = `frame_transform.apply(xyz)`): the fixed joints
+    /// between them folded together; the identity when the link is the frame's own.
+    pub frame_transform: SiteTransform,
+}
+
+/// A rigid transform p ↦ rotation · p + translation, as from a site's link frame to its
+/// routing frame ([`Site::frame_transform`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SiteTransform {
+    /// Rotation, row-major.
+    pub rotation: [[f64; 3]; 3],
+    /// Translation, m.
+    pub translation: [f64; 3],
+}
+
+impl SiteTransform {
+    /// The identity.
+    pub const IDENTITY: SiteTransform = SiteTransform {
+        rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        translation: [0.0; 3],
+    };
+
+    /// rotation · p + translation.
+    pub fn apply(&self, p: &[f64; 3]) -> [f64; 3] {
+        let r = &self.rotation;
+        [0, 1, 2].map(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + self.translation[i])
+    }
+
+    /// The inverse map: rotationᵀ · (p − translation).
+    pub fn invert(&self, p: &[f64; 3]) -> [f64; 3] {
+        let r = &self.rotation;
+        let d = [0, 1, 2].map(|i| p[i] - self.translation[i]);
+        [0, 1, 2].map(|j| r[0][j] * d[0] + r[1][j] * d[1] + r[2][j] * d[2])
+    }
 }
 
 /// Assumed tendon stiffness when the hand file gives none, N/m (not in the paper). The one

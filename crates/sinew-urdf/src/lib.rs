@@ -102,7 +102,7 @@ mod text_file;
 pub use error::{HandError, LoadError, Location, Problem};
 pub use finger::{
     DEFAULT_CONDUIT_STATIC_FRICTION, DEFAULT_TENDON_DAMPING, DEFAULT_TENDON_STIFFNESS,
-    DEFAULT_WRAP_ANGLE, Finger, Site, Tendon, TensionGauge, conduit_ratio,
+    DEFAULT_WRAP_ANGLE, Finger, Site, SiteTransform, Tendon, TensionGauge, conduit_ratio,
 };
 pub use hand::{Hand, MAX_DEPTH, MAX_NAME_LEN};
 pub use source::SINEW_NS;

@@ -149,7 +149,7 @@ pub(crate) fn resolve(
     finger: &str,
     joints: &[String],
     table: &JointTable,
-    tendons: &[RawTendon],
+    tendons: &mut [RawTendon],
     finger_at: &crate::Location,
 ) -> Option<Resolved> {
     let n = joints.len();
@@ -159,9 +159,10 @@ pub(crate) fn resolve(
     let mut frame_of: HashMap<String, usize> = HashMap::new();
     let mut sites: Vec<Vec<RoutingSite>> = Vec::new();
     let mut crossed = vec![vec![false; n]; tendons.len()];
-    for (k, t) in tendons.iter().enumerate() {
+    for (k, t) in tendons.iter_mut().enumerate() {
         let name = &t.tendon.name;
         let mut resolved = Vec::new();
+        let mut transforms = Vec::new();
         let mut paths: Vec<Option<Vec<String>>> = Vec::new();
         for (site, link_at) in t.tendon.sites.iter().zip(&t.site_link_at) {
             if !table.links.contains(&site.link) {
@@ -218,11 +219,21 @@ pub(crate) fn resolve(
                     }
                 }
             }
+            let to_frame = crate::SiteTransform {
+                rotation: tf.rot,
+                translation: tf.trans,
+            };
             resolved.push(RoutingSite {
                 frame,
-                point: tf.apply(&site.xyz),
+                point: to_frame.apply(&site.xyz),
             });
+            transforms.push(to_frame);
             paths.push(Some(path));
+        }
+        if transforms.len() == t.tendon.sites.len() {
+            for (site, tf) in t.tendon.sites.iter_mut().zip(transforms) {
+                site.frame_transform = tf;
+            }
         }
         // Segments: the joints between consecutive sites' links.
         let mut crossing_lines: HashMap<usize, [u32; 2]> = HashMap::new();
