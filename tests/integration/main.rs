@@ -14,6 +14,7 @@ mod core_properties;
 mod default_gains;
 mod guided_properties;
 mod hardware_loop;
+mod identify_sites;
 mod mjcf_export;
 mod mutations;
 mod names;

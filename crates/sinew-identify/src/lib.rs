@@ -4,3 +4,5 @@
 //! positions, tendon stiffness, tension-sensor offsets, conduit friction) to a logged motion,
 //! says which of them the log cannot determine, and writes the corrected hand file
 //! (`docs/identification.md`).
+
+pub mod sites;
