@@ -62,6 +62,7 @@
 pub mod excite;
 pub mod fit;
 pub mod log;
+pub mod sites;
 pub mod write;
 
 pub use excite::{ExciteError, ExciteOptions, excitation_scenario};
