@@ -76,12 +76,13 @@ pub fn perturb(text: &str, finger: &str, seed: u64) -> Truth {
     let f = hand.finger(finger).expect("finger");
     let (n, m) = (f.joints().len(), f.tendons().len());
     let mut u = stream(seed);
+    // A guided finger's arms come from its sites (their fit is `identify_sites.rs`'s): only
+    // its stiffness is perturbed here.
+    let guided = f.posture_dependent();
     let radii: Vec<Vec<f64>> = (0..n)
         .map(|i| {
-            f.map()
-                .radii(i)
-                .iter()
-                .map(|r| r * (1.0 + 0.1 * u()))
+            (f.map().radii(i).iter())
+                .map(|r| if guided { *r } else { r * (1.0 + 0.1 * u()) })
                 .collect()
         })
         .collect();
@@ -99,7 +100,7 @@ pub fn perturb(text: &str, finger: &str, seed: u64) -> Truth {
         .map(|(k, t)| TendonFit {
             name: t.name().to_string(),
             radii: (0..n)
-                .map(|i| (radii[i][k] != 0.0).then(|| est(radii[i][k])))
+                .map(|i| (radii[i][k] != 0.0 && !guided).then(|| est(radii[i][k])))
                 .collect(),
             stiffness: est(stiffness[k]),
             friction: Estimate {
@@ -123,6 +124,7 @@ pub fn perturb(text: &str, finger: &str, seed: u64) -> Truth {
         undetermined: Vec::new(),
         warnings: Vec::new(),
         rows: 0,
+        sites: None,
     };
     let text = write_hand(text, "nominal.urdf", &id).expect("the true hand writes");
     Truth {
@@ -330,29 +332,33 @@ fn balanced_3dof_with_friction_recovers_radii_stiffness_offsets() {
 /// within 10 %, observable offsets within 0.1 N.
 const FRICTION_LIMITS: (f64, f64, f64) = (0.02, 0.10, 0.1);
 
-/// Every pulley finger of the hand file at `path` recovered with the file's conduit
-/// friction (seed per finger); a guided finger gives the typed "not yet supported" error.
+/// Every finger of the hand file at `path` recovered with the file's conduit friction (seed
+/// per finger); a guided finger through the guide-site fit (its stiffness and, since its
+/// sites are the file's, its arms; offsets are not fitted for it).
 fn every_finger_of(path: &str) {
     let text = shipped(path);
     let hand = Hand::from_str(&text, path).expect("shipped hand");
     for (i, f) in hand.fingers().iter().enumerate() {
-        if f.posture_dependent() {
-            let log = Log {
-                t: (0..60).map(|r| r as f64 * 1e-3).collect(),
-                q: vec![vec![0.0; f.joints().len()]; 60],
-                f: vec![vec![10.0; f.tendons().len()]; 60],
-                x: vec![vec![0.0; f.tendons().len()]; 60],
-            };
-            let e = identify(&hand, f.name(), &log, &IdentifyOptions::default()).unwrap_err();
-            assert!(
-                matches!(e, sinew_identify::IdentifyError::GuidedNotSupported { .. }),
-                "{path} {}: {e}",
-                f.name()
-            );
-            continue;
-        }
         let (truth, id) = recover(&text, f.name(), 10 + i as u64, true);
-        let (dr, dk, d_o) = errors(&truth, &id);
+        let (mut dr, dk, d_o) = errors(&truth, &id);
+        if f.posture_dependent() {
+            // R at the reference posture of the written file (the fitted sites).
+            let written = write_hand(&text, path, &id).expect("writes");
+            let hand = Hand::from_str(&written, path).expect("loads");
+            let map = hand.finger(f.name()).expect("finger").map().clone();
+            let r: Vec<Vec<f64>> = (0..f.joints().len())
+                .map(|i| map.radii(i).to_vec())
+                .collect();
+            let rmax = truth
+                .radii
+                .iter()
+                .flatten()
+                .fold(0.0f64, |a, v| a.max(v.abs()));
+            dr = (r.iter().flatten().zip(truth.radii.iter().flatten()))
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+                / rmax;
+        }
         eprintln!(
             "{path} {}: dR {:.3} % of max, dk {:.2} %, offsets {d_o:.3} N; undetermined {:?}",
             f.name(),
@@ -363,7 +369,15 @@ fn every_finger_of(path: &str) {
         let (lr, lk, lo) = FRICTION_LIMITS;
         assert!(dr < lr, "{path} {}: R off by {dr}", f.name());
         assert!(dk < lk, "{path} {}: stiffness off by {dk}", f.name());
-        assert!(d_o < lo, "{path} {}: offsets off by {d_o} N", f.name());
+        if f.posture_dependent() {
+            assert!(
+                id.sites.is_some() && id.offsets.is_none(),
+                "{path} {}",
+                f.name()
+            );
+        } else {
+            assert!(d_o < lo, "{path} {}: offsets off by {d_o} N", f.name());
+        }
     }
 }
 
@@ -378,10 +392,14 @@ fn grasp_every_finger() {
 }
 
 #[test]
+fn guided_3dof_through_the_site_fit() {
+    every_finger_of("hands/examples/guided_3dof.urdf");
+}
+
+#[test]
 fn examples_every_finger() {
     for p in [
         "hands/examples/gripper_3finger.urdf",
-        "hands/examples/guided_3dof.urdf",
         "hands/examples/planar_2dof.urdf",
         "hands/examples/thumb_4dof.urdf",
     ] {

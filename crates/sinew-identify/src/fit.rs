@@ -188,14 +188,18 @@ pub enum IdentifyError {
         /// The name asked for.
         name: String,
     },
-    /// The finger has guide sites, whose fit is not available yet.
+    /// The finger has guide sites but `sites` is not in the fit set (its excursions cannot
+    /// be modelled without fitting them).
     #[error(
-        "finger `{finger}` has tendons through guide sites; identifying guided tendons is not yet supported (only pulley fingers)"
+        "finger `{finger}` has tendons through guide sites: add `sites` to the quantities to fit"
     )]
-    GuidedNotSupported {
+    GuidedNeedsSites {
         /// The finger.
         finger: String,
     },
+    /// The guide-site fit failed.
+    #[error("the guide-site fit: {0}")]
+    Sites(#[from] crate::sites::SiteFitError),
     /// The log's shape does not match the finger.
     #[error("the log has {found} {what} per row; finger `{finger}` has {expected}")]
     Shape {
@@ -344,6 +348,8 @@ pub struct Identification {
     pub warnings: Vec<String>,
     /// Rows of the log used.
     pub rows: usize,
+    /// The guide-site fit of a guided finger ([`crate::sites`]).
+    pub sites: Option<crate::sites::SiteFit>,
 }
 
 impl Identification {
@@ -569,6 +575,10 @@ fn minimise(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
     if f(x) <= best.1 { x } else { best.0 }
 }
 
+/// The most log rows the guide-site fit uses (ASSUMPTION: enough for every coordinate it can
+/// determine; rows are taken evenly spaced).
+const GUIDED_ROWS: usize = 2000;
+
 /// The largest friction β = μΘ searched, dimensionless (a tension ratio of e³ ≈ 20).
 const MAX_BETA: f64 = 3.0;
 
@@ -622,11 +632,6 @@ pub fn identify(
     let f = hand.finger(finger).ok_or_else(|| IdentifyError::NoFinger {
         name: finger.to_string(),
     })?;
-    if f.posture_dependent() {
-        return Err(IdentifyError::GuidedNotSupported {
-            finger: finger.to_string(),
-        });
-    }
     for (name, v, ok) in [
         ("presliding", options.presliding, options.presliding > 0.0),
         (
@@ -675,7 +680,11 @@ pub fn identify(
         .tension_gauge
         .or(f.tension_gauge())
         .unwrap_or_default();
-    let mut fit = options.fit.without(Quantity::Sites);
+    let mut fit = if f.posture_dependent() {
+        options.fit
+    } else {
+        options.fit.without(Quantity::Sites)
+    };
     let mut warnings = Vec::new();
     let mut undetermined = Vec::new();
     if fit.contains(Quantity::Friction) && gauge == TensionGauge::Finger {
@@ -700,6 +709,9 @@ pub fn identify(
             }
         })
         .collect();
+    if f.posture_dependent() {
+        return identify_guided(f, &data, fit, gauge, &file_beta, warnings);
+    }
     let mut radii = file_radii.clone();
     let mut beta = file_beta.clone();
     let mut offsets = vec![0.0; m];
@@ -785,6 +797,166 @@ pub fn identify(
         undetermined,
         warnings,
         rows,
+        sites: None,
+    })
+}
+
+/// A guided finger: the guide sites, each guided tendon's excursion offset and (with
+/// `stiffness` in the set) its compliance by [`crate::sites::fit_sites`], on the tensions the
+/// finger side sees with the file's conduit friction; tendons without sites as on a pulley
+/// finger. Friction and offsets are not fitted for guided fingers (warnings say so).
+fn identify_guided(
+    f: &Finger,
+    d: &Data<'_>,
+    fit: FitSet,
+    gauge: TensionGauge,
+    file_beta: &[f64],
+    mut warnings: Vec<String>,
+) -> Result<Identification, IdentifyError> {
+    use crate::sites::{SiteFitOptions, SiteLog, fit_sites};
+    if !fit.contains(Quantity::Sites) {
+        return Err(IdentifyError::GuidedNeedsSites {
+            finger: f.name().to_string(),
+        });
+    }
+    let Some(routing) = f.routing() else {
+        return Err(IdentifyError::GuidedNeedsSites {
+            finger: f.name().to_string(),
+        });
+    };
+    let (n, m) = (d.n, d.m);
+    let mut fit = fit;
+    for (q, why) in [
+        (
+            Quantity::Friction,
+            "conduit friction is not fitted for guided fingers; the file's is used",
+        ),
+        (
+            Quantity::Offsets,
+            "gauge offsets are not fitted for guided fingers (the torque balance with R(q) is not implemented)",
+        ),
+    ] {
+        if fit.contains(q) {
+            fit = fit.without(q);
+            warnings.push(why.to_string());
+        }
+    }
+    let pulley: Vec<Vec<f64>> = (0..n)
+        .map(|i| routing.pulley_radii()[i][..m].to_vec())
+        .collect();
+    // Finger-side tensions with the file's friction, the sliding coordinate from
+    // e ≈ x − f/k (the stretch is small beside the motion).
+    let tensions: Vec<Vec<f64>> = {
+        let states: Vec<Vec<f64>> = (0..m)
+            .map(|k| {
+                let kf = f.tendons()[k].stiffness_or_default();
+                let s: Vec<f64> = (0..d.log.len())
+                    .map(|r| d.log.x[r][k] - 0.5 * d.log.f[r][k] / kf)
+                    .collect();
+                friction_state(&s, sinew_sim::conduit::DEFAULT_PRESLIDING)
+            })
+            .collect();
+        (0..d.log.len())
+            .map(|r| {
+                (0..m)
+                    .map(|k| d.log.f[r][k] * (-file_beta[k] * states[k][r]).exp())
+                    .collect()
+            })
+            .collect()
+    };
+    let mut noise: Vec<f64> = (0..m)
+        .map(|k| noise_of(&d.log.x.iter().map(|x| x[k]).collect::<Vec<_>>()))
+        .collect();
+    noise.sort_by(f64::total_cmp);
+    // ASSUMPTION: at least 1 µm, so that a noise-free simulated log still has a scale.
+    let sigma = noise[m / 2].max(1e-6);
+    let mut options = SiteFitOptions::new(sigma);
+    options.fit_offsets = true;
+    options.fit_compliance = fit.contains(Quantity::Stiffness);
+    // At most GUIDED_ROWS rows, evenly spaced: the nonlinear fit's cost grows with them and
+    // neighbouring rows of a 1 kHz log add little.
+    let stride = d.log.len().div_ceil(GUIDED_ROWS).max(1);
+    let pick = |v: &[Vec<f64>]| -> Vec<Vec<f64>> { v.iter().step_by(stride).cloned().collect() };
+    let (postures, excursions, tensions) = (pick(&d.log.q), pick(&d.log.x), pick(&tensions));
+    let log = SiteLog {
+        postures: &postures,
+        excursions: &excursions,
+        tensions: Some(&tensions),
+    };
+    let sf = fit_sites(f, &log, &options)?;
+    let mut undetermined: Vec<String> = (sf.unobservable.iter())
+        .map(|u| format!("site coordinate {} ({:?})", u.coordinate, u.kind))
+        .collect();
+    let mut tendons = Vec::with_capacity(m);
+    let zero_w = vec![0.0; d.log.len()];
+    for (k, t) in f.tendons().iter().enumerate() {
+        let fixed_radii = || -> Vec<Option<Estimate>> {
+            (0..n)
+                .map(|i| (pulley[i][k] != 0.0).then(|| Estimate::fixed(pulley[i][k])))
+                .collect()
+        };
+        if let Some(g) = sf.tendons.iter().find(|g| g.tendon_index == k) {
+            let file_k = t.stiffness_or_default();
+            let stiffness = match g.compliance {
+                Some(c) if c.value > 0.0 => Estimate {
+                    value: 1.0 / c.value,
+                    std_error: c.std_error / (c.value * c.value),
+                    file: file_k,
+                    determined: true,
+                },
+                _ => Estimate::fixed(file_k),
+            };
+            let excursion_offset = g.offset.map_or(Estimate::fixed(0.0), |c| Estimate {
+                value: c.value,
+                std_error: c.std_error,
+                file: 0.0,
+                determined: true,
+            });
+            let theta = t.wrap_angle_or_default();
+            tendons.push(TendonFit {
+                name: t.name().to_string(),
+                radii: fixed_radii(),
+                stiffness,
+                friction: Estimate::fixed(if theta > 0.0 {
+                    file_beta[k] / theta
+                } else {
+                    0.0
+                }),
+                wrap_angle: theta,
+                excursion_offset,
+                residual_rms: g.residual_rms,
+                condition: sf.condition,
+            });
+        } else {
+            tendons.push(fit_tendon(
+                d,
+                f,
+                k,
+                fit.without(Quantity::Friction),
+                &pulley,
+                0.0,
+                0.0,
+                &zero_w,
+                Some(&mut undetermined),
+            )?);
+        }
+    }
+    let condition = tendons
+        .iter()
+        .map(|t| t.condition)
+        .fold(sf.condition, f64::max);
+    Ok(Identification {
+        finger: f.name().to_string(),
+        joints: f.joints().to_vec(),
+        fit,
+        tension_gauge: gauge,
+        tendons,
+        offsets: None,
+        condition,
+        undetermined,
+        warnings,
+        rows: d.log.len(),
+        sites: Some(sf),
     })
 }
 

@@ -14,6 +14,9 @@ pub enum WriteError {
     /// The hand file does not load (before or after writing).
     #[error("the hand file does not load: {0}")]
     Hand(#[from] HandError),
+    /// The guide sites cannot be written.
+    #[error("the guide sites: {0}")]
+    Sites(#[from] crate::sites::SiteFitError),
     /// The identification is of a finger the file does not have, or its tendons differ.
     #[error("the hand file has no finger `{finger}` with the identified tendons")]
     NoFinger {
@@ -43,8 +46,8 @@ pub fn format_value(v: f64) -> String {
     if s == "-0" { "0".into() } else { s }
 }
 
-/// `text` (the hand file `source_name`) with finger `id.finger`'s determined radii,
-/// stiffness and friction replaced by the identified values. Offsets are not written (the
+/// `text` (the hand file `source_name`) with finger `id.finger`'s guide sites (if fitted),
+/// determined radii, stiffness and friction replaced by the identified values. Offsets are not written (the
 /// format has no gauge-offset attribute; subtract them in the logger).
 ///
 /// # Errors
@@ -55,10 +58,21 @@ pub fn write_hand(
     source_name: &str,
     id: &Identification,
 ) -> Result<String, WriteError> {
-    let hand = Hand::from_str(text, source_name)?;
     let no_finger = || WriteError::NoFinger {
         finger: id.finger.clone(),
     };
+    // The guide sites first (their own write-back), then the rest on that text.
+    let sited;
+    let text = match &id.sites {
+        Some(sf) => {
+            let hand = Hand::from_str(text, source_name)?;
+            let finger = hand.finger(&id.finger).ok_or_else(no_finger)?;
+            sited = crate::sites::write_sites(text, finger, sf.link_xyz())?;
+            sited.as_str()
+        }
+        None => text,
+    };
+    let hand = Hand::from_str(text, source_name)?;
     let finger = hand.finger(&id.finger).ok_or_else(no_finger)?;
     let names_match = finger.tendons().len() == id.tendons.len()
         && finger
