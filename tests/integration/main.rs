@@ -15,6 +15,7 @@ mod default_gains;
 mod guided_properties;
 mod hardware_loop;
 mod identify;
+mod identify_cli;
 mod identify_sites;
 mod mjcf_export;
 mod mutations;

@@ -32,9 +32,6 @@ pub struct IdentifyArgs {
     /// Where the gauges sat: actuator or finger (default: as the hand file says).
     #[arg(long)]
     pub tension_gauge: Option<String>,
-    /// σ of the tension noise, N (default: estimated from the residuals).
-    #[arg(long)]
-    pub tension_noise: Option<f64>,
     /// Write the hand file with the identified values here.
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
@@ -69,10 +66,6 @@ impl Subcommand for IdentifyArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
         let hand = load_hand(&self.hand)?;
         let finger = find_finger(&hand, &self.finger)?;
-        let csv = sinew_urdf::read_text_file(&self.log)
-            .with_context(|| format!("cannot read the log {}", self.log.display()))?;
-        let log = Log::from_csv(&csv, &LogColumns::of_finger(finger))
-            .with_context(|| format!("{}", self.log.display()))?;
         let mut options = IdentifyOptions::default();
         if let Some(fit) = &self.fit {
             options.fit = fit
@@ -85,7 +78,10 @@ impl Subcommand for IdentifyArgs {
                     .map_err(|e| anyhow::anyhow!("--tension-gauge: {e}"))?,
             );
         }
-        options.tension_noise = self.tension_noise;
+        let csv = sinew_urdf::read_text_file(&self.log)
+            .with_context(|| format!("cannot read the log {}", self.log.display()))?;
+        let log = Log::from_csv(&csv, &LogColumns::of_finger(finger))
+            .with_context(|| format!("{}", self.log.display()))?;
         let id = identify(&hand, &self.finger, &log, &options)?;
         if let Some(out) = &self.output {
             let text = sinew_urdf::read_text_file(std::path::Path::new(&self.hand))

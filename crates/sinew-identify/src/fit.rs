@@ -145,9 +145,6 @@ pub struct IdentifyOptions {
     /// Whether the conduits have friction when friction is not fitted: the file's
     /// (`conduit_friction` and `wrap_angle`, or their defaults) if true, none if false.
     pub conduit_friction: bool,
-    /// σ of the tension noise, N; `None`: estimated from the residuals. Used for the
-    /// standard errors of the offsets.
-    pub tension_noise: Option<f64>,
     /// Presliding distance s₀ of the conduit friction model, m (ASSUMPTION: sinew-sim's
     /// default, [`sinew_sim::conduit::DEFAULT_PRESLIDING`]).
     pub presliding: f64,
@@ -169,7 +166,6 @@ impl Default for IdentifyOptions {
             gravity: PlantOptions::default().gravity,
             tension_gauge: None,
             conduit_friction: true,
-            tension_noise: None,
             presliding: sinew_sim::conduit::DEFAULT_PRESLIDING,
             quasi_static_speed: 0.02,
             quasi_static_window: 0.02,
@@ -648,11 +644,6 @@ pub fn identify(
             "offset_resolution",
             options.offset_resolution,
             options.offset_resolution > 0.0,
-        ),
-        (
-            "tension_noise",
-            options.tension_noise.unwrap_or(1.0),
-            options.tension_noise.unwrap_or(1.0) > 0.0,
         ),
     ] {
         if !ok || !v.is_finite() {

@@ -1,7 +1,7 @@
 //! # sinew-identify
 //!
-//! From a real hand to its file: fits a finger's tendon parameters (pulley radii, tendon
-//! stiffness, tension-gauge offsets, conduit friction) to a logged motion, says which of them
+//! From a real hand to its file: fits a finger's tendon parameters (pulley radii, guide
+//! sites, tendon stiffness, tension-gauge offsets, conduit friction) to a logged motion, says which of them
 //! the log cannot determine, and writes the corrected hand file (`docs/identification.md`).
 //!
 //! ## The model
@@ -23,10 +23,21 @@
 //! Given β_k the equation is linear in (c_k, R_·k, 1/k_k): a linear least-squares fit (SVD
 //! with unit-norm columns); β_k is found by a one-dimensional search of the residual over
 //! [0, 3] (the linear part eliminated: variable projection). No nonlinear least-squares
-//! crate is needed for pulley fingers. The offsets come from the torque balance at
-//! quasi-static rows, R D (f − o) = g(q) with D = diag(e^{−β w}) and g the gravity torque of
-//! the file's masses (sinew-sim's RNEA), fitted with Huber weights; the two fits alternate
-//! three times.
+//! crate is needed for pulley fingers. Each tendon's equation is one channel: its rows are
+//! weighted equally and its noise σ_k is estimated from its residuals (standard errors
+//! σ_k² (JᵀJ)⁻¹, J the Jacobian including ∂/∂β). The offsets come from the torque balance at
+//! quasi-static rows, R D (f − o) = g(q) + F tanh(q̇/ω_f) with D = diag(e^{−β w}), g the
+//! gravity torque of the file's masses (sinew-sim's RNEA) and F each joint's Coulomb friction
+//! (fitted alongside: a creeping joint is held partly by it), with Huber weights (rows pressed
+//! against something break the balance); the two fits alternate three times.
+//!
+//! A finger with guide sites goes through [`sites::fit_sites`] (x_k = e_k(q; sites) + c_k +
+//! f_k/k_k, Levenberg–Marquardt), on the finger-side tensions of the file's conduit friction;
+//! its tendons without sites as above. Friction and offsets are not fitted for it yet.
+//!
+//! ASSUMPTIONS (not in the paper): the Dahl friction model with the simulator's presliding
+//! distance and μ_s = μ_c; tendon damping neglected in the excursion equation; joint friction
+//! of the simulator's tanh form; the quasi-static thresholds of [`IdentifyOptions`].
 //!
 //! ## What a log cannot determine
 //!
@@ -39,6 +50,8 @@
 //!   a tendon that never slid: dropped from the fit (the file's value kept) and listed in
 //!   [`Identification::undetermined`].
 //! * Friction with the gauges on the finger side.
+//! * The offsets to better than about (joint friction)/(radius) without the joint-friction
+//!   term; with it, to the noise (0.01–0.04 N in the tests).
 //!
 //! ## Example
 //!
