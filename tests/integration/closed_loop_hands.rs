@@ -35,7 +35,7 @@ const MIN_F_MAX: f64 = 60.0;
 
 /// A generated finger: link lengths and masses, R (rows per joint), bounds.
 #[derive(Debug, Clone)]
-struct FingerFile {
+pub(crate) struct FingerFile {
     lengths: Vec<f64>,
     masses: Vec<f64>,
     radii: Vec<Vec<f64>>,
@@ -48,7 +48,7 @@ impl FingerFile {
     /// [−0.5, 1.5] rad), or `None` if R is not tendon-controllable or is not a finger a
     /// designer would build: condition number of R above [`MAX_CONDITION`] or eq. 9 factor
     /// max a / min a above [`MAX_IMBALANCE`].
-    fn urdf(&self) -> Option<String> {
+    pub(crate) fn urdf(&self) -> Option<String> {
         let n = self.lengths.len();
         let map = sinew_core::TendonMap::new(&self.radii, None).ok()?;
         let report = map.report();
@@ -88,7 +88,7 @@ impl FingerFile {
 
 /// Random fingers: a positive null vector ν, rows of R orthogonal to it with entries of a
 /// few millimetres (rounded to 0.1 mm, like a drawing), links of 2–5 cm and 5–30 g.
-fn finger() -> impl Strategy<Value = FingerFile> {
+pub(crate) fn finger() -> impl Strategy<Value = FingerFile> {
     (1usize..=5).prop_flat_map(|n| {
         (
             prop::collection::vec(0.6f64..1.6, n + 1),

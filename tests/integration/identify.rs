@@ -451,3 +451,66 @@ fn closed_loop_on_the_true_plant_with_the_identified_file() {
         "{with_identified:?}"
     );
 }
+
+/// Without the friction term the same log gives biased radii and stiffness (the issue's
+/// measurement: 1–4 % and 22–36 % on a 3-finger hand); with it they come back. Shown on
+/// R2's index finger (μΘ = 0.31) with its gauges moved to the actuator side.
+#[test]
+fn the_friction_term_removes_the_bias() {
+    let nominal = shipped("hands/robonaut2/hand.urdf")
+        .replace("tension_gauge=\"finger\"", "tension_gauge=\"actuator\"");
+    let (truth, with) = recover(&nominal, "index", 4, true);
+    let hand = Hand::from_str(&nominal, "nominal.urdf").expect("nominal");
+    let scenario = excitation_scenario(&hand, "index", "hand.urdf", &ExciteOptions::default())
+        .expect("scenario");
+    let (csv, _) = run_log(
+        "bias",
+        &scenario,
+        "index",
+        &truth.text,
+        &truth.text,
+        NOISE,
+        &truth.offsets,
+        true,
+    );
+    let f = hand.finger("index").expect("index");
+    let log = Log::from_csv(&csv, &LogColumns::of_finger(f)).expect("log");
+    let plain = IdentifyOptions {
+        fit: "radii,stiffness,offsets".parse().expect("fit"),
+        conduit_friction: false,
+        ..IdentifyOptions::default()
+    };
+    let without = identify(&hand, "index", &log, &plain).expect("identifies");
+    let (dr1, dk1, _) = errors(&truth, &with);
+    let (dr0, dk0, _) = errors(&truth, &without);
+    eprintln!(
+        "R2 index, gauges on the actuator side: without friction dR {:.2} % dk {:.1} %; with dR {:.3} % dk {:.2} %",
+        100.0 * dr0,
+        100.0 * dk0,
+        100.0 * dr1,
+        100.0 * dk1
+    );
+    assert!(dk0 > 0.10, "the plain fit should be biased: {dk0}");
+    assert!(dr1 < 0.02 && dk1 < 0.10, "{dr1} {dk1}");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: crate::support::cases(3),
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+    /// Generated fingers (`closed_loop_hands`' generator: n = 1..5, random radii, links and
+    /// bounds), frictionless conduits: R within 1 % of the largest radius, stiffness within
+    /// 5 %, observable offsets within 0.1 N.
+    #[test]
+    fn generated_fingers_are_recovered(spec in crate::closed_loop_hands::finger(), seed in 0u64..1000) {
+        let Some(text) = spec.urdf() else {
+            return Err(proptest::test_runner::TestCaseError::reject("not a designer's finger"));
+        };
+        let (truth, id) = recover(&text, "finger", seed, false);
+        let (dr, dk, d_o) = errors(&truth, &id);
+        proptest::prop_assert!(dr < 0.01, "R off by {}", dr);
+        proptest::prop_assert!(dk < 0.05, "stiffness off by {}", dk);
+        proptest::prop_assert!(d_o < 0.1, "offsets off by {} N", d_o);
+    }
+}
