@@ -501,7 +501,8 @@ proptest::proptest! {
     })]
     /// Generated fingers (`closed_loop_hands`' generator: n = 1..5, random radii, links and
     /// bounds), frictionless conduits: R within 1 % of the largest radius, stiffness within
-    /// 5 %, observable offsets within 0.1 N.
+    /// 5 %, observable offsets within 0.1 N (or named as not observable when no row of the
+    /// log is quasi-static).
     #[test]
     fn generated_fingers_are_recovered(spec in crate::closed_loop_hands::finger(), seed in 0u64..1000) {
         let Some(text) = spec.urdf() else {
@@ -511,6 +512,12 @@ proptest::proptest! {
         let (dr, dk, d_o) = errors(&truth, &id);
         proptest::prop_assert!(dr < 0.01, "R off by {}", dr);
         proptest::prop_assert!(dk < 0.05, "stiffness off by {}", dk);
-        proptest::prop_assert!(d_o < 0.1, "offsets off by {} N", d_o);
+        // Where the log has no quasi-static rows (every joint still at once), the offsets are
+        // not observable from it: then it must say so rather than give numbers.
+        let unobserved = id.undetermined.iter().any(|u| u.starts_with("offsets (no quasi-static"));
+        proptest::prop_assert!(d_o < 0.1 || unobserved, "offsets off by {} N", d_o);
+        if unobserved {
+            proptest::prop_assert!(id.offsets().iter().all(|&o| o == 0.0));
+        }
     }
 }
