@@ -64,6 +64,11 @@ fn est_text(e: &Estimate, scale: f64, digits: usize) -> String {
 
 impl Subcommand for IdentifyArgs {
     fn run(&self, ctx: &mut Context<'_>) -> anyhow::Result<()> {
+        if ctx.units != crate::Units::Si {
+            anyhow::bail!(
+                "sinew identify reads the log and prints its estimates in SI units only (drop --units)"
+            );
+        }
         let hand = load_hand(&self.hand)?;
         let finger = find_finger(&hand, &self.finger)?;
         let mut options = IdentifyOptions::default();

@@ -136,3 +136,22 @@ pub fn write_hand(
     Hand::from_str(&out, source_name)?;
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::format_value;
+
+    #[test]
+    fn values_keep_seven_significant_digits() {
+        assert_eq!(format_value(0.007998844123), "0.007998844");
+        assert_eq!(format_value(-0.005), "-0.005");
+        assert_eq!(format_value(20003.3417), "20003.34");
+        assert_eq!(format_value(123456789.0), "123456800");
+        assert_eq!(format_value(0.0), "0");
+        assert_eq!(format_value(f64::NAN), "0");
+        for v in [0.0123456789, 4.2426417, 18017.77] {
+            let back: f64 = format_value(v).parse().unwrap();
+            assert!((back / v - 1.0).abs() < 1e-6, "{v}");
+        }
+    }
+}
