@@ -2,7 +2,7 @@
 //! (`sinew excite`; the file format is `docs/scenarios.md`).
 //!
 //! Every joint follows its own staircase of setpoints: a new level every
-//! [`ExciteOptions::hold_s`], drawn (from a fixed pseudo-random sequence, different per
+//! [`ExciteOptions::hold_s`] (every fourth held three times as long), drawn (from a fixed pseudo-random sequence, different per
 //! joint) across the middle [`ExciteOptions::range_fraction`] of its range. The steps make
 //! every joint move both ways (radii; friction in both sliding directions), their
 //! transients load the tendons far from the gravity torque of the posture (tension varying
@@ -38,6 +38,11 @@ impl Default for ExciteOptions {
         }
     }
 }
+
+/// Every this many levels, one is held longer (ASSUMPTION).
+const LONG_EVERY: usize = 4;
+/// By this factor (ASSUMPTION).
+const LONG_HOLD: f64 = 3.0;
 
 /// The range used for a joint without finite limits, rad (ASSUMPTION).
 const CONTINUOUS_RANGE: [f64; 2] = [-0.5, 0.5];
@@ -123,12 +128,27 @@ pub fn excitation_scenario(
             });
         }
     }
-    let duration = options.hold_s * (options.levels as f64 + 1.0);
+    // Level l starts at starts[l]; every LONG_EVERY-th level is held LONG_HOLD times longer,
+    // so that even a finger whose joints settle slowly has rows where all of them are still
+    // at once (the quasi-static rows the offsets need).
+    let mut starts = Vec::with_capacity(options.levels);
+    let mut t = 0.5 * options.hold_s;
+    for l in 0..options.levels {
+        starts.push(t);
+        t += options.hold_s
+            * if l % LONG_EVERY == LONG_EVERY - 1 {
+                LONG_HOLD
+            } else {
+                1.0
+            };
+    }
+    let duration = t + 0.5 * options.hold_s;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "# Excitation for identifying finger `{finger}` (sinew excite): each joint steps through\n\
-         # {} levels across the middle {:.0} % of its range, one every {} s, so that radii,\n\
+         # {} levels across the middle {:.0} % of its range, one every {} s (every\n\
+         # fourth held three times as long), so that radii,\n\
          # stiffness, friction and gauge offsets are all excited. Run it with `sinew simulate`\n\
          # (or replay the setpoints on the real hand) and identify the finger's CSV with\n\
          # `sinew identify`.",
@@ -158,7 +178,7 @@ pub fn excitation_scenario(
         let steps: Vec<String> = values
             .iter()
             .enumerate()
-            .map(|(l, v)| format!("[{}, {v:.4}]", short(options.hold_s * (l as f64 + 0.5))))
+            .map(|(l, v)| format!("[{}, {v:.4}]", short(starts[l])))
             .collect();
         let _ = writeln!(
             s,
