@@ -37,15 +37,6 @@ pub struct IdentifyArgs {
     pub output: Option<PathBuf>,
 }
 
-fn est_json(e: &Estimate) -> serde_json::Value {
-    json!({
-        "value": e.value,
-        "std_error": e.std_error,
-        "file": e.file,
-        "determined": e.determined,
-    })
-}
-
 fn est_text(e: &Estimate, scale: f64, digits: usize) -> String {
     if e.determined {
         format!(
@@ -90,43 +81,8 @@ impl Subcommand for IdentifyArgs {
             std::fs::write(out, new).with_context(|| format!("cannot write {}", out.display()))?;
         }
         if ctx.json {
-            let tendons: Vec<_> = id
-                .tendons
-                .iter()
-                .map(|t| {
-                    json!({
-                        "name": t.name,
-                        "radii_m": t.radii.iter().zip(&id.joints).filter_map(|(e, j)| e.map(|e| json!({"joint": j, "estimate": est_json(&e)}))).collect::<Vec<_>>(),
-                        "stiffness_n_per_m": est_json(&t.stiffness),
-                        "conduit_friction": est_json(&t.friction),
-                        "wrap_angle_rad": t.wrap_angle,
-                        "excursion_offset_m": est_json(&t.excursion_offset),
-                        "residual_rms_m": t.residual_rms,
-                        "condition": t.condition,
-                    })
-                })
-                .collect();
-            let offsets = id.offsets.as_ref().map(|o| {
-                json!({
-                    "offsets_n": o.value.iter().map(est_json).collect::<Vec<_>>(),
-                    "unobservable": o.unobservable,
-                    "rows": o.rows,
-                    "residual_rms_nm": o.residual_rms,
-                })
-            });
-            let v = json!({
-                "finger": id.finger,
-                "joints": id.joints,
-                "fit": id.fit.to_string(),
-                "tension_gauge": id.tension_gauge.to_string(),
-                "rows": id.rows,
-                "tendons": tendons,
-                "offsets": offsets,
-                "condition": id.condition,
-                "undetermined": id.undetermined,
-                "warnings": id.warnings,
-                "output": self.output.as_ref().map(|p| p.display().to_string()),
-            });
+            let mut v = sinew_identify::report::to_json(&id);
+            v["output"] = json!(self.output.as_ref().map(|p| p.display().to_string()));
             writeln!(ctx.out, "{}", serde_json::to_string_pretty(&v)?)?;
             return Ok(());
         }

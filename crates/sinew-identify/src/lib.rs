@@ -75,6 +75,7 @@
 pub mod excite;
 pub mod fit;
 pub mod log;
+pub mod report;
 pub mod sites;
 pub mod write;
 

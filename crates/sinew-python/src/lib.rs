@@ -2,7 +2,7 @@
 //!
 //! One file per Python class group: hands and fingers ([`hand`]), tension distribution
 //! ([`distribution`]), controllers ([`control`]), the closed loop ([`closed_loop`]) and
-//! scenario runs ([`simulate`]). Exceptions are the Python classes of `sinew.errors`
+//! scenario runs ([`simulate`]) and identification from logs ([`identify`]). Exceptions are the Python classes of `sinew.errors`
 //! ([`errors`]); arrays cross as numpy arrays: inputs are read in place where they are
 //! float64 and contiguous, outputs are Rust buffers handed to numpy without a copy.
 
@@ -15,6 +15,7 @@ mod control;
 mod distribution;
 mod errors;
 mod hand;
+mod identify;
 mod simulate;
 
 /// How much work a long call does between checks for signals (Ctrl-C): `ClosedLoop.tick`,
@@ -58,5 +59,7 @@ fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<closed_loop::PyClosedLoop>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate_raw, m)?)?;
     m.add_function(wrap_pyfunction!(capability::design_radii, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::identify_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::excite_raw, m)?)?;
     Ok(())
 }

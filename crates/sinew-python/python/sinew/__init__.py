@@ -32,6 +32,8 @@ from ._sinew import (
     HandController,
     __version__,
     design_radii,
+    excite_raw,
+    identify_raw,
     simulate_raw,
 )
 from .errors import (
@@ -43,6 +45,7 @@ from .errors import (
     ControlError,
     DistributionError,
     HandError,
+    IdentifyError,
     ModelError,
     ScenarioError,
     SimulationError,
@@ -58,6 +61,8 @@ for _cls in (ClosedLoop, Distributor, Finger, FingerController, Hand, HandContro
     guard_class(_cls)
 simulate_raw = guarded(simulate_raw)
 design_radii = guarded(design_radii)
+identify_raw = guarded(identify_raw)
+excite_raw = guarded(excite_raw)
 
 #: Per-sample trace columns holding one value per joint.
 JOINT_COLUMNS = ("q", "q_d", "tau", "tau_d", "tau_ref")
@@ -217,6 +222,170 @@ def simulate(
     return Simulation(summary=json.loads(summary_json), runs=runs, warnings=list(warnings))
 
 
+@dataclass
+class Identification:
+    """What ``sinew.identify`` found for one finger (SI units).
+
+    ``radii`` (n, n+1) m, ``stiffness`` (n+1,) N/m, ``friction`` (n+1,) conduit μ, ``offsets``
+    (n+1,) N (the gauge reads f + offset; zero along the combinations the log cannot
+    determine) and ``excursion_offsets`` (n+1,) m, each with its 1σ standard error in
+    ``std_errors[name]`` (0 where not fitted); ``residual_rms`` (n+1,) m of each tendon's
+    excursion equation; ``condition`` the largest condition number of the tendons'
+    regressions (≳ 10⁴: weakly excited); ``undetermined`` the parameters the log cannot
+    determine, named (their values stay the file's); ``warnings``; ``text`` the hand file
+    with the identified values (every other byte unchanged); ``report`` the whole result as
+    ``sinew identify --json`` prints it (per-estimate file values, the guide sites of a
+    guided finger, the unobservable offset directions)."""
+
+    finger: str
+    joints: List[str]
+    tendons: List[str]
+    radii: np.ndarray
+    stiffness: np.ndarray
+    friction: np.ndarray
+    offsets: np.ndarray
+    excursion_offsets: np.ndarray
+    std_errors: Dict[str, np.ndarray]
+    residual_rms: np.ndarray
+    condition: float
+    undetermined: List[str]
+    warnings: List[str]
+    text: str
+    report: Dict[str, Any]
+
+
+def _log_columns(log: Any) -> Any:
+    """``log`` as a mapping of CSV column names to arrays: a ``Trace`` is renamed
+    (``q[j]`` → ``q_j_rad``, …); a DataFrame whose time is its index gets ``t_s`` from it."""
+    if isinstance(log, Trace):
+        cols: Dict[str, np.ndarray] = {"t_s": log.t}
+        for j, joint in enumerate(log.joints):
+            cols[f"q_{joint}_rad"] = log.q[:, j]
+        for k, tendon in enumerate(log.tendons):
+            cols[f"f_{tendon}_n"] = log.f[:, k]
+            cols[f"x_{tendon}_m"] = log.x[:, k]
+        return cols
+    index = getattr(log, "index", None)
+    columns = getattr(log, "columns", None)
+    if index is not None and columns is not None and "t_s" not in columns:
+        if getattr(index, "name", None) in ("t_s", "t"):
+            cols = {str(c): log[c].to_numpy() for c in columns}
+            cols["t_s"] = index.to_numpy()
+            return cols
+    return log
+
+
+@guarded
+def excite(
+    hand: Union[str, "os.PathLike[str]"],
+    finger: str,
+    *,
+    hand_ref: Optional[str] = None,
+    hold_s: float = 0.4,
+    levels: int = 20,
+    range_fraction: float = 0.7,
+    control_rate_hz: float = 1000.0,
+) -> str:
+    """The text of a scenario file (``docs/scenarios.md``) that excites every parameter
+    ``identify`` fits, as ``sinew excite`` writes it: each joint of ``finger`` steps through
+    ``levels`` setpoints across the middle ``range_fraction`` of its range, one every
+    ``hold_s`` s. ``hand_ref`` is how the scenario names the hand file (default: ``hand``
+    as given; a relative path is taken from the scenario's folder). Run it with
+    ``sinew.simulate`` and pass the finger's trace to ``identify``."""
+    name = os.fspath(hand)
+    with open(name, encoding="utf-8") as fh:
+        text = fh.read()
+    return excite_raw(
+        text,
+        finger,
+        name if hand_ref is None else hand_ref,
+        hold_s,
+        levels,
+        range_fraction,
+        control_rate_hz,
+        name,
+    )
+
+
+@guarded
+def identify(
+    log: Any,
+    hand: Union[str, "os.PathLike[str]"],
+    finger: str,
+    *,
+    fit: Union[None, str, List[str]] = None,
+    tension_gauge: Optional[str] = None,
+    text: Optional[str] = None,
+) -> Identification:
+    """Identifies finger ``finger`` of the hand file ``hand`` from the logged motion ``log``,
+    as ``sinew identify`` does (``docs/identification.md``).
+
+    ``log`` is a pandas DataFrame (e.g. ``pd.read_csv`` of the CSV ``sinew simulate`` or a
+    hand's logger writes), a dict of 1-D arrays with the same column names (``t_s``,
+    ``q_<joint>_rad``, ``f_<tendon>_n``, ``x_<tendon>_m``; others ignored), or a ``Trace``.
+    ``fit`` names what to fit (``"radii,stiffness"`` or a list of ``radii``, ``sites``,
+    ``stiffness``, ``offsets``, ``friction``; default all that apply); ``tension_gauge``
+    (``"actuator"`` or ``"finger"``) overrides where the file says the gauges sat; ``text``
+    is the hand file's text when it is not to be read from ``hand`` (then ``hand`` only
+    names it in messages). Raises ``IdentifyError`` for a bad log (``.column``, ``.row``)
+    or a log that determines nothing, ``HandError`` for the hand file, ``ArgumentError`` for
+    a bad ``finger``, ``fit`` or ``tension_gauge``."""
+    import json
+
+    name = os.fspath(hand)
+    if text is None:
+        with open(name, encoding="utf-8") as fh:
+            text = fh.read()
+    if isinstance(fit, (list, tuple)):
+        fit = ",".join(fit)
+    report_json, corrected = identify_raw(
+        text, finger, _log_columns(log), fit, tension_gauge, name
+    )
+    report = json.loads(report_json)
+    joints = list(report["joints"])
+    tendons = [t["name"] for t in report["tendons"]]
+    n, m = len(joints), len(tendons)
+
+    def per_tendon(key: str, field: str) -> np.ndarray:
+        return np.array([t[key][field] for t in report["tendons"]], dtype=float)
+
+    radii = np.zeros((n, m))
+    radii_se = np.zeros((n, m))
+    for k, t in enumerate(report["tendons"]):
+        for r in t["radii_m"]:
+            i = joints.index(r["joint"])
+            radii[i, k] = r["estimate"]["value"]
+            radii_se[i, k] = r["estimate"]["std_error"]
+    offsets = report["offsets"]
+    off = np.zeros(m) if offsets is None else np.array([o["value"] for o in offsets["offsets_n"]])
+    off_se = (
+        np.zeros(m) if offsets is None else np.array([o["std_error"] for o in offsets["offsets_n"]])
+    )
+    return Identification(
+        finger=report["finger"],
+        joints=joints,
+        tendons=tendons,
+        radii=radii,
+        stiffness=per_tendon("stiffness_n_per_m", "value"),
+        friction=per_tendon("conduit_friction", "value"),
+        offsets=off,
+        excursion_offsets=per_tendon("excursion_offset_m", "value"),
+        std_errors={
+            "radii": radii_se,
+            "stiffness": per_tendon("stiffness_n_per_m", "std_error"),
+            "friction": per_tendon("conduit_friction", "std_error"),
+            "offsets": off_se,
+            "excursion_offsets": per_tendon("excursion_offset_m", "std_error"),
+        },
+        residual_rms=np.array([t["residual_rms_m"] for t in report["tendons"]]),
+        condition=float(report["condition"]),
+        undetermined=list(report["undetermined"]),
+        warnings=list(report["warnings"]),
+        text=corrected,
+        report=report,
+    )
+
+
 __all__ = [
     "GAIN_NAMES",
     "MAX_JOINTS",
@@ -236,6 +405,8 @@ __all__ = [
     "Hand",
     "HandController",
     "HandError",
+    "IdentifyError",
+    "Identification",
     "ModelError",
     "Run",
     "ScenarioError",
@@ -243,6 +414,8 @@ __all__ = [
     "SimulationError",
     "SinewError",
     "design_radii",
+    "excite",
+    "identify",
     "Trace",
     "__version__",
     "simulate",

@@ -599,3 +599,30 @@ def design_radii(
     2 · the largest). Only the changed radius values differ from ``text`` (``sinew design``).
     Raises ``HandError`` when ``text`` does not load, ``ArgumentError`` for a bad box, range,
     finger or a finger with guide sites."""
+
+def identify_raw(
+    text: str,
+    finger: str,
+    columns: Any,
+    fit: Optional[str] = None,
+    tension_gauge: Optional[str] = None,
+    name: str = "<string>",
+) -> Tuple[str, str]:
+    """Identifies finger ``finger`` of the hand ``text`` from the log ``columns`` (a mapping
+    of the CSV column names ``t_s``, ``q_<joint>_rad``, ``f_<tendon>_n``, ``x_<tendon>_m`` to
+    1-D arrays): (the identification as JSON text, the corrected hand text). Use
+    ``sinew.identify``. Raises ``IdentifyError`` (``.column``, ``.row``), ``HandError`` or
+    ``ArgumentError``."""
+
+def excite_raw(
+    text: str,
+    finger: str,
+    hand_ref: str,
+    hold_s: float = 0.4,
+    levels: int = 20,
+    range_fraction: float = 0.7,
+    control_rate_hz: float = 1000.0,
+    name: str = "<string>",
+) -> str:
+    """The excitation scenario's text for finger ``finger`` of the hand ``text`` (naming the
+    hand file ``hand_ref``). Use ``sinew.excite``. Raises ``HandError`` or ``ArgumentError``."""

@@ -61,6 +61,15 @@ class SimulationError(SinewError, RuntimeError):
     non-finite), or a run produced nothing meaningful (every tick faulted)."""
 
 
+class IdentifyError(SinewError, ValueError):
+    """A log cannot be identified from (``sinew.identify``): a missing column, a column of
+    the wrong length, a NaN, time that does not increase, too few rows, or nothing the log
+    can determine. ``column`` names the column and ``row`` the 0-based row where known."""
+
+    column: Optional[str] = None
+    row: Optional[int] = None
+
+
 class ArgumentError(SinewError, ValueError):
     """An argument with a value sinew does not accept that no class above covers: a NaN or
     an absurd magnitude (``Finger.apply``, ``Hand.bias``, ``required_f_max``, ``to_mjcf``'s
@@ -98,6 +107,7 @@ __all__ = [
     "ControlError",
     "ScenarioError",
     "SimulationError",
+    "IdentifyError",
 ]
 
 
