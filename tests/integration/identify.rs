@@ -521,3 +521,71 @@ proptest::proptest! {
         }
     }
 }
+
+/// The residual series: with the identified parameters their RMS is each tendon's reported
+/// residual RMS (to the last pass's offset update) and far below the nominal file's, whose
+/// radii and stiffness are off; a guided finger gets the typed error.
+#[test]
+fn residual_series_before_and_after() {
+    let nominal = shipped("hands/examples/balanced_3dof.urdf");
+    let truth = perturb(&nominal, "finger", 3);
+    let hand = Hand::from_str(&nominal, "nominal.urdf").expect("nominal");
+    let scenario = excitation_scenario(&hand, "finger", "hand.urdf", &ExciteOptions::default())
+        .expect("scenario");
+    let (csv, _) = run_log(
+        "residuals",
+        &scenario,
+        "finger",
+        &truth.text,
+        &truth.text,
+        NOISE,
+        &truth.offsets,
+        true,
+    );
+    let f = hand.finger("finger").expect("finger");
+    let log = Log::from_csv(&csv, &LogColumns::of_finger(f)).expect("the log reads");
+    let options = IdentifyOptions::default();
+    let id = identify(&hand, "finger", &log, &options).expect("identifies");
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let after = sinew_identify::excursion_residuals(&hand, "finger", &log, &options, Some(&id))
+        .expect("after");
+    let before =
+        sinew_identify::excursion_residuals(&hand, "finger", &log, &options, None).expect("before");
+    assert_eq!(after.len(), 4);
+    for (k, t) in id.tendons.iter().enumerate() {
+        assert_eq!(after[k].len(), log.len());
+        let (a, b) = (rms(&after[k]), rms(&before[k]));
+        eprintln!(
+            "{}: residual RMS before {b:.3e} m, after {a:.3e} m (fit {:.3e})",
+            t.name, t.residual_rms
+        );
+        assert!(
+            (a / t.residual_rms - 1.0).abs() < 0.2,
+            "{a} vs {}",
+            t.residual_rms
+        );
+        assert!(b > 5.0 * a, "before {b}, after {a}");
+    }
+    let guided = shipped("hands/examples/guided_3dof.urdf");
+    let g = Hand::from_str(&guided, "guided.urdf").expect("guided");
+    let gf = &g.fingers()[0];
+    let cols = LogColumns::of_finger(gf);
+    let rows = 60;
+    let mut text = String::from("t_s");
+    for c in cols.q.iter().chain(&cols.f).chain(&cols.x) {
+        text += &format!(",{c}");
+    }
+    text.push('\n');
+    for r in 0..rows {
+        text += &format!("{}", r as f64 * 1e-3);
+        for _ in 0..(cols.q.len() + cols.f.len() + cols.x.len()) {
+            text += ",0";
+        }
+        text.push('\n');
+    }
+    let glog = Log::from_csv(&text, &cols).expect("log");
+    assert!(matches!(
+        sinew_identify::excursion_residuals(&g, gf.name(), &glog, &options, None),
+        Err(sinew_identify::IdentifyError::GuidedResiduals { .. })
+    ));
+}

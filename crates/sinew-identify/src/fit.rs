@@ -235,6 +235,14 @@ pub enum IdentifyError {
         /// The set asked for.
         fit: FitSet,
     },
+    /// Residual series ([`crate::excursion_residuals`]) are computed for pulley fingers only.
+    #[error(
+        "finger `{finger}` has guide sites: residual series are computed for pulley fingers only (the sites fit reports each guided tendon's residual RMS)"
+    )]
+    GuidedResiduals {
+        /// The finger.
+        finger: String,
+    },
 }
 
 /// An estimate with its standard error and the hand file's value.
@@ -470,10 +478,10 @@ fn friction_state(s: &[f64], presliding: f64) -> Vec<f64> {
 }
 
 /// The tendon-level data of a pulley finger shared by the fits.
-struct Data<'a> {
-    log: &'a Log,
-    n: usize,
-    m: usize,
+pub(crate) struct Data<'a> {
+    pub(crate) log: &'a Log,
+    pub(crate) n: usize,
+    pub(crate) m: usize,
 }
 
 /// One tendon's fit at friction β: the linear solution and what it is made of.
@@ -952,7 +960,7 @@ fn identify_guided(
 }
 
 /// Every tendon's friction state along the log, with the conduit speed from `radii`.
-fn friction_states(d: &Data<'_>, radii: &[Vec<f64>], presliding: f64) -> Vec<Vec<f64>> {
+pub(crate) fn friction_states(d: &Data<'_>, radii: &[Vec<f64>], presliding: f64) -> Vec<Vec<f64>> {
     (0..d.m)
         .map(|k| {
             let s: Vec<f64> = (0..d.log.len())

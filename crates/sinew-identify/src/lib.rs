@@ -76,6 +76,7 @@ pub mod excite;
 pub mod fit;
 pub mod log;
 pub mod report;
+pub mod residuals;
 pub mod sites;
 pub mod write;
 
@@ -85,4 +86,5 @@ pub use fit::{
     TendonFit, identify,
 };
 pub use log::{Log, LogColumns, LogError, MIN_ROWS};
+pub use residuals::excursion_residuals;
 pub use write::{WriteError, write_hand};

@@ -3,11 +3,16 @@
 
 use std::collections::HashMap;
 
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
-use sinew_identify::{FitSet, IdentifyOptions, Log, LogColumns, LogError, identify, write_hand};
+use sinew_identify::{
+    FitSet, IdentifyError, IdentifyOptions, Log, LogColumns, LogError, excursion_residuals,
+    identify, write_hand,
+};
 use sinew_urdf::Hand;
 
+use crate::arrays::out2;
 use crate::errors::{argument_error, hand_error, raise};
 use crate::hand::vector;
 
@@ -37,20 +42,24 @@ fn log_error(py: Python<'_>, e: &LogError) -> PyErr {
     raise(py, "IdentifyError", format!("the log: {e}"), &attrs)
 }
 
+/// The residual series, before (the file's values) and after (the identified ones), shape
+/// (tendons, rows); `None` for a guided finger.
+pub type ResidualPair<'py> = Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)>;
+
 /// The compiled part of `sinew.identify`: (the identification as JSON text, the corrected
-/// hand text). `columns` maps column names (`t_s`, `q_<joint>_rad`, `f_<tendon>_n`,
+/// hand text, the residual series before and after, or `None` for a guided finger). `columns` maps column names (`t_s`, `q_<joint>_rad`, `f_<tendon>_n`,
 /// `x_<tendon>_m`) to 1-D arrays; other keys are ignored.
 #[pyfunction]
 #[pyo3(signature = (text, finger, columns, fit=None, tension_gauge=None, name="<string>"))]
-pub fn identify_raw(
-    py: Python<'_>,
+pub fn identify_raw<'py>(
+    py: Python<'py>,
     text: &str,
     finger: &str,
     columns: &Bound<'_, PyAny>,
     fit: Option<&str>,
     tension_gauge: Option<&str>,
     name: &str,
-) -> PyResult<(String, String)> {
+) -> PyResult<(String, String, ResidualPair<'py>)> {
     let hand = Hand::from_str(text, name).map_err(|e| hand_error(py, &e))?;
     let f = hand.finger(finger).ok_or_else(|| {
         let names: Vec<&str> = hand.fingers().iter().map(|f| f.name()).collect();
@@ -93,7 +102,19 @@ pub fn identify_raw(
     let corrected =
         write_hand(text, name, &id).map_err(|e| raise(py, "IdentifyError", e.to_string(), &[]))?;
     let json = sinew_identify::report::to_json(&id).to_string();
-    Ok((json, corrected))
+    let series = |id| match excursion_residuals(&hand, finger, &log, &options, id) {
+        Ok(r) => {
+            let (m, rows) = (r.len(), log.len());
+            out2(py, r.concat(), m, rows).map(Some)
+        }
+        Err(IdentifyError::GuidedResiduals { .. }) => Ok(None),
+        Err(e) => Err(raise(py, "IdentifyError", e.to_string(), &[])),
+    };
+    let residuals = match (series(None)?, series(Some(&id))?) {
+        (Some(before), Some(after)) => Some((before, after)),
+        _ => None,
+    };
+    Ok((json, corrected, residuals))
 }
 
 /// The compiled part of `sinew.excite`: the excitation scenario's TOML text for finger

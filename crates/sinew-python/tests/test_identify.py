@@ -71,6 +71,13 @@ def test_identify_recovers_the_true_radii_and_stiffness(truth):
     fixed = sinew.Hand.from_string(id_.text, "fixed.urdf")["finger"]
     np.testing.assert_allclose(fixed.R, id_.radii, rtol=1e-6, atol=1e-12)
     assert id_.report["finger"] == "finger" and len(id_.report["tendons"]) == 3
+    # The residual series: with the identified values at the fit's residual RMS, with the
+    # file's far larger.
+    after = np.sqrt(np.mean(id_.residuals**2, axis=1))
+    before = np.sqrt(np.mean(id_.nominal_residuals**2, axis=1))
+    assert id_.residuals.shape == (3, trace.t.size)
+    np.testing.assert_allclose(after, id_.residual_rms, rtol=0.02)
+    assert np.all(before > 5 * after)
 
 
 def test_a_dataframe_a_dict_and_a_trace_give_the_same_estimates(truth):

@@ -235,7 +235,10 @@ class Identification:
     determine, named (their values stay the file's); ``warnings``; ``text`` the hand file
     with the identified values (every other byte unchanged); ``report`` the whole result as
     ``sinew identify --json`` prints it (per-estimate file values, the guide sites of a
-    guided finger, the unobservable offset directions)."""
+    guided finger, the unobservable offset directions); ``residuals`` (n+1, N) m, each
+    tendon's excursion-equation residual along the log with the identified values, and
+    ``nominal_residuals`` the same with the file's (its constant c_k alone fitted), both None
+    for a finger with guide sites."""
 
     finger: str
     joints: List[str]
@@ -252,6 +255,8 @@ class Identification:
     warnings: List[str]
     text: str
     report: Dict[str, Any]
+    residuals: Optional[np.ndarray] = None
+    nominal_residuals: Optional[np.ndarray] = None
 
 
 def _log_columns(log: Any) -> Any:
@@ -338,7 +343,7 @@ def identify(
             text = fh.read()
     if isinstance(fit, (list, tuple)):
         fit = ",".join(fit)
-    report_json, corrected = identify_raw(
+    report_json, corrected, residuals = identify_raw(
         text, finger, _log_columns(log), fit, tension_gauge, name
     )
     report = json.loads(report_json)
@@ -383,6 +388,8 @@ def identify(
         warnings=list(report["warnings"]),
         text=corrected,
         report=report,
+        nominal_residuals=None if residuals is None else residuals[0],
+        residuals=None if residuals is None else residuals[1],
     )
 
 

@@ -607,10 +607,12 @@ def identify_raw(
     fit: Optional[str] = None,
     tension_gauge: Optional[str] = None,
     name: str = "<string>",
-) -> Tuple[str, str]:
+) -> Tuple[str, str, Optional[Tuple[np.ndarray, np.ndarray]]]:
     """Identifies finger ``finger`` of the hand ``text`` from the log ``columns`` (a mapping
     of the CSV column names ``t_s``, ``q_<joint>_rad``, ``f_<tendon>_n``, ``x_<tendon>_m`` to
-    1-D arrays): (the identification as JSON text, the corrected hand text). Use
+    1-D arrays): (the identification as JSON text, the corrected hand text, the excursion
+    residuals (tendons, rows) with the file's and with the identified values, or None for a
+    guided finger). Use
     ``sinew.identify``. Raises ``IdentifyError`` (``.column``, ``.row``), ``HandError`` or
     ``ArgumentError``."""
 
