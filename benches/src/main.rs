@@ -465,6 +465,29 @@ fn main() {
                     "control_rate_hz": sim.control_rate_hz(),
                 }),
             );
+            // The same scenario with the implicit integrator at 1 kHz physics (one step per
+            // control tick), in the same run.
+            let mut implicit = sim.clone();
+            match implicit.set_integrator(sinew_sim::Integrator::Implicit, Some(1_000.0)) {
+                Ok(()) => {
+                    let (factor_1ms, best_1ms, runs_1ms) = realtime_factor(&implicit);
+                    results.insert(
+                        "sim_realtime_factor_implicit_1ms".into(),
+                        json!({
+                            "factor": factor_1ms,
+                            "factor_best": best_1ms,
+                            "timed_runs": runs_1ms,
+                            "x_semi_implicit_0_1ms": factor_1ms / factor,
+                            "fingers": implicit.fingers().len(),
+                            "simulated_s": implicit.duration_s(),
+                            "physics_rate_hz": implicit.physics_rate_hz(),
+                            "control_rate_hz": implicit.control_rate_hz(),
+                            "integrator": implicit.integrator().to_string(),
+                        }),
+                    );
+                }
+                Err(e) => eprintln!("sinew-bench: sim_realtime_factor_implicit_1ms skipped: {e}"),
+            }
         }
         Err(e) => eprintln!("sinew-bench: sim_realtime_factor skipped: {e}"),
     }

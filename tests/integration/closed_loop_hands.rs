@@ -122,7 +122,7 @@ fn finger() -> impl Strategy<Value = FingerFile> {
 
 /// One finger's figures from a step run.
 #[derive(Debug, Clone, Copy)]
-struct StepFigures {
+pub(crate) struct StepFigures {
     tension: TensionFigures,
     /// Lowest sensed tension, N.
     lowest: f64,
@@ -142,11 +142,34 @@ fn step_run_with(
     seconds: f64,
     integrator: Option<Option<PositionIntegrator>>,
 ) -> Vec<StepFigures> {
+    step_run_plant(hand, &PlantOptions::default(), law, to, seconds, integrator)
+}
+
+/// [`step_run`] on the plant `plant` (e.g. another integrator).
+pub(crate) fn step_run_on(
+    hand: &Hand,
+    plant: &PlantOptions,
+    law: LawKind,
+    to: f64,
+    seconds: f64,
+) -> Vec<StepFigures> {
+    step_run_plant(hand, plant, law, to, seconds, None)
+}
+
+/// [`step_run_with`] on the plant `plant`.
+fn step_run_plant(
+    hand: &Hand,
+    plant: &PlantOptions,
+    law: LawKind,
+    to: f64,
+    seconds: f64,
+    integrator: Option<Option<PositionIntegrator>>,
+) -> Vec<StepFigures> {
     let options = LoopOptions {
         law,
         ..LoopOptions::default()
     };
-    let mut cl = ClosedLoop::for_hand_with(hand, &PlantOptions::default(), &options, |_, c| {
+    let mut cl = ClosedLoop::for_hand_with(hand, plant, &options, |_, c| {
         Ok(match integrator {
             Some(p) => c.with_position_integrator(p),
             None => c,
@@ -203,7 +226,7 @@ fn step_run(hand: &Hand, law: LawKind, to: f64, seconds: f64) -> Vec<StepFigures
     step_run_with(hand, law, to, seconds, None)
 }
 
-fn check_taut(what: &str, hand: &Hand, figures: &[StepFigures]) {
+pub(crate) fn check_taut(what: &str, hand: &Hand, figures: &[StepFigures]) {
     for (f, s) in hand.fingers().iter().zip(figures) {
         let (fig, lowest) = (&s.tension, &s.lowest);
         let b = f.bounds();
@@ -220,7 +243,7 @@ fn check_taut(what: &str, hand: &Hand, figures: &[StepFigures]) {
 }
 
 /// Every hand file in `hands/`.
-const SHIPPED: [&str; 7] = [
+pub(crate) const SHIPPED: [&str; 7] = [
     "robonaut2/hand.urdf",
     "examples/planar_2dof.urdf",
     "examples/guided_3dof.urdf",
@@ -230,7 +253,7 @@ const SHIPPED: [&str; 7] = [
     "grasp/hand.urdf",
 ];
 
-fn shipped(path: &str) -> Hand {
+pub(crate) fn shipped(path: &str) -> Hand {
     Hand::from_file(format!("{}/../hands/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
 }
 

@@ -20,6 +20,7 @@ mod names;
 mod no_alloc;
 mod sim_guided;
 mod sim_hand;
+mod sim_implicit;
 mod sim_physics;
 mod sim_scenarios;
 mod support;

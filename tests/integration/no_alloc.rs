@@ -165,3 +165,55 @@ fn too_long_gains_are_refused() {
         })
     ));
 }
+
+/// The implicit integrator's step (issue 26) allocates nothing either: the closed loop of a
+/// hand with constant arms, one with guide sites (its geometric-stiffness differences) and a
+/// finger pressed on an obstacle (stop stiffness in the Jacobian), one physics step per tick.
+#[test]
+fn the_implicit_step_allocates_nothing() {
+    use sinew_scenario::{ClosedLoop, LoopOptions};
+    use sinew_sim::{Integrator, Obstacle, PlantOptions, StopParams, StopSide};
+    for path in [
+        "robonaut2/hand.urdf",
+        "examples/guided_3dof.urdf",
+        "examples/planar_2dof.urdf",
+    ] {
+        let hand = crate::closed_loop_hands::shipped(path);
+        let first = &hand.fingers()[0];
+        let plant = PlantOptions {
+            integrator: Integrator::Implicit,
+            obstacles: vec![Obstacle {
+                finger: first.name().to_string(),
+                joint: first.joints()[0].clone(),
+                position: 0.1,
+                side: StopSide::Upper,
+                params: StopParams::default(),
+            }],
+            ..PlantOptions::default()
+        };
+        let mut cl = ClosedLoop::for_hand(&hand, &plant, &LoopOptions::default()).unwrap();
+        assert_eq!(cl.substeps(), 1, "{path}: one 1 ms step per tick");
+        for (i, f) in hand.fingers().iter().enumerate() {
+            cl.set_position(i, &vec![0.3; f.joints().len()]).unwrap();
+        }
+        cl.tick().unwrap();
+        let (result, allocations) = count(|| {
+            for _ in 0..300 {
+                cl.tick()?;
+            }
+            Ok::<(), sinew_scenario::LoopError>(())
+        });
+        result.unwrap();
+        assert_eq!(allocations, 0, "{path}: the implicit tick allocated");
+        let f = &cl.sim().fingers()[0];
+        assert!(
+            f.state().q[0] > 0.09,
+            "{path}: pressed on the stop at 0.1 rad"
+        );
+        assert!(
+            f.outputs().contact_torque.iter().any(|t| *t < 0.0),
+            "{path}: the obstacle pushes back"
+        );
+        assert!(f.outputs().tension_actuator.iter().all(|t| t.is_finite()));
+    }
+}

@@ -170,6 +170,7 @@ pub fn plant_options(scenario: &Scenario, index: usize) -> PlantOptions {
         drive,
         limit_stops: StopParams::default(),
         obstacles,
+        integrator: scenario.integrator,
     }
 }
 

@@ -15,7 +15,7 @@ use sinew_control::{
 };
 use sinew_core::units::{degrees_to_radians, inch_lbf_to_newton_metres};
 use sinew_core::{FixedVector, Method, TensionBounds};
-use sinew_sim::TensionGauge;
+use sinew_sim::{Integrator, TensionGauge};
 use sinew_urdf::Hand;
 
 use crate::closed_loop::{GainInputs, GainSource};
@@ -113,6 +113,7 @@ struct RawPlant {
     actuator_mass_kg: Option<f64>,
     actuator_bandwidth_hz: Option<f64>,
     actuator_integral_hz: Option<f64>,
+    integrator: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -529,6 +530,8 @@ pub struct Scenario {
     pub(crate) sensors: SensorSettings,
     /// Drive overrides.
     pub(crate) drives: DriveSettings,
+    /// The physics integrator (`plant.integrator`, default semi-implicit).
+    pub(crate) integrator: Integrator,
     /// The simulated fingers.
     pub(crate) fingers: Vec<FingerScenario>,
     /// The runs, each simulated from the same initial state.
@@ -641,7 +644,7 @@ impl Scenario {
         let control_ticks = (self.duration_s * self.control_rate_hz).round();
         let physics = self
             .physics_rate_hz
-            .unwrap_or(1.0 / sinew_sim::DEFAULT_PHYSICS_STEP);
+            .unwrap_or(1.0 / self.integrator.default_step());
         let physics_steps = (self.duration_s * physics).round() * fingers;
         let runs = self.runs.len();
         let per_run = physics_steps * SECONDS_PER_PHYSICS_STEP
@@ -652,6 +655,49 @@ impl Scenario {
             runs,
             seconds: per_run * runs as f64,
         }
+    }
+
+    /// The physics integrator (`plant.integrator`).
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// Changes the physics integrator and rate (as `plant.integrator` and `physics_rate_hz`
+    /// would; `None`: the integrator's automatic rate, [`Integrator::default_step`]), with
+    /// the checks the file's keys get (the control rate divides the physics rate, at most
+    /// [`MAX_PHYSICS_STEPS`]).
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming `physics_rate_hz` or `control_rate_hz`.
+    pub fn set_integrator(
+        &mut self,
+        integrator: Integrator,
+        physics_rate_hz: Option<f64>,
+    ) -> Result<(), ScenarioError> {
+        let cx = Ctx {
+            path: "(set_integrator)",
+            period: 1.0 / self.control_rate_hz,
+            gains: GainSource::TableI,
+            drive: sinew_sim::ActuatorParams::default(),
+        };
+        let rate = physics_rate_hz
+            .map(|r| cx.positive("physics_rate_hz", r))
+            .transpose()?;
+        let physics = rate.unwrap_or(1.0 / integrator.default_step());
+        let ratio = physics / self.control_rate_hz;
+        if ratio < 1.0 || (ratio - ratio.round()).abs() > 1e-9 {
+            return Err(cx.err(
+                "control_rate_hz",
+                format!(
+                    "must divide physics_rate_hz ({physics} Hz) a whole number of times (got {} Hz)",
+                    self.control_rate_hz
+                ),
+            ));
+        }
+        cx.physics_limit(self.duration_s, rate, self.fingers.len())?;
+        self.integrator = integrator;
+        self.physics_rate_hz = rate;
+        Ok(())
     }
 
     /// Keeps only the first `runs` runs (at least one).
@@ -810,6 +856,7 @@ impl Ctx<'_> {
     fn timing(
         &self,
         raw: &RawScenario,
+        integrator: Integrator,
     ) -> Result<(f64, Option<f64>, f64, [f64; 3]), ScenarioError> {
         let duration_s = self.positive("duration_s", raw.duration_s)?;
         let physics_rate_hz = raw
@@ -818,8 +865,9 @@ impl Ctx<'_> {
             .transpose()?;
         let control_rate_hz =
             self.positive("control_rate_hz", raw.control_rate_hz.unwrap_or(1_000.0))?;
-        // Without a physics rate the step is chosen from the fingers' bounds: 10 kHz · k.
-        let physics = physics_rate_hz.unwrap_or(1.0 / sinew_sim::DEFAULT_PHYSICS_STEP);
+        // Without a physics rate the step is chosen from the fingers' bounds: 10 kHz · k
+        // (1 kHz · k for the implicit integrator).
+        let physics = physics_rate_hz.unwrap_or(1.0 / integrator.default_step());
         let ratio = physics / control_rate_hz;
         if ratio < 1.0 || (ratio - ratio.round()).abs() > 1e-9 {
             return Err(self.err(
@@ -1310,7 +1358,17 @@ impl Scenario {
             path: path.to_string(),
             source,
         })?;
-        let (duration_s, physics_rate_hz, control_rate_hz, gravity) = cx.timing(&raw)?;
+        let integrator = match &raw.plant.integrator {
+            None => Integrator::default(),
+            Some(name) => name.parse().map_err(|e| {
+                cx.err(
+                    "plant.integrator",
+                    format!("`{name}`: {e} (semi_implicit: 10 kHz physics; implicit: stiff terms implicit, 1 kHz physics)"),
+                )
+            })?,
+        };
+        let (duration_s, physics_rate_hz, control_rate_hz, gravity) =
+            cx.timing(&raw, integrator)?;
         cx.period = 1.0 / control_rate_hz;
         let (sensors, drives) = cx.plant(&raw.plant)?;
         cx.drive = drives.params();
@@ -1368,6 +1426,7 @@ impl Scenario {
             gravity,
             sensors,
             drives,
+            integrator,
             fingers,
             runs,
             disturbances,

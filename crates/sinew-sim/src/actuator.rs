@@ -217,6 +217,21 @@ impl DriveStepper {
     }
 }
 
+impl DriveStepper {
+    /// −∂F/∂x of the force `d` returned by [`force`](Self::force) for `x_d`, `x`: k_p while
+    /// the force is unsaturated and the speed limit does not clip the command, else 0 (for
+    /// the implicit integrator, `finger_sim`, "Implicit step").
+    #[inline]
+    pub(crate) fn position_slope(&self, x_d: f64, x: f64, d: &DriveForce) -> f64 {
+        let v_cmd = self.half_bandwidth * (x_d - x);
+        if d.slope == 0.0 || v_cmd.abs() > self.speed_limit {
+            0.0
+        } else {
+            self.kd * self.half_bandwidth
+        }
+    }
+}
+
 /// The output of [`ActuatorParams::motor_force`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DriveForce {

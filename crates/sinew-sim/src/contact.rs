@@ -64,23 +64,37 @@ impl StopParams {
     /// slope c when in contact (0 otherwise).
     #[inline]
     pub fn torque(&self, side: StopSide, at: f64, q: f64, qd: f64) -> (f64, f64) {
+        let (t, c, _) = self.torque_with_stiffness(side, at, q, qd);
+        (t, c)
+    }
+
+    /// [`torque`](Self::torque), and the stiffness slope −∂τ/∂q (k in contact, 0 otherwise)
+    /// for the implicit integrator (`finger_sim`, "Implicit step").
+    #[inline]
+    pub fn torque_with_stiffness(
+        &self,
+        side: StopSide,
+        at: f64,
+        q: f64,
+        qd: f64,
+    ) -> (f64, f64, f64) {
         match side {
             StopSide::Upper => {
                 let pen = q - at;
                 if pen > 0.0 {
                     let t = -self.stiffness * pen - self.damping * qd;
-                    (t.min(0.0), self.damping)
+                    (t.min(0.0), self.damping, self.stiffness)
                 } else {
-                    (0.0, 0.0)
+                    (0.0, 0.0, 0.0)
                 }
             }
             StopSide::Lower => {
                 let pen = at - q;
                 if pen > 0.0 {
                     let t = self.stiffness * pen - self.damping * qd;
-                    (t.max(0.0), self.damping)
+                    (t.max(0.0), self.damping, self.stiffness)
                 } else {
-                    (0.0, 0.0)
+                    (0.0, 0.0, 0.0)
                 }
             }
         }

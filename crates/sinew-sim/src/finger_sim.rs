@@ -26,6 +26,16 @@
 //!
 //! The reported outputs (tensions, torques, contact torques, motor forces) are those that
 //! acted during the step, evaluated at the start-of-step state.
+//!
+//! ## Implicit step
+//! With [`Integrator::Implicit`] steps 1–4 are the same, then the stiff terms are linearised
+//! about the start-of-step state (the linearly implicit θ-method, θ = [`IMPLICIT_THETA`]):
+//! (M_s + θ h C + θ² h² K) Δv = h (F − θ h K v), v⁺ = v + Δv, y⁺ = y + h (v + θ Δv) over
+//! y = (q, x), with the taut tendons' k_s, c_s (through R, times ρ on the drive side), the
+//! drives' k_p, k_d, b_a, the engaged stops, joint damping and friction slopes and a guided
+//! finger's geometric stiffness in K and C. The drive rows are condensed into the joint rows,
+//! so one n × n Cholesky solves the step. The outputs are the end-of-step tensions and motor
+//! forces, linearised as in the update (`docs/simulation.md`, "Implicit step").
 
 use nalgebra::Vector3;
 use sinew_core::{MAX_TENDONS, RoutingEval, TendonMap, TendonRouting};
@@ -36,6 +46,7 @@ use crate::chain::{FingerChain, MAX_ACTUATED, MAX_BODIES};
 use crate::conduit::{ConduitParams, ConduitStepper};
 use crate::contact::{HardStop, StopParams, StopSide};
 use crate::dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
+use crate::integrator::{IMPLICIT_THETA, Integrator};
 use crate::step_bound::{self, BoundInputs, StepBound};
 use crate::tendon::TendonParams;
 
@@ -65,6 +76,9 @@ pub struct FingerParams {
     pub hard_stops: Vec<HardStop>,
     /// Speed scale ω_f of the smooth Coulomb joint friction, rad/s (> 0).
     pub friction_speed: f64,
+    /// The fixed-step scheme (default [`Integrator::SemiImplicit`]); the step bound is
+    /// derived for it.
+    pub integrator: Integrator,
 }
 
 impl FingerParams {
@@ -77,6 +91,7 @@ impl FingerParams {
             limit_stops: StopParams::default(),
             hard_stops: Vec::new(),
             friction_speed: DEFAULT_FRICTION_SPEED,
+            integrator: Integrator::SemiImplicit,
         }
     }
 
@@ -115,6 +130,7 @@ pub struct FingerModel {
     inv_friction_speed: f64,
     hard_stops: [HardStop; MAX_HARD_STOPS],
     hard_stop_count: usize,
+    integrator: Integrator,
     bound: StepBound,
 }
 
@@ -240,6 +256,7 @@ impl FingerModel {
             actuators: &actuators[..m],
             limit_stops: &params.limit_stops,
             hard_stops: &params.hard_stops,
+            integrator: params.integrator,
         })?;
         let mut internal_row = [0.0; MAX_TENDONS];
         internal_row[..m].copy_from_slice(map.internal_row());
@@ -260,6 +277,7 @@ impl FingerModel {
             inv_friction_speed: 1.0 / params.friction_speed,
             hard_stops,
             hard_stop_count: params.hard_stops.len(),
+            integrator: params.integrator,
             bound,
         })
     }
@@ -308,7 +326,12 @@ impl FingerModel {
         self.m
     }
 
-    /// The derived step bound.
+    /// The fixed-step scheme the model was built for.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// The derived step bound (of [`integrator`](Self::integrator)).
     pub fn step_bound(&self) -> &StepBound {
         &self.bound
     }
@@ -440,6 +463,8 @@ pub struct FingerSim {
     mass: JointMatrix,
     /// Scratch for a guided finger's R(q) and l(q) (untouched without a routing).
     routing_eval: RoutingEval,
+    /// Scratch for the implicit step's finite differences of a guided finger's R(q).
+    routing_probe: RoutingEval,
 }
 
 impl FingerSim {
@@ -512,6 +537,7 @@ impl FingerSim {
             drive_inv: [[0.0; 2]; MAX_TENDONS],
             mass: [[0.0; MAX_ACTUATED]; MAX_ACTUATED],
             routing_eval: RoutingEval::default(),
+            routing_probe: RoutingEval::default(),
         })
     }
 
@@ -676,10 +702,13 @@ impl FingerSim {
                 &eval.radii
             }
         };
+        // Conduit ratios ρ_k = f_a / f_f (for the implicit step's Jacobian).
+        let mut rho: TendonVector = [1.0; MAX_TENDONS];
         for k in 0..m {
             let (e, ed) = (e[k], ed[k]);
             let ratio = md.conduit_steppers[k].step(&mut next.z[k], 0.5 * (s.xd[k] + ed), dt);
             let ff = md.tendons[k].tension(s.x[k] - e, s.xd[k] - ed);
+            rho[k] = ratio;
             out.tension_finger[k] = ff;
             out.tension_actuator[k] = ratio * ff;
             out.command[k] = x_d[k];
@@ -693,9 +722,11 @@ impl FingerSim {
             rhs[i] = t;
         }
 
-        // Joint-level torques per body and their implicit damping slopes.
+        // Joint-level torques per body, their implicit damping slopes and (for the implicit
+        // step) their stop stiffnesses.
         let mut tau_body = [0.0; MAX_BODIES];
         let mut slope = [0.0; MAX_BODIES];
+        let mut stiff = [0.0; MAX_BODIES];
         let qf = self.kin.q_full();
         // A 1:1 mimic joint repeats its master's rate: reuse tanh(q̇ / ω_f).
         let mut last_tanh = (f64::NAN, 0.0);
@@ -705,21 +736,30 @@ impl FingerSim {
             let q = qf[j];
             let mut t = 0.0;
             let mut c = 0.0;
+            let mut kj = 0.0;
             out.limit_torque[j] = 0.0;
             if let Some((lo, hi)) = b.limits {
-                let (t1, c1) = md.limit_stops.torque(StopSide::Lower, lo, q, qdj);
-                let (t2, c2) = md.limit_stops.torque(StopSide::Upper, hi, q, qdj);
+                let (t1, c1, k1) =
+                    md.limit_stops
+                        .torque_with_stiffness(StopSide::Lower, lo, q, qdj);
+                let (t2, c2, k2) =
+                    md.limit_stops
+                        .torque_with_stiffness(StopSide::Upper, hi, q, qdj);
                 out.limit_torque[j] = t1 + t2;
                 t += t1 + t2;
                 c += c1 + c2;
+                kj += k1 + k2;
             }
             out.contact_torque[j] = 0.0;
             for hs in &md.hard_stops[..md.hard_stop_count] {
                 if hs.body == j {
-                    let (t1, c1) = hs.params.torque(hs.side, hs.position, q, qdj);
+                    let (t1, c1, k1) =
+                        hs.params
+                            .torque_with_stiffness(hs.side, hs.position, q, qdj);
                     out.contact_torque[j] += t1;
                     t += t1;
                     c += c1;
+                    kj += k1;
                 }
             }
             t -= b.damping * qdj;
@@ -737,15 +777,59 @@ impl FingerSim {
             }
             tau_body[j] = t;
             slope[j] = c;
+            stiff[j] = kj;
         }
         let mut tau_extra: JointVector = [0.0; MAX_ACTUATED];
         chain.project(&tau_body, &mut tau_extra);
 
-        // Joint dynamics: (M + dt D) q̈ = τ − h.
         let a = &mut self.mass;
         self.kin.mass_matrix(chain, a);
         let mut h: JointVector = [0.0; MAX_ACTUATED];
         self.kin.bias(chain, &self.gravity, &mut h);
+        if md.integrator == Integrator::Implicit {
+            // A guided finger's geometric stiffness K_g = −Σ_k f_k ∂R_·k/∂q (symmetric: R is
+            // the Jacobian of the excursions), by forward differences of R(q).
+            let mut geo: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
+            let guided = if let Some(r) = md.routing.as_deref() {
+                let probe = &mut self.routing_probe;
+                for l in 0..n {
+                    let mut qp = s.q;
+                    qp[l] += GEOMETRIC_DIFF_STEP;
+                    r.evaluate(&qp[..n], probe);
+                    for i in 0..n {
+                        let mut g = 0.0;
+                        for k in 0..m {
+                            g -= out.tension_finger[k] * (probe.radii[i][k] - radii[i][k]);
+                        }
+                        geo[i][l] = g * (1.0 / GEOMETRIC_DIFF_STEP);
+                    }
+                }
+                for i in 0..n {
+                    for l in 0..i {
+                        let v = 0.5 * (geo[i][l] + geo[l][i]);
+                        geo[i][l] = v;
+                        geo[l][i] = v;
+                    }
+                }
+                true
+            } else {
+                false
+            };
+            let tendons = Linearised {
+                geometric: guided.then_some(&geo),
+                ed: &ed,
+                rho: &rho,
+                stiff: &stiff,
+                slope: &slope,
+                radii,
+                tau_extra: &tau_extra,
+                bias: &h,
+            };
+            implicit_tail(md, dt, x_d, s, next, out, a, &self.external, &tendons)?;
+            return check_finite_used(next, n, m);
+        }
+
+        // Joint dynamics: (M + dt D) q̈ = τ − h.
         for j in 0..chain.bodies() {
             let (mj, gj) = chain.master_of(j);
             a[mj][mj] += dt * gj * gj * slope[j];
@@ -775,6 +859,185 @@ impl FingerSim {
 
         check_finite_used(next, n, m)
     }
+}
+
+/// Angle step of the implicit step's forward differences of R(q), rad.
+const GEOMETRIC_DIFF_STEP: f64 = 1e-6;
+
+/// What the implicit step needs of the start-of-step evaluation in [`FingerSim::advance`].
+struct Linearised<'a> {
+    /// A guided finger's geometric stiffness K_g (None for constant moment arms), N·m/rad.
+    geometric: Option<&'a JointMatrix>,
+    /// Excursion rates ė, m/s.
+    ed: &'a TendonVector,
+    /// Conduit ratios ρ = f_a / f_f.
+    rho: &'a TendonVector,
+    /// Stop stiffness per body, N·m/rad.
+    stiff: &'a [f64; MAX_BODIES],
+    /// Damping slope per body (joint damping, friction, stop damping), N·m·s/rad.
+    slope: &'a [f64; MAX_BODIES],
+    /// Moment arms R (R(q) for a guided finger).
+    radii: &'a [[f64; MAX_TENDONS]; MAX_ACTUATED],
+    /// Stop, damping and friction torques projected on the actuated joints, N·m.
+    tau_extra: &'a JointVector,
+    /// Bias h(q, q̇) (Coriolis, centrifugal, gravity), N·m.
+    bias: &'a JointVector,
+}
+
+/// The velocity and position update of [`Integrator::Implicit`] (module docs, "Implicit
+/// step"): `a` holds M(q) on entry (overwritten by the factor), `out` the start-of-step
+/// tensions (it gets the motor forces). Fixed-size arrays only; a system that is not
+/// positive definite is [`SimError::SingularMass`].
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn implicit_tail(
+    md: &FingerModel,
+    dt: f64,
+    x_d: &[f64],
+    s: &FingerState,
+    next: &mut FingerState,
+    out: &mut FingerOutputs,
+    a: &mut JointMatrix,
+    external: &JointVector,
+    lin: &Linearised<'_>,
+) -> Result<(), SimError> {
+    let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
+    let chain = &md.chain;
+    // θ h and θ² h²: the Jacobian's weights in (M + θ h C + θ² h² K) Δv.
+    let dth = IMPLICIT_THETA * dt;
+    let dt2 = dth * dth;
+    // Joint rows: M + h D + h² Gᵀ K_stop G, and h K_stop q̇ on the right.
+    let mut kv: JointVector = [0.0; MAX_ACTUATED];
+    for j in 0..chain.bodies() {
+        let (mj, gj) = chain.master_of(j);
+        let g2 = gj * gj;
+        a[mj][mj] += dth * g2 * lin.slope[j] + dt2 * g2 * lin.stiff[j];
+        kv[mj] += g2 * lin.stiff[j] * s.qd[mj];
+    }
+    let mut rhs: JointVector = [0.0; MAX_ACTUATED];
+    for i in 0..n {
+        rhs[i] =
+            dt * (out.joint_torque[i] + lin.tau_extra[i] + external[i] - lin.bias[i] - dth * kv[i]);
+    }
+    // Per tendon: the drive row, condensed into the joint rows (Schur complement).
+    let mut drive_rhs: TendonVector = [0.0; MAX_TENDONS];
+    let mut drive_inv: TendonVector = [0.0; MAX_TENDONS];
+    let mut coupling: TendonVector = [0.0; MAX_TENDONS];
+    for k in 0..m {
+        let p = &md.actuators[k];
+        let stepper = &md.drive_steppers[k];
+        let d = stepper.force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
+        out.motor_force[k] = d.force;
+        let kx = stepper.position_slope(x_d[k], s.x[k], &d);
+        let (ks, cs) = if out.tension_finger[k] > 0.0 {
+            (md.tendons[k].stiffness, md.tendons[k].damping)
+        } else {
+            (0.0, 0.0)
+        };
+        let rho = lin.rho[k];
+        let stretch_rate = s.xd[k] - lin.ed[k];
+        // s_k = h c_s + h² k_s: the tendon's entry of h C + h² K.
+        let sk = dth * cs + dt2 * ks;
+        let ax = p.mass + dth * (p.viscous - d.slope) + dt2 * kx + rho * sk;
+        let inv = 1.0 / ax;
+        let bx = dt
+            * (d.force
+                - out.tension_actuator[k]
+                - p.viscous * s.xd[k]
+                - dth * (kx * s.xd[k] + rho * ks * stretch_rate));
+        drive_rhs[k] = bx;
+        drive_inv[k] = inv;
+        coupling[k] = rho * sk;
+        // R_k R_kᵀ s_k (1 − ρ s_k / a_k) on the left, R_k (h² k_s δ̇ + s_k b_k / a_k) on
+        // the right.
+        let w = sk * (1.0 - rho * sk * inv);
+        let r = dth * dt * ks * stretch_rate + sk * bx * inv;
+        for i in 0..n {
+            let ri = lin.radii[i][k];
+            rhs[i] += ri * r;
+            let wi = w * ri;
+            for l in 0..n {
+                a[i][l] += wi * lin.radii[l][k];
+            }
+        }
+        next.drive_integral[k] =
+            (s.drive_integral[k] + dt * d.integral_rate).clamp(-p.force_limit, p.force_limit);
+    }
+    match lin.geometric {
+        None => cholesky_solve(a, n, &mut rhs)?,
+        Some(g) => {
+            // With K_g in the Jacobian when the system stays positive definite; where K_g
+            // makes it indefinite (a posture the tensions destabilise), without it.
+            let (a0, rhs0) = (*a, rhs);
+            for i in 0..n {
+                let mut gv = 0.0;
+                for l in 0..n {
+                    a[i][l] += dt2 * g[i][l];
+                    gv += g[i][l] * s.qd[l];
+                }
+                rhs[i] -= dt * dth * gv;
+            }
+            if cholesky_solve(a, n, &mut rhs).is_err() {
+                *a = a0;
+                rhs = rhs0;
+                cholesky_solve(a, n, &mut rhs)?;
+            }
+        }
+    }
+    for i in 0..n {
+        next.qd[i] = s.qd[i] + rhs[i];
+        next.q[i] = s.q[i] + dt * (s.qd[i] + IMPLICIT_THETA * rhs[i]);
+    }
+    for k in 0..m {
+        let mut rdq = 0.0;
+        for i in 0..n {
+            rdq += lin.radii[i][k] * rhs[i];
+        }
+        next.xd[k] = s.xd[k] + (drive_rhs[k] + coupling[k] * rdq) * drive_inv[k];
+        next.x[k] = s.x[k] + dt * (s.xd[k] + IMPLICIT_THETA * (next.xd[k] - s.xd[k]));
+    }
+    // The forces at the end of the step, linearised as in the update: f + k_s Δδ + c_s Δδ̇
+    // (pull-only), F − k_x Δx + ∂F/∂ẋ Δẋ.
+    for k in 0..m {
+        let f = out.tension_finger[k];
+        if f > 0.0 {
+            let t = &md.tendons[k];
+            let mut dd = next.x[k] - s.x[k];
+            let mut rate = next.xd[k];
+            for i in 0..n {
+                dd -= lin.radii[i][k] * (next.q[i] - s.q[i]);
+                rate -= lin.radii[i][k] * next.qd[i];
+            }
+            let old_rate = s.xd[k] - lin.ed[k];
+            let f1 = (f + t.stiffness * dd + t.damping * (rate - old_rate)).max(0.0);
+            out.tension_finger[k] = f1;
+        }
+        // The conduit state advanced with the end-of-step sliding speed (the one the drive
+        // and finger reached), which sets the ratio reported and used from the next step on.
+        let mut ed1 = 0.0;
+        for i in 0..n {
+            ed1 += lin.radii[i][k] * next.qd[i];
+        }
+        let mut z = s.z[k];
+        let ratio = md.conduit_steppers[k].step(&mut z, 0.5 * (next.xd[k] + ed1), dt);
+        next.z[k] = z;
+        out.tension_actuator[k] = ratio * out.tension_finger[k];
+        let p = &md.actuators[k];
+        let stepper = &md.drive_steppers[k];
+        let d = stepper.force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
+        let kx = stepper.position_slope(x_d[k], s.x[k], &d);
+        out.motor_force[k] = (d.force - kx * (next.x[k] - s.x[k])
+            + d.slope * (next.xd[k] - s.xd[k]))
+            .clamp(-p.force_limit, p.force_limit);
+    }
+    let w = &md.internal_row;
+    out.internal_tension = (0..m).map(|k| w[k] * out.tension_finger[k]).sum();
+    for i in 0..n {
+        out.joint_torque[i] = (0..m)
+            .map(|k| lin.radii[i][k] * out.tension_finger[k])
+            .sum();
+    }
+    Ok(())
 }
 
 /// `values` must have `expected` entries (else [`SimError::WrongLength`] naming `what`) and

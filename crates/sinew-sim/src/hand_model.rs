@@ -16,6 +16,7 @@ use crate::conduit::ConduitParams;
 use crate::contact::{HardStop, StopParams, StopSide};
 use crate::finger_sim::{FingerModel, FingerParams, STANDARD_GRAVITY};
 use crate::hand_sim::HandSimError;
+use crate::integrator::Integrator;
 use crate::tendon::TendonParams;
 
 /// Default physics step, s (10 kHz). **Assumption**: well inside the derived step bound of
@@ -65,6 +66,10 @@ pub struct PlantOptions {
     pub limit_stops: StopParams,
     /// Rigid obstacles.
     pub obstacles: Vec<Obstacle>,
+    /// The fixed-step scheme of every finger (default [`Integrator::SemiImplicit`]). With
+    /// [`Integrator::Implicit`] and `dt: None` the step is [`crate::DEFAULT_IMPLICIT_STEP`] / k
+    /// (the smallest whole k the bounds accept) instead of [`DEFAULT_PHYSICS_STEP`] / k.
+    pub integrator: Integrator,
 }
 
 impl Default for PlantOptions {
@@ -76,6 +81,7 @@ impl Default for PlantOptions {
             drive: ActuatorParams::default(),
             limit_stops: StopParams::default(),
             obstacles: Vec::new(),
+            integrator: Integrator::SemiImplicit,
         }
     }
 }
@@ -104,6 +110,7 @@ pub fn finger_params(finger: &Finger, options: &PlantOptions) -> FingerParams {
     }
     params.actuators.fill(options.drive);
     params.limit_stops = options.limit_stops;
+    params.integrator = options.integrator;
     params
 }
 
@@ -206,14 +213,15 @@ impl HandModel {
             gravity.push(g);
         }
         let dt = options.dt.unwrap_or_else(|| {
+            let default = options.integrator.default_step();
             let bound = fingers
                 .iter()
                 .map(|f| f.step_bound().max_step)
-                .fold(DEFAULT_PHYSICS_STEP, f64::min);
-            // The smallest whole k with DEFAULT / k within every bound (bounded, so a
+                .fold(default, f64::min);
+            // The smallest whole k with default / k within every bound (bounded, so a
             // degenerate bound gives a clear StepTooLarge below instead of a huge k).
-            let k = (DEFAULT_PHYSICS_STEP / bound).ceil().clamp(1.0, 1e6);
-            DEFAULT_PHYSICS_STEP / k
+            let k = (default / bound).ceil().clamp(1.0, 1e6);
+            default / k
         });
         for (i, model) in fingers.iter().enumerate() {
             model

@@ -57,6 +57,7 @@ pub mod finger_sim;
 pub mod fixtures;
 pub mod hand_model;
 pub mod hand_sim;
+pub mod integrator;
 pub mod rng;
 pub mod sensors;
 pub mod step_bound;
@@ -74,6 +75,7 @@ pub use finger_sim::{
 };
 pub use hand_model::{DEFAULT_PHYSICS_STEP, HandModel, Obstacle, PlantOptions, finger_params};
 pub use hand_sim::{FingerStart, HandSim, HandSimError, PRETENSION_FRACTION, default_pretension};
+pub use integrator::{DEFAULT_IMPLICIT_STEP, Integrator};
 pub use rng::Rng;
 pub use sensors::{ChannelNoise, SensorParams, SensorReadings, Sensors, TensionGauge};
 pub use step_bound::StepBound;

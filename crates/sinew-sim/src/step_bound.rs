@@ -23,6 +23,12 @@
 //! I⁺ = I − h k_i x — must have spectral radius ≤ 1; the largest such h (bisection), times
 //! [`STEP_SAFETY`], caps the bound.
 //!
+//! ## The implicit step
+//! For [`Integrator::Implicit`] the stiffnesses and tendon damping above are in the step's
+//! Jacobian, and the θ-method is stable for every step on that linear system; what bounds it
+//! is explicit: the drives' integral terms (the same one-step check with the θ-method's drive
+//! update), capped at [`IMPLICIT_STEP_CAP`] (see `derive_implicit` and `docs/simulation.md`).
+//!
 //! ## Guided fingers
 //! With guide sites the moment arms R(q) change over the workspace (the chain's joint limits,
 //! [−π, π] for a joint without). The routing is first evaluated on a grid of the workspace
@@ -53,6 +59,7 @@ use crate::chain::{FingerChain, MAX_ACTUATED};
 use crate::conduit::ConduitParams;
 use crate::contact::{HardStop, StopParams};
 use crate::dynamics::{JointMatrix, Kinematics};
+use crate::integrator::{IMPLICIT_THETA, Integrator};
 use crate::tendon::TendonParams;
 
 /// Fraction of the derived stability limit that is accepted as the largest step (margin for
@@ -107,12 +114,20 @@ pub(crate) struct BoundInputs<'a> {
     pub actuators: &'a [ActuatorParams],
     pub limit_stops: &'a StopParams,
     pub hard_stops: &'a [HardStop],
+    /// The scheme the bound is for.
+    pub integrator: Integrator,
 }
 
 const KIND_TENDON: &str = "tendon stiffness reflected through R into joint space";
 const KIND_ACTUATOR: &str = "actuator position loop (k_p against the drive mass)";
 const KIND_STOP: &str = "joint-limit and contact stop stiffness";
 const KIND_DRIVE_INTEGRAL: &str = "actuator position loop with its integral term";
+const KIND_IMPLICIT_CAP: &str = "accuracy cap of the implicit step (no explicit stiffness left)";
+
+/// The largest step [`Integrator::Implicit`] accepts when no explicit term limits it, s
+/// (before [`STEP_SAFETY`]). **Assumption** (an accuracy cap, not a stability limit): at
+/// 5 ms a drive at the default 40 Hz bandwidth is resolved with ω_a h ≈ 1.26.
+pub const IMPLICIT_STEP_CAP: f64 = 5e-3;
 
 /// Moment arms, rows = joints.
 type Arms = [[f64; MAX_TENDONS]; MAX_ACTUATED];
@@ -264,8 +279,165 @@ fn consider(
     Ok(())
 }
 
-/// Derives the bound. Allocates (construction time only).
+/// Derives the bound for the inputs' integrator. Allocates (construction time only).
 pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
+    match inp.integrator {
+        Integrator::Implicit => derive_implicit(inp),
+        _ => derive_semi_implicit(inp),
+    }
+}
+
+/// The sampled postures of the bound (the corners and centre of the joint ranges, see the
+/// module docs): calls `visit(q, L⁻¹)` with `L` the Cholesky factor of the mass matrix of
+/// the joints and `extra_mass` (one diagonal entry per drive, appended) at each.
+fn for_each_sample(
+    chain: &FingerChain,
+    extra_mass: &[f64],
+    mut visit: impl FnMut(&[f64; MAX_ACTUATED], &DMatrix<f64>) -> Result<(), SimError>,
+) -> Result<(), SimError> {
+    let n = chain.joints();
+    let dof = n + extra_mass.len();
+    let mut values = [[0.0; 3]; MAX_ACTUATED];
+    for a in 0..n {
+        let lim = chain
+            .body_specs()
+            .iter()
+            .find(|b| b.coupling == crate::chain::Coupling::Actuated(a))
+            .and_then(|b| b.limits);
+        values[a] = match lim {
+            Some((lo, hi)) => [lo, 0.5 * (lo + hi), hi],
+            None => [
+                -std::f64::consts::FRAC_PI_2,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+            ],
+        };
+    }
+    let grid = n <= 6;
+    let count = if grid {
+        3usize.pow(n as u32)
+    } else {
+        1 + 2 * n
+    };
+    let mut kin = Kinematics::new();
+    let mut mm: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
+    let zero = [0.0; MAX_ACTUATED];
+    for s in 0..count {
+        let mut q = [0.0; MAX_ACTUATED];
+        if grid {
+            let mut idx = s;
+            for a in 0..n {
+                q[a] = values[a][idx % 3];
+                idx /= 3;
+            }
+        } else {
+            for a in 0..n {
+                q[a] = values[a][1];
+            }
+            if s > 0 {
+                let a = (s - 1) / 2;
+                q[a] = values[a][if (s - 1) % 2 == 0 { 0 } else { 2 }];
+            }
+        }
+        kin.update(chain, &q[..n], &zero[..n]);
+        kin.mass_matrix(chain, &mut mm);
+        let mut ms = DMatrix::<f64>::zeros(dof, dof);
+        for i in 0..n {
+            for l in 0..n {
+                ms[(i, l)] = mm[i][l];
+            }
+        }
+        for (k, &mass) in extra_mass.iter().enumerate() {
+            ms[(n + k, n + k)] = mass;
+        }
+        finite_entries("an entry of the mass matrix", &ms)?;
+        let chol = nalgebra::Cholesky::new(ms).ok_or(SimError::SingularMass {
+            pivot: 0,
+            value: 0.0,
+        })?;
+        let linv = chol.l().try_inverse().ok_or(SimError::SingularMass {
+            pivot: 0,
+            value: 0.0,
+        })?;
+        visit(&q, &linv)?;
+    }
+    Ok(())
+}
+
+/// Lowers `best` to the largest step at which every drive with integral action is stable
+/// alone, against a slack tendon and against one tied to a locked finger (module docs), for
+/// the drive update of `integrator`.
+fn cap_by_drive_integrals(
+    inp: &BoundInputs<'_>,
+    integrator: Integrator,
+    best: &mut StepBound,
+) -> Result<(), SimError> {
+    for (a, c) in inp.actuators.iter().zip(inp.conduits) {
+        if a.integral_rate > 0.0 {
+            let k = inp.tendons.iter().map(|t| t.stiffness).fold(0.0, f64::max) * c.max_ratio();
+            for load in [0.0, k] {
+                let h = drive_step_limit(a, load, best.max_step, integrator)?;
+                if h < best.max_step {
+                    best.max_step = h;
+                    best.limited_by = KIND_DRIVE_INTEGRAL;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Multiplies the bound by [`STEP_SAFETY`] and checks that it is a step.
+fn finish(mut best: StepBound) -> Result<StepBound, SimError> {
+    best.max_step *= STEP_SAFETY;
+    if !best.max_step.is_finite() || !(best.max_step > 0.0) {
+        return Err(SimError::NonFinite {
+            what: "derived maximum stable step",
+            value: best.max_step,
+        });
+    }
+    Ok(best)
+}
+
+/// The bound of [`Integrator::Implicit`] (see `docs/simulation.md`, "Step bound"): the tendon
+/// springs and dampers, drive k_p and k_d, stop stiffnesses and (for a guided finger) the
+/// geometric stiffness of the tensions are in the step's Jacobian, and on the linear system
+/// M_s ÿ + C_s ẏ + K_s y = 0 (K_s and C_s positive semidefinite after scaling the drive rows
+/// by 1/ρ) the step is the θ-method with θ = [`IMPLICIT_THETA`] ≥ 1/2, stable for every h.
+/// What stays explicit limits it: the drives' integral terms (the θ-method's one-step map of
+/// (x, ẋ, I) must have spectral radius ≤ 1, against a slack tendon and one tied to a locked
+/// finger), else [`IMPLICIT_STEP_CAP`] (an accuracy cap).
+fn derive_implicit(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
+    let mut best = StepBound {
+        max_step: IMPLICIT_STEP_CAP,
+        omega_max: 0.0,
+        limited_by: KIND_IMPLICIT_CAP,
+    };
+    cap_by_drive_integrals(inp, Integrator::Implicit, &mut best)?;
+    finish(best)
+}
+
+/// The largest step ≤ `h_max` at which `radius(h)` ≤ 1: `h_max` itself if it passes, else a
+/// bisection of 60 halvings.
+fn stable_step(radius: impl Fn(f64) -> Result<f64, SimError>, h_max: f64) -> Result<f64, SimError> {
+    let stable = |h: f64| radius(h).map(|r| r <= 1.0 + 1e-12);
+    if !h_max.is_finite() || stable(h_max)? {
+        return Ok(h_max);
+    }
+    let (mut lo, mut hi) = (0.0, h_max);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(lo)
+}
+
+/// The bound of [`Integrator::SemiImplicit`] (the module docs).
+fn derive_semi_implicit(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
     let chain = inp.chain;
     let n = chain.joints();
     let m = inp.tendons.len();
@@ -302,76 +474,15 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
     finite_entries("an actuator position gain k_p = m_a ω_a², N/m", &k_act)?;
     finite_entries("an entry of the stop stiffness matrix", &k_stop)?;
 
-    // Sample configurations.
-    let mut values = [[0.0; 3]; MAX_ACTUATED];
-    for a in 0..n {
-        let lim = chain
-            .body_specs()
-            .iter()
-            .find(|b| b.coupling == crate::chain::Coupling::Actuated(a))
-            .and_then(|b| b.limits);
-        values[a] = match lim {
-            Some((lo, hi)) => [lo, 0.5 * (lo + hi), hi],
-            None => [
-                -std::f64::consts::FRAC_PI_2,
-                0.0,
-                std::f64::consts::FRAC_PI_2,
-            ],
-        };
-    }
-    let grid = n <= 6;
-    let count = if grid {
-        3usize.pow(n as u32)
-    } else {
-        1 + 2 * n
-    };
-    let mut kin = Kinematics::new();
-    let mut mm: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
-    let zero = [0.0; MAX_ACTUATED];
+    let drive_mass: Vec<f64> = inp.actuators.iter().map(|a| a.mass).collect();
     let mut best = StepBound {
         max_step: f64::INFINITY,
         omega_max: 0.0,
         limited_by: KIND_TENDON,
     };
-    for s in 0..count {
-        let mut q = [0.0; MAX_ACTUATED];
-        if grid {
-            let mut idx = s;
-            for a in 0..n {
-                q[a] = values[a][idx % 3];
-                idx /= 3;
-            }
-        } else {
-            for a in 0..n {
-                q[a] = values[a][1];
-            }
-            if s > 0 {
-                let a = (s - 1) / 2;
-                q[a] = values[a][if (s - 1) % 2 == 0 { 0 } else { 2 }];
-            }
-        }
-        kin.update(chain, &q[..n], &zero[..n]);
-        kin.mass_matrix(chain, &mut mm);
-        let mut ms = DMatrix::<f64>::zeros(dof, dof);
-        for i in 0..n {
-            for l in 0..n {
-                ms[(i, l)] = mm[i][l];
-            }
-        }
-        for k in 0..m {
-            ms[(n + k, n + k)] = inp.actuators[k].mass;
-        }
-        finite_entries("an entry of the mass matrix", &ms)?;
-        let chol = nalgebra::Cholesky::new(ms).ok_or(SimError::SingularMass {
-            pivot: 0,
-            value: 0.0,
-        })?;
-        let linv = chol.l().try_inverse().ok_or(SimError::SingularMass {
-            pivot: 0,
-            value: 0.0,
-        })?;
+    for_each_sample(chain, &drive_mass, |q, linv| {
         if let Some((k_tendon, c_tendon)) = &constant {
-            consider(&mut best, &linv, k_tendon, c_tendon, &k_act, &k_stop)?;
+            consider(&mut best, linv, k_tendon, c_tendon, &k_act, &k_stop)?;
         }
         if let Some((routing, env)) = &envelope {
             let mut eval = RoutingEval::default();
@@ -388,49 +499,62 @@ pub(crate) fn derive(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
                 for i in 0..n {
                     k_tendon[(i, i)] += env.geometric[i];
                 }
-                consider(&mut best, &linv, &k_tendon, &c_tendon, &k_act, &k_stop)?;
+                consider(&mut best, linv, &k_tendon, &c_tendon, &k_act, &k_stop)?;
             }
         }
-    }
-    for (a, c) in inp.actuators.iter().zip(inp.conduits) {
-        if a.integral_rate > 0.0 {
-            let k = inp.tendons.iter().map(|t| t.stiffness).fold(0.0, f64::max) * c.max_ratio();
-            for load in [0.0, k] {
-                let h = drive_step_limit(a, load, best.max_step)?;
-                if h < best.max_step {
-                    best.max_step = h;
-                    best.limited_by = KIND_DRIVE_INTEGRAL;
-                }
-            }
-        }
-    }
-    best.max_step *= STEP_SAFETY;
-    if !best.max_step.is_finite() || !(best.max_step > 0.0) {
-        return Err(SimError::NonFinite {
-            what: "derived maximum stable step",
-            value: best.max_step,
-        });
-    }
-    Ok(best)
+        Ok(())
+    })?;
+    cap_by_drive_integrals(inp, Integrator::SemiImplicit, &mut best)?;
+    finish(best)
 }
 
 /// Spectral radius of one drive's (x, ẋ, I) update at step `h` against a load stiffness
 /// `load` (N/m), x_d = 0 (see the module docs). Bounded work: non-finite entries are an
 /// error, and so is a Schur iteration that has not converged in [`EIGEN_MAX_ITERATIONS`].
-fn drive_radius(a: &ActuatorParams, load: f64, h: f64) -> Result<f64, SimError> {
-    let den = a.mass + h * (a.kd() + a.viscous);
-    let v = [-h * (a.kp() + load) / den, a.mass / den, h / den];
-    let m = nalgebra::Matrix3::new(
-        1.0 + h * v[0],
-        h * v[1],
-        h * v[2],
-        v[0],
-        v[1],
-        v[2],
-        -h * a.ki(),
-        0.0,
-        1.0,
-    );
+fn drive_radius(
+    a: &ActuatorParams,
+    load: f64,
+    h: f64,
+    integrator: Integrator,
+) -> Result<f64, SimError> {
+    let stiffness = a.kp() + load;
+    let damping = a.kd() + a.viscous;
+    let m = if integrator == Integrator::Implicit {
+        // The θ-method: (m + θ h c + θ² h² k) Δẋ = h (−k x − c ẋ + I − θ h k ẋ),
+        // ẋ⁺ = ẋ + Δẋ, x⁺ = x + h (ẋ + θ Δẋ), I⁺ = I − h k_i x.
+        let th = IMPLICIT_THETA;
+        let den = a.mass + th * h * damping + th * th * h * h * stiffness;
+        let d = [
+            -h * stiffness / den,
+            -h * (damping + th * h * stiffness) / den,
+            h / den,
+        ];
+        nalgebra::Matrix3::new(
+            1.0 + h * th * d[0],
+            h * (1.0 + th * d[1]),
+            h * th * d[2],
+            d[0],
+            1.0 + d[1],
+            d[2],
+            -h * a.ki(),
+            0.0,
+            1.0,
+        )
+    } else {
+        let den = a.mass + h * damping;
+        let v = [-h * stiffness / den, a.mass / den, h / den];
+        nalgebra::Matrix3::new(
+            1.0 + h * v[0],
+            h * v[1],
+            h * v[2],
+            v[0],
+            v[1],
+            v[2],
+            -h * a.ki(),
+            0.0,
+            1.0,
+        )
+    };
     if let Some(&value) = m.iter().find(|x| !x.is_finite()) {
         return Err(SimError::StepBoundInput {
             what: "an entry of a drive's one-step map (k_p, k_d, k_i against the drive mass)",
@@ -452,19 +576,11 @@ fn drive_radius(a: &ActuatorParams, load: f64, h: f64) -> Result<f64, SimError> 
 
 /// The largest step ≤ `h_max` at which one drive's update is stable (spectral radius ≤ 1):
 /// a bisection of 60 halvings.
-fn drive_step_limit(a: &ActuatorParams, load: f64, h_max: f64) -> Result<f64, SimError> {
-    let stable = |h: f64| drive_radius(a, load, h).map(|r| r <= 1.0 + 1e-12);
-    if !h_max.is_finite() || stable(h_max)? {
-        return Ok(h_max);
-    }
-    let (mut lo, mut hi) = (0.0, h_max);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if stable(mid)? {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Ok(lo)
+fn drive_step_limit(
+    a: &ActuatorParams,
+    load: f64,
+    h_max: f64,
+    integrator: Integrator,
+) -> Result<f64, SimError> {
+    stable_step(|h| drive_radius(a, load, h, integrator), h_max)
 }
