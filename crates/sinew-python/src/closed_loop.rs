@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 use sinew_scenario::run::{apply_inputs, closed_loop};
 use sinew_scenario::scenario::Scenario;
 use sinew_scenario::{ClosedLoop, LoopOptions};
-use sinew_sim::{PlantOptions, SensorParams, TensionGauge};
+use sinew_sim::{Integrator, PlantOptions, SensorParams, TensionGauge};
 
 use crate::SIGNAL_CHECK;
 use crate::arrays::{out1, with_slice};
@@ -130,7 +130,7 @@ impl PyClosedLoop {
 impl PyClosedLoop {
     /// The constructor (signature: `_new`'s; see `errors::construct`).
     #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(hand, law='joint_space', *, control_period=0.001, dt=None, gravity=(0.0, 0.0, -9.80665), conduit_friction=True, tension_gauge=None, seed=0, fingers=None)")]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(hand, law='joint_space', *, control_period=0.001, dt=None, gravity=(0.0, 0.0, -9.80665), conduit_friction=True, tension_gauge=None, seed=0, fingers=None, integrator='semi_implicit')")]
     fn py_new(
         py: Python<'_>,
         args: &Bound<'_, pyo3::types::PyTuple>,
@@ -141,7 +141,7 @@ impl PyClosedLoop {
 
     #[staticmethod]
     #[pyo3(name = "_new")]
-    #[pyo3(signature = (hand, law="joint_space", *, control_period=1e-3, dt=None, gravity=(0.0, 0.0, -9.80665), conduit_friction=true, tension_gauge=None, seed=0, fingers=None))]
+    #[pyo3(signature = (hand, law="joint_space", *, control_period=1e-3, dt=None, gravity=(0.0, 0.0, -9.80665), conduit_friction=true, tension_gauge=None, seed=0, fingers=None, integrator="semi_implicit"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -154,6 +154,7 @@ impl PyClosedLoop {
         tension_gauge: Option<&str>,
         seed: u64,
         fingers: Option<&Bound<'_, PyDict>>,
+        integrator: &str,
     ) -> PyResult<Self> {
         let law_name = law;
         let law = law_kind(py, law)?;
@@ -169,10 +170,17 @@ impl PyClosedLoop {
                 })
             })
             .transpose()?;
+        let integrator = integrator.parse::<Integrator>().map_err(|e| {
+            simulation_error(
+                py,
+                format!("integrator={integrator:?}: {e} (implicit: stiff terms implicit, a 1 ms step by default)"),
+            )
+        })?;
         let plant = PlantOptions {
             gravity: crate::hand::check_gravity(py, gravity, "gravity")?,
             dt,
             conduit_friction,
+            integrator,
             ..PlantOptions::default()
         };
         let options = LoopOptions {

@@ -543,3 +543,19 @@ def test_tension_gauge_side():
     r2 = sinew.Hand.load(HANDS_DIR / "robonaut2" / "hand.urdf")
     assert [sinew.ClosedLoop(r2).tension_gauge(f) for f in ("index", "middle")] == ["finger"] * 2
     assert sinew.ClosedLoop(r2, tension_gauge="actuator").tension_gauge("index") == "actuator"
+
+
+def test_implicit_integrator():
+    """``integrator="implicit"`` takes one 1 ms physics step per control tick and follows the
+    default 0.1 ms plant closely on a step; an unknown name lists the accepted ones."""
+    hand = sinew.Hand.load(HANDS_DIR / "examples" / "gripper_3finger.urdf")
+    fast = sinew.ClosedLoop(hand, integrator="implicit")
+    ref = sinew.ClosedLoop(hand)
+    assert fast.dt == pytest.approx(1e-3) and ref.dt == pytest.approx(1e-4)
+    for loop in (fast, ref):
+        loop.set_position("left", [0.4, 0.6])
+        loop.tick(500)
+    np.testing.assert_allclose(fast.q("left"), ref.q("left"), atol=0.01)
+    assert not np.array_equal(fast.q("left"), ref.q("left"))
+    with pytest.raises(sinew.SimulationError, match="unknown integrator: use one of semi_implicit, implicit"):
+        sinew.ClosedLoop(hand, integrator="rk4")

@@ -486,6 +486,7 @@ class ClosedLoop:
         tension_gauge: Optional[str] = None,
         seed: int = 0,
         fingers: Optional[Mapping[str, Mapping[str, Any]]] = None,
+        integrator: str = "semi_implicit",
     ) -> None:
         """``gravity`` (m/s², hand root frame) defaults to standard gravity along −z, as the
         Rust ``PlantOptions::default()`` and the MJCF export; ``(0, 0, 0)`` turns it off; it
@@ -497,7 +498,11 @@ class ClosedLoop:
         hand file, else the actuator side.
         ``fingers`` sets a finger's controller by name with ``FingerController``'s keywords
         (``{"thumb": {"mode": "torque"}}``, ``{"left": {"gains": {"k_d": 0.005}}}``); the
-        controller always runs at ``control_period``."""
+        controller always runs at ``control_period``.
+        ``integrator`` is the physics scheme: ``"semi_implicit"`` (the default, a 0.1 ms
+        step) or ``"implicit"`` (the stiff terms implicit; with ``dt=None`` a 1 ms step, one
+        per control tick; docs/simulation.md, "Implicit step"); another name is
+        ``SimulationError``."""
     @staticmethod
     def from_scenario(
         path: Union[str, os.PathLike[str]], run: Optional[FingerKey] = None
