@@ -493,41 +493,67 @@ fn main() {
     }
 
     // One ClosedLoop tick of the reference hand (sensors, both controllers, ten physics steps
-    // per finger) without recording, and the physics step per finger it implies.
-    match sinew_urdf::Hand::from_str(REFERENCE_HAND, "hand.urdf")
+    // per finger) without recording, and the physics step per finger it implies; the same
+    // with the implicit integrator (one 1 ms step per finger), interleaved with it.
+    let implicit_plant = sinew_sim::PlantOptions {
+        integrator: sinew_sim::Integrator::Implicit,
+        ..sinew_sim::PlantOptions::default()
+    };
+    let loops = sinew_urdf::Hand::from_str(REFERENCE_HAND, "hand.urdf")
         .map_err(|e| e.to_string())
         .and_then(|hand| {
-            sinew_scenario::ClosedLoop::for_hand(
-                &hand,
-                &sinew_sim::PlantOptions::default(),
-                &sinew_scenario::LoopOptions::default(),
-            )
-            .map_err(|e| e.to_string())
-        }) {
-        Ok(mut cl) => {
-            for (i, q) in [[0.0, 0.785, 1.571], [0.0, 0.5, 1.0]].iter().enumerate() {
-                cl.set_position(i, q).ok();
+            let build = |plant: &sinew_sim::PlantOptions| {
+                sinew_scenario::ClosedLoop::for_hand(
+                    &hand,
+                    plant,
+                    &sinew_scenario::LoopOptions::default(),
+                )
+                .map_err(|e| e.to_string())
+            };
+            Ok((
+                build(&sinew_sim::PlantOptions::default())?,
+                build(&implicit_plant)?,
+            ))
+        });
+    match loops {
+        Ok((mut cl, mut cl_implicit)) => {
+            for c in [&mut cl, &mut cl_implicit] {
+                for (i, q) in [[0.0, 0.785, 1.571], [0.0, 0.5, 1.0]].iter().enumerate() {
+                    c.set_position(i, q).ok();
+                }
             }
             const TICKS: usize = 1_000;
             let ns = interleaved_medians(
                 7,
                 TICKS,
-                &mut [&mut || {
-                    for _ in 0..TICKS {
-                        black_box(cl.tick()).ok();
-                    }
-                }],
-            )[0];
-            let steps = (cl.substeps() * cl.sim().fingers().len()) as f64;
-            results.insert(
-                "closed_loop_tick".into(),
-                json!({
-                    "ns_per_call": ns,
-                    "ns_per_physics_step_per_finger": ns / steps,
-                    "fingers": cl.sim().fingers().len(),
-                    "substeps": cl.substeps(),
-                }),
+                &mut [
+                    &mut || {
+                        for _ in 0..TICKS {
+                            black_box(cl.tick()).ok();
+                        }
+                    },
+                    &mut || {
+                        for _ in 0..TICKS {
+                            black_box(cl_implicit.tick()).ok();
+                        }
+                    },
+                ],
             );
+            for (key, c, ns) in [
+                ("closed_loop_tick", &cl, ns[0]),
+                ("closed_loop_tick_implicit_1ms", &cl_implicit, ns[1]),
+            ] {
+                let steps = (c.substeps() * c.sim().fingers().len()) as f64;
+                results.insert(
+                    key.into(),
+                    json!({
+                        "ns_per_call": ns,
+                        "ns_per_physics_step_per_finger": ns / steps,
+                        "fingers": c.sim().fingers().len(),
+                        "substeps": c.substeps(),
+                    }),
+                );
+            }
         }
         Err(e) => eprintln!("sinew-bench: closed_loop_tick skipped: {e}"),
     }
