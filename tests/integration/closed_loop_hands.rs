@@ -724,3 +724,161 @@ fn a_user_stiffness_beyond_the_fingers_torque_is_the_taut_guards_limit() {
          update docs/controllers.md and this test"
     );
 }
+
+/// `text` with `gauge_offset="o"` on every tendon named in `offsets` (name, N).
+pub(crate) fn with_gauge_offsets(text: &str, offsets: &[(String, f64)]) -> String {
+    let mut out = text.to_string();
+    for (name, o) in offsets {
+        let tag = format!("<sinew:tendon name=\"{name}\"");
+        assert!(out.contains(&tag), "no tendon `{name}`");
+        out = out.replace(&tag, &format!("{tag} gauge_offset=\"{o}\""));
+    }
+    out
+}
+
+/// Per finger of `hand`: the figures of the TRUE tensions at its gauges (not the readings)
+/// over [`step_run`]'s step to 0.3 of the range under `law` for 1 s, on a plant whose gauges
+/// read f + `plant[finger][k]` (ideal otherwise); the controller is the defaults of `hand`,
+/// so it takes out the file's `gauge_offset`s. Also returns the largest difference between
+/// what the controller was given and the true tension at the gauge, N.
+fn biased_plant_run(hand: &Hand, law: LawKind, plant: &[Vec<f64>]) -> (Vec<StepFigures>, f64) {
+    let options = LoopOptions {
+        law,
+        ..LoopOptions::default()
+    };
+    let mut cl = ClosedLoop::for_hand(hand, &PlantOptions::default(), &options).unwrap();
+    for (s, o) in cl.sensors_mut().iter_mut().zip(plant) {
+        *s = s.clone().with_tension_offsets(o).unwrap();
+    }
+    let targets = cl.range_targets(0.3);
+    let mut meters = cl.tension_meters();
+    let mut seen = 0.0f64;
+    let ticks = (1.0 / cl.control_period()).round() as usize;
+    for _ in 0..ticks {
+        let t = cl.time();
+        if t >= 0.1 {
+            for (i, q) in targets.iter().enumerate() {
+                cl.set_position(i, q).unwrap();
+            }
+        }
+        // The true tensions at the gauges of the step the controller reads now.
+        let truth: Vec<Vec<f64>> = (cl.sim().fingers().iter().zip(cl.sensors()))
+            .map(|(f, s)| {
+                let o = f.outputs();
+                match s.gauge() {
+                    sinew_urdf::TensionGauge::Actuator => o.tension_actuator.to_vec(),
+                    sinew_urdf::TensionGauge::Finger => o.tension_finger.to_vec(),
+                }
+            })
+            .collect();
+        cl.tick().unwrap();
+        for ((meter, f), m) in meters.iter_mut().zip(&truth).zip(cl.measurements()) {
+            let k = m.joints + 1;
+            meter.record(t, &f[..k]);
+            for (a, b) in f[..k].iter().zip(&m.f[..k]) {
+                seen = seen.max((a - b).abs());
+            }
+        }
+    }
+    let figures = (meters.iter().zip(cl.sim().fingers()).zip(&targets))
+        .map(|((meter, f), target)| StepFigures {
+            tension: meter.figures(),
+            lowest: meter.extremes().map_or(f64::NAN, |e| e.0),
+            error: (target.iter().zip(&f.state().q))
+                .map(|(t, q)| (t - q).abs())
+                .fold(0.0, f64::max),
+            overshoot: 0.0,
+        })
+        .collect();
+    (figures, seen)
+}
+
+/// A plant whose gauges read f + o (|o| ≤ 1 N, mostly positive, so that an uncorrected
+/// controller holds the true tensions near f_min − o) meets the tension targets of "Any hand,
+/// end to end" on the true tensions when the hand file's `gauge_offset`s are the truth, and
+/// does worse with the file's zero offsets (both measured and printed). The controller is
+/// given exactly the true tension with the truth in the file.
+#[test]
+fn the_files_gauge_offsets_correct_a_biased_plant() {
+    for path in [
+        "examples/balanced_3dof.urdf",
+        "examples/gripper_3finger.urdf",
+    ] {
+        let text =
+            std::fs::read_to_string(format!("{}/../hands/{path}", env!("CARGO_MANIFEST_DIR")))
+                .unwrap();
+        let nominal = Hand::from_str(&text, path).unwrap();
+        // Up to 1 N; mostly positive (the gauge reads high, so the loop slackens the tendon).
+        let pattern = [1.0, 0.8, -0.6, 0.9, 0.7];
+        let plant: Vec<Vec<f64>> = (nominal.fingers().iter().enumerate())
+            .map(|(i, f)| {
+                (0..f.tendons().len())
+                    .map(|k| pattern[(i + k) % pattern.len()])
+                    .collect()
+            })
+            .collect();
+        let named: Vec<(String, f64)> = (nominal.fingers().iter().zip(&plant))
+            .flat_map(|(f, o)| (f.tendons().iter().zip(o)).map(|(t, &o)| (t.name().to_string(), o)))
+            .collect();
+        let corrected = Hand::from_str(&with_gauge_offsets(&text, &named), path).unwrap();
+        for (f, o) in corrected.fingers().iter().zip(&plant) {
+            let file: Vec<f64> = f
+                .tendons()
+                .iter()
+                .map(|t| t.gauge_offset_or_default())
+                .collect();
+            assert_eq!(&file, o);
+        }
+        for law in [LawKind::JointSpace, LawKind::TendonSpace] {
+            let (zero, zero_seen) = biased_plant_run(&nominal, law, &plant);
+            let (truth, truth_seen) = biased_plant_run(&corrected, law, &plant);
+            let mut gained = 0.0f64;
+            let mut zero_misses = 0;
+            for ((f, z), c) in nominal.fingers().iter().zip(&zero).zip(&truth) {
+                eprintln!(
+                    "{path}, {law}, finger `{}` on gauges reading f + o: file offsets zero: {:.2} % of ticks in band, lowest true tension {:.3} N; file offsets = truth: {:.2} %, lowest {:.3} N (f_min {} N)",
+                    f.name(),
+                    100.0 * z.tension.in_bounds_fraction.unwrap_or(0.0),
+                    z.lowest,
+                    100.0 * c.tension.in_bounds_fraction.unwrap_or(0.0),
+                    c.lowest,
+                    f.bounds().f_min()
+                );
+                // The lowest true tension held at f_min (to the transients), and closer to it
+                // than without the offsets (which hold it about the offset away, below when
+                // the gauge reads high, above when it reads low).
+                let f_min = f.bounds().f_min();
+                assert!(c.lowest >= 0.98 * f_min, "{path}, {law}: {c:?}");
+                assert!(
+                    (c.lowest - f_min).abs() <= (z.lowest - f_min).abs() + 1e-3,
+                    "{path}, {law}: {c:?} vs {z:?}"
+                );
+                gained = gained.max(c.lowest - z.lowest);
+                if z.tension.in_bounds_fraction.unwrap_or(0.0) < 0.99 {
+                    zero_misses += 1;
+                }
+                assert!(
+                    c.tension.in_bounds_fraction >= z.tension.in_bounds_fraction,
+                    "{path}, {law}: {c:?} vs {z:?}"
+                );
+                assert!(c.error < 0.1, "{path}, {law}: {c:?}");
+            }
+            check_taut(
+                &format!("{path}, {law}, offsets corrected"),
+                &corrected,
+                &truth,
+            );
+            // Without the offsets the loop holds a tendon about its offset below f_min and
+            // misses the band target on some finger.
+            assert!(gained > 0.5, "{path}, {law}: lowest gained only {gained} N");
+            assert!(
+                zero_misses > 0,
+                "{path}, {law}: zero offsets met the targets too"
+            );
+            // What the controller was given: the truth, to rounding, with the file's offsets
+            // right; off by up to the largest offset without them.
+            assert!(truth_seen < 1e-9, "{truth_seen}");
+            assert!((zero_seen - 1.0).abs() < 1e-9, "{zero_seen}");
+        }
+    }
+}

@@ -215,6 +215,73 @@ fn a_repeated_or_reordered_measurement_is_never_applied_twice() {
     assert_eq!(plant.last_command(0), 9);
 }
 
+/// The hardware loop takes the hand file's `gauge_offset`s out of the hand's readings: a
+/// runner built from a file with offsets, given the raw readings, commands exactly what a
+/// runner from the file without them commands when given the readings less the offsets (and
+/// not what it commands given the raw readings).
+#[test]
+fn the_hardware_loop_subtracts_the_files_gauge_offsets() {
+    let path = format!(
+        "{}/../hands/examples/planar_2dof.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let nominal = Hand::from_str(&text, "planar_2dof.urdf").unwrap();
+    let offsets = [0.75, -0.5, 1.0];
+    let named: Vec<(String, f64)> = (nominal.fingers()[0].tendons().iter().zip(offsets))
+        .map(|(t, o)| (t.name().to_string(), o))
+        .collect();
+    let offset_text = crate::closed_loop_hands::with_gauge_offsets(&text, &named);
+    let offset = Hand::from_str(&offset_text, "planar_2dof.urdf").unwrap();
+    let runner_of = |hand: &Hand| {
+        LoopRunner::new(
+            HandController::for_hand(hand, &configs(hand)).unwrap(),
+            PERIOD,
+        )
+        .unwrap()
+    };
+    let (mut with, mut without, mut raw) =
+        (runner_of(&offset), runner_of(&nominal), runner_of(&nominal));
+    assert_eq!(with.controller().gauge_offsets(0).unwrap()[..3], offsets);
+    let sp = [Setpoint::position(&[0.2, 0.3]).unwrap()];
+    let script = |less: [f64; 3]| {
+        let reads = (1..=30u64)
+            .map(|seq| {
+                let mut m = Measurement::zeroed(2);
+                m.q[0] = 0.01 * seq as f64;
+                for k in 0..3 {
+                    m.f[k] = 20.0 + 0.3 * k as f64 + 0.1 * seq as f64 - less[k];
+                }
+                vec![Some(Sample {
+                    seq,
+                    applied: 0,
+                    measurement: m,
+                })]
+            })
+            .collect();
+        Scripted { reads, writes: 0 }
+    };
+    let (mut io_with, mut io_without, mut io_raw) =
+        (script([0.0; 3]), script(offsets), script([0.0; 3]));
+    let mut differs = false;
+    for _ in 0..30 {
+        with.tick(&mut io_with, &sp).unwrap();
+        without.tick(&mut io_without, &sp).unwrap();
+        raw.tick(&mut io_raw, &sp).unwrap();
+        let (a, b, c) = (with.commands()[0], without.commands()[0], raw.commands()[0]);
+        assert_eq!(a.fault(), None);
+        for (x, y) in a.x_d().iter().zip(b.x_d()) {
+            assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{a:?} vs {b:?}");
+        }
+        differs |= a
+            .x_d()
+            .iter()
+            .zip(c.x_d())
+            .any(|(x, y)| (x - y).abs() > 1e-9);
+    }
+    assert!(differs, "the offsets changed nothing");
+}
+
 #[test]
 fn garbage_datagrams_are_counted_and_ignored() {
     let mut io = UdpHandIo::new(loopback(), loopback(), vec![2]).unwrap();
@@ -277,6 +344,10 @@ fn a_loop_tick_over_udp_allocates_nothing() {
             seed: 3,
         },
     );
+    // With gauge offsets (the per-tick correction on the path).
+    (runner.controller_mut())
+        .set_gauge_offsets(0, &[0.5, -0.25, 0.75, 0.1])
+        .unwrap();
     let sp = [Setpoint::position(&[0.2, 0.3, 0.2]).unwrap()];
     for _ in 0..20 {
         plant.tick().unwrap();

@@ -165,3 +165,51 @@ fn too_long_gains_are_refused() {
         })
     ));
 }
+
+/// The gauge-offset correction on the real-time paths allocates nothing: setting a hand's
+/// offsets, correcting a measurement, and closed-loop ticks of a hand file with
+/// `gauge_offset`s on a plant whose gauges carry offsets of their own.
+#[test]
+fn the_gauge_offset_correction_allocates_nothing() {
+    let path = format!(
+        "{}/../hands/examples/balanced_3dof.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let named: Vec<(String, f64)> = (1..=4)
+        .map(|k| (format!("balanced_t{k}"), 0.25 * k as f64))
+        .collect();
+    let text = crate::closed_loop_hands::with_gauge_offsets(&text, &named);
+    let hand = sinew_urdf::Hand::from_str(&text, "balanced_3dof.urdf").unwrap();
+    let mut cl = sinew_scenario::ClosedLoop::for_hand(
+        &hand,
+        &sinew_sim::PlantOptions::default(),
+        &sinew_scenario::LoopOptions::default(),
+    )
+    .unwrap();
+    for s in cl.sensors_mut() {
+        *s = s
+            .clone()
+            .with_tension_offsets(&[0.3, -0.2, 0.1, 0.4])
+            .unwrap();
+    }
+    cl.set_position(0, &[0.2, 0.1, -0.1]).unwrap();
+    cl.tick().unwrap();
+    let (ok, allocs) = count(|| {
+        let mut ok = true;
+        for _ in 0..100 {
+            ok &= cl.tick().is_ok();
+        }
+        let mut m = cl.measurements()[0];
+        let before = m.f;
+        let ctrl = cl.controller_mut();
+        ok &= ctrl.set_gauge_offsets(0, &[0.5, 0.5, 0.5, 0.5]).is_ok();
+        ok &= ctrl
+            .set_gauge_offsets(0, &[f64::NAN, 0.0, 0.0, 0.0])
+            .is_err();
+        ctrl.correct_tensions(0, &mut m);
+        ok & (0..4).all(|k| (before[k] - m.f[k] - 0.5).abs() < 1e-12)
+    });
+    assert!(ok);
+    assert_eq!(allocs, 0);
+}

@@ -786,6 +786,44 @@ fn optional_tendon_parameters() {
     }
 }
 
+/// `gauge_offset` (N, signed, default 0): parsed, negative allowed, a non-number or a
+/// non-finite one an error at its line and column.
+#[test]
+fn the_gauge_offset_attribute() {
+    let with = |attrs: &str| {
+        robot(&finger(
+            "f",
+            "j1 j2",
+            &format!(
+                "{TENSION}{}",
+                TENDONS.replace("name=\"t2\"", &format!("name=\"t2\" {attrs}"))
+            ),
+        ))
+    };
+    let hand = Hand::from_str(&with("gauge_offset=\"-0.375\""), FILE).unwrap();
+    let t = hand.fingers()[0].tendons();
+    assert_eq!(t[1].gauge_offset, Some(-0.375));
+    assert_eq!(t[1].gauge_offset_or_default(), -0.375);
+    assert_eq!(t[0].gauge_offset, None);
+    assert_eq!(
+        t[0].gauge_offset_or_default(),
+        sinew_urdf::DEFAULT_GAUGE_OFFSET
+    );
+    assert_eq!(sinew_urdf::DEFAULT_GAUGE_OFFSET, 0.0);
+    for bad in ["NaN", "inf", "-inf", "0.2 N", ""] {
+        let text = with(&format!("gauge_offset=\"{bad}\""));
+        let p = expect(
+            &text,
+            "name=\"t2\"",
+            |p| matches!(p, Problem::InvalidNumber { attribute, value, .. } if attribute == "gauge_offset" && value == bad),
+        );
+        let line = text.lines().nth(p.location.line as usize - 1).unwrap();
+        let column = line.find("gauge_offset").unwrap() + 1;
+        assert_eq!(p.location.column as usize, column, "{p}");
+        assert!(p.to_string().contains("gauge_offset"), "{p}");
+    }
+}
+
 #[test]
 fn the_tension_gauge_attribute() {
     let gauged = |value: &str| {

@@ -137,6 +137,16 @@ pub enum ControlError {
         /// The value found.
         value: f64,
     },
+    /// A tension-gauge offset is not finite (`HandController::set_gauge_offsets`).
+    #[error("gauge offset of finger {finger}, tendon {tendon} is {value} N; it must be finite")]
+    InvalidGaugeOffset {
+        /// The finger's index.
+        finger: usize,
+        /// The tendon's index in the finger.
+        tendon: usize,
+        /// The value given.
+        value: f64,
+    },
     /// Two fingers of a hand share a name. Needs the `alloc` feature.
     #[cfg(feature = "alloc")]
     #[error("finger name `{name}` is used twice; finger names must be unique within a hand")]

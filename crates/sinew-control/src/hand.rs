@@ -4,9 +4,10 @@
 
 use alloc::boxed::Box;
 use alloc::string::String;
+use alloc::vec;
 use alloc::vec::Vec;
 
-use sinew_core::TendonMap;
+use sinew_core::{MAX_TENDONS, TendonMap};
 
 use crate::{Command, ControlError, ControllerConfig, FingerController, Measurement, Setpoint};
 
@@ -16,11 +17,17 @@ use crate::{Command, ControlError, ControllerConfig, FingerController, Measureme
 /// at construction (the fingers' own [`FingerController::last_command`] is not used): it
 /// never allocates and never panics. Fingers are addressed by index (the
 /// order given at construction) or by name.
+///
+/// It also holds each finger's tension-gauge offsets (what a gauge reads at zero tension,
+/// N; zero unless set), which the loops that read sensors subtract with
+/// [`correct_tensions`](Self::correct_tensions) before ticking; [`tick`](Self::tick) itself
+/// takes the tensions as given.
 #[derive(Debug, Clone)]
 pub struct HandController {
     names: Vec<String>,
     fingers: Vec<FingerController>,
     commands: Vec<Command>,
+    gauge_offsets: Vec<[f64; MAX_TENDONS]>,
 }
 
 impl HandController {
@@ -41,6 +48,7 @@ impl HandController {
         let commands = ctrls.iter().map(|c| Command::zeroed(c.joints())).collect();
         Ok(Self {
             names,
+            gauge_offsets: vec![[0.0; MAX_TENDONS]; ctrls.len()],
             fingers: ctrls,
             commands,
         })
@@ -143,5 +151,51 @@ impl HandController {
     /// The commands of the last tick, one per finger.
     pub fn commands(&self) -> &[Command] {
         &self.commands
+    }
+
+    /// Sets finger `index`'s tension-gauge offsets o_k, N (what gauge k reads at zero
+    /// tension: reading = f_k + o_k), one per tendon; a hand file's `gauge_offset`s
+    /// (`sinew_scenario::ForHand` sets them). No allocation.
+    ///
+    /// # Errors
+    /// [`ControlError::WrongSignalLength`] for an unknown finger (`expected` 0) or not one
+    /// offset per tendon; [`ControlError::InvalidGaugeOffset`] for a non-finite one.
+    pub fn set_gauge_offsets(&mut self, index: usize, offsets: &[f64]) -> Result<(), ControlError> {
+        let tendons = self.fingers.get(index).map_or(0, |f| f.tendons());
+        if offsets.len() != tendons || tendons == 0 {
+            return Err(ControlError::WrongSignalLength {
+                signal: "gauge offsets",
+                len: offsets.len(),
+                expected: tendons,
+            });
+        }
+        if let Some(tendon) = offsets.iter().position(|o| !o.is_finite()) {
+            return Err(ControlError::InvalidGaugeOffset {
+                finger: index,
+                tendon,
+                value: offsets[tendon],
+            });
+        }
+        let stored = &mut self.gauge_offsets[index];
+        *stored = [0.0; MAX_TENDONS];
+        stored[..tendons].copy_from_slice(offsets);
+        Ok(())
+    }
+
+    /// Finger `index`'s tension-gauge offsets, N (zeros past its tendons; `None` for an
+    /// unknown finger).
+    pub fn gauge_offsets(&self, index: usize) -> Option<&[f64; MAX_TENDONS]> {
+        self.gauge_offsets.get(index)
+    }
+
+    /// Takes finger `index`'s gauge offsets out of a measurement's tensions read from its
+    /// gauges: f_k ← reading_k − o_k. The one correction the closed loop and the hardware
+    /// loop apply before [`tick`](Self::tick). Nothing for an unknown finger. No allocation.
+    pub fn correct_tensions(&self, index: usize, measurement: &mut Measurement) {
+        if let Some(o) = self.gauge_offsets.get(index) {
+            for (f, o) in measurement.f.iter_mut().zip(o) {
+                *f -= o;
+            }
+        }
     }
 }

@@ -474,8 +474,9 @@ impl ClosedLoop {
         Ok(())
     }
 
-    /// The control half of a tick: read every finger's sensors into its [`Measurement`],
-    /// tick the controllers with the setpoints and hold their x_d for the physics. Does not
+    /// The control half of a tick: read every finger's sensors into its [`Measurement`]
+    /// (the tensions less the controller's gauge offsets, a hand file's `gauge_offset`s:
+    /// [`HandController::correct_tensions`]), tick the controllers with the setpoints and hold their x_d for the physics. Does not
     /// advance time. For co-simulation, where another engine steps the joints (the Python
     /// package's MuJoCo bridge); [`tick`](Self::tick) is the usual call. No allocation.
     pub fn control(&mut self) {
@@ -489,6 +490,7 @@ impl ClosedLoop {
             meas.x[..m].copy_from_slice(&r.actuator_position[..m]);
             meas.x_dot[..m].copy_from_slice(&r.actuator_velocity[..m]);
             meas.f[..m].copy_from_slice(&r.tension[..m]);
+            self.controller.correct_tensions(i, meas);
         }
         let commands = self.controller.tick(&self.measurements, &self.setpoints);
         for (c, cmd) in self.commands.iter_mut().zip(commands) {
@@ -610,6 +612,13 @@ impl ClosedLoop {
     /// The sensors, one per finger ([`Sensors::gauge`] says which tension each reads).
     pub fn sensors(&self) -> &[Sensors] {
         &self.sensors
+    }
+
+    /// The sensors, mutable: to give the simulated gauges their own offsets
+    /// ([`Sensors::with_tension_offsets`], the plant's truth; the hand file's
+    /// `gauge_offset`s are what the controller takes out).
+    pub fn sensors_mut(&mut self) -> &mut [Sensors] {
+        &mut self.sensors
     }
 
     /// The plant.

@@ -21,7 +21,9 @@ pub trait ForHand: Sized {
 
     /// A hand from (finger of a hand file, configuration) pairs, in order: each controller
     /// is built from the finger's map, and from its routing when it has guide sites
-    /// ([`FingerController::with_routing`]).
+    /// ([`FingerController::with_routing`]); each finger's gauge offsets are its tendons'
+    /// `gauge_offset`s ([`sinew_urdf::Tendon::gauge_offset_or_default`],
+    /// [`HandController::set_gauge_offsets`]), which the loops subtract from the readings.
     ///
     /// # Errors
     /// The first failing finger's error as [`ControlError::Finger`] (naming it), or
@@ -45,9 +47,9 @@ impl ForHand for HandController {
     fn from_fingers<'a>(
         fingers: impl IntoIterator<Item = (&'a Finger, &'a ControllerConfig)>,
     ) -> Result<Self, ControlError> {
-        let built = fingers
-            .into_iter()
-            .map(|(f, config)| {
+        let fingers: Vec<(&Finger, &ControllerConfig)> = fingers.into_iter().collect();
+        let built = (fingers.iter())
+            .map(|&(f, config)| {
                 let ctrl = match f.routing() {
                     Some(routing) => FingerController::with_routing(f.map(), routing, config),
                     None => FingerController::new(f.map(), config),
@@ -59,6 +61,19 @@ impl ForHand for HandController {
                     })
             })
             .collect::<Result<Vec<_>, ControlError>>()?;
-        HandController::new(built)
+        let mut hand = HandController::new(built)?;
+        for (i, (f, _)) in fingers.iter().enumerate() {
+            let offsets: Vec<f64> = f
+                .tendons()
+                .iter()
+                .map(|t| t.gauge_offset_or_default())
+                .collect();
+            hand.set_gauge_offsets(i, &offsets)
+                .map_err(|e| ControlError::Finger {
+                    finger: f.name().to_owned(),
+                    source: Box::new(e),
+                })?;
+        }
+        Ok(hand)
     }
 }

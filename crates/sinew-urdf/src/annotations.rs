@@ -14,7 +14,7 @@ use crate::{Finger, Location, Problem, Site, Tendon, TensionGauge, sites};
 
 const FINGER_ATTRS: &str = "name, joints, tension_gauge";
 const TENSION_ATTRS: &str = "min, max";
-const TENDON_ATTRS: &str = "name, stiffness, damping, conduit_friction, wrap_angle";
+const TENDON_ATTRS: &str = "name, stiffness, damping, conduit_friction, wrap_angle, gauge_offset";
 const ROUTE_ATTRS: &str = "joint, radius";
 const SITE_ATTRS: &str = "link, xyz";
 const TENDON_CHILDREN: &str = "<sinew:route>, <sinew:site>";
@@ -749,6 +749,9 @@ fn read_tendon(
         "capstan coefficient, dimensionless",
     );
     let wrap_angle = optional_parameter(src, node, &name, "wrap_angle", "rad");
+    // Signed: what the gauge reads at zero tension, N.
+    let gauge_offset = find_attr(node, "gauge_offset")
+        .and_then(|attr| number(src, node, &attr, "a finite number of newtons, e.g. 0.25"));
     let mut routes = Vec::new();
     let mut sites = Vec::new();
     let mut site_link_at = Vec::new();
@@ -839,6 +842,7 @@ fn read_tendon(
             damping,
             conduit_friction,
             wrap_angle,
+            gauge_offset,
             sites,
             location,
         },

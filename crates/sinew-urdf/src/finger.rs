@@ -9,8 +9,9 @@ use crate::Location;
 /// One tendon of a finger (a column of R), with its optional physical parameters.
 ///
 /// The optional parameters are not used by the tension distribution; they are for
-/// simulation (tendon elasticity and conduit friction). Each is `None` when absent, and
-/// finite and ≥ 0 when present.
+/// simulation (tendon elasticity and conduit friction) and for reading its tension gauge
+/// (`gauge_offset`). Each is `None` when absent, and finite when present (and ≥ 0, but for
+/// the signed `gauge_offset`).
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct Tendon {
@@ -24,6 +25,11 @@ pub struct Tendon {
     pub conduit_friction: Option<f64>,
     /// Total wrap angle Θ of its conduit, rad (`wrap_angle`); the capstan ratio is e^{μΘ}.
     pub wrap_angle: Option<f64>,
+    /// What its tension gauge reads at zero tension, N (`gauge_offset`; the reading is
+    /// f + gauge_offset). Signed; [`DEFAULT_GAUGE_OFFSET`] (0) when absent. The closed loop
+    /// and the hardware loop subtract it from the readings before the controller sees them;
+    /// `sinew identify` writes it.
+    pub gauge_offset: Option<f64>,
     /// Its guide sites (`<sinew:site>`), in order from the actuator end: none, or at least 2.
     pub sites: Vec<Site>,
     /// Where its `<sinew:tendon>` element starts.
@@ -83,6 +89,9 @@ impl SiteTransform {
 /// Assumed tendon stiffness when the hand file gives none, N/m (not in the paper). The one
 /// default of the `stiffness` attribute: the simulator's tendon and the derived gains use it.
 pub const DEFAULT_TENDON_STIFFNESS: f64 = 20_000.0;
+/// The `gauge_offset` of a tendon whose hand file gives none, N: the gauge reads the
+/// tension itself (a calibrated gauge).
+pub const DEFAULT_GAUGE_OFFSET: f64 = 0.0;
 /// Assumed tendon damping when the hand file gives none, N·s/m (not in the paper).
 pub const DEFAULT_TENDON_DAMPING: f64 = 5.0;
 /// Assumed static friction coefficient μ_s of a conduit when the hand file gives no
@@ -123,6 +132,12 @@ impl Tendon {
     pub fn static_friction_or_default(&self) -> f64 {
         self.conduit_friction
             .unwrap_or(DEFAULT_CONDUIT_STATIC_FRICTION)
+    }
+
+    /// What its tension gauge reads at zero tension, N: the file's `gauge_offset`, else
+    /// [`DEFAULT_GAUGE_OFFSET`] (0).
+    pub fn gauge_offset_or_default(&self) -> f64 {
+        self.gauge_offset.unwrap_or(DEFAULT_GAUGE_OFFSET)
     }
 
     /// Its conduit's wrap angle Θ, rad: the file's `wrap_angle`, else [`DEFAULT_WRAP_ANGLE`].

@@ -56,7 +56,7 @@
 //!   consecutive sites at least 1 µm apart, R(q) tendon-controllable, and eq. 9 at the worst
 //!   sample ([`Finger::workspace`]);
 //! * optional tendon parameters (`stiffness`, `damping`, `conduit_friction`, `wrap_angle`)
-//!   finite and ≥ 0; the optional finger attribute `tension_gauge` is `actuator` or
+//!   finite and ≥ 0, `gauge_offset` (N, signed) finite; the optional finger attribute `tension_gauge` is `actuator` or
 //!   `finger` ([`TensionGauge`]); no unknown attributes or misplaced elements in the sinew
 //!   namespace.
 //!
@@ -101,8 +101,9 @@ mod text_file;
 
 pub use error::{HandError, LoadError, Location, Problem};
 pub use finger::{
-    DEFAULT_CONDUIT_STATIC_FRICTION, DEFAULT_TENDON_DAMPING, DEFAULT_TENDON_STIFFNESS,
-    DEFAULT_WRAP_ANGLE, Finger, Site, SiteTransform, Tendon, TensionGauge, conduit_ratio,
+    DEFAULT_CONDUIT_STATIC_FRICTION, DEFAULT_GAUGE_OFFSET, DEFAULT_TENDON_DAMPING,
+    DEFAULT_TENDON_STIFFNESS, DEFAULT_WRAP_ANGLE, Finger, Site, SiteTransform, Tendon,
+    TensionGauge, conduit_ratio,
 };
 pub use hand::{Hand, MAX_DEPTH, MAX_NAME_LEN};
 pub use source::SINEW_NS;

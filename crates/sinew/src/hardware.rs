@@ -4,8 +4,9 @@
 //! real-time loop needs (`docs/hardware.md`).
 //!
 //! Fault rules, per finger and tick:
-//! * a **fresh** measurement (sequence number above the last one used) is ticked through the
-//!   finger's controller;
+//! * a **fresh** measurement (sequence number above the last one used) has the controller's
+//!   gauge offsets (a hand file's `gauge_offset`s) taken out of its tensions
+//!   ([`HandController::correct_tensions`]) and is ticked through the finger's controller;
 //! * **none** arrived, or only one with a sequence number at or below the last one used (a
 //!   duplicate or a reordered packet), gives [`Fault::NoMeasurement`] and the finger's holding
 //!   command ([`FingerController::hold`](sinew_control::FingerController::hold)): a
@@ -212,7 +213,11 @@ impl LoopRunner {
         let now = Instant::now();
         for i in 0..self.commands.len() {
             let fresh = match self.samples[i].take() {
-                Some(s) if s.seq > self.last_seq[i] => Some(s),
+                Some(mut s) if s.seq > self.last_seq[i] => {
+                    // The hand's readings less the file's gauge offsets.
+                    self.controller.correct_tensions(i, &mut s.measurement);
+                    Some(s)
+                }
                 Some(_) => {
                     self.stats.stale_packets += 1;
                     None
