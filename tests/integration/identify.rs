@@ -143,8 +143,9 @@ fn temp_file(tag: &str, ext: &str) -> PathBuf {
 /// Runs `scenario_text` (of finger `finger`, naming its hand as `hand.urdf`) on the plant of
 /// the hand file `plant_text` with the controller of `controller_text`, sensors `sensors`
 /// plus per-gauge `offsets`, conduit friction on or off; returns the log as the CSV of
-/// `sinew simulate` (from the sensed signals, one row per control tick) and the closed loop's
-/// lowest and highest sensed tension after 50 ms, and the fraction of ticks outside
+/// `sinew simulate` (from what the controller read, one row per control tick: the raw
+/// readings when `controller_text` has no `gauge_offset`s) and the closed loop's lowest and
+/// highest TRUE tension at the gauges after 50 ms, and the fraction of ticks with one outside
 /// [0.9 f_min, 1.1 f_max] after 50 ms.
 #[allow(clippy::too_many_arguments)]
 pub fn run_log(
@@ -203,6 +204,12 @@ pub fn run_log(
     for tick in 0..ticks {
         let t = tick as f64 / scenario.control_rate_hz();
         sinew_scenario::run::apply_inputs(&scenario, 0, &mut cl, t).expect("inputs");
+        // The true tensions at the gauges, of the step this tick reads.
+        let out = cl.sim().fingers()[0].outputs();
+        let truth = match cl.sensors()[0].gauge() {
+            sinew_urdf::TensionGauge::Actuator => out.tension_actuator,
+            sinew_urdf::TensionGauge::Finger => out.tension_finger,
+        };
         cl.tick().expect("tick");
         let meas = &cl.measurements()[0];
         let _ = write!(csv, "{t}");
@@ -215,7 +222,7 @@ pub fn run_log(
         csv.push('\n');
         if t > 0.05 {
             counted += 1;
-            let f = &meas.f[..m];
+            let f = &truth[..m];
             let (a, b) = (fs.bounds.f_min(), fs.bounds.f_max());
             if f.iter().any(|&v| v < 0.9 * a || v > 1.1 * b) {
                 outside += 1;
@@ -231,6 +238,18 @@ pub fn run_log(
 /// `seed`), with or without conduit friction; returns the truth and the identification.
 pub fn recover(nominal: &str, finger: &str, seed: u64, friction: bool) -> (Truth, Identification) {
     let truth = perturb(nominal, finger, seed);
+    let id = recover_truth(nominal, finger, &truth, seed, friction);
+    (truth, id)
+}
+
+/// Identifies finger `finger` of the hand file `nominal` from a log of the plant `truth`.
+pub fn recover_truth(
+    nominal: &str,
+    finger: &str,
+    truth: &Truth,
+    seed: u64,
+    friction: bool,
+) -> Identification {
     let hand = Hand::from_str(nominal, "nominal.urdf").expect("nominal");
     let scenario = excitation_scenario(&hand, finger, "hand.urdf", &ExciteOptions::default())
         .expect("scenario");
@@ -246,8 +265,7 @@ pub fn recover(nominal: &str, finger: &str, seed: u64, friction: bool) -> (Truth
     );
     let f = hand.finger(finger).expect("finger");
     let log = Log::from_csv(&csv, &LogColumns::of_finger(f)).expect("the log reads");
-    let id = identify(&hand, finger, &log, &IdentifyOptions::default()).expect("identifies");
-    (truth, id)
+    identify(&hand, finger, &log, &IdentifyOptions::default()).expect("identifies")
 }
 
 /// (largest |ΔR| / max |R|, largest |Δk| / k, largest |Δo| of the observable part, N).
@@ -407,48 +425,137 @@ fn examples_every_finger() {
     }
 }
 
+/// `text` with finger `finger`'s tendons' `gauge_offset`s set to `offsets` (N), through
+/// `write_hand` (the rest of `id` dropped).
+fn with_offsets(text: &str, id: &Identification, offsets: &[f64]) -> String {
+    let mut of = id.offsets.clone().expect("offsets fitted");
+    for (e, &o) in of.value.iter_mut().zip(offsets) {
+        e.value = o;
+    }
+    let only = Identification {
+        offsets: Some(of),
+        sites: None,
+        tendons: (id.tendons.iter())
+            .map(|t| TendonFit {
+                radii: t.radii.iter().map(|_| None).collect(),
+                stiffness: Estimate {
+                    determined: false,
+                    ..t.stiffness
+                },
+                friction: Estimate {
+                    determined: false,
+                    ..t.friction
+                },
+                ..t.clone()
+            })
+            .collect(),
+        ..id.clone()
+    };
+    write_hand(text, "nominal.urdf", &only).expect("writes")
+}
+
 /// The closed loop on the true plant (R2's index finger, perturbed, with gauge offsets and
-/// noise) meets the tension targets of "Any hand, end to end" (after 50 ms: every sensed
-/// tension within [0.9 f_min, 1.1 f_max] on ≥ 99 % of ticks, none below 0.5 f_min) when its
-/// controller is built from the identified file; the same with the nominal file is reported.
+/// noise) meets the tension targets of "Any hand, end to end" (after 50 ms: every true
+/// tension at the gauges within [0.9 f_min, 1.1 f_max] on ≥ 99 % of ticks, none below
+/// 0.5 f_min) when its controller is built from the identified file (its `gauge_offset`s
+/// included); the same with the identified file without its offsets, with the file's
+/// offsets set to the truth and with the nominal file is reported.
+///
+/// The written offsets are the observable estimate: they differ from the truth by c u along
+/// the unobservable combination u (internal tension at rest), so the loop then holds the
+/// true tensions c u below what it aims at. On a second plant whose offsets have no part
+/// along u (the observable part of the first's), the identified offsets must bring the
+/// lowest tension to within 0.15 N of the truth-offset run (the offsets are identified to
+/// 0.1 N), and closer to it than without
+/// them.
 #[test]
 fn closed_loop_on_the_true_plant_with_the_identified_file() {
     let nominal = shipped("hands/robonaut2/hand.urdf");
-    let (truth, id) = recover(&nominal, "index", 3, true);
-    let identified = write_hand(&nominal, "nominal.urdf", &id).expect("writes");
     let hand = Hand::from_str(&nominal, "nominal.urdf").expect("nominal");
     let bounds = hand.finger("index").expect("index").bounds();
     let scenario = excitation_scenario(&hand, "index", "hand.urdf", &ExciteOptions::default())
         .expect("scenario");
-    let figures = |tag: &str, controller: &str| {
-        run_log(
-            tag,
-            &scenario,
-            "index",
-            &truth.text,
-            controller,
-            NOISE,
-            &truth.offsets,
-            true,
+    let line = |name: &str, f: &[f64; 3]| {
+        format!(
+            "{name}: lowest {:.3} N, highest {:.3} N, {:.3} % of ticks outside",
+            f[0],
+            f[1],
+            100.0 * f[2]
         )
-        .1
     };
-    let with_identified = figures("cl-identified", &identified);
-    let with_nominal = figures("cl-nominal", &nominal);
+    let (truth, id) = recover(&nominal, "index", 3, true);
+    let of = id.offsets.as_ref().expect("offsets fitted");
+    let observable = of.observable_part(&truth.offsets);
+    let along: Vec<f64> = (truth.offsets.iter().zip(&observable))
+        .map(|(a, b)| a - b)
+        .collect();
+    let second = Truth {
+        offsets: observable.clone(),
+        ..truth.clone()
+    };
+    let id2 = recover_truth(&nominal, "index", &second, 3, true);
+    for (name, truth, id) in [("plant 1", &truth, &id), ("plant 2", &second, &id2)] {
+        let figures = |tag: &str, controller: &str| {
+            run_log(
+                &format!("{tag}-{}", &name[6..]),
+                &scenario,
+                "index",
+                &truth.text,
+                controller,
+                NOISE,
+                &truth.offsets,
+                true,
+            )
+            .1
+        };
+        let identified = write_hand(&nominal, "nominal.urdf", id).expect("writes");
+        // The identified file without its gauge offsets (as written before they were).
+        let without_offsets = write_hand(
+            &nominal,
+            "nominal.urdf",
+            &Identification {
+                offsets: None,
+                ..id.clone()
+            },
+        )
+        .expect("writes");
+        assert!(identified.contains("gauge_offset=") && !without_offsets.contains("gauge_offset="));
+        let true_offsets = with_offsets(&identified, id, &truth.offsets);
+        let with_identified = figures("cl-identified", &identified);
+        let with_no_offsets = figures("cl-no-offsets", &without_offsets);
+        let with_true = figures("cl-true-offsets", &true_offsets);
+        let with_nominal = figures("cl-nominal", &nominal);
+        eprintln!(
+            "R2 index, {name} (true tensions at the gauges; gauge offsets {:.3?} N, identified {:.3?} N, f_min {} N): {}; {}; {}; {}",
+            truth.offsets,
+            id.offsets(),
+            bounds.f_min(),
+            line("identified file", &with_identified),
+            line("identified without its offsets", &with_no_offsets),
+            line("identified with the true offsets", &with_true),
+            line("nominal file", &with_nominal),
+        );
+        assert!(with_identified[2] <= 0.01, "{name}: {with_identified:?}");
+        assert!(
+            with_identified[0] >= 0.5 * bounds.f_min(),
+            "{name}: {with_identified:?}"
+        );
+        assert!(with_true[2] <= 0.01, "{name}: {with_true:?}");
+        if name == "plant 2" {
+            let gap = (with_identified[0] - with_true[0]).abs();
+            let gap_without = (with_no_offsets[0] - with_true[0]).abs();
+            assert!(
+                gap < 0.15 && gap < gap_without,
+                "{name}: lowest {:.3} N with the identified offsets, {:.3} N without, {:.3} N with the truth",
+                with_identified[0],
+                with_no_offsets[0],
+                with_true[0]
+            );
+        }
+    }
     eprintln!(
-        "R2 index on the true plant: identified file: lowest {:.3} N, highest {:.3} N, {:.3} % of ticks outside; nominal file: lowest {:.3} N, highest {:.3} N, {:.3} % outside (f_min {} N)",
-        with_identified[0],
-        with_identified[1],
-        100.0 * with_identified[2],
-        with_nominal[0],
-        with_nominal[1],
-        100.0 * with_nominal[2],
-        bounds.f_min()
-    );
-    assert!(with_identified[2] <= 0.01, "{with_identified:?}");
-    assert!(
-        with_identified[0] >= 0.5 * bounds.f_min(),
-        "{with_identified:?}"
+        "plant 1's offsets along the unobservable combination: {:.3?} N",
+        along
     );
 }
 
@@ -520,4 +627,80 @@ proptest::proptest! {
             proptest::prop_assert!(id.offsets().iter().all(|&o| o == 0.0));
         }
     }
+}
+
+/// `write_hand` writes the fitted gauge offsets (`gauge_offset`, inserted where the file
+/// lacks it, replaced where it has it), the file re-parses with them, and no line but the
+/// tendons' changes; offsets fitted from no rows are not written.
+#[test]
+fn write_hand_round_trips_the_gauge_offsets() {
+    let nominal = shipped("hands/examples/balanced_3dof.urdf");
+    let (truth, id) = recover(&nominal, "finger", 1, false);
+    let written = write_hand(&nominal, "nominal.urdf", &id).expect("writes");
+    let hand = Hand::from_str(&written, "written.urdf").expect("re-parses");
+    let f = hand.finger("finger").expect("finger");
+    let read: Vec<f64> = f
+        .tendons()
+        .iter()
+        .map(|t| t.gauge_offset_or_default())
+        .collect();
+    for (r, e) in read.iter().zip(id.offsets()) {
+        assert!(
+            (r - e).abs() <= 1e-6 * (1.0 + e.abs()),
+            "{read:?} vs {:?}",
+            id.offsets()
+        );
+    }
+    assert!(f.tendons().iter().all(|t| t.gauge_offset.is_some()));
+    // The observable part of the truth, to the identification's 0.1 N.
+    let of = id.offsets.as_ref().expect("fitted");
+    let tru = of.observable_part(&truth.offsets);
+    for (r, t) in of.observable_part(&read).iter().zip(&tru) {
+        assert!(
+            (r - t).abs() < 0.1,
+            "{read:?} vs the truth's observable part {tru:?}"
+        );
+    }
+    // Only tendon and route lines change.
+    let (a, b): (Vec<&str>, Vec<&str>) = (nominal.lines().collect(), written.lines().collect());
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            x == y || x.contains("<sinew:tendon") || x.contains("<sinew:route"),
+            "{x}\n{y}"
+        );
+    }
+    // Written again over a file that has the attribute: replaced, not repeated.
+    let mut again = id.clone();
+    if let Some(o) = again.offsets.as_mut() {
+        for e in &mut o.value {
+            e.value += 0.5;
+        }
+    }
+    let rewritten = write_hand(&written, "written.urdf", &again).expect("writes again");
+    assert_eq!(
+        rewritten.matches("gauge_offset=").count(),
+        f.tendons().len()
+    );
+    let hand = Hand::from_str(&rewritten, "rewritten.urdf").expect("re-parses");
+    for (t, e) in hand
+        .finger("finger")
+        .unwrap()
+        .tendons()
+        .iter()
+        .zip(id.offsets())
+    {
+        assert!((t.gauge_offset_or_default() - e - 0.5).abs() < 1e-6);
+    }
+    // Offsets not fitted (no quasi-static rows): the file's kept.
+    let mut none = id.clone();
+    if let Some(o) = none.offsets.as_mut() {
+        o.rows = 0;
+    }
+    let kept = write_hand(&written, "written.urdf", &none).expect("writes");
+    let hand = Hand::from_str(&kept, "kept.urdf").expect("re-parses");
+    let kept_read: Vec<f64> = (hand.finger("finger").unwrap().tendons().iter())
+        .map(|t| t.gauge_offset_or_default())
+        .collect();
+    assert_eq!(kept_read, read);
 }

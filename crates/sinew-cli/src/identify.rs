@@ -4,7 +4,8 @@
 //! `f_<tendon>_n`, `x_<tendon>_m`; others ignored). Prints the estimates with standard
 //! errors, each tendon's residual RMS and condition number, and what the log cannot
 //! determine (`--json`: the same as JSON); with `-o`, writes the hand file with the
-//! identified values (every other byte unchanged).
+//! identified values, the gauge offsets as `gauge_offset` among them (every other byte
+//! unchanged; `sinew_identify::write_hand`).
 
 use std::path::PathBuf;
 

@@ -39,6 +39,10 @@
 //! distance and μ_s = μ_c; tendon damping neglected in the excursion equation; joint friction
 //! of the simulator's tanh form; the quasi-static thresholds of [`IdentifyOptions`].
 //!
+//! [`write_hand`] writes the determined values into the hand file, the offsets as each
+//! tendon's `gauge_offset` (the minimum-norm estimate: zero along an unobservable
+//! combination), which the closed loop and the hardware loop subtract from the readings.
+//!
 //! ## What a log cannot determine
 //!
 //! * Offsets along the null vector of R D: with the friction states constant, R D o = 0 for

@@ -1,6 +1,7 @@
 //! The identified values written into the hand file's text: only the changed `radius`,
-//! `stiffness` and `conduit_friction` values differ (an attribute the file lacks is inserted
-//! after the tendon's `name`); every other byte is kept.
+//! `stiffness`, `conduit_friction` and `gauge_offset` values (and guide-site `xyz`) differ
+//! (an attribute the file lacks is inserted after the tendon's `name`); every other byte is
+//! kept.
 
 use roxmltree::Document;
 use sinew_urdf::{Hand, HandError, SINEW_NS};
@@ -47,8 +48,18 @@ pub fn format_value(v: f64) -> String {
 }
 
 /// `text` (the hand file `source_name`) with finger `id.finger`'s guide sites (if fitted),
-/// determined radii, stiffness and friction replaced by the identified values. Offsets are not written (the
-/// format has no gauge-offset attribute; subtract them in the logger).
+/// determined radii, stiffness and friction, and gauge offsets (`gauge_offset`, when fitted
+/// from at least the quasi-static rows the fit needs) replaced by the identified values.
+///
+/// The offsets written are the observable estimate, [`OffsetFit::value`]: along a
+/// combination the log cannot determine ([`OffsetFit::unobservable`], internal tension at
+/// rest) it is the minimum-norm one, i.e. zero along it, so the file's offsets then differ
+/// from the truth by that combination. The fit takes the log's tensions as the gauges' raw
+/// readings: a log recorded through a loop that already subtracted the file's offsets
+/// (`sinew simulate` logs what its controllers read) gives the offsets left over.
+///
+/// [`OffsetFit::value`]: crate::OffsetFit::value
+/// [`OffsetFit::unobservable`]: crate::OffsetFit::unobservable
 ///
 /// # Errors
 /// [`WriteError`]: the file does not load, has no such finger, or does not load after the
@@ -108,7 +119,9 @@ pub fn write_hand(
     let tendons = fnode
         .children()
         .filter(|n| n.tag_name().namespace() == Some(SINEW_NS) && n.tag_name().name() == "tendon");
-    for (node, t) in tendons.zip(&id.tendons) {
+    // The offsets, when the torque balance had rows to fit them from.
+    let offsets = id.offsets.as_ref().filter(|o| o.rows > 0);
+    for (k, (node, t)) in tendons.zip(&id.tendons).enumerate() {
         let mut set = |attr: &str, v: String| {
             if let Some(a) = node.attributes().find(|a| a.name() == attr) {
                 edits.push((a.range_value(), v));
@@ -122,6 +135,12 @@ pub fn write_hand(
         }
         if t.friction.determined {
             set("conduit_friction", format_value(t.friction.value.max(0.0)));
+        }
+        if let Some(o) = offsets
+            .and_then(|o| o.value.get(k))
+            .filter(|o| o.determined)
+        {
+            set("gauge_offset", format_value(o.value));
         }
     }
     // From the end, so that earlier ranges stay valid; insertions at one place keep their
