@@ -772,3 +772,63 @@ fn write_hand_round_trips_the_gauge_offsets() {
         .collect();
     assert_eq!(kept_read, read);
 }
+
+/// Identifying again from a log of the corrected hand (its file's `gauge_offset`s taken out
+/// by the loop) refines the offsets instead of replacing them by what is left over: the
+/// second file's offsets are the first's plus a small change, and both are within 0.1 N of
+/// the truth on the observable part.
+#[test]
+fn identifying_again_through_the_files_offsets_keeps_them() {
+    let nominal = shipped("hands/examples/balanced_3dof.urdf");
+    let (truth, first) = recover(&nominal, "finger", 5, true);
+    let text1 = write_hand(&nominal, "nominal.urdf", &first).expect("first file");
+    let hand1 = Hand::from_str(&text1, "first.urdf").expect("first file loads");
+    let scenario = excitation_scenario(&hand1, "finger", "hand.urdf", &ExciteOptions::default())
+        .expect("scenario");
+    let (csv, _) = run_log(
+        "again",
+        &scenario,
+        "finger",
+        &truth.text,
+        &text1,
+        NOISE,
+        &truth.offsets,
+        true,
+    );
+    let f = hand1.finger("finger").expect("finger");
+    let log = Log::from_csv(&csv, &LogColumns::of_finger(f)).expect("the log reads");
+    let second = identify(&hand1, "finger", &log, &IdentifyOptions::default()).expect("again");
+    let (o1, o2) = (first.offsets(), second.offsets());
+    let of = second.offsets.as_ref().expect("offsets fitted");
+    for (k, e) in of.value.iter().enumerate() {
+        assert!(
+            (e.file - o1[k]).abs() < 1e-6,
+            "the file's offset is the first fit's"
+        );
+    }
+    let (p1, p2, pt) = (
+        of.observable_part(&o1),
+        of.observable_part(&o2),
+        of.observable_part(&truth.offsets),
+    );
+    let worst = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    eprintln!(
+        "first {o1:?}, second {o2:?}; observable error first {:.4} N, second {:.4} N; change {:.4} N",
+        worst(&p1, &pt),
+        worst(&p2, &pt),
+        worst(&p1, &p2)
+    );
+    assert!(
+        worst(&p2, &pt) < 0.1,
+        "the second fit's offsets left the truth"
+    );
+    assert!(
+        worst(&p1, &p2) < 0.1,
+        "the second fit replaced the first's offsets"
+    );
+}

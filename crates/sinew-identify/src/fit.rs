@@ -298,8 +298,9 @@ pub struct TendonFit {
 /// conduit's e^{−βw}; g the gravity torque of the file's masses).
 #[derive(Debug, Clone, PartialEq)]
 pub struct OffsetFit {
-    /// o_k per tendon, N: the minimum-norm solution (no component along
-    /// [`unobservable`](Self::unobservable)).
+    /// o_k per tendon, N: the gauge's offset, the file's `gauge_offset` ([`Estimate::file`])
+    /// plus what the log, read through it, left over; the leftover is the minimum-norm
+    /// solution (no component along [`unobservable`](Self::unobservable)).
     pub value: Vec<Estimate>,
     /// Unit vectors of the offset combinations the log cannot determine (with constant
     /// friction states: the null vector of R scaled by D⁻¹, i.e. internal tension at rest).
@@ -765,6 +766,14 @@ pub fn identify(
             );
             offsets = of.value.iter().map(|e| e.value).collect();
             offset_fit = Some(of);
+        }
+    }
+    // The log's tensions are the readings with the file's `gauge_offset`s taken out (what
+    // sinew's loops read and log): the fit found what is left, the gauge's offset is the sum.
+    if let Some(of) = &mut offset_fit {
+        for (e, t) in of.value.iter_mut().zip(f.tendons()) {
+            e.file = t.gauge_offset_or_default();
+            e.value += e.file;
         }
     }
     if let Some(of) = &offset_fit {

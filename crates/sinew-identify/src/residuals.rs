@@ -62,7 +62,10 @@ pub fn excursion_residuals(
             (id.tendons.iter())
                 .map(|t| t.friction.value * t.wrap_angle)
                 .collect::<Vec<_>>(),
-            id.offsets(),
+            // The log's tensions already have the file's offsets taken out.
+            (id.offsets().iter().zip(f.tendons()))
+                .map(|(o, t)| o - t.gauge_offset_or_default())
+                .collect(),
         ),
         None => (
             (0..n).map(|i| map.radii(i).to_vec()).collect(),

@@ -54,9 +54,10 @@ pub fn format_value(v: f64) -> String {
 /// The offsets written are the observable estimate, [`OffsetFit::value`]: along a
 /// combination the log cannot determine ([`OffsetFit::unobservable`], internal tension at
 /// rest) it is the minimum-norm one, i.e. zero along it, so the file's offsets then differ
-/// from the truth by that combination. The fit takes the log's tensions as the gauges' raw
-/// readings: a log recorded through a loop that already subtracted the file's offsets
-/// (`sinew simulate` logs what its controllers read) gives the offsets left over.
+/// from the truth by that combination. The log's tensions are taken as read through the
+/// file's offsets (what `sinew simulate` and the hardware loop log: the readings with each
+/// `gauge_offset` taken out), so the value written is the file's offset plus what the log
+/// left over; identifying again from a log of the corrected hand refines it.
 ///
 /// [`OffsetFit::value`]: crate::OffsetFit::value
 /// [`OffsetFit::unobservable`]: crate::OffsetFit::unobservable
