@@ -832,3 +832,50 @@ fn identifying_again_through_the_files_offsets_keeps_them() {
         "the second fit replaced the first's offsets"
     );
 }
+
+/// The excitation varies the internal tension on a pulley finger (f_min steps between the
+/// file's f_min and 2 and 1.5 times it, each accepted by eq. 9 at load), not on a guided one.
+#[test]
+fn the_excitation_steps_the_internal_tension() {
+    for (path, finger, expect) in [
+        ("hands/examples/balanced_3dof.urdf", "finger", true),
+        ("hands/robonaut2/hand.urdf", "index", true),
+        ("hands/examples/guided_3dof.urdf", "finger", false),
+    ] {
+        let text = shipped(path);
+        let hand = Hand::from_str(&text, path).expect("hand");
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("..")
+            .join(path)
+            .parent()
+            .expect("folder")
+            .to_path_buf();
+        let name = std::path::Path::new(path)
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap();
+        let toml =
+            excitation_scenario(&hand, finger, name, &ExciteOptions::default()).expect("scenario");
+        let s = Scenario::from_str(&toml, "excite.toml", &dir, "excite").expect("loads");
+        let fs = &s.fingers()[0];
+        assert_eq!(!fs.f_min_steps.is_empty(), expect, "{path}");
+        let f_min = fs.bounds.f_min();
+        for &(t, f) in &fs.f_min_steps {
+            assert!(t > 0.0 && t < s.duration_s());
+            assert!(
+                [1.0, 1.5, 2.0]
+                    .iter()
+                    .any(|c| (f - c * f_min).abs() < 1e-6 * f_min)
+            );
+        }
+        if expect {
+            let distinct: std::collections::BTreeSet<u64> =
+                fs.f_min_steps.iter().map(|&(_, f)| f.to_bits()).collect();
+            assert!(
+                distinct.len() >= 2,
+                "{path}: the tension takes several levels"
+            );
+        }
+    }
+}

@@ -248,6 +248,21 @@ fn bad_scenarios_name_the_key() {
             "mode = \"stiffness\"\nf_min_n = 10.0\nf_max_n = 12.0",
             "fingers[0].f_max_n",
         ),
+        (
+            "mode = \"stiffness\"",
+            "mode = \"stiffness\"\nf_min_steps_n = [[0.5, 10.0], [0.4, 12.0]]",
+            "fingers[0].f_min_steps_n[1]",
+        ),
+        (
+            "mode = \"stiffness\"",
+            "mode = \"stiffness\"\nf_min_steps_n = [[0.5, -1.0]]",
+            "fingers[0].f_min_steps_n[0]",
+        ),
+        (
+            "mode = \"stiffness\"",
+            "mode = \"stiffness\"\nf_min_steps_n = [[0.5, 1000.0]]",
+            "fingers[0].f_min_steps_n[0]",
+        ),
         ("duration_s = 1.0", "duration_s = 1.0\nbogus = 3", "bogus"),
         // Limits checked before anything is allocated: no tick, a trace too large to record,
         // too many physics steps per tick.
@@ -963,4 +978,43 @@ fn physics_steps_are_capped_and_the_work_is_estimated() {
     .unwrap();
     assert!(s.set_duration(200.0).is_err());
     assert!(s.set_duration(50.0).is_ok());
+}
+
+/// `f_min_steps_n` steps the controller's lower bound during the run: the lowest desired
+/// tension follows it (the file's f_min before, twice it after 0.5 s, back after 0.8 s).
+#[test]
+fn f_min_steps_move_the_lowest_tension() {
+    let s0 = Scenario::from_str(GOOD, "good.toml", &r2_dir(), "good").unwrap();
+    let f_min = s0.fingers()[0].bounds.f_min();
+    let text = GOOD.replace(
+        "mode = \"stiffness\"",
+        &format!(
+            "mode = \"stiffness\"\nf_min_steps_n = [[0.5, {}], [0.8, {f_min}]]",
+            2.0 * f_min
+        ),
+    );
+    let s = Scenario::from_str(&text, "steps.toml", &r2_dir(), "steps").unwrap();
+    assert_eq!(
+        s.fingers()[0].f_min_steps,
+        vec![(0.5, 2.0 * f_min), (0.8, f_min)]
+    );
+    let trace = run(&s, 0, &mut |_| {}).unwrap();
+    let finger = &trace.fingers[0];
+    let m = finger.tendons.len();
+    let lowest = |from: f64, to: f64| {
+        (finger.samples.iter())
+            .filter(|x| x.t >= from && x.t < to)
+            .map(|x| x.f_d[..m].iter().copied().fold(f64::INFINITY, f64::min))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (before, during, after) = (lowest(0.3, 0.5), lowest(0.5, 0.8), lowest(0.8, 1.0));
+    assert!(
+        (before - f_min).abs() < 1e-6 * f_min,
+        "before: {before}, f_min {f_min}"
+    );
+    assert!(
+        (during - 2.0 * f_min).abs() < 1e-6 * f_min,
+        "during: {during}"
+    );
+    assert!((after - f_min).abs() < 1e-6 * f_min, "after: {after}");
 }

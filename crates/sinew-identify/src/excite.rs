@@ -7,9 +7,10 @@
 //! every joint move both ways (radii; friction in both sliding directions), their
 //! transients load the tendons far from the gravity torque of the posture (tension varying
 //! independently of q: stiffness), and the holds give quasi-static rows at many postures
-//! (offsets, through the torque balance). The internal tension is not a scenario input (the
-//! distribution keeps the lowest tension at f_min); it varies with the torques the steps and
-//! holds ask for.
+//! (offsets, through the torque balance). The internal tension varies too: the lower tension
+//! bound steps between the file's f_min and 2 and 1.5 times it (`f_min_steps_n`, where eq. 9
+//! accepts them; pulley fingers only), so that every tendon's tension changes at rest,
+//! independently of the posture's torques (stiffness).
 
 use std::fmt::Write as _;
 
@@ -43,6 +44,10 @@ impl Default for ExciteOptions {
 const LONG_EVERY: usize = 4;
 /// By this factor (ASSUMPTION).
 const LONG_HOLD: f64 = 3.0;
+
+/// The lower tension bounds the excitation steps through, as multiples of the file's f_min
+/// (ASSUMPTION: enough to vary the internal tension, far from f_max on the shipped hands).
+const INTERNAL_TENSION_MULTIPLES: [f64; 3] = [1.0, 2.0, 1.5];
 
 /// The range used for a joint without finite limits, rad (ASSUMPTION).
 const CONTINUOUS_RANGE: [f64; 2] = [-0.5, 0.5];
@@ -166,6 +171,39 @@ pub fn excitation_scenario(
     let _ = writeln!(s, "control_rate_hz = {}", options.control_rate_hz);
     let _ = writeln!(s, "gain_defaults = \"derived\"\n");
     let _ = writeln!(s, "[[fingers]]\nname = \"{finger}\"\nmode = \"stiffness\"");
+    // The internal tension: the lower bound steps between the file's f_min and multiples of
+    // it (those eq. 9 accepts with the file's f_max), one change every third level, half-way
+    // through its hold (the finger at rest), so that the tensions vary at a posture
+    // independently of its torques.
+    let bounds = f.bounds();
+    let multiples: Vec<f64> = INTERNAL_TENSION_MULTIPLES
+        .iter()
+        .copied()
+        .filter(|&c| {
+            sinew_core::TensionBounds::new(c * bounds.f_min(), bounds.f_max())
+                .is_ok_and(|b| f.map().check_bounds(&b).is_ok())
+        })
+        .collect();
+    // Not for a guided finger: on guided_3dof with these steps the sites fit stopped without
+    // converging (42 iterations, its residual already at the noise); left for later.
+    if bounds.f_min() > 0.0 && multiples.len() > 1 && !f.posture_dependent() {
+        // Not during the long holds: those give the offsets' quasi-static rows, where a
+        // change of the tension would make the conduits' friction states slide.
+        let steps: Vec<String> = (1..options.levels)
+            .step_by(3)
+            .filter(|l| l % LONG_EVERY != LONG_EVERY - 1)
+            .enumerate()
+            .map(|(i, l)| {
+                let c = multiples[(i + 1) % multiples.len()];
+                format!(
+                    "[{}, {}]",
+                    short(starts[l] + 0.5 * options.hold_s),
+                    short(c * bounds.f_min())
+                )
+            })
+            .collect();
+        let _ = writeln!(s, "f_min_steps_n = [{}]", steps.join(", "));
+    }
     for (i, (joint, lim)) in f.joints().iter().zip(f.joint_limits()).enumerate() {
         let [lo, hi] = if lim[0].is_finite() && lim[1].is_finite() && lim[1] > lim[0] {
             *lim

@@ -267,6 +267,23 @@ pub fn apply_inputs(
                 Mode::Torque => setpoint.tau[j] = v,
             }
         }
+        // The lower tension bound of the schedule at t (a step is applied on the first tick
+        // at or after its time; no allocation, checked at load).
+        if !fs.f_min_steps.is_empty() {
+            let f_min = (fs.f_min_steps.iter().rev())
+                .find(|(ts, _)| t >= *ts)
+                .map_or(fs.bounds.f_min(), |&(_, f)| f);
+            if let Some(c) = cl.controller_mut().finger_mut(fi) {
+                if c.distributor().bounds().f_min() != f_min {
+                    let bounds =
+                        sinew_core::TensionBounds::new(f_min, fs.bounds.f_max()).map_err(|e| {
+                            loop_error(label, sinew_control::ControlError::from(e).into())
+                        })?;
+                    c.set_bounds(bounds)
+                        .map_err(|e| loop_error(label, e.into()))?;
+                }
+            }
+        }
         external[..n].fill(0.0);
         for d in scenario.disturbances.iter().filter(|d| d.finger == fi) {
             if t >= d.start_s && t < d.end_s {

@@ -126,6 +126,7 @@ struct RawFinger {
     damping_nms_per_rad: Option<Vec<f64>>,
     f_min_n: Option<f64>,
     f_max_n: Option<f64>,
+    f_min_steps_n: Option<Vec<[f64; 2]>>,
     method: Option<String>,
     initial_q_rad: Option<Vec<f64>>,
     #[serde(default)]
@@ -409,8 +410,14 @@ pub struct FingerScenario {
     pub stiffness: Vec<f64>,
     /// diag D, N·m·s/rad; `Some` selects the impedance law.
     pub damping: Option<Vec<f64>>,
-    /// Distribution bounds.
+    /// Distribution bounds (the lower one at the start of the run; see
+    /// [`f_min_steps`](Self::f_min_steps)).
     pub bounds: TensionBounds,
+    /// Steps of the lower tension bound during the run, `(t_s, f_min_n)` in increasing time
+    /// (`f_min_steps_n`): from each time on, the controller distributes with that f_min (and
+    /// the same f_max), e.g. to vary the internal tension while recording a log to identify
+    /// from. Empty: the bounds hold for the whole run.
+    pub f_min_steps: Vec<(f64, f64)>,
     /// Distribution method.
     pub method: Method,
     /// Initial joint positions, rad.
@@ -1027,6 +1034,27 @@ impl Ctx<'_> {
             .map()
             .check_bounds(&bounds)
             .map_err(|e| self.err(key("f_max_n"), e.to_string()))?;
+        let mut f_min_steps = Vec::new();
+        for (i, &[t, f]) in rf.f_min_steps_n.iter().flatten().enumerate() {
+            let skey = key(&format!("f_min_steps_n[{i}]"));
+            let t = self.non_negative(&skey, t)?;
+            let f = self.non_negative(&skey, f)?;
+            if let Some(&(previous, _)) = f_min_steps.last() {
+                if !(t > previous) {
+                    return Err(self.err(
+                        skey,
+                        format!("time {t} s does not come after the step before ({previous} s)"),
+                    ));
+                }
+            }
+            let step =
+                TensionBounds::new(f, f_max).map_err(|e| self.err(skey.clone(), e.to_string()))?;
+            finger
+                .map()
+                .check_bounds(&step)
+                .map_err(|e| self.err(skey, e.to_string()))?;
+            f_min_steps.push((t, f));
+        }
         let method: Method = match &rf.method {
             None => Method::default(),
             Some(name) => name
@@ -1102,6 +1130,7 @@ impl Ctx<'_> {
             stiffness,
             damping,
             bounds,
+            f_min_steps,
             method,
             initial_q,
             obstacles,
