@@ -1017,4 +1017,8 @@ fn f_min_steps_move_the_lowest_tension() {
         "during: {during}"
     );
     assert!((after - f_min).abs() < 1e-6 * f_min, "after: {after}");
+    // The steps allocate nothing: the run allocates as much as the same run without them.
+    let (_, with_steps) = count(|| run(&s, 0, &mut |_| {}).unwrap());
+    let (_, without) = count(|| run(&s0, 0, &mut |_| {}).unwrap());
+    assert_eq!(with_steps, without, "the f_min steps allocated");
 }
