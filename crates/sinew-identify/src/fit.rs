@@ -623,6 +623,25 @@ fn gravity_torques(
         .collect())
 }
 
+/// [`IdentifyError::Shape`] unless every row of `log` has one angle per joint of `f` and one
+/// tension and position per tendon.
+pub(crate) fn check_shape(f: &Finger, log: &Log) -> Result<(), IdentifyError> {
+    let (n, m) = (f.joints().len(), f.tendons().len());
+    let shape = |what, found, expected| IdentifyError::Shape {
+        finger: f.name().to_string(),
+        what,
+        found,
+        expected,
+    };
+    if let Some(r) = log.q.iter().find(|r| r.len() != n) {
+        return Err(shape("joints", r.len(), n));
+    }
+    if let Some(r) = (log.f.iter().chain(&log.x)).find(|r| r.len() != m) {
+        return Err(shape("tendons", r.len(), m));
+    }
+    Ok(())
+}
+
 /// Identifies finger `finger` of `hand` from `log` (see the crate docs).
 ///
 /// # Errors
@@ -664,18 +683,7 @@ pub fn identify(
         }
     }
     let (n, m) = (f.joints().len(), f.tendons().len());
-    let shape = |what, found, expected| IdentifyError::Shape {
-        finger: finger.to_string(),
-        what,
-        found,
-        expected,
-    };
-    if let Some(r) = log.q.iter().find(|r| r.len() != n) {
-        return Err(shape("joints", r.len(), n));
-    }
-    if let Some(r) = (log.f.iter().chain(&log.x)).find(|r| r.len() != m) {
-        return Err(shape("tendons", r.len(), m));
-    }
+    check_shape(f, log)?;
     let gauge = options
         .tension_gauge
         .or(f.tension_gauge())

@@ -4,7 +4,9 @@
 
 use sinew_urdf::Hand;
 
-use crate::fit::{Data, Identification, IdentifyError, IdentifyOptions, friction_states};
+use crate::fit::{
+    Data, Identification, IdentifyError, IdentifyOptions, check_shape, friction_states,
+};
 use crate::log::Log;
 
 /// The residual of every tendon's excursion equation at every row of `log`, m
@@ -33,21 +35,15 @@ pub fn excursion_residuals(
         });
     }
     let (n, m) = (f.joints().len(), f.tendons().len());
-    let shape = |what, found, expected| IdentifyError::Shape {
-        finger: finger.to_string(),
-        what,
-        found,
-        expected,
-    };
-    if let Some(r) = log.q.iter().find(|r| r.len() != n) {
-        return Err(shape("joints", r.len(), n));
-    }
-    if let Some(r) = (log.f.iter().chain(&log.x)).find(|r| r.len() != m) {
-        return Err(shape("tendons", r.len(), m));
-    }
+    check_shape(f, log)?;
     if let Some(id) = id {
         if id.tendons.len() != m || id.joints.len() != n {
-            return Err(shape("tendons of the identification", id.tendons.len(), m));
+            return Err(IdentifyError::Shape {
+                finger: finger.to_string(),
+                what: "tendons of the identification",
+                found: id.tendons.len(),
+                expected: m,
+            });
         }
     }
     let gauge = options
