@@ -1,7 +1,8 @@
 //! A scenario that excites every parameter of a finger, for recording a log to identify
 //! (`sinew excite`; the file format is `docs/scenarios.md`).
 //!
-//! Every joint follows its own staircase of setpoints: a new level every
+//! Every joint follows its own staircase of setpoints, then all sweep their span up and back
+//! down together ([`SWEEP_S`] each way, in fine steps). A new level every
 //! [`ExciteOptions::hold_s`] (every fourth held three times as long), drawn (from a fixed pseudo-random sequence, different per
 //! joint) across the middle [`ExciteOptions::range_fraction`] of its range. The steps make
 //! every joint move both ways (radii; friction in both sliding directions), their
@@ -48,6 +49,13 @@ const LONG_HOLD: f64 = 3.0;
 /// The lower tension bounds the excitation steps through, as multiples of the file's f_min
 /// (ASSUMPTION: enough to vary the internal tension, far from f_max on the shipped hands).
 const INTERNAL_TENSION_MULTIPLES: [f64; 3] = [1.0, 2.0, 1.5];
+
+/// Seconds of the final sweep each way (ASSUMPTION: slow against the derived gains' settling,
+/// so that the finger follows it quasi-statically).
+const SWEEP_S: f64 = 2.0;
+
+/// Steps of the sweep each way (50 ms apart with [`SWEEP_S`]).
+const SWEEP_INCREMENTS: usize = 40;
 
 /// The range used for a joint without finite limits, rad (ASSUMPTION).
 const CONTINUOUS_RANGE: [f64; 2] = [-0.5, 0.5];
@@ -147,19 +155,25 @@ pub fn excitation_scenario(
                 1.0
             };
     }
-    let duration = t + 0.5 * options.hold_s;
+    // Then every joint sweeps its span up and back down together, in fine steps: the
+    // tendons slide steadily through their conduits in both directions (friction) over the
+    // whole range (radii away from the levels' postures).
+    let sweep_start = t;
+    let duration = sweep_start + 2.0 * SWEEP_S + 0.5 * options.hold_s;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "# Excitation for identifying finger `{finger}` (sinew excite): each joint steps through\n\
          # {} levels across the middle {:.0} % of its range, one every {} s (every\n\
-         # fourth held three times as long), so that radii,\n\
-         # stiffness, friction and gauge offsets are all excited. Run it with `sinew simulate`\n\
+         # fourth held three times as long), then sweeps it up and back down over {} s, while\n\
+         # the lower tension bound steps (internal tension), so that radii, stiffness,\n\
+         # friction and gauge offsets are all excited. Run it with `sinew simulate`\n\
          # (or replay the setpoints on the real hand) and identify the finger's CSV with\n\
          # `sinew identify`.",
         options.levels,
         100.0 * options.range_fraction,
-        options.hold_s
+        options.hold_s,
+        2.0 * SWEEP_S
     );
     let _ = writeln!(s, "name = \"excite-{finger}\"");
     let _ = writeln!(
@@ -213,10 +227,20 @@ pub fn excitation_scenario(
         let mid = 0.5 * (lo + hi);
         let half = 0.5 * (hi - lo) * options.range_fraction;
         let values = levels(i, options.levels, mid - half, mid + half);
-        let steps: Vec<String> = values
-            .iter()
-            .enumerate()
-            .map(|(l, v)| format!("[{}, {v:.4}]", short(starts[l])))
+        let (a, b) = (mid - half, mid + half);
+        let dt = SWEEP_S / SWEEP_INCREMENTS as f64;
+        let sweep = (0..=2 * SWEEP_INCREMENTS).map(|i| {
+            let u = if i <= SWEEP_INCREMENTS {
+                i as f64 / SWEEP_INCREMENTS as f64
+            } else {
+                (2 * SWEEP_INCREMENTS - i) as f64 / SWEEP_INCREMENTS as f64
+            };
+            (sweep_start + i as f64 * dt, a + u * (b - a))
+        });
+        let steps: Vec<String> = (values.iter().enumerate())
+            .map(|(l, &v)| (starts[l], v))
+            .chain(sweep)
+            .map(|(t, v)| format!("[{}, {v:.4}]", short(t)))
             .collect();
         let _ = writeln!(
             s,
