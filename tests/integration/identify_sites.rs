@@ -195,13 +195,29 @@ fn the_undetermined_coordinates_are_the_structural_ones() {
     );
 }
 
-/// The observable coordinates moved by 0.5-1 mm each (random sign); the offsets, ±5 mm; the
-/// stiffness, the file's 20 kN/m. Fitted jointly from the nominal file.
-#[test]
-fn perturbed_sites_are_recovered_within_0_3_mm() {
-    let text = guided_text();
-    let nominal = finger_of(&text);
-    let mut rng = Rng(2);
+/// What a recovery run measured.
+struct Recovery {
+    /// Largest |fitted − true| over the coordinates free at the file's sites, m.
+    worst: f64,
+    /// Largest standard error among them, m.
+    worst_se: f64,
+    /// Largest |fitted − true| / standard error over every free coordinate.
+    worst_z: f64,
+    /// Coordinates freed by a later pass.
+    freed: usize,
+    /// Largest |fitted − true| over the free coordinates with a standard error ≤ 0.1 mm, m.
+    worst_determined: f64,
+    fit: SiteFit,
+    offsets: [f64; 4],
+}
+
+/// Moves the coordinates a fit from `text`'s sites determines by `lo`..`hi` m each (random
+/// sign), writes the true hand through the write-back, logs it (400 samples, offsets ±5 mm,
+/// 20 kN/m, σ = 10 µm) and fits from the nominal file with offsets and compliances. `None`
+/// when the moved sites make an invalid hand.
+fn recovery(text: &str, seed: u64, lo: f64, hi: f64) -> Option<Recovery> {
+    let nominal = finger_of(text);
+    let mut rng = Rng(seed);
     let offsets = [0.004, -0.003, 0.005, -0.001];
     // The postures and tensions of the log, to learn which coordinates a fit holds.
     let mut log = log_of(&nominal, 400, &offsets, &mut rng);
@@ -212,13 +228,16 @@ fn perturbed_sites_are_recovered_within_0_3_mm() {
             for (a, v) in p.iter_mut().enumerate() {
                 if !held.contains(&(k, s, a)) {
                     let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-                    *v += sign * (0.5e-3 + 0.5e-3 * rng.uniform());
+                    *v += sign * (lo + (hi - lo) * rng.uniform());
                 }
             }
         }
     }
-    let true_text = write_sites(&text, &nominal, &xyz).unwrap();
-    let truth = finger_of(&true_text);
+    let true_text = write_sites(text, &nominal, &xyz).unwrap();
+    let truth = Hand::from_str(&true_text, "true.urdf")
+        .ok()?
+        .finger("finger")?
+        .clone();
     // The true hand's x at the same postures and tensions.
     let routing = truth.routing().unwrap();
     let mut eval = sinew_core::RoutingEval::default();
@@ -231,14 +250,18 @@ fn perturbed_sites_are_recovered_within_0_3_mm() {
         }
     }
     let fit = fit_sites(&nominal, &site_log(&log), &full_options()).unwrap();
-    // At most the coordinates held at the file's sites (the perturbed geometry breaks the
-    // file's symmetries, so the second pass may free some).
+    // At most the coordinates held at the file's sites (a later pass may free some).
     let held_now = self::held(&fit);
     assert!(held_now.iter().all(|h| held.contains(h)), "{held_now:?}");
-    let mut worst: f64 = 0.0;
-    let mut worst_z: f64 = 0.0;
-    let mut worst_se: f64 = 0.0;
-    let mut freed = 0;
+    let mut out = Recovery {
+        worst: 0.0,
+        worst_se: 0.0,
+        worst_z: 0.0,
+        freed: 0,
+        worst_determined: 0.0,
+        fit: fit.clone(),
+        offsets,
+    };
     for site in &fit.sites {
         let truth = xyz[site.tendon_index][site.site];
         for a in 0..3 {
@@ -246,22 +269,38 @@ fn perturbed_sites_are_recovered_within_0_3_mm() {
             match site.std_error[a] {
                 Some(se) => {
                     assert!(se > 0.0, "{site:?}");
-                    worst_z = worst_z.max(err / se);
-                    // The coordinates the file's sites already determine.
-                    if !held.contains(&(site.tendon_index, site.site, a)) {
-                        worst = worst.max(err);
-                        worst_se = worst_se.max(se);
+                    out.worst_z = out.worst_z.max(err / se);
+                    if se <= 0.1e-3 {
+                        out.worst_determined = out.worst_determined.max(err);
+                    }
+                    if held.contains(&(site.tendon_index, site.site, a)) {
+                        out.freed += 1;
                     } else {
-                        freed += 1;
+                        out.worst = out.worst.max(err);
+                        out.worst_se = out.worst_se.max(se);
                     }
                 }
                 None => assert_eq!(site.fitted[a], site.file[a]),
             }
         }
     }
-    assert!(worst < 0.3e-3, "worst site error {worst} m");
-    // A model that holds: residuals at the noise, errors within a few standard errors.
-    assert!(worst_z < 5.0, "worst |error| / standard error {worst_z}");
+    Some(out)
+}
+
+/// The observable coordinates moved by 0.5-1 mm each (random sign); the offsets, ±5 mm; the
+/// stiffness, the file's 20 kN/m. Fitted jointly from the nominal file: recovered within
+/// 0.3 mm, errors within a few standard errors, residuals at the noise.
+#[test]
+fn perturbed_sites_are_recovered_within_0_3_mm() {
+    let text = guided_text();
+    let run = recovery(&text, 2, 0.5e-3, 1e-3).unwrap();
+    let fit = &run.fit;
+    assert!(run.worst < 0.3e-3, "worst site error {} m", run.worst);
+    assert!(
+        run.worst_z < 5.0,
+        "worst |error| / standard error {}",
+        run.worst_z
+    );
     assert!(
         (0.85..1.15).contains(&fit.reduced_chi_square),
         "{}",
@@ -277,26 +316,24 @@ fn perturbed_sites_are_recovered_within_0_3_mm() {
         let c = t.offset.unwrap();
         let w = t.compliance.unwrap();
         let k = t.tendon_index;
-        assert!((c.value - offsets[k]).abs() < 5.0 * c.std_error, "{c:?}");
+        assert!(
+            (c.value - run.offsets[k]).abs() < 5.0 * c.std_error,
+            "{c:?}"
+        );
         assert!(
             (w.value - 1.0 / 20_000.0).abs() < 5.0 * w.std_error,
             "{w:?}"
         );
     }
-    // The fit did something: the nominal sites miss by far more than the noise.
-    let start = fit_sites(
-        &nominal,
-        &site_log(&log),
-        &with(full_options(), |o| o.max_iterations = 0),
-    );
-    assert!(matches!(start, Err(SiteFitError::NoConvergence { rms, .. }) if rms > 10.0));
     println!(
-        "worst site error {:.1} µm (largest standard error {:.1} µm; worst {worst_z:.2} standard \
-         errors over all {} free, {freed} freed in the second pass), {} iterations, condition {:.1}, \
+        "worst site error {:.1} µm (largest standard error {:.1} µm; worst {:.2} standard \
+         errors over all {} free, {} freed by a later pass), {} iterations, condition {:.1}, \
          residual RMS {:?} µm",
-        worst * 1e6,
-        worst_se * 1e6,
+        run.worst * 1e6,
+        run.worst_se * 1e6,
+        run.worst_z,
         66 - fit.unobservable.len(),
+        run.freed,
         fit.iterations,
         fit.condition,
         fit.tendons
@@ -304,6 +341,80 @@ fn perturbed_sites_are_recovered_within_0_3_mm() {
             .map(|t| (t.residual_rms * 1e7).round() / 10.0)
             .collect::<Vec<_>>()
     );
+    // The fit did something: the nominal sites miss by far more than the noise.
+    let nominal = finger_of(&text);
+    let mut rng = Rng(2);
+    let log = log_of(
+        &finger_of(&write_sites(&text, &nominal, fit.link_xyz()).unwrap()),
+        200,
+        &[0.0; 4],
+        &mut rng,
+    );
+    let start = fit_sites(
+        &nominal,
+        &site_log(&log),
+        &with(full_options(), |o| o.max_iterations = 0),
+    );
+    assert!(matches!(start, Err(SiteFitError::NoConvergence { rms, .. }) if rms > 10.0));
+}
+
+/// A site on a link fixed to the proximal phalanx by a turned and shifted joint: its
+/// coordinates are fitted and written in that link's frame.
+#[test]
+fn a_site_on_a_fixed_link_is_fitted_in_its_own_frame() {
+    let base = guided_text();
+    let text = base
+        .replacen(
+            "  <sinew:finger",
+            "  <link name=\"eyelet\"/>\n  <joint name=\"eyelet_fix\" type=\"fixed\"><parent \
+             link=\"proximal\"/><child link=\"eyelet\"/><origin xyz=\"0.002 0.001 0.03\" \
+             rpy=\"-0.4 0.3 0.5\"/></joint>\n  <sinew:finger",
+            1,
+        )
+        .replacen(
+            "<sinew:site link=\"proximal\" xyz=\"0.009 0 0.039\"/>",
+            "<sinew:site link=\"eyelet\" xyz=\"0.006 -0.001 0.008\"/>",
+            1,
+        );
+    let finger = finger_of(&text);
+    let site = &finger.tendons()[1].sites[3];
+    assert_eq!(site.link, "eyelet");
+    assert!(site.frame_transform.rotation[0][1].abs() > 0.1);
+    let run = recovery(&text, 8, 0.3e-3, 0.8e-3).unwrap();
+    // The turned eyelet makes some coordinates only weakly determined (standard errors up
+    // to a millimetre): those within their standard errors, the well-determined within 0.3 mm.
+    assert!(run.worst_determined < 0.3e-3, "{}", run.worst_determined);
+    assert!(run.worst_z < 5.0, "{}", run.worst_z);
+    println!(
+        "fixed link: worst error {:.1} µm of the well-determined, {:.1} µm of the file-determined \
+         (largest standard error {:.1} µm), worst {:.2} standard errors",
+        run.worst_determined * 1e6,
+        run.worst * 1e6,
+        run.worst_se * 1e6,
+        run.worst_z
+    );
+    assert!(
+        run.fit.reduced_chi_square < 1.15,
+        "{}",
+        run.fit.reduced_chi_square
+    );
+    let written = write_sites(&text, &finger, run.fit.link_xyz()).unwrap();
+    assert_eq!(finger_of(&written).routing().unwrap(), run.fit.routing());
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(crate::support::cases(6)))]
+
+    /// Any seed and size of perturbation up to 1 mm: the observable coordinates within
+    /// 0.3 mm and 5 standard errors.
+    #[test]
+    fn random_perturbations_are_recovered(seed in 10u64..1_000_000, size in 0.1e-3..1e-3f64) {
+        let run = recovery(&guided_text(), seed, 0.0, size);
+        proptest::prop_assume!(run.is_some());
+        let run = run.unwrap();
+        proptest::prop_assert!(run.worst < 0.3e-3, "{}", run.worst);
+        proptest::prop_assert!(run.worst_z < 5.0, "{}", run.worst_z);
+    }
 }
 
 /// Every coordinate moved, the undetermined ones too: the fit still explains the data (the
@@ -567,4 +678,126 @@ fn bad_input_gives_typed_errors() {
     );
     assert!(err.to_string().starts_with("guided_3dof.urdf:"), "{err}");
     assert!(write_sites(&text[..100], &finger, &file_xyz(&finger)).is_err());
+}
+
+/// Closed-loop data: the true hand (every coordinate moved up to 0.7 mm) simulated by
+/// sinew-sim's FingerSim, its drives commanded to the nominal file's excursions of a slow
+/// three-frequency motion plus a 30 N pre-stretch; the log is the simulated posture, the
+/// actuator positions (plus 10 µm noise) and the finger-side tensions. Fitted from the
+/// nominal file with offsets and compliances, the routing predicts the true excursions
+/// where the motion went.
+#[test]
+fn closed_loop_simulator_data_fit() {
+    use sinew_sim::{FingerSim, HandModel, PlantOptions};
+    let text = guided_text();
+    let nominal = finger_of(&text);
+    let mut rng = Rng(6);
+    let mut xyz = file_xyz(&nominal);
+    for p in xyz.iter_mut().flatten() {
+        for v in p.iter_mut() {
+            *v += 0.7e-3 * (2.0 * rng.uniform() - 1.0);
+        }
+    }
+    let true_text = write_sites(&text, &nominal, &xyz).unwrap();
+    let hand = Hand::from_str(&true_text, "true.urdf").unwrap();
+    let truth = hand.finger("finger").unwrap().clone();
+    let plant = HandModel::from_hand(&hand, &PlantOptions::default()).unwrap();
+    let dt = plant.dt();
+    let limits = nominal.joint_limits().to_vec();
+    let target = |t: f64| -> Vec<f64> {
+        let freq = [0.31, 0.47, 0.73];
+        (0..3)
+            .map(|i| {
+                let [lo, hi] = limits[i];
+                let mid = 0.5 * (lo + hi);
+                mid + 0.4 * (hi - lo) * (std::f64::consts::TAU * freq[i] * t + i as f64).sin()
+            })
+            .collect()
+    };
+    let pre = 30.0 / 20_000.0;
+    let command = |q: &[f64]| -> Vec<f64> {
+        let routing = nominal.routing().unwrap();
+        let mut eval = sinew_core::RoutingEval::default();
+        let mut e = vec![0.0; 4];
+        routing.evaluate(q, &mut eval);
+        routing.excursions(&eval, q, &mut e);
+        e.iter().map(|e| e + pre).collect()
+    };
+    let q0 = target(0.0);
+    let mut sim = FingerSim::new(plant.fingers()[0].clone(), &q0, 30.0).unwrap();
+    let mut log = Log {
+        q: Vec::new(),
+        x: Vec::new(),
+        f: Vec::new(),
+    };
+    let (duration, every) = (12.0, 0.02);
+    let steps = (duration / dt).round() as usize;
+    let stride = ((every / dt).round() as usize).max(1);
+    for s in 0..steps {
+        let t = s as f64 * dt;
+        sim.step(dt, &command(&target(t))).unwrap();
+        // After a settling second, every stride-th step with all tendons taut.
+        let out = sim.outputs();
+        if t > 1.0 && s % stride == 0 && out.tension_finger[..4].iter().all(|&f| f > 1.0) {
+            let state = sim.state();
+            log.q.push(state.q[..3].to_vec());
+            log.x
+                .push((0..4).map(|k| state.x[k] + SIGMA * rng.normal()).collect());
+            log.f.push(out.tension_finger[..4].to_vec());
+        }
+    }
+    assert!(log.q.len() > 400, "{} samples", log.q.len());
+    let fit = fit_sites(&nominal, &site_log(&log), &full_options()).unwrap();
+    // New postures in the part of the joint box the motion covered (mid ± 0.4 range).
+    let fresh: Vec<Vec<f64>> = (0..200)
+        .map(|_| {
+            limits
+                .iter()
+                .map(|[lo, hi]| 0.5 * (lo + hi) + 0.4 * (hi - lo) * (2.0 * rng.uniform() - 1.0))
+                .collect()
+        })
+        .collect();
+    let (mut eval_t, mut eval_f) = Default::default();
+    let (mut et, mut ef) = (vec![0.0; 4], vec![0.0; 4]);
+    let (mut worst, mut worst_nominal): (f64, f64) = (0.0, 0.0);
+    for q in &fresh {
+        truth.routing().unwrap().evaluate(q, &mut eval_t);
+        truth.routing().unwrap().excursions(&eval_t, q, &mut et);
+        fit.routing().evaluate(q, &mut eval_f);
+        fit.routing().excursions(&eval_f, q, &mut ef);
+        let mut en = vec![0.0; 4];
+        nominal.routing().unwrap().evaluate(q, &mut eval_f);
+        nominal.routing().unwrap().excursions(&eval_f, q, &mut en);
+        for k in 0..4 {
+            let c = fit.tendons[k].offset.unwrap().value;
+            worst = worst.max((et[k] - ef[k] - c).abs());
+            worst_nominal = worst_nominal.max((et[k] - en[k]).abs());
+        }
+    }
+    println!(
+        "closed loop: {} samples, chi2/dof {:.3}, residual RMS {:?} µm, compliance {:?} m/N, \
+         excursion error over the covered box: fitted {:.1} µm, nominal {:.1} µm",
+        log.q.len(),
+        fit.reduced_chi_square,
+        fit.tendons
+            .iter()
+            .map(|t| (t.residual_rms * 1e7).round() / 10.0)
+            .collect::<Vec<_>>(),
+        fit.tendons
+            .iter()
+            .map(|t| t.compliance.unwrap().value)
+            .collect::<Vec<_>>(),
+        worst * 1e6,
+        worst_nominal * 1e6
+    );
+    assert!(fit.reduced_chi_square < 1.5, "{}", fit.reduced_chi_square);
+    for t in &fit.tendons {
+        let w = t.compliance.unwrap();
+        assert!(
+            (w.value * 20_000.0 - 1.0).abs() < 0.05,
+            "{}: {w:?}",
+            t.tendon
+        );
+    }
+    assert!(worst < 0.1 * worst_nominal, "{worst} vs {worst_nominal}");
 }

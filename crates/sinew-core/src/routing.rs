@@ -455,6 +455,49 @@ impl TendonRouting {
             stored[f] = fr;
             ancestors[f] = (1u32 << f) | frame.parent.map_or(0, |p| ancestors[p]);
         }
+        Self::assemble(n, r0, stored, ancestors, frames.len(), sites)
+    }
+
+    /// This routing with other guide sites (`sites[k]`: tendon k's, as for
+    /// [`new`](Self::new)): the same frames, bit for bit, and pulley radii. For fitting site
+    /// positions; [`new`](Self::new) with [`frames`](Self::frames) would normalise the axes
+    /// again, which can move their last bit.
+    ///
+    /// # Errors
+    /// [`RoutingError::Shape`] for a number of tendons other than n + 1, else as for
+    /// [`new`](Self::new).
+    pub fn with_sites<Sites: AsRef<[RoutingSite]>>(
+        &self,
+        sites: &[Sites],
+    ) -> Result<Self, RoutingError> {
+        if sites.len() != self.n + 1 {
+            return Err(RoutingError::Shape {
+                joints: self.n,
+                tendons: sites.len(),
+                max: MAX_JOINTS,
+            });
+        }
+        Self::assemble(
+            self.n,
+            self.radii,
+            self.frames,
+            self.ancestors,
+            self.frame_count,
+            sites,
+        )
+    }
+
+    /// The rest of [`new`](Self::new) from checked frames: checks and classifies the sites,
+    /// and takes the reference lengths.
+    fn assemble<Sites: AsRef<[RoutingSite]>>(
+        n: usize,
+        r0: Radii,
+        stored: [RoutingFrame; MAX_FRAMES],
+        ancestors: [u32; MAX_FRAMES],
+        frame_count: usize,
+        sites: &[Sites],
+    ) -> Result<Self, RoutingError> {
+        let m = n + 1;
         let origin = RoutingSite {
             frame: None,
             point: [0.0; 3],
@@ -471,7 +514,7 @@ impl TendonRouting {
                 });
             }
             for (j, s) in list.iter().enumerate() {
-                if s.frame.is_some_and(|f| f >= frames.len())
+                if s.frame.is_some_and(|f| f >= frame_count)
                     || !s.point.iter().all(|x| x.is_finite())
                 {
                     return Err(RoutingError::BadSite { tendon: k, site: j });
@@ -515,7 +558,7 @@ impl TendonRouting {
             radii: r0,
             frames: stored,
             ancestors,
-            frame_count: frames.len(),
+            frame_count,
             sites: site_store,
             site_count,
             joints: SegmentTable::new(&joint_segments[..joint_count]),
@@ -572,7 +615,7 @@ impl TendonRouting {
 
     /// Where tendon `k`'s sites are at posture `q`: `positions[j]` = Rot_f(q) p_j + o_f(q) in
     /// the base frame, m, and `rotations[j]` = Rot_f(q), the rotation of site j's frame (so
-    /// ∂positions[j]/∂p_j = rotations[j], for fitting site positions). Writes the first
+    /// `∂positions[j]/∂p_j = rotations[j]`, for fitting site positions). Writes the first
     /// [`site_count`](Self::site_count)`(k)` entries of each, no more than the slices hold.
     /// Never allocates.
     ///
@@ -956,6 +999,41 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `with_sites` keeps the frames and radii: the same sites give the same routing, moved
+    /// ones the routing `new` builds from them, and the accessors return what was given.
+    #[test]
+    fn with_sites_rebuilds_only_the_sites() {
+        let routing = planar();
+        let sites: Vec<Vec<RoutingSite>> = (0..3).map(|k| routing.sites(k).to_vec()).collect();
+        assert_eq!(routing.with_sites(&sites).unwrap(), routing);
+        let mut moved = sites.clone();
+        moved[0][3].point[1] += 0.001;
+        let rebuilt = routing.with_sites(&moved).unwrap();
+        let r0 = [[0.0, 0.0, 0.0], [0.0, 0.0, -0.004]];
+        assert_eq!(
+            rebuilt,
+            TendonRouting::new(&r0, routing.frames(), &moved).unwrap()
+        );
+        assert_ne!(rebuilt.reference_lengths(), routing.reference_lengths());
+        assert_eq!(routing.frames().len(), 2);
+        assert!(routing.sites(3).is_empty());
+        assert!(matches!(
+            routing.with_sites(&sites[..2]),
+            Err(RoutingError::Shape { tendons: 2, .. })
+        ));
+        // site_poses: the world position of a site in frame 1 at q, and its frame's rotation.
+        let (mut pos, mut rot) = ([[0.0; 3]; 4], [[[0.0; 3]; 3]; 4]);
+        routing.site_poses(&[0.0, 0.5], 0, &mut pos, &mut rot);
+        let (s, c) = 0.5f64.sin_cos();
+        let p = sites[0][3].point;
+        let expect = [0.04 + c * p[0] - s * p[1], s * p[0] + c * p[1], 0.0];
+        for a in 0..3 {
+            assert!((pos[3][a] - expect[a]).abs() < 1e-15, "{pos:?}");
+        }
+        assert!((rot[3][0][1] + s).abs() < 1e-15);
+        assert_eq!(pos[0], sites[0][0].point);
     }
 
     /// The closed form against the SVD for every size, on maps around a positive null vector.

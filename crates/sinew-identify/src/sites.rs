@@ -16,11 +16,20 @@
 //! **Observability.** Not every coordinate changes the data: a coordinate along every joint
 //! axis (the y of a planar finger) moves no length to first order, a site whose segments all
 //! lie within one link cancels out of l(q) − l(0), and turning both ends of a segment across
-//! one joint together about its axis changes no length at all. The weighted Jacobian's SVD
-//! at the file's sites gives the number r of determined directions (singular values above
-//! [`SiteFitOptions::rank_tolerance`] times the largest); a column-pivoted Gram–Schmidt then
-//! keeps r coordinates free and holds the others at the file's values, each named
-//! ([`Unobservable`]). The fit is Levenberg–Marquardt with Marquardt's diagonal scaling on
+//! one joint together about its axis changes no length at all. A segment across one joint
+//! with ends at distances a and v from the axis has l² = a² + v² − 2av cos(θ + φ): when the
+//! file puts both ends at one distance (a = v, as `hands/examples/guided_3dof.urdf` does),
+//! moving one end out and the other in changes no length to first order either, so the log
+//! determines 2 of the 4 in-plane coordinates of such a segment at the file's sites (and the
+//! split between a and v is ambiguous: a and v swapped give the same lengths). The weighted
+//! Jacobian's SVD at the file's sites gives the number r of determined directions (singular
+//! values above [`SiteFitOptions::rank_tolerance`] times the largest column); a
+//! column-pivoted Gram–Schmidt then keeps r coordinates free and holds the others at the
+//! file's values, each named ([`Unobservable`]). When that fit still misses the log by more
+//! than its noise (reduced χ² beyond [`CHI_SQUARE_SIGMAS`] standard deviations of a model
+//! that holds: the true sites break a symmetry of the file's), the held coordinates that the
+//! Jacobian at the solution determines are freed and the fit repeated, at most
+//! [`MAX_PASSES`] times in all; [`SiteFit::unobservable`] names those still held. The fit is Levenberg–Marquardt with Marquardt's diagonal scaling on
 //! the analytic Jacobian: a site p_j on segments with unit vectors u_{j−1} (into it) and u_j
 //! (out of it) has ∂l/∂p_j = (u_{j−1} − u_j)ᵀ Rot_j(q) T_j, Rot_j(q) the rotation of its
 //! routing frame at q ([`TendonRouting::site_poses`]) and T_j the rotation from its link
@@ -53,7 +62,7 @@ pub const DEFAULT_MAX_ITERATIONS: usize = 100;
 pub const RELATIVE_DECREASE: f64 = 1e-8;
 /// Most fits in a row (the first from the file's sites, the next each freeing coordinates
 /// the last solution determines).
-const MAX_PASSES: usize = 4;
+pub const MAX_PASSES: usize = 4;
 /// A fit explains the log when Σ r² / dof ≤ 1 + this × √(2 / dof) (this many standard
 /// deviations of the reduced χ² of a model that holds); otherwise held coordinates that the
 /// solution determines are freed and the fit repeated.
@@ -381,11 +390,7 @@ impl Problem<'_> {
 
     /// The routing with sites at `xyz` (link frames).
     fn build(&self, xyz: &[Vec<[f64; 3]>]) -> Result<TendonRouting, SiteFitError> {
-        let n = self.routing.joints();
-        let m = n + 1;
-        let radii: Vec<Vec<f64>> = (0..n)
-            .map(|i| self.routing.pulley_radii()[i][..m].to_vec())
-            .collect();
+        let m = self.routing.tendons();
         let sites: Vec<Vec<RoutingSite>> = (0..m)
             .map(|k| {
                 let tendon = &self.finger.tendons()[k];
@@ -401,7 +406,8 @@ impl Problem<'_> {
                     .collect()
             })
             .collect();
-        TendonRouting::new(&radii, self.routing.frames(), &sites)
+        self.routing
+            .with_sites(&sites)
             .map_err(|source| SiteFitError::Routing { source })
     }
 
@@ -1076,9 +1082,38 @@ mod tests {
 
     /// The analytic Jacobian of every site coordinate, offset and compliance against central
     /// differences (h = 1 µm) on the example finger at scattered postures.
+    /// The example with fdp's fifth site on a link fixed to the medial phalanx by a turned
+    /// and shifted joint (so that its frame transform is not the identity).
+    fn with_fixed_link() -> String {
+        let text = GUIDED
+            .replacen(
+                "  <sinew:finger",
+                "  <link name=\"pad\"/>\n  <joint name=\"pad_fix\" type=\"fixed\"><parent \
+                 link=\"medial\"/><child link=\"pad\"/><origin xyz=\"0.001 0.0005 0.01\" \
+                 rpy=\"0.3 0.2 0.1\"/></joint>\n  <sinew:finger",
+                1,
+            )
+            .replacen(
+                "<sinew:site link=\"medial\" xyz=\"0.003 0 0.006\"/>",
+                "<sinew:site link=\"pad\" xyz=\"0.002 -0.0005 -0.004\"/>",
+                1,
+            );
+        assert!(text.contains("link=\"pad\" xyz"));
+        text
+    }
+
     #[test]
     fn the_analytic_jacobian_matches_central_differences() {
-        let hand = sinew_urdf::Hand::from_str(GUIDED, "guided_3dof.urdf").unwrap();
+        jacobian_check(GUIDED);
+        let text = with_fixed_link();
+        let hand = sinew_urdf::Hand::from_str(&text, "fixed.urdf").unwrap();
+        let site = &hand.finger("finger").unwrap().tendons()[0].sites[4];
+        assert!(site.frame_transform.rotation[0][2].abs() > 0.1);
+        jacobian_check(&text);
+    }
+
+    fn jacobian_check(text: &str) {
+        let hand = sinew_urdf::Hand::from_str(text, "guided_3dof.urdf").unwrap();
         let finger = hand.finger("finger").unwrap();
         let q: Vec<Vec<f64>> = (0..12)
             .map(|s| {
