@@ -694,7 +694,7 @@ fn levenberg_marquardt(
     let mut cost = r.norm_squared();
     let mut lambda = 1e-3;
     let mut iterations = 0;
-    while iterations < max_iterations {
+    loop {
         let j = select(&j_full, free);
         let g = j.tr_mul(&r);
         let h = j.tr_mul(&j);
@@ -704,6 +704,9 @@ fn levenberg_marquardt(
             .fold(0.0, f64::max);
         if cosine <= 1e-8 || cost == 0.0 {
             return Ok((theta, cost, iterations));
+        }
+        if iterations >= max_iterations {
+            return Err((cost, iterations));
         }
         iterations += 1;
         let mut accepted = None;
@@ -747,7 +750,6 @@ fn levenberg_marquardt(
             return Ok((theta, cost, iterations));
         }
     }
-    Err((cost, iterations))
 }
 
 /// The columns `free` of `j`.
@@ -997,7 +999,9 @@ fn tokens(s: &str) -> Vec<std::ops::Range<usize>> {
 /// site of every tendon set to `xyz[k][j]` (in the site's link frame, m), every other byte
 /// unchanged: a coordinate equal to the file's keeps its text, a changed one is written as
 /// the shortest decimal that reads back to it. `xyz` has one entry per tendon and, for each,
-/// one per site ([`SiteFit::link_xyz`]).
+/// one per site ([`SiteFit::link_xyz`]). The result is loaded like any hand file: sites
+/// that make R(q) invalid somewhere in the joint box (not tendon-controllable, coincident
+/// sites) are rejected by the loader, not here.
 ///
 /// # Errors
 /// [`SiteFitError::WrongLength`] or [`SiteFitError::NonFinite`] for `xyz`;
