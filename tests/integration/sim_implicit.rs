@@ -183,12 +183,8 @@ fn the_implicit_step_follows_the_reference_on_the_shipped_scenarios() {
                     d.f_rms,
                     100.0 * d.f_rms / f_max,
                 );
-                let guided = reference.hand().fingers()[fi].routing().is_some();
-                // The guided finger's slow creep towards its step is 1.2–1.5 % off at 1 ms
-                // (docs/simulation.md, "Implicit step"): held to 2 %, the others to 1 %.
-                let q_limit = if guided { 0.02 } else { 0.01 };
                 assert!(
-                    d.q_rms <= q_limit * step,
+                    d.q_rms <= 0.01 * step,
                     "{}, run {}: joint-angle RMS {:.3e} rad over a {step:.3} rad step",
                     path.display(),
                     a.label,

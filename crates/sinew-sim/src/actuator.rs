@@ -230,6 +230,22 @@ impl DriveStepper {
             self.kd * self.half_bandwidth
         }
     }
+
+    /// −∂İ/∂x of the integral rate of the force `d` returned by [`force`](Self::force) for
+    /// `x_d`, `x`: k_i while the force is unsaturated and the speed limit does not clip the
+    /// command, else 0 (for the implicit integrator, `finger_sim`, "Implicit step": while the
+    /// speed limit clips, the integrator sees the velocity deficit of the slew, and its rate
+    /// stays explicit — with its slope in the Jacobian the Robonaut-2 step's tension peak
+    /// moved 5.5 % of f_max off the 0.1 ms reference, against 1.0 % without).
+    #[inline]
+    pub(crate) fn integral_slope(&self, x_d: f64, x: f64, d: &DriveForce) -> f64 {
+        let v_cmd = self.half_bandwidth * (x_d - x);
+        if d.slope == 0.0 || v_cmd.abs() > self.speed_limit {
+            0.0
+        } else {
+            self.integral_gain * self.half_bandwidth
+        }
+    }
 }
 
 /// The output of [`ActuatorParams::motor_force`].

@@ -33,7 +33,8 @@
 //! (M_s + θ h C + θ² h² K) Δv = h (F − θ h K v), v⁺ = v + Δv, y⁺ = y + h (v + θ Δv) over
 //! y = (q, x), with the taut tendons' k_s, c_s (through R, times ρ on the drive side), the
 //! drives' k_p, k_d, b_a, the engaged stops, joint damping and friction slopes and a guided
-//! finger's geometric stiffness in K and C. The drive rows are condensed into the joint rows,
+//! finger's geometric stiffness in K and C, and each drive's integral term taken at the θ
+//! point, I_θ = I + θ h İ(x_θ) (İ linearised in x). The drive rows are condensed into the joint rows,
 //! so one n × n Cholesky solves the step. The outputs are the end-of-step tensions and motor
 //! forces, linearised as in the update (`docs/simulation.md`, "Implicit step").
 
@@ -923,12 +924,18 @@ fn implicit_tail(
     let mut drive_rhs: TendonVector = [0.0; MAX_TENDONS];
     let mut drive_inv: TendonVector = [0.0; MAX_TENDONS];
     let mut coupling: TendonVector = [0.0; MAX_TENDONS];
+    let mut integral_rate: TendonVector = [0.0; MAX_TENDONS];
+    let mut integral_slope: TendonVector = [0.0; MAX_TENDONS];
     for k in 0..m {
         let p = &md.actuators[k];
         let stepper = &md.drive_steppers[k];
         let d = stepper.force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
         out.motor_force[k] = d.force;
         let kx = stepper.position_slope(x_d[k], s.x[k], &d);
+        // The integral term at the θ point too: I_θ = I + θ h İ(x_θ), İ linearised with
+        // its slope k_ix = −∂İ/∂x.
+        let kix = stepper.integral_slope(x_d[k], s.x[k], &d);
+        integral_slope[k] = kix;
         let (ks, cs) = if out.tension_finger[k] > 0.0 {
             (md.tendons[k].stiffness, md.tendons[k].damping)
         } else {
@@ -938,13 +945,14 @@ fn implicit_tail(
         let stretch_rate = s.xd[k] - lin.ed[k];
         // s_k = h c_s + h² k_s: the tendon's entry of h C + h² K.
         let sk = dth * cs + dt2 * ks;
-        let ax = p.mass + dth * (p.viscous - d.slope) + dt2 * kx + rho * sk;
+        let ax = p.mass + dth * (p.viscous - d.slope) + dt2 * kx + dth * dt2 * kix + rho * sk;
         let inv = 1.0 / ax;
         let bx = dt
             * (d.force
                 - out.tension_actuator[k]
                 - p.viscous * s.xd[k]
-                - dth * (kx * s.xd[k] + rho * ks * stretch_rate));
+                - dth * (kx * s.xd[k] + rho * ks * stretch_rate)
+                + dth * (d.integral_rate - kix * dth * s.xd[k]));
         drive_rhs[k] = bx;
         drive_inv[k] = inv;
         coupling[k] = rho * sk;
@@ -960,8 +968,7 @@ fn implicit_tail(
                 a[i][l] += wi * lin.radii[l][k];
             }
         }
-        next.drive_integral[k] =
-            (s.drive_integral[k] + dt * d.integral_rate).clamp(-p.force_limit, p.force_limit);
+        integral_rate[k] = d.integral_rate;
     }
     match lin.geometric {
         None => cholesky_solve(a, n, &mut rhs)?,
@@ -995,6 +1002,10 @@ fn implicit_tail(
         }
         next.xd[k] = s.xd[k] + (drive_rhs[k] + coupling[k] * rdq) * drive_inv[k];
         next.x[k] = s.x[k] + dt * (s.xd[k] + IMPLICIT_THETA * (next.xd[k] - s.xd[k]));
+        // I⁺ = I + h İ(x_θ), with x_θ − x = θ Δx.
+        let rate = integral_rate[k] - IMPLICIT_THETA * integral_slope[k] * (next.x[k] - s.x[k]);
+        let limit = md.actuators[k].force_limit;
+        next.drive_integral[k] = (s.drive_integral[k] + dt * rate).clamp(-limit, limit);
     }
     // The forces at the end of the step, linearised as in the update: f + k_s Δδ + c_s Δδ̇
     // (pull-only), F − k_x Δx + ∂F/∂ẋ Δẋ.
@@ -1027,7 +1038,8 @@ fn implicit_tail(
         let d = stepper.force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
         let kx = stepper.position_slope(x_d[k], s.x[k], &d);
         out.motor_force[k] = (d.force - kx * (next.x[k] - s.x[k])
-            + d.slope * (next.xd[k] - s.xd[k]))
+            + d.slope * (next.xd[k] - s.xd[k])
+            + (next.drive_integral[k] - s.drive_integral[k]))
             .clamp(-p.force_limit, p.force_limit);
     }
     let w = &md.internal_row;

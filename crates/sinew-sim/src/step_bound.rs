@@ -25,9 +25,10 @@
 //!
 //! ## The implicit step
 //! For [`Integrator::Implicit`] the stiffnesses and tendon damping above are in the step's
-//! Jacobian, and the θ-method is stable for every step on that linear system; what bounds it
-//! is explicit: the drives' integral terms (the same one-step check with the θ-method's drive
-//! update), capped at [`IMPLICIT_STEP_CAP`] (see `derive_implicit` and `docs/simulation.md`).
+//! Jacobian and the drives' integral terms are taken at the θ point, and the θ-method is
+//! stable for every step on that linear system; the same one-step check of each drive (with
+//! the θ-method's drive update) still runs and passes, so the bound is [`IMPLICIT_STEP_CAP`]
+//! (see `derive_implicit` and `docs/simulation.md`).
 //!
 //! ## Guided fingers
 //! With guide sites the moment arms R(q) change over the workspace (the chain's joint limits,
@@ -404,9 +405,10 @@ fn finish(mut best: StepBound) -> Result<StepBound, SimError> {
 /// geometric stiffness of the tensions are in the step's Jacobian, and on the linear system
 /// M_s ÿ + C_s ẏ + K_s y = 0 (K_s and C_s positive semidefinite after scaling the drive rows
 /// by 1/ρ) the step is the θ-method with θ = [`IMPLICIT_THETA`] ≥ 1/2, stable for every h.
-/// What stays explicit limits it: the drives' integral terms (the θ-method's one-step map of
-/// (x, ẋ, I) must have spectral radius ≤ 1, against a slack tendon and one tied to a locked
-/// finger), else [`IMPLICIT_STEP_CAP`] (an accuracy cap).
+/// The drives' integral terms are taken at the θ point too; their one-step map of (x, ẋ, I)
+/// is still checked (spectral radius ≤ 1, against a slack tendon and one tied to a locked
+/// finger) and passes at every step, so [`IMPLICIT_STEP_CAP`] (an accuracy cap) sets the
+/// bound.
 fn derive_implicit(inp: &BoundInputs<'_>) -> Result<StepBound, SimError> {
     let mut best = StepBound {
         max_step: IMPLICIT_STEP_CAP,
@@ -520,25 +522,30 @@ fn drive_radius(
     let stiffness = a.kp() + load;
     let damping = a.kd() + a.viscous;
     let m = if integrator == Integrator::Implicit {
-        // The θ-method: (m + θ h c + θ² h² k) Δẋ = h (−k x − c ẋ + I − θ h k ẋ),
-        // ẋ⁺ = ẋ + Δẋ, x⁺ = x + h (ẋ + θ Δẋ), I⁺ = I − h k_i x.
+        // The θ-method with the integral term at the θ point too, I_θ = I + θ h İ(x_θ),
+        // İ = −k_i x: (m + θ h c + θ² h² k + θ³ h³ k_i) Δẋ = h (−(k + θ h k_i) x
+        // − (c + θ h k + θ² h² k_i) ẋ + I), ẋ⁺ = ẋ + Δẋ, x⁺ = x + h (ẋ + θ Δẋ),
+        // I⁺ = I − h k_i (x + θ (x⁺ − x)).
         let th = IMPLICIT_THETA;
-        let den = a.mass + th * h * damping + th * th * h * h * stiffness;
+        let ki = a.ki();
+        let (th_h, th2_h2) = (th * h, th * th * h * h);
+        let den = a.mass + th_h * damping + th2_h2 * stiffness + th_h * th2_h2 * ki;
         let d = [
-            -h * stiffness / den,
-            -h * (damping + th * h * stiffness) / den,
+            -h * (stiffness + th_h * ki) / den,
+            -h * (damping + th_h * stiffness + th2_h2 * ki) / den,
             h / den,
         ];
+        let dx = [h * th * d[0], h * (1.0 + th * d[1]), h * th * d[2]];
         nalgebra::Matrix3::new(
-            1.0 + h * th * d[0],
-            h * (1.0 + th * d[1]),
-            h * th * d[2],
+            1.0 + dx[0],
+            dx[1],
+            dx[2],
             d[0],
             1.0 + d[1],
             d[2],
-            -h * a.ki(),
-            0.0,
-            1.0,
+            -h * ki * (1.0 + th * dx[0]),
+            -h * ki * th * dx[1],
+            1.0 - h * ki * th * dx[2],
         )
     } else {
         let den = a.mass + h * damping;
@@ -583,4 +590,25 @@ fn drive_step_limit(
     integrator: Integrator,
 ) -> Result<f64, SimError> {
     stable_step(|h| drive_radius(a, load, h, integrator), h_max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With the integral term at the θ point, a drive's one-step map is stable at every step
+    /// (the old map, integral explicit, had radius 1.15 at 20 ms and 2.96 at 0.1 s unloaded);
+    /// the semi-implicit map keeps its finite bound.
+    #[test]
+    fn the_implicit_drive_map_is_stable_at_every_step() {
+        let a = ActuatorParams::default();
+        for load in [0.0, 1e3, 1e5, 1e7] {
+            for h in [1e-4, 1e-3, 5e-3, 2e-2, 1e-1, 1.0] {
+                let r = drive_radius(&a, load, h, Integrator::Implicit).unwrap();
+                assert!(r <= 1.0 + 1e-12, "load {load} N/m, step {h} s: radius {r}");
+            }
+        }
+        let r = drive_radius(&a, 0.0, 1e-1, Integrator::SemiImplicit).unwrap();
+        assert!(r > 1.0, "semi-implicit radius {r} at 0.1 s");
+    }
 }
