@@ -119,7 +119,20 @@ proptest! {
                 "α: LP {alpha} vs exact {}", out.alpha);
             prop_assert!((t - out.internal).abs() <= 1e-6 * t.abs().max(1.0), "t: LP {t} vs exact {}", out.internal);
         } else {
-            prop_assert!(false, "microlp found no solution, but eq. 9 holds");
+            // microlp fails on some badly scaled problems (proptest found a 6-joint map with a
+            // 6.9e6 N·m torque, the regression file keeps it). Optimality is then checked by
+            // its certificate instead: a slightly larger α leaves no internal tension t that
+            // keeps every tendon within the bounds.
+            prop_assert!(out.alpha < 1.0, "α = 1 is checked above; the LP failed anyway");
+            let alpha = out.alpha * (1.0 + 1e-6);
+            let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
+            for k in 0..map.tendons() {
+                let b_k: f64 = map.a_row(k).iter().zip(&c.tau).map(|(a, t)| a * t).sum();
+                let a_k = map.a()[k];
+                lower = lower.max((b.f_min() - alpha * b_k) / a_k);
+                upper = upper.min((b.f_max() - alpha * b_k) / a_k);
+            }
+            prop_assert!(lower > upper, "α {} × (1 + 1e-6) still feasible: t in [{lower}, {upper}]", out.alpha);
         }
     }
 

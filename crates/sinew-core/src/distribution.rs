@@ -446,12 +446,13 @@ fn tree_min<const P: usize>(mut v: [f64; P]) -> f64 {
 /// pairs.
 ///
 /// `gap[l][h] = hi_h − lo_l` is precomputed with the bounds (≥ 0 by eq. 9). Each unordered
-/// pair {i, j} gives one limit, for whichever of its two orderings has c_h > c_l; with
-/// q = 1 / (c_j − c_i) that limit is max(gap_ij q, −gap_ji q), because the other ordering's
-/// ratio is ≤ 0. So the loop has no data-dependent branch: P reciprocals and max operations,
+/// pair {i, j} gives one limit, for whichever of its two orderings has c_h > c_l: with
+/// d = c_j − c_i it is gap_ij / |d| for d > 0 and gap_ji / |d| for d < 0 (the numerator picked
+/// by a select, one division and no multiplication; the other ordering's ratio is ≤ 0 and
+/// constrains nothing). So the loop has no data-dependent branch: P selects and divisions,
 /// then the minimum of the limits (and of the bounds' fit test, and t) as balanced trees.
-/// Every value reduced is a number (`f64::max` takes the limit when one product is 0 · ∞,
-/// and a pair with c_j = c_i gives `cap`), so the trees need no NaN handling.
+/// Every value reduced is a number (a pair with c_j = c_i, whose 0 / 0 could be NaN, gives
+/// `cap`), so the trees need no NaN handling.
 #[inline(always)]
 fn exact_kernel<const M: usize, const P: usize>(
     c: &[f64; M],
@@ -477,9 +478,9 @@ fn exact_kernel<const M: usize, const P: usize>(
     for i in 0..M {
         for j in i + 1..M {
             let dc = c[j] - c[i];
-            let q = 1.0 / dc;
-            let limit = (gap[i][j] * q).max(-gap[j][i] * q);
-            // dc = 0 constrains nothing (and would give 0 · ∞ when a gap is 0).
+            let g = if dc > 0.0 { gap[i][j] } else { gap[j][i] };
+            let limit = g / dc.abs();
+            // dc = 0 constrains nothing (and would give 0 / 0 when a gap is 0).
             limits[p] = if dc != 0.0 { limit } else { cap };
             p += 1;
         }
