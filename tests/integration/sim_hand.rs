@@ -256,3 +256,99 @@ fn closed_loop_parts_must_fit() {
     let err = ClosedLoop::for_hand(&h, &PlantOptions::default(), &bad_period).unwrap_err();
     assert!(err.to_string().contains("whole multiple"), "{err}");
 }
+
+/// Steps `sim` and, beside it, a clone of each of its fingers alone, `steps` times, with a
+/// command that slides the conduits; every state and output must agree to the bit.
+fn assert_paired_is_alone(what: &str, mut sim: HandSim, steps: usize) {
+    let mut alone: Vec<sinew_sim::FingerSim> = sim.fingers().to_vec();
+    let x0: Vec<[f64; sinew_core::MAX_TENDONS]> =
+        sim.fingers().iter().map(|f| f.state().x).collect();
+    let mut cmds = x0.clone();
+    for s in 0..steps {
+        let phase = ((s % 2000) as f64 / 1000.0 - 1.0).abs();
+        for (c, x) in cmds.iter_mut().zip(&x0) {
+            c[0] = x[0] + 0.003 * (1.0 - phase);
+            c[1] = x[1] - 0.001 * phase;
+        }
+        sim.step(&cmds).unwrap();
+        for (f, c) in alone.iter_mut().zip(&cmds) {
+            let m = f.model().tendons();
+            f.step(sim.dt(), &c[..m]).unwrap();
+        }
+    }
+    for (i, (p, a)) in sim.fingers().iter().zip(&alone).enumerate() {
+        let bits = |f: &sinew_sim::FingerSim| {
+            let (s, o) = (f.state(), f.outputs());
+            s.q.iter()
+                .chain(&s.qd)
+                .chain(&s.x)
+                .chain(&s.xd)
+                .chain(&s.z)
+                .chain(&s.drive_integral)
+                .chain(&o.tension_actuator)
+                .chain(&o.joint_torque)
+                .chain(&o.limit_torque)
+                .map(|v| v.to_bits())
+                .collect::<Vec<u64>>()
+        };
+        assert_eq!(
+            bits(p),
+            bits(a),
+            "{what}: finger {i} differs from it stepped alone"
+        );
+        assert!(p.state().q[0] != x0[i][0], "{what}: finger {i} moved");
+    }
+}
+
+#[test]
+fn paired_fingers_step_bit_identically_to_each_finger_alone() {
+    use sinew_sim::{FingerStart, Integrator};
+    let mut paired_somewhere = false;
+    for path in crate::closed_loop_hands::SHIPPED {
+        let h = hand(path);
+        for integrator in [Integrator::SemiImplicit, Integrator::Implicit] {
+            let plant = PlantOptions {
+                integrator,
+                ..PlantOptions::default()
+            };
+            let model = HandModel::from_hand(&h, &plant).unwrap();
+            let starts: Vec<FingerStart> = h
+                .fingers()
+                .iter()
+                .map(|f| FingerStart::at(vec![0.2; f.joints().len()], f.bounds()))
+                .collect();
+            let mut sim = HandSim::from_model(model, &starts).unwrap();
+            // Tilted: each finger its own gravity in its base frame.
+            sim.set_gravity(Vector3::new(2.0, -3.0, -9.0)).unwrap();
+            let pairs: Vec<[usize; 2]> = sim.paired_fingers().collect();
+            paired_somewhere |= !pairs.is_empty();
+            if path == "robonaut2/hand.urdf" {
+                assert_eq!(pairs, vec![[0, 1]], "index and middle have the same shape");
+            }
+            assert_paired_is_alone(&format!("{path}, {integrator:?}"), sim, 3000);
+        }
+    }
+    assert!(paired_somewhere);
+}
+
+#[test]
+fn a_paired_finger_replaced_by_another_shape_steps_alone() {
+    let h = hand("robonaut2/hand.urdf");
+    let model = HandModel::from_hand(&h, &PlantOptions::default()).unwrap();
+    let starts: Vec<sinew_sim::FingerStart> = h
+        .fingers()
+        .iter()
+        .map(|f| sinew_sim::FingerStart::at(vec![0.1; f.joints().len()], f.bounds()))
+        .collect();
+    let mut sim = HandSim::from_model(model, &starts).unwrap();
+    assert_eq!(sim.paired_fingers().count(), 1);
+    // The middle finger swapped for a clone of the index finger at another posture: a chain
+    // the pair was not built for (a clone of the index chain, other constants than the
+    // middle's), so both fingers must step alone and still match.
+    let mut other = sim.fingers()[0].clone();
+    let mut state = *other.state();
+    state.q[1] = 0.5;
+    other.set_state(state).unwrap();
+    sim.fingers_mut()[1] = other;
+    assert_paired_is_alone("robonaut2, middle replaced", sim, 500);
+}

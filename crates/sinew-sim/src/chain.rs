@@ -16,6 +16,7 @@ use crate::urdf_rs;
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::SimError;
+use crate::dynamics::ChainLanes;
 
 /// Largest number of actuated joints per finger (the tendon map's n).
 pub const MAX_ACTUATED: usize = sinew_core::MAX_JOINTS;
@@ -118,6 +119,31 @@ pub struct FingerChain {
     /// Per body, precomputed for the hot path: origin rotation, axis in the joint frame, its
     /// cross-product matrix K and K².
     fast: [FastBody; MAX_BODIES],
+    /// The constants of the dynamics, per body (built from the above once).
+    lanes: ChainLanes<f64>,
+    /// Which construction this chain (or a clone of it) comes from.
+    id: ChainId,
+}
+
+/// The construction a chain comes from: clones share it, chains built separately never do.
+/// It only tells a hand that a finger's chain is still the one its paired dynamics were
+/// built for; it takes no part in comparing chains (every two ids compare equal: chains are
+/// equal by value).
+#[derive(Debug, Clone, Copy)]
+struct ChainId(u64);
+
+impl PartialEq for ChainId {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl ChainId {
+    fn next() -> Self {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        Self(NEXT.fetch_add(1, Ordering::Relaxed))
+    }
 }
 
 /// Constant per-body data of the kinematics hot path.
@@ -315,7 +341,7 @@ impl FingerChain {
                 }
             }
         }
-        Ok(Self {
+        let mut chain = Self {
             bodies,
             n,
             actuated_names,
@@ -326,13 +352,35 @@ impl FingerChain {
             master,
             offset,
             fast,
-        })
+            lanes: ChainLanes::empty(),
+            id: ChainId::next(),
+        };
+        chain.lanes = ChainLanes::of(&chain);
+        Ok(chain)
     }
 
     /// Precomputed constant data of body `j`.
     #[inline]
     pub(crate) fn fast(&self, j: usize) -> &FastBody {
         &self.fast[j]
+    }
+
+    /// The mimic offset o of body `j` (q_full = G q + o).
+    #[inline]
+    pub(crate) fn offset(&self, j: usize) -> f64 {
+        self.offset[j]
+    }
+
+    /// The constants of the dynamics.
+    #[inline]
+    pub(crate) fn lanes(&self) -> &ChainLanes<f64> {
+        &self.lanes
+    }
+
+    /// Identifies the construction this chain comes from (shared by its clones only).
+    #[inline]
+    pub(crate) fn id(&self) -> u64 {
+        self.id.0
     }
 
     /// Builds the chain of one finger from a parsed URDF and the names of its actuated joints

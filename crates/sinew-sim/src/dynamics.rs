@@ -7,56 +7,236 @@
 //! h = Gᵀ h_full. Storage is inline ([`MAX_BODIES`] bodies, [`MAX_ACTUATED`] joints); nothing
 //! here allocates.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Scalar, Vector3};
 
 use crate::SimError;
 use crate::chain::{FingerChain, MAX_ACTUATED, MAX_BODIES};
+use crate::lanes::{F64x2, Lane};
 
 /// An n × n joint-space matrix, inline (only the leading n × n block is used).
 pub type JointMatrix = [[f64; MAX_ACTUATED]; MAX_ACTUATED];
 /// A joint-space vector, inline (only the first n entries are used).
 pub type JointVector = [f64; MAX_ACTUATED];
 
+/// The constants of one body that the dynamics reads per step, in the dynamics' scalar `T`
+/// (`f64`, or one finger per lane of [`F64x2`]), and the body's *shape*: the flags that pick
+/// the code path, which the lanes of an [`F64x2`] share.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BodyLanes<T: Scalar> {
+    /// Shape: the origin rotation is the identity (rpy = 0): skip the product.
+    origin_identity: bool,
+    /// Shape: the axis is ±e_a: `Some(a)`, so the joint rotation is a planar rotation.
+    principal_axis: Option<usize>,
+    /// Shape: the inertia tensor is diagonal in the body frame (the usual URDF case).
+    inertia_is_diagonal: bool,
+    /// Shape: the actuated joint that drives the body (column of G).
+    master: usize,
+    /// The sign of the principal axis (±1).
+    sign: T,
+    origin_rot: Matrix3<T>,
+    origin_xyz: Vector3<T>,
+    /// Axis in the joint frame, its cross-product matrix K and K² (Rodrigues).
+    axis: Vector3<T>,
+    k: Matrix3<T>,
+    k2: Matrix3<T>,
+    /// The principal moments (with a diagonal inertia).
+    diag: [T; 3],
+    /// The inertia tensor about the centre of mass, body axes.
+    inertia: Matrix3<T>,
+    mass: T,
+    /// Centre of mass, body frame.
+    com: Vector3<T>,
+    /// G\[body\]\[master\] and the mimic offset o (q_full = G q + o).
+    g: T,
+    offset: T,
+}
+
+impl<T: Lane> BodyLanes<T> {
+    fn empty() -> Self {
+        Self {
+            origin_identity: true,
+            principal_axis: None,
+            inertia_is_diagonal: true,
+            master: 0,
+            sign: T::one(),
+            origin_rot: Matrix3::identity(),
+            origin_xyz: Vector3::zeros(),
+            axis: Vector3::zeros(),
+            k: Matrix3::zeros(),
+            k2: Matrix3::zeros(),
+            diag: [T::zero(); 3],
+            inertia: Matrix3::zeros(),
+            mass: T::zero(),
+            com: Vector3::zeros(),
+            g: T::zero(),
+            offset: T::zero(),
+        }
+    }
+
+    /// The flags that pick the code path.
+    fn shape(&self) -> (bool, Option<usize>, bool, usize) {
+        (
+            self.origin_identity,
+            self.principal_axis,
+            self.inertia_is_diagonal,
+            self.master,
+        )
+    }
+}
+
+/// The per-step constants of a whole chain ([`BodyLanes`] per body): built once with the
+/// chain (`f64`), or for two chains of the same shape, one per lane ([`ChainLanes::pair`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ChainLanes<T: Scalar> {
+    nb: usize,
+    n: usize,
+    bodies: [BodyLanes<T>; MAX_BODIES],
+}
+
+impl<T: Lane> ChainLanes<T> {
+    /// Moving bodies.
+    #[inline]
+    pub(crate) fn bodies(&self) -> usize {
+        self.nb
+    }
+
+    /// Actuated joints.
+    #[inline]
+    pub(crate) fn joints(&self) -> usize {
+        self.n
+    }
+
+    /// No bodies (a placeholder).
+    pub(crate) fn empty() -> Self {
+        Self {
+            nb: 0,
+            n: 0,
+            bodies: [BodyLanes::empty(); MAX_BODIES],
+        }
+    }
+}
+
+impl ChainLanes<f64> {
+    /// The constants of `chain`.
+    pub(crate) fn of(chain: &FingerChain) -> Self {
+        let mut out = Self::empty();
+        out.nb = chain.bodies().min(MAX_BODIES);
+        out.n = chain.joints();
+        for (i, b) in chain.body_specs().iter().enumerate().take(MAX_BODIES) {
+            let f = chain.fast(i);
+            let (master, g) = chain.master_of(i);
+            out.bodies[i] = BodyLanes {
+                origin_identity: f.origin_identity,
+                principal_axis: f.principal_axis.map(|(a, _)| a),
+                inertia_is_diagonal: f.inertia_diag.is_some(),
+                master,
+                sign: f.principal_axis.map_or(1.0, |(_, s)| s),
+                origin_rot: f.origin_rot,
+                origin_xyz: f.origin_xyz,
+                axis: f.axis,
+                k: f.k,
+                k2: f.k2,
+                diag: f.inertia_diag.unwrap_or([0.0; 3]),
+                inertia: b.inertia,
+                mass: b.mass,
+                com: b.com,
+                g,
+                offset: chain.offset(i),
+            };
+        }
+        out
+    }
+}
+
+impl ChainLanes<F64x2> {
+    /// Chain `a` in the first lane and `b` in the second, if the two have the same shape
+    /// (bodies, joints, and per body the same code path and master joint); `None` otherwise.
+    pub(crate) fn pair(a: &ChainLanes<f64>, b: &ChainLanes<f64>) -> Option<Self> {
+        if a.nb != b.nb || a.n != b.n {
+            return None;
+        }
+        let mut out = Self::empty();
+        out.nb = a.nb;
+        out.n = a.n;
+        for i in 0..a.nb {
+            let (x, y) = (&a.bodies[i], &b.bodies[i]);
+            if x.shape() != y.shape() {
+                return None;
+            }
+            let m = |p: &Matrix3<f64>, q: &Matrix3<f64>| p.zip_map(q, F64x2::new);
+            let v = |p: &Vector3<f64>, q: &Vector3<f64>| p.zip_map(q, F64x2::new);
+            out.bodies[i] = BodyLanes {
+                origin_identity: x.origin_identity,
+                principal_axis: x.principal_axis,
+                inertia_is_diagonal: x.inertia_is_diagonal,
+                master: x.master,
+                sign: F64x2::new(x.sign, y.sign),
+                origin_rot: m(&x.origin_rot, &y.origin_rot),
+                origin_xyz: v(&x.origin_xyz, &y.origin_xyz),
+                axis: v(&x.axis, &y.axis),
+                k: m(&x.k, &y.k),
+                k2: m(&x.k2, &y.k2),
+                diag: [0, 1, 2].map(|d| F64x2::new(x.diag[d], y.diag[d])),
+                inertia: m(&x.inertia, &y.inertia),
+                mass: F64x2::new(x.mass, y.mass),
+                com: v(&x.com, &y.com),
+                g: F64x2::new(x.g, y.g),
+                offset: F64x2::new(x.offset, y.offset),
+            };
+        }
+        Some(out)
+    }
+}
+
+/// Kinematic state of every body for one (q, q̇), in the base frame, and the scratch of the
+/// dynamics algorithms, in the scalar `T` (one finger per lane for [`F64x2`]).
+#[derive(Debug, Clone)]
+pub(crate) struct Frames<T: Scalar> {
+    nb: usize,
+    q_full: [T; MAX_BODIES],
+    qd_full: [T; MAX_BODIES],
+    /// Orientation of each body frame.
+    rot: [Matrix3<T>; MAX_BODIES],
+    /// Joint point (body frame origin).
+    pos: [Vector3<T>; MAX_BODIES],
+    /// Joint axis, unit.
+    axis: [Vector3<T>; MAX_BODIES],
+    /// Centre of mass.
+    com: [Vector3<T>; MAX_BODIES],
+    /// Moment of the joint axis about the base origin, z × p (the CRBA's inner products).
+    axis_moment: [Vector3<T>; MAX_BODIES],
+    /// RNEA scratch: force of each body and its moment about the base origin.
+    wrench_force: [Vector3<T>; MAX_BODIES],
+    wrench_moment: [Vector3<T>; MAX_BODIES],
+    /// Inertia about the centre of mass, base axes (symmetric: six entries).
+    inertia: [Sym3<T>; MAX_BODIES],
+}
+
 /// Kinematic state of every body for one (q, q̇), in the base frame, and the scratch of the
 /// dynamics algorithms. Create once with [`Kinematics::new`], refresh with
 /// [`Kinematics::update`] (no allocation).
 #[derive(Debug, Clone)]
-pub struct Kinematics {
-    nb: usize,
-    q_full: [f64; MAX_BODIES],
-    qd_full: [f64; MAX_BODIES],
-    /// Orientation of each body frame.
-    rot: [Matrix3<f64>; MAX_BODIES],
-    /// Joint point (body frame origin).
-    pos: [Vector3<f64>; MAX_BODIES],
-    /// Joint axis, unit.
-    axis: [Vector3<f64>; MAX_BODIES],
-    /// Centre of mass.
-    com: [Vector3<f64>; MAX_BODIES],
-    /// Moment of the joint axis about the base origin, z × p (the CRBA's inner products).
-    axis_moment: [Vector3<f64>; MAX_BODIES],
-    /// RNEA scratch: force of each body and its moment about the base origin.
-    wrench_force: [Vector3<f64>; MAX_BODIES],
-    wrench_moment: [Vector3<f64>; MAX_BODIES],
-    /// Inertia about the centre of mass, base axes (symmetric: six entries).
-    inertia: [Sym3; MAX_BODIES],
-}
+pub struct Kinematics(Frames<f64>);
 
 /// A symmetric 3 × 3 matrix (an inertia tensor) by its six distinct entries.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct Sym3 {
-    xx: f64,
-    yy: f64,
-    zz: f64,
-    xy: f64,
-    xz: f64,
-    yz: f64,
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sym3<T> {
+    xx: T,
+    yy: T,
+    zz: T,
+    xy: T,
+    xz: T,
+    yz: T,
 }
 
-impl Sym3 {
+impl<T: Lane> Sym3<T> {
+    fn zero() -> Self {
+        Self::from_entries(|_, _| T::zero())
+    }
+
     /// R diag(d) Rᵀ = Σ_k d_k r_k r_kᵀ (r_k the columns of R): 27 products instead of 54.
     #[inline]
-    fn rotated_diagonal(r: &Matrix3<f64>, d: &[f64; 3]) -> Self {
+    fn rotated_diagonal(r: &Matrix3<T>, d: &[T; 3]) -> Self {
         let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
         let (s0, s1, s2) = (c0 * d[0], c1 * d[1], c2 * d[2]);
         Self::from_entries(|a, b| s0[a] * c0[b] + s1[a] * c1[b] + s2[a] * c2[b])
@@ -64,14 +244,14 @@ impl Sym3 {
 
     /// R I Rᵀ for a general symmetric `i` (only the upper triangle of the product is formed).
     #[inline]
-    fn rotated(r: &Matrix3<f64>, i: &Matrix3<f64>) -> Self {
+    fn rotated(r: &Matrix3<T>, i: &Matrix3<T>) -> Self {
         let t = r * i;
         Self::from_entries(|a, b| t.row(a).dot(&r.row(b)))
     }
 
     /// The symmetric matrix whose upper-triangle entry (a, b) is `e(a, b)`.
     #[inline(always)]
-    fn from_entries(e: impl Fn(usize, usize) -> f64) -> Self {
+    fn from_entries(e: impl Fn(usize, usize) -> T) -> Self {
         Self {
             xx: e(0, 0),
             yy: e(1, 1),
@@ -84,8 +264,9 @@ impl Sym3 {
 
     /// `self + m (|c|² E − c cᵀ)`: the parallel-axis shift of mass `m` at `c`.
     #[inline]
-    fn shifted(&self, m: f64, c: &Vector3<f64>) -> Self {
-        let n2 = c.norm_squared();
+    fn shifted(&self, m: T, c: &Vector3<T>) -> Self {
+        // |c|² as nalgebra's norm_squared forms it for a 3-vector.
+        let n2 = c.dot(c);
         Self {
             xx: self.xx + m * (n2 - c.x * c.x),
             yy: self.yy + m * (n2 - c.y * c.y),
@@ -109,7 +290,7 @@ impl Sym3 {
     }
 
     #[inline]
-    fn mul(&self, v: &Vector3<f64>) -> Vector3<f64> {
+    fn mul(&self, v: &Vector3<T>) -> Vector3<T> {
         Vector3::new(
             self.xx * v.x + self.xy * v.y + self.xz * v.z,
             self.xy * v.x + self.yy * v.y + self.yz * v.z,
@@ -127,10 +308,91 @@ impl Default for Kinematics {
 impl Kinematics {
     /// Zeroed workspace.
     pub fn new() -> Self {
+        Self(Frames::new())
+    }
+
+    /// Forward kinematics for actuated positions `q` and velocities `qd` (n entries each).
+    pub fn update(&mut self, chain: &FingerChain, q: &[f64], qd: &[f64]) {
+        self.0.update(chain.lanes(), q, qd);
+    }
+
+    /// Joint angles of all bodies, q_full = G q + o.
+    pub fn q_full(&self) -> &[f64] {
+        &self.0.q_full[..self.0.nb]
+    }
+
+    /// Joint angles of all bodies, to be written by the paired dynamics of a hand.
+    pub(crate) fn q_full_mut(&mut self) -> &mut [f64; MAX_BODIES] {
+        &mut self.0.q_full
+    }
+
+    /// Sets the number of bodies [`q_full`](Self::q_full) covers (paired dynamics).
+    pub(crate) fn set_bodies(&mut self, nb: usize) {
+        self.0.nb = nb.min(MAX_BODIES);
+    }
+
+    /// Orientation of body `i` in the base frame.
+    pub fn rotation(&self, i: usize) -> &Matrix3<f64> {
+        &self.0.rot[i]
+    }
+
+    /// Joint point (frame origin) of body `i` in the base frame, m.
+    pub fn position(&self, i: usize) -> &Vector3<f64> {
+        &self.0.pos[i]
+    }
+
+    /// Centre of mass of body `i` in the base frame, m.
+    pub fn com(&self, i: usize) -> &Vector3<f64> {
+        &self.0.com[i]
+    }
+
+    /// The joint-space mass matrix M(q) = Gᵀ M_full G (CRBA), leading n × n block of `m`.
+    pub fn mass_matrix(&self, chain: &FingerChain, m: &mut JointMatrix) {
+        self.0.mass_matrix(chain.lanes(), m);
+    }
+
+    /// The bias forces h(q, q̇) = C q̇ + g(q) (RNEA with q̈ = 0), projected: h = Gᵀ h_full.
+    /// `gravity` is the gravity acceleration in the base frame, m/s².
+    pub fn bias(&mut self, chain: &FingerChain, gravity: &Vector3<f64>, h: &mut JointVector) {
+        self.0.bias(chain.lanes(), gravity, h);
+    }
+
+    /// Kinetic energy Σ ½ m |v_c|² + ½ ωᵀ I ω, J (from the body velocities, independent of M).
+    pub fn kinetic_energy(&self, chain: &FingerChain) -> f64 {
+        let k = &self.0;
+        let mut w_prev = Vector3::zeros();
+        let mut v_prev = Vector3::zeros();
+        let mut p_prev = Vector3::zeros();
+        let mut e = 0.0;
+        for i in 0..k.nb {
+            let b = &chain.body_specs()[i];
+            let p = k.pos[i];
+            let v_p = v_prev + w_prev.cross(&(p - p_prev));
+            let w = w_prev + k.axis[i] * k.qd_full[i];
+            let v_c = v_p + w.cross(&(k.com[i] - p));
+            e += 0.5 * b.mass * v_c.norm_squared() + 0.5 * w.dot(&k.inertia[i].mul(&w));
+            w_prev = w;
+            v_prev = v_p;
+            p_prev = p;
+        }
+        e
+    }
+
+    /// Gravitational potential energy −Σ m g·c, J (zero at the base origin).
+    pub fn potential_energy(&self, chain: &FingerChain, gravity: &Vector3<f64>) -> f64 {
+        (0..self.0.nb)
+            .map(|i| -chain.body_specs()[i].mass * gravity.dot(&self.0.com[i]))
+            .sum()
+    }
+}
+
+impl<T: Lane> Frames<T> {
+    /// Zeroed workspace.
+    pub(crate) fn new() -> Self {
         Self {
             nb: 0,
-            q_full: [0.0; MAX_BODIES],
-            qd_full: [0.0; MAX_BODIES],
+            q_full: [T::zero(); MAX_BODIES],
+            qd_full: [T::zero(); MAX_BODIES],
             rot: [Matrix3::identity(); MAX_BODIES],
             pos: [Vector3::zeros(); MAX_BODIES],
             axis: [Vector3::zeros(); MAX_BODIES],
@@ -138,22 +400,32 @@ impl Kinematics {
             axis_moment: [Vector3::zeros(); MAX_BODIES],
             wrench_force: [Vector3::zeros(); MAX_BODIES],
             wrench_moment: [Vector3::zeros(); MAX_BODIES],
-            inertia: [Sym3::default(); MAX_BODIES],
+            inertia: [Sym3::zero(); MAX_BODIES],
         }
     }
 
+    /// Joint angles of all bodies, q_full = G q + o (all [`MAX_BODIES`] entries; the first
+    /// `nb` are used).
+    pub(crate) fn q_full_lanes(&self) -> &[T; MAX_BODIES] {
+        &self.q_full
+    }
+
     /// Forward kinematics for actuated positions `q` and velocities `qd` (n entries each).
-    pub fn update(&mut self, chain: &FingerChain, q: &[f64], qd: &[f64]) {
-        let nb = chain.bodies().min(MAX_BODIES);
+    pub(crate) fn update(&mut self, chain: &ChainLanes<T>, q: &[T], qd: &[T]) {
+        let nb = chain.nb.min(MAX_BODIES);
         self.nb = nb;
-        chain.expand(q, true, &mut self.q_full);
-        chain.expand(qd, false, &mut self.qd_full);
+        // q_full = G q + o, q̇_full = G q̇ (+ 0, as the scalar code always added).
+        for (j, b) in chain.bodies.iter().enumerate().take(nb) {
+            let qm = q.get(b.master).copied().unwrap_or(T::zero());
+            let qdm = qd.get(b.master).copied().unwrap_or(T::zero());
+            self.q_full[j] = b.g * qm + b.offset;
+            self.qd_full[j] = b.g * qdm + T::zero();
+        }
         let mut r_prev = Matrix3::identity();
         let mut p_prev = Vector3::zeros();
-        let mut last_angle = f64::NAN;
-        let mut last_sc = (0.0, 1.0);
-        for (i, b) in chain.body_specs().iter().enumerate() {
-            let f = chain.fast(i);
+        let mut last_angle = T::nan();
+        let mut last_sc = (T::zero(), T::one());
+        for (i, f) in chain.bodies.iter().enumerate().take(nb) {
             let r_joint = if f.origin_identity {
                 r_prev
             } else {
@@ -162,19 +434,15 @@ impl Kinematics {
             let p = p_prev + r_prev * f.origin_xyz;
             // A 1:1 mimic joint repeats its master's angle: reuse the sine and cosine.
             let angle = self.q_full[i];
-            let (s, c) = if i > 0 && angle == last_angle {
-                last_sc
-            } else {
-                angle.sin_cos()
-            };
+            let (s, c) = angle.sin_cos_reusing(last_angle, last_sc);
             last_angle = angle;
             last_sc = (s, c);
             let (r, z) = match f.principal_axis {
                 // Rotation about ±e_a: only the two other columns of the frame turn.
-                Some((a, sign)) => planar_rotation(&r_joint, a, sign * s, c, sign),
+                Some(a) => planar_rotation(&r_joint, a, f.sign * s, c, f.sign),
                 None => {
                     // Rodrigues: Rot(k, q) = I + sin q K + (1 − cos q) K².
-                    let rot_q = Matrix3::identity() + s * f.k + (1.0 - c) * f.k2;
+                    let rot_q = Matrix3::identity() + f.k * s + f.k2 * (T::one() - c);
                     (r_joint * rot_q, r_joint * f.axis)
                 }
             };
@@ -182,67 +450,52 @@ impl Kinematics {
             self.pos[i] = p;
             self.axis[i] = z;
             self.axis_moment[i] = z.cross(&p);
-            self.com[i] = p + r * b.com;
-            self.inertia[i] = match &f.inertia_diag {
-                Some(d) => Sym3::rotated_diagonal(&r, d),
-                None => Sym3::rotated(&r, &b.inertia),
+            self.com[i] = p + r * f.com;
+            self.inertia[i] = if f.inertia_is_diagonal {
+                Sym3::rotated_diagonal(&r, &f.diag)
+            } else {
+                Sym3::rotated(&r, &f.inertia)
             };
             r_prev = r;
             p_prev = p;
         }
     }
 
-    /// Joint angles of all bodies, q_full = G q + o.
-    pub fn q_full(&self) -> &[f64] {
-        &self.q_full[..self.nb]
-    }
-
-    /// Orientation of body `i` in the base frame.
-    pub fn rotation(&self, i: usize) -> &Matrix3<f64> {
-        &self.rot[i]
-    }
-
-    /// Joint point (frame origin) of body `i` in the base frame, m.
-    pub fn position(&self, i: usize) -> &Vector3<f64> {
-        &self.pos[i]
-    }
-
-    /// Centre of mass of body `i` in the base frame, m.
-    pub fn com(&self, i: usize) -> &Vector3<f64> {
-        &self.com[i]
-    }
-
     /// The joint-space mass matrix M(q) = Gᵀ M_full G (CRBA), leading n × n block of `m`.
-    pub fn mass_matrix(&self, chain: &FingerChain, m: &mut JointMatrix) {
+    pub(crate) fn mass_matrix(
+        &self,
+        chain: &ChainLanes<T>,
+        m: &mut [[T; MAX_ACTUATED]; MAX_ACTUATED],
+    ) {
         let nb = self.nb.min(MAX_BODIES);
-        let n = chain.joints();
+        let n = chain.n;
         // Whole rows of constant size: stores, not a memset call per row.
         for row in m.iter_mut().take(n) {
-            *row = [0.0; MAX_ACTUATED];
+            *row = [T::zero(); MAX_ACTUATED];
         }
         // Composite bodies i..nb: mass, first moment, inertia about the base origin.
-        let mut mc = 0.0;
+        let mut mc = T::zero();
         let mut first = Vector3::zeros();
-        let mut inertia_o = Sym3::default();
+        let mut inertia_o = Sym3::zero();
         for i in (0..nb).rev() {
-            let b = &chain.body_specs()[i];
+            let b = &chain.bodies[i];
             let c = self.com[i];
             mc += b.mass;
-            first += b.mass * c;
+            first += c * b.mass;
             inertia_o = inertia_o.add(&self.inertia[i].shifted(b.mass, &c));
             // Spatial force of the composite moving with unit rate about joint i, in the base
             // origin: f = m_c z × (c_c − p) = z × first − m_c (z × p) and the moment
             // I_c z + c_c × f = I_O z − first × (z × p) (parallel-axis theorem; no division).
             let zi = self.axis[i];
             let zp = self.axis_moment[i];
-            let force = zi.cross(&first) - mc * zp;
+            let force = zi.cross(&first) - zp * mc;
             let u = inertia_o.mul(&zi) - first.cross(&zp);
             // About p_j the moment is u − p_j × f, so z_j·(u − p_j × f) = z_j·u − (z_j × p_j)·f.
-            let (mi, gi) = chain.master_of(i);
+            let (mi, gi) = (b.master, b.g);
             for j in 0..=i {
                 // M_full[j][i] = M_full[i][j]; project with G (one entry per row).
                 let v = self.axis[j].dot(&u) - self.axis_moment[j].dot(&force);
-                let (mj, gj) = chain.master_of(j);
+                let (mj, gj) = (chain.bodies[j].master, chain.bodies[j].g);
                 let w = gi * gj * v;
                 m[mj][mi] += w;
                 if j != i {
@@ -254,20 +507,29 @@ impl Kinematics {
 
     /// The bias forces h(q, q̇) = C q̇ + g(q) (RNEA with q̈ = 0), projected: h = Gᵀ h_full.
     /// `gravity` is the gravity acceleration in the base frame, m/s².
-    pub fn bias(&mut self, chain: &FingerChain, gravity: &Vector3<f64>, h: &mut JointVector) {
-        let mut tau = [0.0; MAX_BODIES];
+    pub(crate) fn bias(
+        &mut self,
+        chain: &ChainLanes<T>,
+        gravity: &Vector3<T>,
+        h: &mut [T; MAX_ACTUATED],
+    ) {
+        let mut tau = [T::zero(); MAX_BODIES];
         self.rnea(chain, gravity, &mut tau);
-        chain.project(&tau, h);
+        // h = Gᵀ τ_full.
+        *h = [T::zero(); MAX_ACTUATED];
+        for (j, b) in chain.bodies.iter().enumerate().take(self.nb) {
+            h[b.master] += b.g * tau[j];
+        }
     }
 
     /// RNEA over all bodies with q̈_full = 0; torques per body joint.
-    fn rnea(&mut self, chain: &FingerChain, gravity: &Vector3<f64>, tau: &mut [f64; MAX_BODIES]) {
+    fn rnea(&mut self, chain: &ChainLanes<T>, gravity: &Vector3<T>, tau: &mut [T; MAX_BODIES]) {
         let nb = self.nb.min(MAX_BODIES);
         let mut w_prev = Vector3::zeros();
         let mut al_prev = Vector3::zeros();
         let mut a_prev = -gravity;
         let mut p_prev = Vector3::zeros();
-        for (i, b) in chain.body_specs().iter().enumerate().take(nb) {
+        for (i, b) in chain.bodies.iter().enumerate().take(nb) {
             let p = self.pos[i];
             let d = p - p_prev;
             let a_p = a_prev + al_prev.cross(&d) + w_prev.cross(&w_prev.cross(&d));
@@ -277,7 +539,7 @@ impl Kinematics {
             let c = self.com[i];
             let rc = c - p;
             let a_c = a_p + al.cross(&rc) + w.cross(&w.cross(&rc));
-            let force = b.mass * a_c;
+            let force = a_c * b.mass;
             let moment = self.inertia[i].mul(&al) + w.cross(&self.inertia[i].mul(&w));
             // Body wrench about the base origin.
             self.wrench_force[i] = force;
@@ -297,33 +559,6 @@ impl Kinematics {
             tau[i] = self.axis[i].dot(&n_sum) - self.axis_moment[i].dot(&f_sum);
         }
     }
-
-    /// Kinetic energy Σ ½ m |v_c|² + ½ ωᵀ I ω, J (from the body velocities, independent of M).
-    pub fn kinetic_energy(&self, chain: &FingerChain) -> f64 {
-        let mut w_prev = Vector3::zeros();
-        let mut v_prev = Vector3::zeros();
-        let mut p_prev = Vector3::zeros();
-        let mut e = 0.0;
-        for i in 0..self.nb {
-            let b = &chain.body_specs()[i];
-            let p = self.pos[i];
-            let v_p = v_prev + w_prev.cross(&(p - p_prev));
-            let w = w_prev + self.axis[i] * self.qd_full[i];
-            let v_c = v_p + w.cross(&(self.com[i] - p));
-            e += 0.5 * b.mass * v_c.norm_squared() + 0.5 * w.dot(&self.inertia[i].mul(&w));
-            w_prev = w;
-            v_prev = v_p;
-            p_prev = p;
-        }
-        e
-    }
-
-    /// Gravitational potential energy −Σ m g·c, J (zero at the base origin).
-    pub fn potential_energy(&self, chain: &FingerChain, gravity: &Vector3<f64>) -> f64 {
-        (0..self.nb)
-            .map(|i| -chain.body_specs()[i].mass * gravity.dot(&self.com[i]))
-            .sum()
-    }
 }
 
 /// Frame `r` turned about its own column `a` (signed by `sign`) by the angle with sine
@@ -331,28 +566,28 @@ impl Kinematics {
 /// c·u + s·v and c·v − s·u; also returns the signed axis. Constant column indices keep the
 /// matrix in registers.
 #[inline]
-fn planar_rotation(
-    r: &Matrix3<f64>,
+fn planar_rotation<T: Lane>(
+    r: &Matrix3<T>,
     a: usize,
-    s: f64,
-    c: f64,
-    sign: f64,
-) -> (Matrix3<f64>, Vector3<f64>) {
+    s: T,
+    c: T,
+    sign: T,
+) -> (Matrix3<T>, Vector3<T>) {
     let c0 = r.column(0).into_owned();
     let c1 = r.column(1).into_owned();
     let c2 = r.column(2).into_owned();
     match a {
         0 => (
-            Matrix3::from_columns(&[c0, c * c1 + s * c2, c * c2 - s * c1]),
-            sign * c0,
+            Matrix3::from_columns(&[c0, c1 * c + c2 * s, c2 * c - c1 * s]),
+            c0 * sign,
         ),
         1 => (
-            Matrix3::from_columns(&[c * c0 - s * c2, c1, c * c2 + s * c0]),
-            sign * c1,
+            Matrix3::from_columns(&[c0 * c - c2 * s, c1, c2 * c + c0 * s]),
+            c1 * sign,
         ),
         _ => (
-            Matrix3::from_columns(&[c * c0 + s * c1, c * c1 - s * c0, c2]),
-            sign * c2,
+            Matrix3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, c2]),
+            c2 * sign,
         ),
     }
 }

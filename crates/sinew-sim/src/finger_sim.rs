@@ -461,6 +461,8 @@ pub struct FingerSim {
     drive_inv: [[f64; 2]; MAX_TENDONS],
     /// Scratch for M + h D and its factor.
     mass: JointMatrix,
+    /// The bias forces h(q, q̇) of the step.
+    bias: JointVector,
     /// Scratch for a guided finger's R(q) and l(q) (untouched without a routing).
     routing_eval: RoutingEval,
     /// Scratch for the implicit step's finite differences of a guided finger's R(q).
@@ -536,6 +538,7 @@ impl FingerSim {
             drive_dt: f64::NAN,
             drive_inv: [[0.0; 2]; MAX_TENDONS],
             mass: [[0.0; MAX_ACTUATED]; MAX_ACTUATED],
+            bias: [0.0; MAX_ACTUATED],
             routing_eval: RoutingEval::default(),
             routing_probe: RoutingEval::default(),
         })
@@ -632,6 +635,27 @@ impl FingerSim {
     /// [`SimError::NonFinite`] (on a singular mass matrix [`SimError::SingularMass`]) and leaves
     /// the state and the time as they were (the outputs then describe the failed attempt).
     pub fn step(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
+        self.step_with(dt, x_d, false)
+    }
+
+    /// [`step`](Self::step) with M(q), h(q, q̇) and q_full already computed for the current
+    /// state (by a hand's paired dynamics, [`dynamics_scratch`](Self::dynamics_scratch)).
+    pub(crate) fn step_prepared(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
+        self.step_with(dt, x_d, true)
+    }
+
+    /// Where paired dynamics write M(q) (leading n × n block), h(q, q̇) and q_full (with the
+    /// number of bodies) before [`step_prepared`](Self::step_prepared).
+    pub(crate) fn dynamics_scratch(
+        &mut self,
+    ) -> (&mut JointMatrix, &mut JointVector, &mut Kinematics) {
+        (&mut self.mass, &mut self.bias, &mut self.kin)
+    }
+
+    /// The body of [`step`](Self::step); `prepared`: the dynamics scratch holds M, h and
+    /// q_full of the current state.
+    #[inline]
+    fn step_with(&mut self, dt: f64, x_d: &[f64], prepared: bool) -> Result<(), SimError> {
         // `drive_dt` is the last step that passed the check: repeated steps skip it.
         if dt != self.drive_dt {
             self.model.check_step(dt)?;
@@ -653,7 +677,7 @@ impl FingerSim {
         // The start-of-step state; the step writes the new one in place and puts this back
         // if it fails.
         let start = self.state;
-        match self.advance(dt, x_d, &start) {
+        match self.advance(dt, x_d, &start, prepared) {
             Ok(()) => {
                 self.time += dt;
                 Ok(())
@@ -665,16 +689,27 @@ impl FingerSim {
         }
     }
 
-    /// The body of [`FingerSim::step`]: reads `s`, writes `self.state` and `self.out`.
+    /// The body of [`FingerSim::step`]: reads `s`, writes `self.state` and `self.out`;
+    /// `prepared`: M(q), h(q, q̇) and q_full of `s` are in the dynamics scratch already.
     #[inline]
-    fn advance(&mut self, dt: f64, x_d: &[f64], s: &FingerState) -> Result<(), SimError> {
+    fn advance(
+        &mut self,
+        dt: f64,
+        x_d: &[f64],
+        s: &FingerState,
+        prepared: bool,
+    ) -> Result<(), SimError> {
         let md = &self.model;
         // The bounds, made visibly ≤ the array sizes, let the compiler drop the index checks.
         let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
         let chain = &md.chain;
         let next = &mut self.state;
         let out = &mut self.out;
-        self.kin.update(chain, &s.q[..n], &s.qd[..n]);
+        if !prepared {
+            self.kin.update(chain, &s.q[..n], &s.qd[..n]);
+            self.kin.mass_matrix(chain, &mut self.mass);
+            self.kin.bias(chain, &self.gravity, &mut self.bias);
+        }
 
         // Tendons and conduits: excursions e, their rates ė = Rᵀ q̇, and the moment arms R
         // of the torques below (constant, or R(q) of a guided finger: one branch per step).
@@ -783,9 +818,7 @@ impl FingerSim {
         chain.project(&tau_body, &mut tau_extra);
 
         let a = &mut self.mass;
-        self.kin.mass_matrix(chain, a);
-        let mut h: JointVector = [0.0; MAX_ACTUATED];
-        self.kin.bias(chain, &self.gravity, &mut h);
+        let h = &self.bias;
         if md.integrator == Integrator::Implicit {
             // A guided finger's geometric stiffness K_g = −Σ_k f_k ∂R_·k/∂q (symmetric: R is
             // the Jacobian of the excursions), by forward differences of R(q).
@@ -823,7 +856,7 @@ impl FingerSim {
                 slope: &slope,
                 radii,
                 tau_extra: &tau_extra,
-                bias: &h,
+                bias: h,
             };
             implicit_tail(md, dt, x_d, s, next, out, a, &self.external, &tendons)?;
             return check_finite_used(next, n, m);

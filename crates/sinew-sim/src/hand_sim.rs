@@ -8,8 +8,11 @@ use nalgebra::Vector3;
 use sinew_core::{RoutingEval, TendonMap, TensionBounds};
 
 use crate::SimError;
+use crate::chain::{MAX_ACTUATED, MAX_BODIES};
+use crate::dynamics::{ChainLanes, Frames};
 use crate::finger_sim::{FingerModel, FingerSim, TendonVector};
 use crate::hand_model::HandModel;
+use crate::lanes::F64x2;
 
 /// A failure of one finger of a hand: building it or stepping it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -104,12 +107,121 @@ pub fn default_pretension(bounds: TensionBounds) -> f64 {
 }
 
 /// A hand: fingers, stepped together.
+///
+/// Fingers whose chains have the same shape (the same bodies, joints, mimic couplings and
+/// per body the same code path: principal axis, identity origin rotation, diagonal inertia)
+/// are paired once at construction: each step, the kinematics, M(q) and h(q, q̇) of a pair
+/// are computed together, one finger per lane of an SSE2 register ([`F64x2`]), and each
+/// finger finishes its own step. Lane-wise arithmetic is the scalar arithmetic, so a paired
+/// finger's trajectory is bit-identical to the finger stepped alone ([`FingerSim::step`]).
 #[derive(Debug, Clone)]
 pub struct HandSim {
     names: Vec<String>,
     fingers: Vec<FingerSim>,
     dt: f64,
     steps: u64,
+    /// Per finger: alone, or the first or second member of pair `p`.
+    roles: Vec<Role>,
+    pairs: Vec<Pair>,
+}
+
+/// A finger's part in the paired dynamics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Role {
+    Alone,
+    First(usize),
+    Second(usize),
+}
+
+/// Two fingers of the same shape whose dynamics run in the lanes of [`F64x2`].
+#[derive(Debug, Clone)]
+struct Pair {
+    /// The fingers (first < second).
+    fingers: [usize; 2],
+    /// Their chains' ids when paired: a finger replaced since (through
+    /// [`HandSim::fingers_mut`]) makes the pair step its fingers alone.
+    chain_ids: [u64; 2],
+    lanes: ChainLanes<F64x2>,
+    frames: Frames<F64x2>,
+}
+
+impl Pair {
+    /// The fingers still carry the chains the pair was built for.
+    #[inline]
+    fn current(&self, fingers: &[FingerSim]) -> bool {
+        self.fingers
+            .iter()
+            .zip(&self.chain_ids)
+            .all(|(&f, &id)| fingers.get(f).is_some_and(|f| f.model().chain().id() == id))
+    }
+
+    /// M(q), h(q, q̇) and q_full of both fingers at their current states, into their
+    /// dynamics scratch (no allocation).
+    fn prepare(&mut self, fingers: &mut [FingerSim]) {
+        let [ia, ib] = self.fingers;
+        let n = self.lanes.joints().min(MAX_ACTUATED);
+        let mut q = [F64x2::splat(0.0); MAX_ACTUATED];
+        let mut qd = [F64x2::splat(0.0); MAX_ACTUATED];
+        let (sa, sb) = (fingers[ia].state(), fingers[ib].state());
+        for i in 0..n {
+            q[i] = F64x2::new(sa.q[i], sb.q[i]);
+            qd[i] = F64x2::new(sa.qd[i], sb.qd[i]);
+        }
+        let (ga, gb) = (*fingers[ia].gravity(), *fingers[ib].gravity());
+        let gravity = ga.zip_map(&gb, F64x2::new);
+        self.frames.update(&self.lanes, &q[..n], &qd[..n]);
+        let mut m = [[F64x2::splat(0.0); MAX_ACTUATED]; MAX_ACTUATED];
+        self.frames.mass_matrix(&self.lanes, &mut m);
+        let mut h = [F64x2::splat(0.0); MAX_ACTUATED];
+        self.frames.bias(&self.lanes, &gravity, &mut h);
+        let nb = self.lanes.bodies().min(MAX_BODIES);
+        let q_full = self.frames.q_full_lanes();
+        for (lane, f) in [ia, ib].into_iter().enumerate() {
+            let (mass, bias, kin) = fingers[f].dynamics_scratch();
+            for i in 0..n {
+                for l in 0..n {
+                    mass[i][l] = m[i][l].lanes()[lane];
+                }
+                bias[i] = h[i].lanes()[lane];
+            }
+            let qf = kin.q_full_mut();
+            for j in 0..nb {
+                qf[j] = q_full[j].lanes()[lane];
+            }
+            kin.set_bodies(nb);
+        }
+    }
+}
+
+/// Pairs the fingers of the same shape, in order (each finger with the first unpaired one
+/// after it that matches).
+fn pairing(fingers: &[FingerSim]) -> (Vec<Role>, Vec<Pair>) {
+    let mut roles = vec![Role::Alone; fingers.len()];
+    let mut pairs = Vec::new();
+    for a in 0..fingers.len() {
+        if roles[a] != Role::Alone {
+            continue;
+        }
+        let ca = fingers[a].model().chain();
+        for b in (a + 1)..fingers.len() {
+            if roles[b] != Role::Alone {
+                continue;
+            }
+            let cb = fingers[b].model().chain();
+            if let Some(lanes) = ChainLanes::pair(ca.lanes(), cb.lanes()) {
+                roles[a] = Role::First(pairs.len());
+                roles[b] = Role::Second(pairs.len());
+                pairs.push(Pair {
+                    fingers: [a, b],
+                    chain_ids: [ca.id(), cb.id()],
+                    lanes,
+                    frames: Frames::new(),
+                });
+                break;
+            }
+        }
+    }
+    (roles, pairs)
 }
 
 impl HandSim {
@@ -123,11 +235,14 @@ impl HandSim {
                 .check_step(dt)
                 .map_err(|error| HandSimError::new(i, &names[i], error))?;
         }
+        let (roles, pairs) = pairing(&fingers);
         Ok(Self {
             names,
             fingers,
             dt,
             steps: 0,
+            roles,
+            pairs,
         })
     }
 
@@ -167,11 +282,14 @@ impl HandSim {
             sim.set_gravity(gravity[i]).map_err(err)?;
             fingers.push(sim);
         }
+        let (roles, pairs) = pairing(&fingers);
         Ok(Self {
             names,
             fingers,
             dt,
             steps: 0,
+            roles,
+            pairs,
         })
     }
 
@@ -193,6 +311,12 @@ impl HandSim {
     /// The fingers.
     pub fn fingers(&self) -> &[FingerSim] {
         &self.fingers
+    }
+
+    /// The pairs of fingers (by index, first < second) whose kinematics, M(q) and h(q, q̇)
+    /// are computed together, one per SSE2 lane (see [`HandSim`]); decided at construction.
+    pub fn paired_fingers(&self) -> impl Iterator<Item = [usize; 2]> + '_ {
+        self.pairs.iter().map(|p| p.fingers)
     }
 
     /// The fingers, mutable (state, stops, gravity, external torques).
@@ -225,9 +349,27 @@ impl HandSim {
                 },
             ));
         }
-        for (i, (f, c)) in self.fingers.iter_mut().zip(commands).enumerate() {
+        for (i, c) in commands.iter().enumerate() {
+            let prepared = match self.roles.get(i) {
+                Some(&Role::First(p)) => {
+                    let pair = &mut self.pairs[p];
+                    let current = pair.current(&self.fingers);
+                    if current {
+                        pair.prepare(&mut self.fingers);
+                    }
+                    current
+                }
+                Some(&Role::Second(p)) => self.pairs[p].current(&self.fingers),
+                _ => false,
+            };
+            let f = &mut self.fingers[i];
             let m = f.model().tendons();
-            if let Err(error) = f.step(self.dt, &c[..m]) {
+            let r = if prepared {
+                f.step_prepared(self.dt, &c[..m])
+            } else {
+                f.step(self.dt, &c[..m])
+            };
+            if let Err(error) = r {
                 return Err(HandSimError::new(i, &self.names[i], error));
             }
         }
