@@ -468,40 +468,10 @@ impl<T: Lane> Frames<T> {
         m: &mut [[T; MAX_ACTUATED]; MAX_ACTUATED],
     ) {
         let nb = self.nb.min(MAX_BODIES);
-        let n = chain.n;
-        // Whole rows of constant size: stores, not a memset call per row.
-        for row in m.iter_mut().take(n) {
-            *row = [T::zero(); MAX_ACTUATED];
-        }
-        // Composite bodies i..nb: mass, first moment, inertia about the base origin.
-        let mut mc = T::zero();
-        let mut first = Vector3::zeros();
-        let mut inertia_o = Sym3::zero();
+        zero_rows(m, chain.n);
+        let mut comp = Composite::new();
         for i in (0..nb).rev() {
-            let b = &chain.bodies[i];
-            let c = self.com[i];
-            mc += b.mass;
-            first += c * b.mass;
-            inertia_o = inertia_o.add(&self.inertia[i].shifted(b.mass, &c));
-            // Spatial force of the composite moving with unit rate about joint i, in the base
-            // origin: f = m_c z × (c_c − p) = z × first − m_c (z × p) and the moment
-            // I_c z + c_c × f = I_O z − first × (z × p) (parallel-axis theorem; no division).
-            let zi = self.axis[i];
-            let zp = self.axis_moment[i];
-            let force = zi.cross(&first) - zp * mc;
-            let u = inertia_o.mul(&zi) - first.cross(&zp);
-            // About p_j the moment is u − p_j × f, so z_j·(u − p_j × f) = z_j·u − (z_j × p_j)·f.
-            let (mi, gi) = (b.master, b.g);
-            for j in 0..=i {
-                // M_full[j][i] = M_full[i][j]; project with G (one entry per row).
-                let v = self.axis[j].dot(&u) - self.axis_moment[j].dot(&force);
-                let (mj, gj) = (chain.bodies[j].master, chain.bodies[j].g);
-                let w = gi * gj * v;
-                m[mj][mi] += w;
-                if j != i {
-                    m[mi][mj] += w;
-                }
-            }
+            self.crba_body(chain, i, &mut comp, m);
         }
     }
 
@@ -513,17 +483,56 @@ impl<T: Lane> Frames<T> {
         gravity: &Vector3<T>,
         h: &mut [T; MAX_ACTUATED],
     ) {
+        let nb = self.nb.min(MAX_BODIES);
+        self.rnea_forward(chain, gravity);
         let mut tau = [T::zero(); MAX_BODIES];
-        self.rnea(chain, gravity, &mut tau);
-        // h = Gᵀ τ_full.
-        *h = [T::zero(); MAX_ACTUATED];
-        for (j, b) in chain.bodies.iter().enumerate().take(self.nb) {
-            h[b.master] += b.g * tau[j];
+        let mut sums = (Vector3::zeros(), Vector3::zeros());
+        for i in (0..nb).rev() {
+            tau[i] = self.rnea_body(i, &mut sums);
+        }
+        self.project(chain, &tau, h);
+    }
+
+    /// One body of the CRBA, from the tip: adds body `i` to the composite `comp` (bodies
+    /// i..nb) and its column of M_full, projected with G, to `m`.
+    #[inline(always)]
+    fn crba_body(
+        &self,
+        chain: &ChainLanes<T>,
+        i: usize,
+        comp: &mut Composite<T>,
+        m: &mut [[T; MAX_ACTUATED]; MAX_ACTUATED],
+    ) {
+        // Composite bodies i..nb: mass, first moment, inertia about the base origin.
+        let b = &chain.bodies[i];
+        let c = self.com[i];
+        comp.mass += b.mass;
+        comp.first += c * b.mass;
+        comp.inertia = comp.inertia.add(&self.inertia[i].shifted(b.mass, &c));
+        let (mc, first) = (comp.mass, comp.first);
+        // Spatial force of the composite moving with unit rate about joint i, in the base
+        // origin: f = m_c z × (c_c − p) = z × first − m_c (z × p) and the moment
+        // I_c z + c_c × f = I_O z − first × (z × p) (parallel-axis theorem; no division).
+        let zi = self.axis[i];
+        let zp = self.axis_moment[i];
+        let force = zi.cross(&first) - zp * mc;
+        let u = comp.inertia.mul(&zi) - first.cross(&zp);
+        // About p_j the moment is u − p_j × f, so z_j·(u − p_j × f) = z_j·u − (z_j × p_j)·f.
+        let (mi, gi) = (b.master, b.g);
+        for j in 0..=i {
+            // M_full[j][i] = M_full[i][j]; project with G (one entry per row).
+            let v = self.axis[j].dot(&u) - self.axis_moment[j].dot(&force);
+            let (mj, gj) = (chain.bodies[j].master, chain.bodies[j].g);
+            let w = gi * gj * v;
+            m[mj][mi] += w;
+            if j != i {
+                m[mi][mj] += w;
+            }
         }
     }
 
-    /// RNEA over all bodies with q̈_full = 0; torques per body joint.
-    fn rnea(&mut self, chain: &ChainLanes<T>, gravity: &Vector3<T>, tau: &mut [T; MAX_BODIES]) {
+    /// The RNEA's outward pass with q̈_full = 0: each body's wrench about the base origin.
+    fn rnea_forward(&mut self, chain: &ChainLanes<T>, gravity: &Vector3<T>) {
         let nb = self.nb.min(MAX_BODIES);
         let mut w_prev = Vector3::zeros();
         let mut al_prev = Vector3::zeros();
@@ -549,15 +558,51 @@ impl<T: Lane> Frames<T> {
             a_prev = a_p;
             p_prev = p;
         }
-        // Wrench of bodies i..nb about the base origin (F, N); about p_i the moment is
-        // N − p_i × F, so τ_i = z_i·(N − p_i × F) = z_i·N − (z_i × p_i)·F.
-        let mut f_sum = Vector3::zeros();
-        let mut n_sum = Vector3::zeros();
-        for i in (0..nb).rev() {
-            f_sum += self.wrench_force[i];
-            n_sum += self.wrench_moment[i];
-            tau[i] = self.axis[i].dot(&n_sum) - self.axis_moment[i].dot(&f_sum);
+    }
+
+    /// One body of the RNEA's inward pass, from the tip: `sums` becomes the wrench (F, N) of
+    /// bodies i..nb about the base origin; about p_i the moment is N − p_i × F, so the joint
+    /// torque is τ_i = z_i·(N − p_i × F) = z_i·N − (z_i × p_i)·F.
+    #[inline(always)]
+    fn rnea_body(&self, i: usize, sums: &mut (Vector3<T>, Vector3<T>)) -> T {
+        sums.0 += self.wrench_force[i];
+        sums.1 += self.wrench_moment[i];
+        self.axis[i].dot(&sums.1) - self.axis_moment[i].dot(&sums.0)
+    }
+
+    /// h = Gᵀ τ_full.
+    #[inline]
+    fn project(&self, chain: &ChainLanes<T>, tau: &[T; MAX_BODIES], h: &mut [T; MAX_ACTUATED]) {
+        *h = [T::zero(); MAX_ACTUATED];
+        for (j, b) in chain.bodies.iter().enumerate().take(self.nb) {
+            h[b.master] += b.g * tau[j];
         }
+    }
+}
+
+/// The CRBA's composite of bodies i..nb: mass, first moment, inertia about the base origin.
+struct Composite<T> {
+    mass: T,
+    first: Vector3<T>,
+    inertia: Sym3<T>,
+}
+
+impl<T: Lane> Composite<T> {
+    fn new() -> Self {
+        Self {
+            mass: T::zero(),
+            first: Vector3::zeros(),
+            inertia: Sym3::zero(),
+        }
+    }
+}
+
+/// Zeroes the first `n` rows of `m`, whole rows of constant size (stores, not a memset call
+/// per row).
+#[inline]
+fn zero_rows<T: Lane>(m: &mut [[T; MAX_ACTUATED]; MAX_ACTUATED], n: usize) {
+    for row in m.iter_mut().take(n) {
+        *row = [T::zero(); MAX_ACTUATED];
     }
 }
 

@@ -128,6 +128,9 @@ pub struct FingerModel {
     limit_stops: StopParams,
     /// 1 / ω_f.
     inv_friction_speed: f64,
+    /// Per body, F / ω_f: the friction's slope at zero rate (∂/∂q̇ of F tanh(q̇ / ω_f) is
+    /// this times 1 − tanh²).
+    friction_slope: [f64; MAX_BODIES],
     hard_stops: [HardStop; MAX_HARD_STOPS],
     hard_stop_count: usize,
     integrator: Integrator,
@@ -260,6 +263,11 @@ impl FingerModel {
         })?;
         let mut internal_row = [0.0; MAX_TENDONS];
         internal_row[..m].copy_from_slice(map.internal_row());
+        let inv_friction_speed = 1.0 / params.friction_speed;
+        let mut friction_slope = [0.0; MAX_BODIES];
+        for (f, b) in friction_slope.iter_mut().zip(chain.body_specs()) {
+            *f = b.friction * inv_friction_speed;
+        }
         Ok(Self {
             chain,
             map,
@@ -274,7 +282,8 @@ impl FingerModel {
             conduits,
             actuators,
             limit_stops: params.limit_stops,
-            inv_friction_speed: 1.0 / params.friction_speed,
+            inv_friction_speed,
+            friction_slope,
             hard_stops,
             hard_stop_count: params.hard_stops.len(),
             integrator: params.integrator,
@@ -459,6 +468,8 @@ pub struct FingerSim {
     /// Per tendon, 1 / (m_a + h (b_a + k_d)) (force unsaturated) and 1 / (m_a + h b_a)
     /// (saturated): the drive's implicit velocity update without a division.
     drive_inv: [[f64; 2]; MAX_TENDONS],
+    /// Per body, h G_jm²: the weight of its damping slope on M's diagonal.
+    slope_weight: [f64; MAX_BODIES],
     /// Scratch for M + h D and its factor.
     mass: JointMatrix,
     /// The bias forces h(q, q̇) of the step.
@@ -537,6 +548,7 @@ impl FingerSim {
             external: [0.0; MAX_ACTUATED],
             drive_dt: f64::NAN,
             drive_inv: [[0.0; 2]; MAX_TENDONS],
+            slope_weight: [0.0; MAX_BODIES],
             mass: [[0.0; MAX_ACTUATED]; MAX_ACTUATED],
             bias: [0.0; MAX_ACTUATED],
             routing_eval: RoutingEval::default(),
@@ -664,6 +676,16 @@ impl FingerSim {
                     1.0 / (p.mass + dt * (p.viscous + p.kd())),
                     1.0 / (p.mass + dt * p.viscous),
                 ];
+            }
+            let chain = &self.model.chain;
+            for (j, w) in self
+                .slope_weight
+                .iter_mut()
+                .enumerate()
+                .take(chain.bodies())
+            {
+                let (_, g) = chain.master_of(j);
+                *w = dt * g * g;
             }
             self.drive_dt = dt;
         }
@@ -808,7 +830,7 @@ impl FingerSim {
                 };
                 last_tanh = (arg, th);
                 t -= b.friction * th;
-                c += b.friction * md.inv_friction_speed * (1.0 - th * th);
+                c += md.friction_slope[j] * (1.0 - th * th);
             }
             tau_body[j] = t;
             slope[j] = c;
@@ -864,8 +886,8 @@ impl FingerSim {
 
         // Joint dynamics: (M + dt D) q̈ = τ − h.
         for j in 0..chain.bodies() {
-            let (mj, gj) = chain.master_of(j);
-            a[mj][mj] += dt * gj * gj * slope[j];
+            let (mj, _) = chain.master_of(j);
+            a[mj][mj] += self.slope_weight[j] * slope[j];
         }
         for i in 0..n {
             rhs[i] += tau_extra[i] + self.external[i] - h[i];

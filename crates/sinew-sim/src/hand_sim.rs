@@ -143,6 +143,8 @@ struct Pair {
     chain_ids: [u64; 2],
     lanes: ChainLanes<F64x2>,
     frames: Frames<F64x2>,
+    /// Scratch for the pair's M(q) (leading n × n block).
+    mass: [[F64x2; MAX_ACTUATED]; MAX_ACTUATED],
 }
 
 impl Pair {
@@ -170,8 +172,8 @@ impl Pair {
         let (ga, gb) = (*fingers[ia].gravity(), *fingers[ib].gravity());
         let gravity = ga.zip_map(&gb, F64x2::new);
         self.frames.update(&self.lanes, &q[..n], &qd[..n]);
-        let mut m = [[F64x2::splat(0.0); MAX_ACTUATED]; MAX_ACTUATED];
-        self.frames.mass_matrix(&self.lanes, &mut m);
+        let m = &mut self.mass;
+        self.frames.mass_matrix(&self.lanes, m);
         let mut h = [F64x2::splat(0.0); MAX_ACTUATED];
         self.frames.bias(&self.lanes, &gravity, &mut h);
         let nb = self.lanes.bodies().min(MAX_BODIES);
@@ -216,6 +218,7 @@ fn pairing(fingers: &[FingerSim]) -> (Vec<Role>, Vec<Pair>) {
                     chain_ids: [ca.id(), cb.id()],
                     lanes,
                     frames: Frames::new(),
+                    mass: [[F64x2::splat(0.0); MAX_ACTUATED]; MAX_ACTUATED],
                 });
                 break;
             }
