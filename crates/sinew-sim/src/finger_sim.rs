@@ -456,7 +456,11 @@ impl FingerOutputs {
 #[derive(Debug, Clone)]
 pub struct FingerSim {
     model: FingerModel,
-    state: FingerState,
+    /// The state, double-buffered: `states[cur]` is the current one; a step reads it, writes
+    /// the other and flips `cur` on success (no copy of the start-of-step state). The entries
+    /// beyond the used n joints and m tendons are equal in both.
+    states: [FingerState; 2],
+    cur: usize,
     out: FingerOutputs,
     kin: Kinematics,
     gravity: Vector3<f64>,
@@ -540,7 +544,8 @@ impl FingerSim {
         out.command = state.x;
         Ok(Self {
             model,
-            state,
+            states: [state; 2],
+            cur: 0,
             out,
             kin: Kinematics::new(),
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
@@ -563,13 +568,13 @@ impl FingerSim {
 
     /// The state.
     pub fn state(&self) -> &FingerState {
-        &self.state
+        &self.states[self.cur & 1]
     }
 
     /// Replaces the state (e.g. to start a scenario elsewhere); rejects non-finite values.
     pub fn set_state(&mut self, state: FingerState) -> Result<(), SimError> {
         check_finite(&state)?;
-        self.state = state;
+        self.states = [state; 2];
         Ok(())
     }
 
@@ -636,8 +641,8 @@ impl FingerSim {
     /// Kinetic plus gravitational energy of the finger links (J), for diagnostics.
     pub fn link_energy(&mut self) -> f64 {
         let n = self.model.n;
-        self.kin
-            .update(&self.model.chain, &self.state.q[..n], &self.state.qd[..n]);
+        let s = &self.states[self.cur & 1];
+        self.kin.update(&self.model.chain, &s.q[..n], &s.qd[..n]);
         self.kin.kinetic_energy(&self.model.chain)
             + self.kin.potential_energy(&self.model.chain, &self.gravity)
     }
@@ -696,36 +701,29 @@ impl FingerSim {
             "commanded actuator positions",
             "commanded actuator position",
         )?;
-        // The start-of-step state; the step writes the new one in place and puts this back
-        // if it fails.
-        let start = self.state;
-        match self.advance(dt, x_d, &start, prepared) {
-            Ok(()) => {
-                self.time += dt;
-                Ok(())
-            }
-            Err(e) => {
-                self.state = start;
-                Err(e)
-            }
-        }
+        // The step reads the current state and writes the other buffer, which becomes the
+        // state only if the step succeeds.
+        self.advance(dt, x_d, prepared)?;
+        self.cur = (self.cur + 1) & 1;
+        self.time += dt;
+        Ok(())
     }
 
-    /// The body of [`FingerSim::step`]: reads `s`, writes `self.state` and `self.out`;
-    /// `prepared`: M(q), h(q, q̇) and q_full of `s` are in the dynamics scratch already.
+    /// The body of [`FingerSim::step`]: reads the current state `s`, writes the used entries
+    /// of the other buffer and `self.out`; `prepared`: M(q), h(q, q̇) and q_full of `s` are in
+    /// the dynamics scratch already.
     #[inline]
-    fn advance(
-        &mut self,
-        dt: f64,
-        x_d: &[f64],
-        s: &FingerState,
-        prepared: bool,
-    ) -> Result<(), SimError> {
+    fn advance(&mut self, dt: f64, x_d: &[f64], prepared: bool) -> Result<(), SimError> {
         let md = &self.model;
         // The bounds, made visibly ≤ the array sizes, let the compiler drop the index checks.
         let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
         let chain = &md.chain;
-        let next = &mut self.state;
+        let [s0, s1] = &mut self.states;
+        let (s, next): (&FingerState, &mut FingerState) = if self.cur & 1 == 0 {
+            (s0, s1)
+        } else {
+            (s1, s0)
+        };
         let out = &mut self.out;
         if !prepared {
             self.kin.update(chain, &s.q[..n], &s.qd[..n]);
@@ -763,7 +761,9 @@ impl FingerSim {
         let mut rho: TendonVector = [1.0; MAX_TENDONS];
         for k in 0..m {
             let (e, ed) = (e[k], ed[k]);
-            let ratio = md.conduit_steppers[k].step(&mut next.z[k], 0.5 * (s.xd[k] + ed), dt);
+            let mut z = s.z[k];
+            let ratio = md.conduit_steppers[k].step(&mut z, 0.5 * (s.xd[k] + ed), dt);
+            next.z[k] = z;
             let ff = md.tendons[k].tension(s.x[k] - e, s.xd[k] - ed);
             rho[k] = ratio;
             out.tension_finger[k] = ff;
