@@ -1124,17 +1124,21 @@ fn check_values(
 #[inline]
 fn check_finite_used(s: &FingerState, n: usize, m: usize) -> Result<(), SimError> {
     let (n, m) = (n.min(MAX_ACTUATED), m.min(MAX_TENDONS));
-    let mut ok = true;
+    // A NaN or infinity in any entry makes the sum non-finite (an overflow of finite entries
+    // too: the full check then finds nothing). Short independent sums, then their total.
+    let mut joints = 0.0;
     for i in 0..n {
-        ok &= s.q[i].is_finite() & s.qd[i].is_finite();
+        joints += s.q[i] + s.qd[i];
     }
+    let mut tendons = 0.0;
     for k in 0..m {
-        ok &= s.x[k].is_finite()
-            & s.xd[k].is_finite()
-            & s.z[k].is_finite()
-            & s.drive_integral[k].is_finite();
+        tendons += (s.x[k] + s.xd[k]) + (s.z[k] + s.drive_integral[k]);
     }
-    if ok { Ok(()) } else { check_finite(s) }
+    if (joints + tendons).is_finite() {
+        Ok(())
+    } else {
+        check_finite(s)
+    }
 }
 
 fn check_finite(s: &FingerState) -> Result<(), SimError> {
