@@ -115,6 +115,8 @@ pub struct FingerChain {
     g: [[f64; MAX_ACTUATED]; MAX_BODIES],
     /// Which actuated joint drives each body (the column of G that is non-zero).
     master: [usize; MAX_BODIES],
+    /// G\[body\]\[master\[body\]\], the one non-zero entry of each row of G.
+    gain: [f64; MAX_BODIES],
     offset: [f64; MAX_BODIES],
     /// Per body, precomputed for the hot path: origin rotation, axis in the joint frame, its
     /// cross-product matrix K and K².
@@ -341,6 +343,7 @@ impl FingerChain {
                 }
             }
         }
+        let gain = std::array::from_fn(|j| g[j][master[j]]);
         let mut chain = Self {
             bodies,
             n,
@@ -350,6 +353,7 @@ impl FingerChain {
             locked: Vec::new(),
             g,
             master,
+            gain,
             offset,
             fast,
             lanes: ChainLanes::empty(),
@@ -657,8 +661,7 @@ impl FingerChain {
     /// The actuated joint that drives body `body` and the factor G\[body\]\[master\].
     #[inline]
     pub fn master_of(&self, body: usize) -> (usize, f64) {
-        let m = self.master[body];
-        (m, self.g[body][m])
+        (self.master[body], self.gain[body])
     }
 
     /// Expands actuated positions (or, with `with_offset = false`, velocities) to all bodies:

@@ -796,16 +796,19 @@ impl FingerSim {
             let mut kj = 0.0;
             out.limit_torque[j] = 0.0;
             if let Some((lo, hi)) = b.limits {
-                let (t1, c1, k1) =
-                    md.limit_stops
-                        .torque_with_stiffness(StopSide::Lower, lo, q, qdj);
-                let (t2, c2, k2) =
-                    md.limit_stops
-                        .torque_with_stiffness(StopSide::Upper, hi, q, qdj);
-                out.limit_torque[j] = t1 + t2;
-                t += t1 + t2;
-                c += c1 + c2;
-                kj += k1 + k2;
+                // lo < hi: at most one side is engaged (the lower one iff q < lo), and the
+                // other adds +0, kept so the sums are those of both sides.
+                let (side, at) = if q < lo {
+                    (StopSide::Lower, lo)
+                } else {
+                    (StopSide::Upper, hi)
+                };
+                let (t1, c1, k1) = md.limit_stops.torque_with_stiffness(side, at, q, qdj);
+                let (t1, c1, k1) = (t1 + 0.0, c1 + 0.0, k1 + 0.0);
+                out.limit_torque[j] = t1;
+                t += t1;
+                c += c1;
+                kj += k1;
             }
             out.contact_torque[j] = 0.0;
             for hs in &md.hard_stops[..md.hard_stop_count] {
