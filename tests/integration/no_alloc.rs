@@ -265,3 +265,39 @@ fn the_gauge_offset_correction_allocates_nothing() {
     assert!(ok);
     assert_eq!(allocs, 0);
 }
+
+/// The hand's paired step (two fingers of the same shape, their dynamics in the two lanes of
+/// one register) allocates nothing, with either integrator.
+#[test]
+fn the_paired_hand_step_allocates_nothing() {
+    use sinew_sim::{FingerStart, HandModel, HandSim, Integrator, PlantOptions};
+    let hand = crate::closed_loop_hands::shipped("robonaut2/hand.urdf");
+    for integrator in [Integrator::SemiImplicit, Integrator::Implicit] {
+        let plant = PlantOptions {
+            integrator,
+            ..PlantOptions::default()
+        };
+        let model = HandModel::from_hand(&hand, &plant).unwrap();
+        let starts: Vec<FingerStart> = hand
+            .fingers()
+            .iter()
+            .map(|f| FingerStart::at(vec![0.2; f.joints().len()], f.bounds()))
+            .collect();
+        let mut sim = HandSim::from_model(model, &starts).unwrap();
+        assert_eq!(sim.paired_fingers().count(), 1, "{integrator:?}: one pair");
+        let mut cmds: Vec<[f64; MAX_TENDONS]> = sim.fingers().iter().map(|f| f.state().x).collect();
+        for c in &mut cmds {
+            c[0] += 0.002;
+        }
+        sim.step(&cmds).unwrap();
+        let (result, allocations) = count(|| {
+            for _ in 0..500 {
+                sim.step(&cmds)?;
+            }
+            Ok::<(), sinew_sim::HandSimError>(())
+        });
+        result.unwrap();
+        assert_eq!(allocations, 0, "{integrator:?}: the paired step allocated");
+        assert!(sim.fingers().iter().all(|f| f.state().q[1] != 0.2));
+    }
+}
