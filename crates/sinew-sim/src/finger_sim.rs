@@ -129,6 +129,9 @@ pub struct FingerModel {
     limit_stops: StopParams,
     /// 1 / ω_f.
     inv_friction_speed: f64,
+    /// Per body, F / ω_f: the friction's slope at zero rate (∂/∂q̇ of F tanh(q̇ / ω_f) is
+    /// this times 1 − tanh²).
+    friction_slope: [f64; MAX_BODIES],
     hard_stops: [HardStop; MAX_HARD_STOPS],
     hard_stop_count: usize,
     integrator: Integrator,
@@ -261,6 +264,11 @@ impl FingerModel {
         })?;
         let mut internal_row = [0.0; MAX_TENDONS];
         internal_row[..m].copy_from_slice(map.internal_row());
+        let inv_friction_speed = 1.0 / params.friction_speed;
+        let mut friction_slope = [0.0; MAX_BODIES];
+        for (f, b) in friction_slope.iter_mut().zip(chain.body_specs()) {
+            *f = b.friction * inv_friction_speed;
+        }
         Ok(Self {
             chain,
             map,
@@ -275,7 +283,8 @@ impl FingerModel {
             conduits,
             actuators,
             limit_stops: params.limit_stops,
-            inv_friction_speed: 1.0 / params.friction_speed,
+            inv_friction_speed,
+            friction_slope,
             hard_stops,
             hard_stop_count: params.hard_stops.len(),
             integrator: params.integrator,
@@ -448,7 +457,11 @@ impl FingerOutputs {
 #[derive(Debug, Clone)]
 pub struct FingerSim {
     model: FingerModel,
-    state: FingerState,
+    /// The state, double-buffered: `states[cur]` is the current one; a step reads it, writes
+    /// the other and flips `cur` on success (no copy of the start-of-step state). The entries
+    /// beyond the used n joints and m tendons are equal in both.
+    states: [FingerState; 2],
+    cur: usize,
     out: FingerOutputs,
     kin: Kinematics,
     gravity: Vector3<f64>,
@@ -460,8 +473,12 @@ pub struct FingerSim {
     /// Per tendon, 1 / (m_a + h (b_a + k_d)) (force unsaturated) and 1 / (m_a + h b_a)
     /// (saturated): the drive's implicit velocity update without a division.
     drive_inv: [[f64; 2]; MAX_TENDONS],
+    /// Per body, h G_jm²: the weight of its damping slope on M's diagonal.
+    slope_weight: [f64; MAX_BODIES],
     /// Scratch for M + h D and its factor.
     mass: JointMatrix,
+    /// The bias forces h(q, q̇) of the step.
+    bias: JointVector,
     /// Scratch for a guided finger's R(q) and l(q) (untouched without a routing).
     routing_eval: RoutingEval,
     /// Scratch for the implicit step's finite differences of a guided finger's R(q).
@@ -528,7 +545,8 @@ impl FingerSim {
         out.command = state.x;
         Ok(Self {
             model,
-            state,
+            states: [state; 2],
+            cur: 0,
             out,
             kin: Kinematics::new(),
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
@@ -536,7 +554,9 @@ impl FingerSim {
             external: [0.0; MAX_ACTUATED],
             drive_dt: f64::NAN,
             drive_inv: [[0.0; 2]; MAX_TENDONS],
+            slope_weight: [0.0; MAX_BODIES],
             mass: [[0.0; MAX_ACTUATED]; MAX_ACTUATED],
+            bias: [0.0; MAX_ACTUATED],
             routing_eval: RoutingEval::default(),
             routing_probe: RoutingEval::default(),
         })
@@ -549,13 +569,13 @@ impl FingerSim {
 
     /// The state.
     pub fn state(&self) -> &FingerState {
-        &self.state
+        &self.states[self.cur & 1]
     }
 
     /// Replaces the state (e.g. to start a scenario elsewhere); rejects non-finite values.
     pub fn set_state(&mut self, state: FingerState) -> Result<(), SimError> {
         check_finite(&state)?;
-        self.state = state;
+        self.states = [state; 2];
         Ok(())
     }
 
@@ -622,8 +642,8 @@ impl FingerSim {
     /// Kinetic plus gravitational energy of the finger links (J), for diagnostics.
     pub fn link_energy(&mut self) -> f64 {
         let n = self.model.n;
-        self.kin
-            .update(&self.model.chain, &self.state.q[..n], &self.state.qd[..n]);
+        let s = &self.states[self.cur & 1];
+        self.kin.update(&self.model.chain, &s.q[..n], &s.qd[..n]);
         self.kin.kinetic_energy(&self.model.chain)
             + self.kin.potential_energy(&self.model.chain, &self.gravity)
     }
@@ -633,6 +653,27 @@ impl FingerSim {
     /// [`SimError::NonFinite`] (on a singular mass matrix [`SimError::SingularMass`]) and leaves
     /// the state and the time as they were (the outputs then describe the failed attempt).
     pub fn step(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
+        self.step_with(dt, x_d, false)
+    }
+
+    /// [`step`](Self::step) with M(q), h(q, q̇) and q_full already computed for the current
+    /// state (by a hand's paired dynamics, [`dynamics_scratch`](Self::dynamics_scratch)).
+    pub(crate) fn step_prepared(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
+        self.step_with(dt, x_d, true)
+    }
+
+    /// Where paired dynamics write M(q) (leading n × n block), h(q, q̇) and q_full (with the
+    /// number of bodies) before [`step_prepared`](Self::step_prepared).
+    pub(crate) fn dynamics_scratch(
+        &mut self,
+    ) -> (&mut JointMatrix, &mut JointVector, &mut Kinematics) {
+        (&mut self.mass, &mut self.bias, &mut self.kin)
+    }
+
+    /// The body of [`step`](Self::step); `prepared`: the dynamics scratch holds M, h and
+    /// q_full of the current state.
+    #[inline]
+    fn step_with(&mut self, dt: f64, x_d: &[f64], prepared: bool) -> Result<(), SimError> {
         // `drive_dt` is the last step that passed the check: repeated steps skip it.
         if dt != self.drive_dt {
             self.model.check_step(dt)?;
@@ -641,6 +682,16 @@ impl FingerSim {
                     1.0 / (p.mass + dt * (p.viscous + p.kd())),
                     1.0 / (p.mass + dt * p.viscous),
                 ];
+            }
+            let chain = &self.model.chain;
+            for (j, w) in self
+                .slope_weight
+                .iter_mut()
+                .enumerate()
+                .take(chain.bodies())
+            {
+                let (_, g) = chain.master_of(j);
+                *w = dt * g * g;
             }
             self.drive_dt = dt;
         }
@@ -651,31 +702,35 @@ impl FingerSim {
             "commanded actuator positions",
             "commanded actuator position",
         )?;
-        // The start-of-step state; the step writes the new one in place and puts this back
-        // if it fails.
-        let start = self.state;
-        match self.advance(dt, x_d, &start) {
-            Ok(()) => {
-                self.time += dt;
-                Ok(())
-            }
-            Err(e) => {
-                self.state = start;
-                Err(e)
-            }
-        }
+        // The step reads the current state and writes the other buffer, which becomes the
+        // state only if the step succeeds.
+        self.advance(dt, x_d, prepared)?;
+        self.cur = (self.cur + 1) & 1;
+        self.time += dt;
+        Ok(())
     }
 
-    /// The body of [`FingerSim::step`]: reads `s`, writes `self.state` and `self.out`.
+    /// The body of [`FingerSim::step`]: reads the current state `s`, writes the used entries
+    /// of the other buffer and `self.out`; `prepared`: M(q), h(q, q̇) and q_full of `s` are in
+    /// the dynamics scratch already.
     #[inline]
-    fn advance(&mut self, dt: f64, x_d: &[f64], s: &FingerState) -> Result<(), SimError> {
+    fn advance(&mut self, dt: f64, x_d: &[f64], prepared: bool) -> Result<(), SimError> {
         let md = &self.model;
         // The bounds, made visibly ≤ the array sizes, let the compiler drop the index checks.
         let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
         let chain = &md.chain;
-        let next = &mut self.state;
+        let [s0, s1] = &mut self.states;
+        let (s, next): (&FingerState, &mut FingerState) = if self.cur & 1 == 0 {
+            (s0, s1)
+        } else {
+            (s1, s0)
+        };
         let out = &mut self.out;
-        self.kin.update(chain, &s.q[..n], &s.qd[..n]);
+        if !prepared {
+            self.kin.update(chain, &s.q[..n], &s.qd[..n]);
+            self.kin.mass_matrix(chain, &mut self.mass);
+            self.kin.bias(chain, &self.gravity, &mut self.bias);
+        }
 
         // Tendons and conduits: excursions e, their rates ė = Rᵀ q̇, and the moment arms R
         // of the torques below (constant, or R(q) of a guided finger: one branch per step).
@@ -707,7 +762,9 @@ impl FingerSim {
         let mut rho: TendonVector = [1.0; MAX_TENDONS];
         for k in 0..m {
             let (e, ed) = (e[k], ed[k]);
-            let ratio = md.conduit_steppers[k].step(&mut next.z[k], 0.5 * (s.xd[k] + ed), dt);
+            let mut z = s.z[k];
+            let ratio = md.conduit_steppers[k].step(&mut z, 0.5 * (s.xd[k] + ed), dt);
+            next.z[k] = z;
             let ff = md.tendons[k].tension(s.x[k] - e, s.xd[k] - ed);
             rho[k] = ratio;
             out.tension_finger[k] = ff;
@@ -740,16 +797,19 @@ impl FingerSim {
             let mut kj = 0.0;
             out.limit_torque[j] = 0.0;
             if let Some((lo, hi)) = b.limits {
-                let (t1, c1, k1) =
-                    md.limit_stops
-                        .torque_with_stiffness(StopSide::Lower, lo, q, qdj);
-                let (t2, c2, k2) =
-                    md.limit_stops
-                        .torque_with_stiffness(StopSide::Upper, hi, q, qdj);
-                out.limit_torque[j] = t1 + t2;
-                t += t1 + t2;
-                c += c1 + c2;
-                kj += k1 + k2;
+                // lo < hi: at most one side is engaged (the lower one iff q < lo), and the
+                // other adds +0, kept so the sums are those of both sides.
+                let (side, at) = if q < lo {
+                    (StopSide::Lower, lo)
+                } else {
+                    (StopSide::Upper, hi)
+                };
+                let (t1, c1, k1) = md.limit_stops.torque_with_stiffness(side, at, q, qdj);
+                let (t1, c1, k1) = (t1 + 0.0, c1 + 0.0, k1 + 0.0);
+                out.limit_torque[j] = t1;
+                t += t1;
+                c += c1;
+                kj += k1;
             }
             out.contact_torque[j] = 0.0;
             for hs in &md.hard_stops[..md.hard_stop_count] {
@@ -774,7 +834,7 @@ impl FingerSim {
                 };
                 last_tanh = (arg, th);
                 t -= b.friction * th;
-                c += b.friction * md.inv_friction_speed * (1.0 - th * th);
+                c += md.friction_slope[j] * (1.0 - th * th);
             }
             tau_body[j] = t;
             slope[j] = c;
@@ -784,9 +844,7 @@ impl FingerSim {
         chain.project(&tau_body, &mut tau_extra);
 
         let a = &mut self.mass;
-        self.kin.mass_matrix(chain, a);
-        let mut h: JointVector = [0.0; MAX_ACTUATED];
-        self.kin.bias(chain, &self.gravity, &mut h);
+        let h = &self.bias;
         if md.integrator == Integrator::Implicit {
             // A guided finger's geometric stiffness K_g = −Σ_k f_k ∂R_·k/∂q (symmetric: R is
             // the Jacobian of the excursions), by forward differences of R(q).
@@ -824,7 +882,7 @@ impl FingerSim {
                 slope: &slope,
                 radii,
                 tau_extra: &tau_extra,
-                bias: &h,
+                bias: h,
             };
             implicit_tail(md, dt, x_d, s, next, out, a, &self.external, &tendons)?;
             return check_finite_used(next, n, m);
@@ -832,8 +890,8 @@ impl FingerSim {
 
         // Joint dynamics: (M + dt D) q̈ = τ − h.
         for j in 0..chain.bodies() {
-            let (mj, gj) = chain.master_of(j);
-            a[mj][mj] += dt * gj * gj * slope[j];
+            let (mj, _) = chain.master_of(j);
+            a[mj][mj] += self.slope_weight[j] * slope[j];
         }
         for i in 0..n {
             rhs[i] += tau_extra[i] + self.external[i] - h[i];
@@ -1081,17 +1139,21 @@ fn check_values(
 #[inline]
 fn check_finite_used(s: &FingerState, n: usize, m: usize) -> Result<(), SimError> {
     let (n, m) = (n.min(MAX_ACTUATED), m.min(MAX_TENDONS));
-    let mut ok = true;
+    // A NaN or infinity in any entry makes the sum non-finite (an overflow of finite entries
+    // too: the full check then finds nothing). Short independent sums, then their total.
+    let mut joints = 0.0;
     for i in 0..n {
-        ok &= s.q[i].is_finite() & s.qd[i].is_finite();
+        joints += s.q[i] + s.qd[i];
     }
+    let mut tendons = 0.0;
     for k in 0..m {
-        ok &= s.x[k].is_finite()
-            & s.xd[k].is_finite()
-            & s.z[k].is_finite()
-            & s.drive_integral[k].is_finite();
+        tendons += (s.x[k] + s.xd[k]) + (s.z[k] + s.drive_integral[k]);
     }
-    if ok { Ok(()) } else { check_finite(s) }
+    if (joints + tendons).is_finite() {
+        Ok(())
+    } else {
+        check_finite(s)
+    }
 }
 
 fn check_finite(s: &FingerState) -> Result<(), SimError> {
