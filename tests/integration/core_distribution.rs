@@ -91,6 +91,8 @@ fn zero_tiny_and_huge_torques() {
         [1e-300, -1e-300, 5e-310],
         [1e300, -1e308, f64::MAX],
         [-f64::MAX, f64::MAX, -f64::MAX],
+        // Finite torques whose sum overflows (the finiteness test is one sum).
+        [f64::MAX, f64::MAX, 1.0],
     ] {
         for method in [
             Method::Exact,
@@ -126,6 +128,17 @@ fn bad_torques_are_errors_not_nan() {
     }
     let e = d.distribute(&[f64::INFINITY, 0.0, 0.0]).unwrap_err();
     assert!(e.to_string().contains("joint 0"));
+    // The first non-finite joint is named, also when the finite ones overflow their sum or
+    // an infinity of each sign cancels to NaN.
+    for (tau, joint) in [
+        ([f64::MAX, f64::MAX, f64::NEG_INFINITY], 2),
+        ([1.0, f64::INFINITY, f64::NEG_INFINITY], 1),
+    ] {
+        match d.distribute(&tau).unwrap_err() {
+            DistributionError::NonFiniteTorque { joint: j, .. } => assert_eq!(j, joint, "{tau:?}"),
+            other => panic!("{other:?}"),
+        }
+    }
 }
 
 #[test]

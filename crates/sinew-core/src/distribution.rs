@@ -324,12 +324,17 @@ impl TensionDistributor {
                 got: tau.len(),
             });
         };
-        let mut largest = 0.0_f64;
-        for (joint, &value) in tau.iter().enumerate() {
-            if !value.is_finite() {
+        // One test for all joints: the sum of finite torques is finite (or overflows, and the
+        // joints are then checked one by one), and a NaN or infinite torque makes it NaN or
+        // infinite; which joint it is, is looked up only then.
+        if !tau.iter().sum::<f64>().is_finite() {
+            if let Some((joint, &value)) = tau.iter().enumerate().find(|(_, v)| !v.is_finite()) {
                 return Err(DistributionError::NonFiniteTorque { joint, value });
             }
-            largest = largest.max(abs(value));
+        }
+        let mut largest = abs(tau[0]);
+        for &value in &tau[1..] {
+            largest = larger(largest, abs(value));
         }
         // c = Â τ. Huge torques are normalised first so that it cannot overflow:
         // c' = Â (τ / s) and α' = α s ≤ cap = s.
