@@ -4,7 +4,7 @@ use crate::alloc_counter::count;
 use crate::support::{initial_solution, torques_of};
 use sinew_core::fixtures::r2_index;
 use sinew_core::units::{inch_lbf_to_newton_metres as inlb, lbf_to_newtons as lbf};
-use sinew_core::{DistributionError, Method, TensionBounds, TensionDistributor};
+use sinew_core::{BatchError, DistributionError, Method, TensionBounds, TensionDistributor};
 
 fn r2(method: Method, f_min_lb: f64, f_max_lb: f64) -> TensionDistributor {
     let b = TensionBounds::new(lbf(f_min_lb), lbf(f_max_lb)).unwrap();
@@ -239,4 +239,38 @@ fn the_largest_upper_bound_keeps_every_output_finite() {
             }
         }
     }
+}
+
+#[test]
+fn a_batch_names_its_bad_row_and_refuses_a_bad_shape_without_allocating() {
+    let d = r2(Method::Exact, 2.0, 40.0);
+    let mut taus = vec![0.1; 3 * 5];
+    taus[3 * 3 + 2] = f64::INFINITY;
+    let (mut f, mut a, mut t) = (vec![-1.0; 4 * 5], vec![-1.0; 5], vec![-1.0; 5]);
+    let (result, allocs) = count(|| d.distribute_rows(&taus, &mut f, &mut a, &mut t));
+    assert_eq!(allocs, 0);
+    match result.unwrap_err() {
+        BatchError::Row {
+            row: 3,
+            error: DistributionError::NonFiniteTorque { joint: 2, .. },
+        } => {}
+        other => panic!("{other:?}"),
+    }
+    // The rows before it are written, the rest are not.
+    assert!(a[..3].iter().all(|&x| x > 0.0) && a[3..].iter().all(|&x| x == -1.0));
+    let shape = d
+        .distribute_rows(&taus[..14], &mut f, &mut a, &mut t)
+        .unwrap_err();
+    assert!(
+        matches!(shape, BatchError::Shape { taus: 14, .. }),
+        "{shape:?}"
+    );
+    assert!(shape.to_string().contains("needs 15 torques"), "{shape}");
+    let shape = d
+        .distribute_rows(&taus, &mut f[..19], &mut a, &mut t)
+        .unwrap_err();
+    assert!(
+        matches!(shape, BatchError::Shape { tensions: 19, .. }),
+        "{shape}"
+    );
 }

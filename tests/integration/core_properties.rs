@@ -186,3 +186,34 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases(128)))]
+
+    /// The batch kernel gives every row bit for bit what `distribute_into` gives it, for
+    /// both methods, on generated maps and torques of every scale.
+    #[test]
+    fn distribute_rows_is_distribute_into_row_by_row(c in case(false, false)) {
+        for method in [Method::Exact, Method::PAPER, Method::Paper { iterations: 0 }] {
+            let Some((map, d)) = c.setup(method) else { return Ok(()) };
+            let n = map.joints();
+            let scales = [1.0, -1.0, 0.5, 1e-3, 1e3, 1e140, 0.0];
+            // Rows that stay finite (a generated torque can be near the largest double).
+            let taus: Vec<f64> = scales
+                .iter()
+                .filter(|&&s| c.tau.iter().all(|t| (t * s).is_finite()))
+                .flat_map(|s| c.tau.iter().map(move |t| t * s))
+                .collect();
+            let rows = taus.len() / n;
+            let (mut f, mut a, mut t) = (vec![0.0; rows * (n + 1)], vec![0.0; rows], vec![0.0; rows]);
+            d.distribute_rows(&taus, &mut f, &mut a, &mut t).unwrap();
+            let mut one = sinew_core::Distribution::zeroed(n + 1);
+            for r in 0..rows {
+                d.distribute_into(&taus[r * n..(r + 1) * n], &mut one).unwrap();
+                let same = one.tensions().iter().zip(&f[r * (n + 1)..(r + 1) * (n + 1)]).all(|(x, y)| x.to_bits() == y.to_bits());
+                prop_assert!(same && one.alpha.to_bits() == a[r].to_bits() && one.internal.to_bits() == t[r].to_bits(),
+                    "{method:?} row {r}: {one:?} against {:?} {} {}", &f[r * (n + 1)..(r + 1) * (n + 1)], a[r], t[r]);
+            }
+        }
+    }
+}

@@ -9,8 +9,8 @@
 //! in bounds when eq. 9 holds.
 
 use crate::{
-    BoundsError, DistributionError, FixedVector, MAX_JOINTS, MAX_TENDONS, TendonMap, TensionBounds,
-    abs,
+    BatchError, BoundsError, DistributionError, FixedVector, MAX_JOINTS, MAX_TENDONS, TendonMap,
+    TensionBounds, abs,
 };
 
 /// Torques whose largest magnitude exceeds this are normalised first so that A τ cannot
@@ -306,15 +306,103 @@ impl TensionDistributor {
         }
     }
 
-    /// The kernel for n = N joints, M = N + 1 tendons and P = M (M − 1) / 2 tendon pairs.
+    /// Distributes a batch of torque vectors: row r of `taus` (row-major, n torques a row,
+    /// N·m) into row r of `tensions` (n + 1 a row, N), `alpha[r]` and `internal[r]` (the
+    /// [`Distribution`]'s `alpha` and `internal` of that row), each row bit for bit what
+    /// [`distribute_into`](Self::distribute_into) gives. The kernel is picked for n once for
+    /// all rows and writes straight into the caller's slices: the form for large batches
+    /// (Python's `distribute_batch` runs it per task). Never allocates, never panics.
+    ///
+    /// # Errors
+    /// [`BatchError::Shape`] when the four lengths do not make the same number of whole
+    /// rows (nothing is written); [`BatchError::Row`] with the first row whose torques are
+    /// not finite (the rows before it are written, the rest are not).
+    pub fn distribute_rows(
+        &self,
+        taus: &[f64],
+        tensions: &mut [f64],
+        alpha: &mut [f64],
+        internal: &mut [f64],
+    ) -> Result<(), BatchError> {
+        let (n, rows) = (self.n, alpha.len());
+        if taus.len() != rows * n || tensions.len() != rows * (n + 1) || internal.len() != rows {
+            return Err(BatchError::Shape {
+                joints: n,
+                taus: taus.len(),
+                tensions: tensions.len(),
+                alpha: alpha.len(),
+                internal: internal.len(),
+            });
+        }
+        match n {
+            1 => self.rows::<1, 2, 1>(taus, tensions, alpha, internal),
+            2 => self.rows::<2, 3, 3>(taus, tensions, alpha, internal),
+            3 => self.rows::<3, 4, 6>(taus, tensions, alpha, internal),
+            4 => self.rows::<4, 5, 10>(taus, tensions, alpha, internal),
+            5 => self.rows::<5, 6, 15>(taus, tensions, alpha, internal),
+            6 => self.rows::<6, 7, 21>(taus, tensions, alpha, internal),
+            7 => self.rows::<7, 8, 28>(taus, tensions, alpha, internal),
+            _ => self.rows::<8, 9, 36>(taus, tensions, alpha, internal),
+        }
+    }
+
+    /// [`distribute_rows`](Self::distribute_rows) for n = N (the lengths already checked).
+    #[inline(always)]
+    fn rows<const N: usize, const M: usize, const P: usize>(
+        &self,
+        taus: &[f64],
+        tensions: &mut [f64],
+        alpha: &mut [f64],
+        internal: &mut [f64],
+    ) -> Result<(), BatchError> {
+        let rows = taus
+            .chunks_exact(N)
+            .zip(tensions.chunks_exact_mut(M))
+            .zip(alpha.iter_mut().zip(internal.iter_mut()));
+        for (row, ((tau, f), (a, t))) in rows.enumerate() {
+            let (Some(tau), Some(f)) = (tau.first_chunk::<N>(), f.first_chunk_mut::<M>()) else {
+                continue; // chunks_exact: never taken
+            };
+            let s = self
+                .solve::<N, M, P>(tau)
+                .map_err(|error| BatchError::Row { row, error })?;
+            *f = s.tensions;
+            *a = s.alpha;
+            *t = s.internal;
+        }
+        Ok(())
+    }
+
+    /// [`distribute_into`](Self::distribute_into) for n = N.
     #[inline(always)]
     fn run<const N: usize, const M: usize, const P: usize>(
         &self,
         tau: &[f64],
         out: &mut Distribution,
     ) -> Result<(), DistributionError> {
-        let (Some(tau), Some(lo), Some(hi), Some(a)) = (
-            tau.first_chunk::<N>(),
+        let Some(tau) = tau.first_chunk::<N>() else {
+            return Err(DistributionError::WrongTorqueCount {
+                expected: self.n,
+                got: tau.len(),
+            });
+        };
+        let s = self.solve::<N, M, P>(tau)?;
+        out.tensions.set(&s.tensions);
+        out.alpha = s.alpha;
+        out.internal = s.internal;
+        out.method = self.method;
+        out.scaled_solutions = s.solutions;
+        out.fallback = s.fallback;
+        Ok(())
+    }
+
+    /// The kernel for n = N joints, M = N + 1 tendons and P = M (M − 1) / 2 tendon pairs.
+    #[inline(always)]
+    fn solve<const N: usize, const M: usize, const P: usize>(
+        &self,
+        tau: &[f64; N],
+    ) -> Result<Solved<M>, DistributionError> {
+        let (Some(lo), Some(hi), Some(a)) = (
             self.lo.first_chunk::<M>(),
             self.hi.first_chunk::<M>(),
             self.a.first_chunk::<M>(),
@@ -378,18 +466,28 @@ impl TensionDistributor {
             let v = a[k] * (alpha_prime * c[k] + t);
             f[k] = if clamp { v.clamp(f_min, f_max) } else { v };
         }
-        out.tensions.set(&f);
-        out.alpha = if cap == 1.0 {
-            alpha_prime
-        } else {
-            alpha_prime / cap
-        };
-        out.internal = t;
-        out.method = self.method;
-        out.scaled_solutions = solutions;
-        out.fallback = fallback;
-        Ok(())
+        Ok(Solved {
+            tensions: f,
+            alpha: if cap == 1.0 {
+                alpha_prime
+            } else {
+                alpha_prime / cap
+            },
+            internal: t,
+            solutions,
+            fallback,
+        })
     }
+}
+
+/// One solved torque vector of [`TensionDistributor::solve`] (what a [`Distribution`] holds,
+/// but for the method).
+struct Solved<const M: usize> {
+    tensions: [f64; M],
+    alpha: f64,
+    internal: f64,
+    solutions: u8,
+    fallback: bool,
 }
 
 /// t = max_i (lo_i − α c_i): the least internal tension that keeps every f_i ≥ f_min

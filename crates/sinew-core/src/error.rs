@@ -238,3 +238,37 @@ pub enum DistributionError {
         value: f64,
     },
 }
+
+/// Why [`TensionDistributor::distribute_rows`](crate::TensionDistributor::distribute_rows)
+/// refused a batch, or the row where it stopped.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BatchError {
+    /// The slices do not make the same number of whole rows (n torques, n + 1 tensions, one
+    /// α and one internal tension a row).
+    #[error(
+        "batch of {alpha} rows for {joints} joints needs {} torques, {} tensions and {alpha} internal tensions; got {taus}, {tensions} and {internal}",
+        alpha * joints,
+        alpha * (joints + 1)
+    )]
+    Shape {
+        /// Joints n of the finger.
+        joints: usize,
+        /// Length of the torque slice.
+        taus: usize,
+        /// Length of the tension slice.
+        tensions: usize,
+        /// Length of the α slice (the number of rows).
+        alpha: usize,
+        /// Length of the internal-tension slice.
+        internal: usize,
+    },
+    /// A row's torques were refused (the rows before it are written).
+    #[error("row {row}: {error}")]
+    Row {
+        /// Zero-based row index.
+        row: usize,
+        /// What was wrong with that row.
+        error: DistributionError,
+    },
+}

@@ -69,7 +69,7 @@ pub use capability_survey::{
 };
 pub use closed_form::VOLUME_TOLERANCE;
 pub use distribution::{Distribution, Method, TensionDistributor};
-pub use error::{BoundsError, DistributionError, ModelError};
+pub use error::{BatchError, BoundsError, DistributionError, ModelError};
 pub use fixed_vector::FixedVector;
 #[cfg(feature = "std")]
 pub use map_report::MapReport;

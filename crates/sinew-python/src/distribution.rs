@@ -1,6 +1,6 @@
 //! `sinew.Distributor`: tension distribution within [f_min, f_max] (Sec. II), one torque
-//! vector or a batch; the batch loop is `sinew sweep`'s (`distribute_into` into one result
-//! buffer per task, no allocation per row), with the GIL released. For a finger whose moment
+//! vector or a batch; the batch runs the core's batch kernel (`distribute_rows`, straight into
+//! the arrays, no allocation per row) per task, with the GIL released. For a finger whose moment
 //! arms depend on the posture, at one posture or one per row (the map updated to R(q) in
 //! closed form, `TendonRouting::map_at` and `TensionDistributor::set_map`, per row).
 
@@ -13,7 +13,7 @@ use numpy::{
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use sinew_core::{
-    Distribution, DistributionError, Method, RoutingEval, TendonMap, TensionBounds,
+    BatchError, Distribution, DistributionError, Method, RoutingEval, TendonMap, TensionBounds,
     TensionDistributor,
 };
 
@@ -122,6 +122,8 @@ enum RowError {
     Torque(DistributionError),
     /// The posture: not finite, or the map or the bounds (eq. 9) fail there (`ModelError`).
     Posture(String),
+    /// The batch's slices (`BatchError::Shape`; the tasks cut whole rows, so only a bug here).
+    Shape(String),
 }
 
 impl From<DistributionError> for RowError {
@@ -185,8 +187,9 @@ type Batch<'py> = (
     Bound<'py, PyArray1<f64>>,
 );
 
-/// The batch loop of `sinew sweep`: rows in tasks of [`ROWS_PER_TASK`] over the cores (or a
-/// pool of `threads`), one result buffer per task, `distribute_into` per row; in chunks of
+/// The batch loop: rows in tasks of [`ROWS_PER_TASK`] over the cores (or a pool of
+/// `threads`), `TensionDistributor::distribute_rows` per task (with postures per row: one
+/// result buffer per task, the map moved and `distribute_into` per row); in chunks of
 /// [`TASKS_PER_THREAD_AND_CHUNK`] tasks a thread with the GIL released, the signals checked between chunks (a
 /// `KeyboardInterrupt` is returned as `Err`). Returns the first failing row, if any.
 #[allow(clippy::too_many_arguments)] // the batch's inputs and its three outputs
@@ -258,6 +261,16 @@ fn chunk(
         .enumerate()
         .filter_map(|(task, ((f, a), t))| {
             let first = task * ROWS_PER_TASK;
+            if postures.is_none() {
+                // Constant arms: the core's batch kernel, straight into the arrays.
+                let tau = &input[first * n..(first + a.len()) * n];
+                return match dist.distribute_rows(tau, f, a, t) {
+                    Ok(()) => None,
+                    Err(BatchError::Row { row, error }) => Some((first + row, error.into())),
+                    // The task's slices are cut to whole rows; anything else is a bug here.
+                    Err(e) => Some((first, RowError::Shape(e.to_string()))),
+                };
+            }
             let mut buf = Distribution::zeroed(m);
             // Per task: its own distributor and map to move to each row's posture.
             let mut moving = postures.map(|(finger, qs)| {
@@ -321,6 +334,9 @@ fn check(py: Python<'_>, failed: PyResult<Option<(usize, RowError)>>) -> PyResul
         Err(e) => Err(e),
         Ok(Some((row, RowError::Torque(e)))) => Err(distribution_error(py, &e, Some(row))),
         Ok(Some((row, RowError::Posture(e)))) => Err(posture_error(py, &e, Some(row))),
+        Ok(Some((row, RowError::Shape(e)))) => Err(pyo3::exceptions::PyValueError::new_err(
+            format!("distribute_batch, rows from {row}: {e}"),
+        )),
         Ok(None) => Ok(()),
     }
 }
