@@ -48,6 +48,7 @@ use crate::conduit::{ConduitParams, ConduitStepper};
 use crate::contact::{HardStop, StopParams, StopSide};
 use crate::dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
 use crate::integrator::{IMPLICIT_THETA, Integrator};
+use crate::lanes::F64x2;
 use crate::step_bound::{self, BoundInputs, StepBound};
 use crate::tendon::TendonParams;
 
@@ -738,7 +739,21 @@ impl FingerSim {
         let mut ed: TendonVector = [0.0; MAX_TENDONS];
         let radii = match md.routing.as_deref() {
             None => {
-                for k in 0..m {
+                // Two tendons at a time, one per lane of an F64x2 (lane-wise IEEE operations
+                // in the scalar order: the same bits), the odd one last.
+                let mut k = 0;
+                while k + 1 < m {
+                    let (mut ek, mut edk) = (F64x2::splat(0.0), F64x2::splat(0.0));
+                    for i in 0..n {
+                        let r = F64x2::load(&md.radii[i], k);
+                        ek += r * F64x2::splat(s.q[i]);
+                        edk += r * F64x2::splat(s.qd[i]);
+                    }
+                    ek.store(&mut e, k);
+                    edk.store(&mut ed, k);
+                    k += 2;
+                }
+                if k < m {
                     for i in 0..n {
                         e[k] += md.radii[i][k] * s.q[i];
                         ed[k] += md.radii[i][k] * s.qd[i];

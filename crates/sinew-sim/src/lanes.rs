@@ -73,6 +73,25 @@ impl F64x2 {
     pub fn splat(v: f64) -> Self {
         Self::new(v, v)
     }
+
+    /// Entries `k` and `k + 1` of `a` (one 16-byte load where LLVM can).
+    ///
+    /// # Panics
+    /// If `k + 1` is out of bounds (callers bound `k` visibly).
+    #[inline(always)]
+    pub fn load(a: &[f64], k: usize) -> Self {
+        Self::new(a[k], a[k + 1])
+    }
+
+    /// Writes the lanes to entries `k` and `k + 1` of `a`.
+    ///
+    /// # Panics
+    /// If `k + 1` is out of bounds (callers bound `k` visibly).
+    #[inline(always)]
+    pub fn store(self, a: &mut [f64], k: usize) {
+        a[k] = self.0[0];
+        a[k + 1] = self.0[1];
+    }
 }
 
 impl fmt::Debug for F64x2 {
