@@ -34,6 +34,7 @@
 //! concerns the joint angles under the stiffness law, which this does not change.
 
 use crate::SimError;
+use crate::lanes::{F64x2, Select};
 
 /// Assumed reflected drive mass, kg (not in the paper).
 pub const DEFAULT_MASS: f64 = 0.5;
@@ -168,15 +169,18 @@ impl ActuatorParams {
 }
 
 /// The constants of [`ActuatorParams::motor_force`], derived once per model so that the
-/// step multiplies only.
+/// step multiplies only; in the lane type `T` (`f64`, or two tendons' drives, one per lane of
+/// [`F64x2`]: [`DriveStepper::pair`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct DriveStepper {
-    kd: f64,
-    half_bandwidth: f64,
+pub(crate) struct DriveStepper<T = f64> {
+    kd: T,
+    half_bandwidth: T,
     /// k_i · 2 / ω_a: the integral rate per unit of velocity command.
-    integral_gain: f64,
-    speed_limit: f64,
-    force_limit: f64,
+    integral_gain: T,
+    speed_limit: T,
+    force_limit: T,
+    /// b_a, for the velocity update.
+    viscous: T,
 }
 
 impl DriveStepper {
@@ -187,33 +191,88 @@ impl DriveStepper {
             integral_gain: p.ki() * (2.0 / p.bandwidth),
             speed_limit: p.speed_limit,
             force_limit: p.force_limit,
+            viscous: p.viscous,
         }
     }
 
     /// [`ActuatorParams::motor_force`].
     #[inline]
     pub(crate) fn force(&self, x_d: f64, x: f64, v: f64, integral: f64) -> DriveForce {
+        let (force, slope, integral_rate) = self.force_lanes(x_d, x, v, integral);
+        DriveForce {
+            force,
+            slope,
+            integral_rate,
+        }
+    }
+}
+
+impl DriveStepper<F64x2> {
+    /// The drives `a` (first lane) and `b` (second lane).
+    pub(crate) fn pair(a: &DriveStepper, b: &DriveStepper) -> Self {
+        Self {
+            kd: F64x2::new(a.kd, b.kd),
+            half_bandwidth: F64x2::new(a.half_bandwidth, b.half_bandwidth),
+            integral_gain: F64x2::new(a.integral_gain, b.integral_gain),
+            speed_limit: F64x2::new(a.speed_limit, b.speed_limit),
+            force_limit: F64x2::new(a.force_limit, b.force_limit),
+            viscous: F64x2::new(a.viscous, b.viscous),
+        }
+    }
+}
+
+impl<T: Select> DriveStepper<T> {
+    /// [`force`](DriveStepper::force) generic over the lane type: (F, ∂F/∂ẋ, İ), the
+    /// saturation branches as selects (per lane exactly the scalar result).
+    #[inline(always)]
+    pub(crate) fn force_lanes(&self, x_d: T, x: T, v: T, integral: T) -> (T, T, T) {
         let kd = self.kd;
         let v_cmd = self.half_bandwidth * (x_d - x);
-        let v_ref = v_cmd.clamp(-self.speed_limit, self.speed_limit);
+        let v_ref = v_cmd.clamp_lanes(-self.speed_limit, self.speed_limit);
         let f = kd * (v_ref - v) + integral;
         // The integrator sees the position error x_d − x = (2 / ω_a) v_cmd; while the speed
         // limit clips the command, only the velocity deficit (2 / ω_a)(v_ref − ẋ): no windup
         // while the drive slews at the limit, force build-up while it is held back.
-        let e_c = if v_ref == v_cmd { v_cmd } else { v_ref - v };
+        let e_c = T::select(v_ref.eq_lanes(v_cmd), v_cmd, v_ref - v);
         let rate = self.integral_gain * e_c;
-        let (force, slope, rate) = if f > self.force_limit {
-            (self.force_limit, 0.0, rate.min(0.0))
-        } else if f < -self.force_limit {
-            (-self.force_limit, 0.0, rate.max(0.0))
-        } else {
-            (f, -kd, rate)
-        };
-        DriveForce {
-            force,
-            slope,
-            integral_rate: rate,
-        }
+        let limit = self.force_limit;
+        let (high, low) = (f.gt_lanes(limit), f.lt_lanes(-limit));
+        let zero = T::zero();
+        let force = T::select(high, limit, T::select(low, -limit, f));
+        let slope = T::select(high, zero, T::select(low, zero, -kd));
+        let rate = T::select(
+            high,
+            rate.min_lanes(zero),
+            T::select(low, rate.max_lanes(zero), rate),
+        );
+        (force, slope, rate)
+    }
+
+    /// The semi-implicit drive update of `finger_sim` (step 6; k_d implicit) generic over
+    /// the lane type: with `inv` = [1 / (m_a + h (b_a + k_d)), 1 / (m_a + h b_a)] (the
+    /// unsaturated and saturated reciprocals), command `x_d`, state (x, ẋ, I) and
+    /// actuator-side tension `f_a`, returns (F, ẋ⁺, x⁺, I⁺).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn semi_implicit_step(
+        &self,
+        inv: [T; 2],
+        dt: T,
+        x_d: T,
+        x: T,
+        xd: T,
+        integral: T,
+        f_a: T,
+    ) -> (T, T, T, T) {
+        let (force, slope, rate) = self.force_lanes(x_d, x, xd, integral);
+        // (f − f_a − b ẋ) / (m + h (b − ∂F/∂v)), ∂F/∂v = −k_d or 0.
+        let inv = T::select(slope.eq_lanes(T::zero()), inv[1], inv[0]);
+        let acc = (force - f_a - self.viscous * xd) * inv;
+        let xd1 = xd + dt * acc;
+        let x1 = x + dt * xd1;
+        let limit = self.force_limit;
+        let i1 = (integral + dt * rate).clamp_lanes(-limit, limit);
+        (force, xd1, x1, i1)
     }
 }
 

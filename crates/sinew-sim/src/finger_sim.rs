@@ -126,6 +126,9 @@ pub struct FingerModel {
     conduit_steppers: [ConduitStepper; MAX_TENDONS],
     /// The drives' step constants, derived once.
     drive_steppers: [DriveStepper; MAX_TENDONS],
+    /// The same for tendons 2p and 2p + 1 in the lanes of pair p (the semi-implicit step
+    /// updates two drives at a time).
+    drive_pairs: [DriveStepper<F64x2>; MAX_TENDONS / 2],
     actuators: [ActuatorParams; MAX_TENDONS],
     limit_stops: StopParams,
     /// 1 / ω_f.
@@ -281,6 +284,10 @@ impl FingerModel {
             tendons,
             conduit_steppers: conduits.map(|c| ConduitStepper::new(&c)),
             drive_steppers: actuators.map(|a| DriveStepper::new(&a)),
+            drive_pairs: std::array::from_fn(|p| {
+                let (a, b) = (&actuators[2 * p], &actuators[2 * p + 1]);
+                DriveStepper::pair(&DriveStepper::new(a), &DriveStepper::new(b))
+            }),
             conduits,
             actuators,
             limit_stops: params.limit_stops,
@@ -471,9 +478,9 @@ pub struct FingerSim {
     external: JointVector,
     /// The step the drive reciprocals below were computed for (NaN: none yet).
     drive_dt: f64,
-    /// Per tendon, 1 / (m_a + h (b_a + k_d)) (force unsaturated) and 1 / (m_a + h b_a)
-    /// (saturated): the drive's implicit velocity update without a division.
-    drive_inv: [[f64; 2]; MAX_TENDONS],
+    /// Per tendon, 1 / (m_a + h (b_a + k_d)) (force unsaturated, `[0]`) and 1 / (m_a + h b_a)
+    /// (saturated, `[1]`): the drive's implicit velocity update without a division.
+    drive_inv: [TendonVector; 2],
     /// Per body, h G_jm²: the weight of its damping slope on M's diagonal.
     slope_weight: [f64; MAX_BODIES],
     /// Scratch for M + h D and its factor.
@@ -554,7 +561,7 @@ impl FingerSim {
             time: 0.0,
             external: [0.0; MAX_ACTUATED],
             drive_dt: f64::NAN,
-            drive_inv: [[0.0; 2]; MAX_TENDONS],
+            drive_inv: [[0.0; MAX_TENDONS]; 2],
             slope_weight: [0.0; MAX_BODIES],
             mass: [[0.0; MAX_ACTUATED]; MAX_ACTUATED],
             bias: [0.0; MAX_ACTUATED],
@@ -678,11 +685,9 @@ impl FingerSim {
         // `drive_dt` is the last step that passed the check: repeated steps skip it.
         if dt != self.drive_dt {
             self.model.check_step(dt)?;
-            for (inv, p) in self.drive_inv.iter_mut().zip(&self.model.actuators) {
-                *inv = [
-                    1.0 / (p.mass + dt * (p.viscous + p.kd())),
-                    1.0 / (p.mass + dt * p.viscous),
-                ];
+            for (k, p) in self.model.actuators.iter().enumerate() {
+                self.drive_inv[0][k] = 1.0 / (p.mass + dt * (p.viscous + p.kd()));
+                self.drive_inv[1][k] = 1.0 / (p.mass + dt * p.viscous);
             }
             let chain = &self.model.chain;
             for (j, w) in self
@@ -917,18 +922,41 @@ impl FingerSim {
             next.q[i] = s.q[i] + dt * next.qd[i];
         }
 
-        // Drives.
-        for k in 0..m {
-            let p = &md.actuators[k];
-            let d = md.drive_steppers[k].force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
-            out.motor_force[k] = d.force;
-            // (f − f_a − b ẋ) / (m + h (b − ∂F/∂v)), ∂F/∂v = −k_d or 0.
-            let inv = self.drive_inv[k][usize::from(d.slope == 0.0)];
-            let acc = (d.force - out.tension_actuator[k] - p.viscous * s.xd[k]) * inv;
-            next.xd[k] = s.xd[k] + dt * acc;
-            next.x[k] = s.x[k] + dt * next.xd[k];
-            next.drive_integral[k] =
-                (s.drive_integral[k] + dt * d.integral_rate).clamp(-p.force_limit, p.force_limit);
+        // Drives, two at a time (one per lane of an F64x2, bit-identical), the odd one last.
+        let inv = &self.drive_inv;
+        let x_d = &x_d[..m];
+        let mut k = 0;
+        while k + 1 < m {
+            let ld = |a: &[f64]| F64x2::load(a, k);
+            let (force, xd1, x1, i1) = md.drive_pairs[k / 2].semi_implicit_step(
+                [ld(&inv[0]), ld(&inv[1])],
+                F64x2::splat(dt),
+                ld(x_d),
+                ld(&s.x),
+                ld(&s.xd),
+                ld(&s.drive_integral),
+                ld(&out.tension_actuator),
+            );
+            force.store(&mut out.motor_force, k);
+            xd1.store(&mut next.xd, k);
+            x1.store(&mut next.x, k);
+            i1.store(&mut next.drive_integral, k);
+            k += 2;
+        }
+        if k < m {
+            let (force, xd1, x1, i1) = md.drive_steppers[k].semi_implicit_step(
+                [inv[0][k], inv[1][k]],
+                dt,
+                x_d[k],
+                s.x[k],
+                s.xd[k],
+                s.drive_integral[k],
+                out.tension_actuator[k],
+            );
+            out.motor_force[k] = force;
+            next.xd[k] = xd1;
+            next.x[k] = x1;
+            next.drive_integral[k] = i1;
         }
 
         check_finite_used(next, n, m)

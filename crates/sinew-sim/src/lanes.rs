@@ -194,6 +194,98 @@ impl Lane for F64x2 {
     }
 }
 
+/// Lane-wise comparisons, selects and clamps (the tendon side of the step: drives), each
+/// lane's result exactly the scalar operation's: `f64` is the scalar itself, [`F64x2`] does
+/// it per lane (a select picks per lane the value the scalar branch would have).
+pub(crate) trait Select: Lane {
+    /// The result of a lane-wise comparison.
+    type Mask: Copy;
+    /// `self > o` per lane.
+    fn gt_lanes(self, o: Self) -> Self::Mask;
+    /// `self < o` per lane.
+    fn lt_lanes(self, o: Self) -> Self::Mask;
+    /// `self == o` per lane.
+    fn eq_lanes(self, o: Self) -> Self::Mask;
+    /// `if mask { a } else { b }` per lane.
+    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+    /// `f64::min` per lane.
+    fn min_lanes(self, o: Self) -> Self;
+    /// `f64::max` per lane.
+    fn max_lanes(self, o: Self) -> Self;
+    /// `f64::clamp` per lane (`lo ≤ hi`).
+    fn clamp_lanes(self, lo: Self, hi: Self) -> Self;
+}
+
+impl Select for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn gt_lanes(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn lt_lanes(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn eq_lanes(self, o: Self) -> bool {
+        self == o
+    }
+    #[inline(always)]
+    fn select(mask: bool, a: Self, b: Self) -> Self {
+        if mask { a } else { b }
+    }
+    #[inline(always)]
+    fn min_lanes(self, o: Self) -> Self {
+        self.min(o)
+    }
+    #[inline(always)]
+    fn max_lanes(self, o: Self) -> Self {
+        self.max(o)
+    }
+    #[inline(always)]
+    fn clamp_lanes(self, lo: Self, hi: Self) -> Self {
+        self.clamp(lo, hi)
+    }
+}
+
+impl Select for F64x2 {
+    type Mask = [bool; 2];
+    #[inline(always)]
+    fn gt_lanes(self, o: Self) -> [bool; 2] {
+        [self.0[0] > o.0[0], self.0[1] > o.0[1]]
+    }
+    #[inline(always)]
+    fn lt_lanes(self, o: Self) -> [bool; 2] {
+        [self.0[0] < o.0[0], self.0[1] < o.0[1]]
+    }
+    #[inline(always)]
+    fn eq_lanes(self, o: Self) -> [bool; 2] {
+        [self.0[0] == o.0[0], self.0[1] == o.0[1]]
+    }
+    #[inline(always)]
+    fn select(mask: [bool; 2], a: Self, b: Self) -> Self {
+        Self([
+            if mask[0] { a.0[0] } else { b.0[0] },
+            if mask[1] { a.0[1] } else { b.0[1] },
+        ])
+    }
+    #[inline(always)]
+    fn min_lanes(self, o: Self) -> Self {
+        Self([self.0[0].min(o.0[0]), self.0[1].min(o.0[1])])
+    }
+    #[inline(always)]
+    fn max_lanes(self, o: Self) -> Self {
+        Self([self.0[0].max(o.0[0]), self.0[1].max(o.0[1])])
+    }
+    /// `f64::clamp`'s own steps (raise to `lo` below it, then lower to `hi` above it), per
+    /// lane, without its check of `lo ≤ hi` (the callers' bounds are validated).
+    #[inline(always)]
+    fn clamp_lanes(self, lo: Self, hi: Self) -> Self {
+        let x = Self::select(self.lt_lanes(lo), lo, self);
+        Self::select(x.gt_lanes(hi), hi, x)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -219,5 +311,43 @@ mod tests {
             }
         }
         assert_eq!(F64x2::new(1.0, 2.0).lanes(), [1.0, 2.0]);
+    }
+
+    #[test]
+    fn selects_and_clamps_are_the_scalar_ones_bit_for_bit() {
+        let xs = [0.3, -0.3, -0.0, 0.0, 2.5, -2.5, f64::NAN, f64::INFINITY];
+        let bits = |v: F64x2| v.lanes().map(f64::to_bits);
+        for &a in &xs {
+            for &b in &xs {
+                let (va, vb) = (F64x2::new(a, b), F64x2::new(b, a));
+                let (lo, hi) = (F64x2::splat(-1.0), F64x2::splat(1.0));
+                assert_eq!(
+                    bits(va.clamp_lanes(lo, hi)),
+                    [a.clamp(-1.0, 1.0).to_bits(), b.clamp(-1.0, 1.0).to_bits()]
+                );
+                assert_eq!(
+                    bits(va.min_lanes(vb)),
+                    [a.min(b).to_bits(), b.min(a).to_bits()]
+                );
+                assert_eq!(
+                    bits(va.max_lanes(vb)),
+                    [a.max(b).to_bits(), b.max(a).to_bits()]
+                );
+                let pick = |m: [bool; 2]| bits(F64x2::select(m, va, vb));
+                let scalar = |m: bool, x: f64, y: f64| if m { x } else { y }.to_bits();
+                assert_eq!(
+                    pick(va.gt_lanes(vb)),
+                    [scalar(a > b, a, b), scalar(b > a, b, a)]
+                );
+                assert_eq!(
+                    pick(va.lt_lanes(vb)),
+                    [scalar(a < b, a, b), scalar(b < a, b, a)]
+                );
+                assert_eq!(
+                    pick(va.eq_lanes(vb)),
+                    [scalar(a == b, a, b), scalar(b == a, b, a)]
+                );
+            }
+        }
     }
 }
