@@ -50,7 +50,7 @@ use crate::dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
 use crate::integrator::{IMPLICIT_THETA, Integrator};
 use crate::lanes::F64x2;
 use crate::step_bound::{self, BoundInputs, StepBound};
-use crate::tendon::TendonParams;
+use crate::tendon::{TendonParams, tension_lanes};
 
 /// Largest number of hard stops (obstacles) per finger.
 pub const MAX_HARD_STOPS: usize = 8;
@@ -124,6 +124,9 @@ pub struct FingerModel {
     conduits: [ConduitParams; MAX_TENDONS],
     /// The conduits' step constants, derived once.
     conduit_steppers: [ConduitStepper; MAX_TENDONS],
+    /// The stiffness and damping of tendons 2p and 2p + 1 in the lanes of pair p (the step
+    /// evaluates two tendons at a time).
+    tendon_pairs: [(F64x2, F64x2); MAX_TENDONS / 2],
     /// The drives' step constants, derived once.
     drive_steppers: [DriveStepper; MAX_TENDONS],
     /// The same for tendons 2p and 2p + 1 in the lanes of pair p (the semi-implicit step
@@ -283,6 +286,13 @@ impl FingerModel {
             internal_row,
             tendons,
             conduit_steppers: conduits.map(|c| ConduitStepper::new(&c)),
+            tendon_pairs: std::array::from_fn(|p| {
+                let (a, b) = (&tendons[2 * p], &tendons[2 * p + 1]);
+                (
+                    F64x2::new(a.stiffness, b.stiffness),
+                    F64x2::new(a.damping, b.damping),
+                )
+            }),
             drive_steppers: actuators.map(|a| DriveStepper::new(&a)),
             drive_pairs: std::array::from_fn(|p| {
                 let (a, b) = (&actuators[2 * p], &actuators[2 * p + 1]);
@@ -780,7 +790,28 @@ impl FingerSim {
         };
         // Conduit ratios ρ_k = f_a / f_f (for the implicit step's Jacobian).
         let mut rho: TendonVector = [1.0; MAX_TENDONS];
-        for k in 0..m {
+        // Two tendons at a time (one per lane of an F64x2, bit-identical), the odd one last.
+        let mut k = 0;
+        while k + 1 < m {
+            let ld = |a: &[f64]| F64x2::load(a, k);
+            let (stiffness, damping) = &md.tendon_pairs[k / 2];
+            let (x, xd, ek, edk) = (ld(&s.x), ld(&s.xd), ld(&e), ld(&ed));
+            // The conduits per lane (their exponentials are scalar calls either way).
+            let v = (F64x2::splat(0.5) * (xd + edk)).lanes();
+            let (mut z0, mut z1) = (s.z[k], s.z[k + 1]);
+            let ratio = F64x2::new(
+                md.conduit_steppers[k].step(&mut z0, v[0], dt),
+                md.conduit_steppers[k + 1].step(&mut z1, v[1], dt),
+            );
+            (next.z[k], next.z[k + 1]) = (z0, z1);
+            let ff = tension_lanes(*stiffness, *damping, x - ek, xd - edk);
+            ratio.store(&mut rho, k);
+            ff.store(&mut out.tension_finger, k);
+            (ratio * ff).store(&mut out.tension_actuator, k);
+            ld(x_d).store(&mut out.command, k);
+            k += 2;
+        }
+        for k in k..m {
             let (e, ed) = (e[k], ed[k]);
             let mut z = s.z[k];
             let ratio = md.conduit_steppers[k].step(&mut z, 0.5 * (s.xd[k] + ed), dt);

@@ -194,12 +194,15 @@ impl Lane for F64x2 {
     }
 }
 
-/// Lane-wise comparisons, selects and clamps (the tendon side of the step: drives), each
-/// lane's result exactly the scalar operation's: `f64` is the scalar itself, [`F64x2`] does
-/// it per lane (a select picks per lane the value the scalar branch would have).
+/// Lane-wise comparisons, selects and clamps (the tendon side of the step: tensions and
+/// drives), each lane's result exactly the scalar operation's: `f64` is the scalar itself,
+/// [`F64x2`] does it per lane (a select picks per lane the value the scalar branch would
+/// have).
 pub(crate) trait Select: Lane {
     /// The result of a lane-wise comparison.
     type Mask: Copy;
+    /// Both masks, per lane.
+    fn and_masks(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     /// `self > o` per lane.
     fn gt_lanes(self, o: Self) -> Self::Mask;
     /// `self < o` per lane.
@@ -218,6 +221,10 @@ pub(crate) trait Select: Lane {
 
 impl Select for f64 {
     type Mask = bool;
+    #[inline(always)]
+    fn and_masks(a: bool, b: bool) -> bool {
+        a && b
+    }
     #[inline(always)]
     fn gt_lanes(self, o: Self) -> bool {
         self > o
@@ -250,6 +257,10 @@ impl Select for f64 {
 
 impl Select for F64x2 {
     type Mask = [bool; 2];
+    #[inline(always)]
+    fn and_masks(a: [bool; 2], b: [bool; 2]) -> [bool; 2] {
+        [a[0] && b[0], a[1] && b[1]]
+    }
     #[inline(always)]
     fn gt_lanes(self, o: Self) -> [bool; 2] {
         [self.0[0] > o.0[0], self.0[1] > o.0[1]]
@@ -346,6 +357,14 @@ mod tests {
                 assert_eq!(
                     pick(va.eq_lanes(vb)),
                     [scalar(a == b, a, b), scalar(b == a, b, a)]
+                );
+                let both = F64x2::and_masks(va.gt_lanes(vb), va.lt_lanes(F64x2::splat(1.0)));
+                assert_eq!(
+                    pick(both),
+                    [
+                        scalar(a > b && a < 1.0, a, b),
+                        scalar(b > a && b < 1.0, b, a)
+                    ]
                 );
             }
         }

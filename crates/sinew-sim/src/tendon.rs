@@ -18,6 +18,7 @@
 //! tendons"); the spring law below is the same.
 
 use crate::SimError;
+use crate::lanes::Select;
 
 /// Assumed tendon stiffness when the hand file gives none, N/m (not in the paper; the hand
 /// file's default, [`sinew_urdf::DEFAULT_TENDON_STIFFNESS`]).
@@ -76,10 +77,20 @@ impl TendonParams {
     /// Tension for stretch δ (m) and stretch rate δ̇ (m/s): zero when slack, never negative.
     #[inline]
     pub fn tension(&self, stretch: f64, stretch_rate: f64) -> f64 {
-        if !(stretch > 0.0) {
-            return 0.0;
-        }
-        let f = self.stiffness * stretch + self.damping * stretch_rate;
-        if f > 0.0 { f } else { 0.0 }
+        tension_lanes(self.stiffness, self.damping, stretch, stretch_rate)
     }
+}
+
+/// [`TendonParams::tension`] generic over the lane type (`f64`, or two tendons in the lanes
+/// of an `F64x2`): k_s δ + c_s δ̇ where δ > 0 and that is > 0, else +0 (per lane exactly the
+/// scalar result).
+#[inline(always)]
+pub(crate) fn tension_lanes<T: Select>(stiffness: T, damping: T, stretch: T, rate: T) -> T {
+    let zero = T::zero();
+    let f = stiffness * stretch + damping * rate;
+    T::select(
+        T::and_masks(stretch.gt_lanes(zero), f.gt_lanes(zero)),
+        f,
+        zero,
+    )
 }
