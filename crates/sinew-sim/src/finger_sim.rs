@@ -1219,8 +1219,18 @@ fn check_finite_used(s: &FingerState, n: usize, m: usize) -> Result<(), SimError
     for i in 0..n {
         joints += s.q[i] + s.qd[i];
     }
-    let mut tendons = 0.0;
-    for k in 0..m {
+    // Two tendons per lane of an F64x2 (the order of the sum does not change whether it is
+    // finite, bar an overflow of finite entries, which the full check then clears).
+    let ld = |a: &TendonVector, k: usize| F64x2::load(a, k);
+    let mut pairs = F64x2::splat(0.0);
+    let mut k = 0;
+    while k + 1 < m {
+        pairs += (ld(&s.x, k) + ld(&s.xd, k)) + (ld(&s.z, k) + ld(&s.drive_integral, k));
+        k += 2;
+    }
+    let [a, b] = pairs.lanes();
+    let mut tendons = a + b;
+    if k < m {
         tendons += (s.x[k] + s.xd[k]) + (s.z[k] + s.drive_integral[k]);
     }
     if (joints + tendons).is_finite() {
