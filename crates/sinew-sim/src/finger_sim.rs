@@ -48,8 +48,9 @@ use crate::conduit::{ConduitParams, ConduitStepper};
 use crate::contact::{HardStop, StopParams, StopSide};
 use crate::dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
 use crate::integrator::{IMPLICIT_THETA, Integrator};
+use crate::lanes::F64x2;
 use crate::step_bound::{self, BoundInputs, StepBound};
-use crate::tendon::TendonParams;
+use crate::tendon::{TendonParams, tension_lanes};
 
 /// Largest number of hard stops (obstacles) per finger.
 pub const MAX_HARD_STOPS: usize = 8;
@@ -123,8 +124,14 @@ pub struct FingerModel {
     conduits: [ConduitParams; MAX_TENDONS],
     /// The conduits' step constants, derived once.
     conduit_steppers: [ConduitStepper; MAX_TENDONS],
+    /// The stiffness and damping of tendons 2p and 2p + 1 in the lanes of pair p (the step
+    /// evaluates two tendons at a time).
+    tendon_pairs: [(F64x2, F64x2); MAX_TENDONS / 2],
     /// The drives' step constants, derived once.
     drive_steppers: [DriveStepper; MAX_TENDONS],
+    /// The same for tendons 2p and 2p + 1 in the lanes of pair p (the semi-implicit step
+    /// updates two drives at a time).
+    drive_pairs: [DriveStepper<F64x2>; MAX_TENDONS / 2],
     actuators: [ActuatorParams; MAX_TENDONS],
     limit_stops: StopParams,
     /// 1 / ω_f.
@@ -279,7 +286,18 @@ impl FingerModel {
             internal_row,
             tendons,
             conduit_steppers: conduits.map(|c| ConduitStepper::new(&c)),
+            tendon_pairs: std::array::from_fn(|p| {
+                let (a, b) = (&tendons[2 * p], &tendons[2 * p + 1]);
+                (
+                    F64x2::new(a.stiffness, b.stiffness),
+                    F64x2::new(a.damping, b.damping),
+                )
+            }),
             drive_steppers: actuators.map(|a| DriveStepper::new(&a)),
+            drive_pairs: std::array::from_fn(|p| {
+                let (a, b) = (&actuators[2 * p], &actuators[2 * p + 1]);
+                DriveStepper::pair(&DriveStepper::new(a), &DriveStepper::new(b))
+            }),
             conduits,
             actuators,
             limit_stops: params.limit_stops,
@@ -470,9 +488,9 @@ pub struct FingerSim {
     external: JointVector,
     /// The step the drive reciprocals below were computed for (NaN: none yet).
     drive_dt: f64,
-    /// Per tendon, 1 / (m_a + h (b_a + k_d)) (force unsaturated) and 1 / (m_a + h b_a)
-    /// (saturated): the drive's implicit velocity update without a division.
-    drive_inv: [[f64; 2]; MAX_TENDONS],
+    /// Per tendon, 1 / (m_a + h (b_a + k_d)) (force unsaturated, `[0]`) and 1 / (m_a + h b_a)
+    /// (saturated, `[1]`): the drive's implicit velocity update without a division.
+    drive_inv: [TendonVector; 2],
     /// Per body, h G_jm²: the weight of its damping slope on M's diagonal.
     slope_weight: [f64; MAX_BODIES],
     /// Scratch for M + h D and its factor.
@@ -553,7 +571,7 @@ impl FingerSim {
             time: 0.0,
             external: [0.0; MAX_ACTUATED],
             drive_dt: f64::NAN,
-            drive_inv: [[0.0; 2]; MAX_TENDONS],
+            drive_inv: [[0.0; MAX_TENDONS]; 2],
             slope_weight: [0.0; MAX_BODIES],
             mass: [[0.0; MAX_ACTUATED]; MAX_ACTUATED],
             bias: [0.0; MAX_ACTUATED],
@@ -677,11 +695,9 @@ impl FingerSim {
         // `drive_dt` is the last step that passed the check: repeated steps skip it.
         if dt != self.drive_dt {
             self.model.check_step(dt)?;
-            for (inv, p) in self.drive_inv.iter_mut().zip(&self.model.actuators) {
-                *inv = [
-                    1.0 / (p.mass + dt * (p.viscous + p.kd())),
-                    1.0 / (p.mass + dt * p.viscous),
-                ];
+            for (k, p) in self.model.actuators.iter().enumerate() {
+                self.drive_inv[0][k] = 1.0 / (p.mass + dt * (p.viscous + p.kd()));
+                self.drive_inv[1][k] = 1.0 / (p.mass + dt * p.viscous);
             }
             let chain = &self.model.chain;
             for (j, w) in self
@@ -738,7 +754,21 @@ impl FingerSim {
         let mut ed: TendonVector = [0.0; MAX_TENDONS];
         let radii = match md.routing.as_deref() {
             None => {
-                for k in 0..m {
+                // Two tendons at a time, one per lane of an F64x2 (lane-wise IEEE operations
+                // in the scalar order: the same bits), the odd one last.
+                let mut k = 0;
+                while k + 1 < m {
+                    let (mut ek, mut edk) = (F64x2::splat(0.0), F64x2::splat(0.0));
+                    for i in 0..n {
+                        let r = F64x2::load(&md.radii[i], k);
+                        ek += r * F64x2::splat(s.q[i]);
+                        edk += r * F64x2::splat(s.qd[i]);
+                    }
+                    ek.store(&mut e, k);
+                    edk.store(&mut ed, k);
+                    k += 2;
+                }
+                if k < m {
                     for i in 0..n {
                         e[k] += md.radii[i][k] * s.q[i];
                         ed[k] += md.radii[i][k] * s.qd[i];
@@ -760,7 +790,28 @@ impl FingerSim {
         };
         // Conduit ratios ρ_k = f_a / f_f (for the implicit step's Jacobian).
         let mut rho: TendonVector = [1.0; MAX_TENDONS];
-        for k in 0..m {
+        // Two tendons at a time (one per lane of an F64x2, bit-identical), the odd one last.
+        let mut k = 0;
+        while k + 1 < m {
+            let ld = |a: &[f64]| F64x2::load(a, k);
+            let (stiffness, damping) = &md.tendon_pairs[k / 2];
+            let (x, xd, ek, edk) = (ld(&s.x), ld(&s.xd), ld(&e), ld(&ed));
+            // The conduits per lane (their exponentials are scalar calls either way).
+            let v = (F64x2::splat(0.5) * (xd + edk)).lanes();
+            let (mut z0, mut z1) = (s.z[k], s.z[k + 1]);
+            let ratio = F64x2::new(
+                md.conduit_steppers[k].step(&mut z0, v[0], dt),
+                md.conduit_steppers[k + 1].step(&mut z1, v[1], dt),
+            );
+            (next.z[k], next.z[k + 1]) = (z0, z1);
+            let ff = tension_lanes(*stiffness, *damping, x - ek, xd - edk);
+            ratio.store(&mut rho, k);
+            ff.store(&mut out.tension_finger, k);
+            (ratio * ff).store(&mut out.tension_actuator, k);
+            ld(x_d).store(&mut out.command, k);
+            k += 2;
+        }
+        for k in k..m {
             let (e, ed) = (e[k], ed[k]);
             let mut z = s.z[k];
             let ratio = md.conduit_steppers[k].step(&mut z, 0.5 * (s.xd[k] + ed), dt);
@@ -902,18 +953,41 @@ impl FingerSim {
             next.q[i] = s.q[i] + dt * next.qd[i];
         }
 
-        // Drives.
-        for k in 0..m {
-            let p = &md.actuators[k];
-            let d = md.drive_steppers[k].force(x_d[k], s.x[k], s.xd[k], s.drive_integral[k]);
-            out.motor_force[k] = d.force;
-            // (f − f_a − b ẋ) / (m + h (b − ∂F/∂v)), ∂F/∂v = −k_d or 0.
-            let inv = self.drive_inv[k][usize::from(d.slope == 0.0)];
-            let acc = (d.force - out.tension_actuator[k] - p.viscous * s.xd[k]) * inv;
-            next.xd[k] = s.xd[k] + dt * acc;
-            next.x[k] = s.x[k] + dt * next.xd[k];
-            next.drive_integral[k] =
-                (s.drive_integral[k] + dt * d.integral_rate).clamp(-p.force_limit, p.force_limit);
+        // Drives, two at a time (one per lane of an F64x2, bit-identical), the odd one last.
+        let inv = &self.drive_inv;
+        let x_d = &x_d[..m];
+        let mut k = 0;
+        while k + 1 < m {
+            let ld = |a: &[f64]| F64x2::load(a, k);
+            let (force, xd1, x1, i1) = md.drive_pairs[k / 2].semi_implicit_step(
+                [ld(&inv[0]), ld(&inv[1])],
+                F64x2::splat(dt),
+                ld(x_d),
+                ld(&s.x),
+                ld(&s.xd),
+                ld(&s.drive_integral),
+                ld(&out.tension_actuator),
+            );
+            force.store(&mut out.motor_force, k);
+            xd1.store(&mut next.xd, k);
+            x1.store(&mut next.x, k);
+            i1.store(&mut next.drive_integral, k);
+            k += 2;
+        }
+        if k < m {
+            let (force, xd1, x1, i1) = md.drive_steppers[k].semi_implicit_step(
+                [inv[0][k], inv[1][k]],
+                dt,
+                x_d[k],
+                s.x[k],
+                s.xd[k],
+                s.drive_integral[k],
+                out.tension_actuator[k],
+            );
+            out.motor_force[k] = force;
+            next.xd[k] = xd1;
+            next.x[k] = x1;
+            next.drive_integral[k] = i1;
         }
 
         check_finite_used(next, n, m)
@@ -1145,8 +1219,18 @@ fn check_finite_used(s: &FingerState, n: usize, m: usize) -> Result<(), SimError
     for i in 0..n {
         joints += s.q[i] + s.qd[i];
     }
-    let mut tendons = 0.0;
-    for k in 0..m {
+    // Two tendons per lane of an F64x2 (the order of the sum does not change whether it is
+    // finite, bar an overflow of finite entries, which the full check then clears).
+    let ld = |a: &TendonVector, k: usize| F64x2::load(a, k);
+    let mut pairs = F64x2::splat(0.0);
+    let mut k = 0;
+    while k + 1 < m {
+        pairs += (ld(&s.x, k) + ld(&s.xd, k)) + (ld(&s.z, k) + ld(&s.drive_integral, k));
+        k += 2;
+    }
+    let [a, b] = pairs.lanes();
+    let mut tendons = a + b;
+    if k < m {
         tendons += (s.x[k] + s.xd[k]) + (s.z[k] + s.drive_integral[k]);
     }
     if (joints + tendons).is_finite() {
