@@ -282,12 +282,19 @@ impl DriveStepper {
     /// the implicit integrator, `finger_sim`, "Implicit step").
     #[inline]
     pub(crate) fn position_slope(&self, x_d: f64, x: f64, d: &DriveForce) -> f64 {
-        let v_cmd = self.half_bandwidth * (x_d - x);
-        if d.slope == 0.0 || v_cmd.abs() > self.speed_limit {
-            0.0
-        } else {
+        if self.is_linear(x_d, x, d) {
             self.kd * self.half_bandwidth
+        } else {
+            0.0
         }
+    }
+
+    /// Whether the force `d` for `x_d`, `x` is in the loop's linear range: unsaturated, and
+    /// the speed limit does not clip the command.
+    #[inline]
+    fn is_linear(&self, x_d: f64, x: f64, d: &DriveForce) -> bool {
+        let v_cmd = self.half_bandwidth * (x_d - x);
+        !(d.slope == 0.0 || v_cmd.abs() > self.speed_limit)
     }
 
     /// −∂İ/∂x of the integral rate of the force `d` returned by [`force`](Self::force) for
@@ -298,11 +305,10 @@ impl DriveStepper {
     /// moved 5.5 % of f_max off the 0.1 ms reference, against 1.0 % without).
     #[inline]
     pub(crate) fn integral_slope(&self, x_d: f64, x: f64, d: &DriveForce) -> f64 {
-        let v_cmd = self.half_bandwidth * (x_d - x);
-        if d.slope == 0.0 || v_cmd.abs() > self.speed_limit {
-            0.0
-        } else {
+        if self.is_linear(x_d, x, d) {
             self.integral_gain * self.half_bandwidth
+        } else {
+            0.0
         }
     }
 }
