@@ -215,16 +215,21 @@ fn every_shipped_hand_stays_taut_at_one_millisecond() {
     }
 }
 
-#[test]
-fn a_bad_command_is_a_typed_error_and_leaves_the_state() {
+/// The reference hand's plant with `options`, every finger at rest.
+fn reference_hand_at_rest(options: &PlantOptions) -> sinew_sim::HandSim {
     let hand = shipped("robonaut2/hand.urdf");
-    let model = HandModel::from_hand(&hand, &implicit()).unwrap();
+    let model = HandModel::from_hand(&hand, options).unwrap();
     let starts: Vec<sinew_sim::FingerStart> = hand
         .fingers()
         .iter()
         .map(|f| sinew_sim::FingerStart::at_rest(f.joints().len(), f.bounds()))
         .collect();
-    let mut sim = sinew_sim::HandSim::from_model(model, &starts).unwrap();
+    sinew_sim::HandSim::from_model(model, &starts).unwrap()
+}
+
+#[test]
+fn a_bad_command_is_a_typed_error_and_leaves_the_state() {
+    let mut sim = reference_hand_at_rest(&implicit());
     let before = *sim.fingers()[0].state();
     let mut x_d = before.x;
     x_d[1] = f64::NAN;
@@ -277,14 +282,7 @@ fn the_default_physics_is_unchanged_to_the_bit() {
         4626223916398264701,
         4634520762760758124,
     ];
-    let hand = shipped("robonaut2/hand.urdf");
-    let model = HandModel::from_hand(&hand, &PlantOptions::default()).unwrap();
-    let starts: Vec<sinew_sim::FingerStart> = hand
-        .fingers()
-        .iter()
-        .map(|f| sinew_sim::FingerStart::at_rest(f.joints().len(), f.bounds()))
-        .collect();
-    let mut sim = sinew_sim::HandSim::from_model(model, &starts).unwrap();
+    let mut sim = reference_hand_at_rest(&PlantOptions::default());
     let nf = sim.fingers().len();
     let mut cmds = vec![[0.0; sinew_core::MAX_TENDONS]; nf];
     for (c, f) in cmds.iter_mut().zip(sim.fingers()) {
