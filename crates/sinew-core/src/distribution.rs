@@ -518,26 +518,24 @@ fn smaller(a: f64, b: f64) -> f64 {
 /// operations instead of P − 1 for a fold. The kernel's time is mostly such chains (c, the
 /// pair limits, α, t, f), so the shorter chain is what makes it cheaper.
 #[inline(always)]
-fn tree_max<const P: usize>(mut v: [f64; P]) -> f64 {
-    let mut len = P;
-    while len > 1 {
-        let half = len / 2;
-        for i in 0..half {
-            v[i] = larger(v[i], v[len - 1 - i]);
-        }
-        len -= half;
-    }
-    v[0]
+fn tree_max<const P: usize>(v: [f64; P]) -> f64 {
+    tree_reduce(v, larger)
 }
 
 /// The smallest entry of `v` (never NaN), as [`tree_max`].
 #[inline(always)]
-fn tree_min<const P: usize>(mut v: [f64; P]) -> f64 {
+fn tree_min<const P: usize>(v: [f64; P]) -> f64 {
+    tree_reduce(v, smaller)
+}
+
+/// `v` reduced by `pick` as a balanced tree (the first half against the mirrored second).
+#[inline(always)]
+fn tree_reduce<const P: usize>(mut v: [f64; P], pick: impl Fn(f64, f64) -> f64) -> f64 {
     let mut len = P;
     while len > 1 {
         let half = len / 2;
         for i in 0..half {
-            v[i] = smaller(v[i], v[len - 1 - i]);
+            v[i] = pick(v[i], v[len - 1 - i]);
         }
         len -= half;
     }
