@@ -93,6 +93,9 @@ fn zero_tiny_and_huge_torques() {
         [-f64::MAX, f64::MAX, -f64::MAX],
         // Finite torques whose sum overflows (the finiteness test is one sum).
         [f64::MAX, f64::MAX, 1.0],
+        // Each below the normalising threshold (1e150 N·m), their sum of magnitudes above
+        // it: the general path without normalising.
+        [6e149, -6e149, 6e149],
     ] {
         for method in [
             Method::Exact,

@@ -8,6 +8,8 @@
 //! See `docs/algorithm.md` for the derivation and the proof that [`Method::Exact`] is always
 //! in bounds when eq. 9 holds.
 
+use core::hint::select_unpredictable;
+
 use crate::{
     BatchError, BoundsError, DistributionError, FixedVector, MAX_JOINTS, MAX_TENDONS, TendonMap,
     TensionBounds, abs,
@@ -16,6 +18,9 @@ use crate::{
 /// Torques whose largest magnitude exceeds this are normalised first so that A τ cannot
 /// overflow (the result is the same; only α absorbs the scale).
 const HUGE_TORQUE: f64 = 1e150;
+
+/// The most tendon pairs of a map: M (M − 1) / 2 for M = [`MAX_TENDONS`].
+const MAX_PAIRS: usize = MAX_TENDONS * (MAX_TENDONS - 1) / 2;
 
 /// Relative slack (× f_max) in the paper's exit tests, so that rounding in eq. 8 does not
 /// trigger a needless iteration.
@@ -109,8 +114,8 @@ pub struct TensionDistributor {
     inv_a: [f64; MAX_TENDONS],
     lo: [f64; MAX_TENDONS],
     hi: [f64; MAX_TENDONS],
-    /// gap[l][h] = hi_h − lo_l: the numerators of the pair limits on α.
-    gap: [[f64; MAX_TENDONS]; MAX_TENDONS],
+    /// The numerators of the pair limits on α, pair by pair (see [`PairGaps`]).
+    gaps: PairGaps,
     bounds: TensionBounds,
     ratio: f64,
     method: Method,
@@ -145,7 +150,7 @@ impl TensionDistributor {
             inv_a,
             lo: [0.0; MAX_TENDONS],
             hi: [0.0; MAX_TENDONS],
-            gap: [[0.0; MAX_TENDONS]; MAX_TENDONS],
+            gaps: PairGaps::ZERO,
             bounds,
             ratio: map.imbalance(),
             method,
@@ -207,11 +212,7 @@ impl TensionDistributor {
             self.lo[k] = f_min * inv;
             self.hi[k] = f_max * inv;
         }
-        for l in 0..M {
-            for h in 0..M {
-                self.gap[l][h] = self.hi[h] - self.lo[l];
-            }
-        }
+        self.gaps.store(&self.lo, &self.hi, M);
         self.ratio = ratio;
         Ok(())
     }
@@ -221,11 +222,7 @@ impl TensionDistributor {
             self.lo[k] = bounds.f_min() / self.a[k];
             self.hi[k] = bounds.f_max() / self.a[k];
         }
-        for l in 0..=self.n {
-            for h in 0..=self.n {
-                self.gap[l][h] = self.hi[h] - self.lo[l];
-            }
-        }
+        self.gaps.store(&self.lo, &self.hi, self.n + 1);
         self.bounds = bounds;
     }
 
@@ -374,7 +371,7 @@ impl TensionDistributor {
     }
 
     /// [`distribute_into`](Self::distribute_into) for n = N.
-    #[inline(always)]
+    #[inline(never)]
     fn run<const N: usize, const M: usize, const P: usize>(
         &self,
         tau: &[f64],
@@ -412,30 +409,61 @@ impl TensionDistributor {
                 got: tau.len(),
             });
         };
-        // One test for all joints: the sum of finite torques is finite (or overflows, and the
-        // joints are then checked one by one), and a NaN or infinite torque makes it NaN or
-        // infinite; which joint it is, is looked up only then.
-        if !tau.iter().sum::<f64>().is_finite() {
-            if let Some((joint, &value)) = tau.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(DistributionError::NonFiniteTorque { joint, value });
-            }
+        // One test for the usual case: Σ |τ_j| ≤ HUGE_TORQUE holds only for finite torques
+        // (a NaN or infinite one makes the sum NaN or infinite), and then no torque needs
+        // normalising. Anything else takes the general path, out of line.
+        let mut sum = abs(tau[0]);
+        for &value in &tau[1..] {
+            sum += abs(value);
+        }
+        if sum <= HUGE_TORQUE {
+            Ok(self.solve_unit::<N, M, P>(tau, 1.0, lo, hi, a))
+        } else {
+            self.solve_general::<N, M, P>(tau, lo, hi, a)
+        }
+    }
+
+    /// [`solve`](Self::solve) for torques that are not finite or may need normalising: names a
+    /// non-finite torque, else normalises huge ones (c' = Â (τ / s), α' = α s ≤ cap = s).
+    #[inline(never)]
+    #[cold]
+    fn solve_general<const N: usize, const M: usize, const P: usize>(
+        &self,
+        tau: &[f64; N],
+        lo: &[f64; M],
+        hi: &[f64; M],
+        a: &[f64; M],
+    ) -> Result<Solved<M>, DistributionError> {
+        if let Some((joint, &value)) = tau.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(DistributionError::NonFiniteTorque { joint, value });
         }
         let mut largest = abs(tau[0]);
         for &value in &tau[1..] {
             largest = larger(largest, abs(value));
         }
-        // c = Â τ. Huge torques are normalised first so that it cannot overflow:
-        // c' = Â (τ / s) and α' = α s ≤ cap = s.
-        let mut unit = *tau;
-        let cap = if largest > HUGE_TORQUE {
+        if largest > HUGE_TORQUE {
+            let mut unit = *tau;
             unit.iter_mut().for_each(|t| *t /= largest);
-            largest
+            Ok(self.solve_unit::<N, M, P>(&unit, largest, lo, hi, a))
         } else {
-            1.0
-        };
+            Ok(self.solve_unit::<N, M, P>(tau, 1.0, lo, hi, a))
+        }
+    }
+
+    /// The kernel proper, for finite torques `unit` = τ / cap (cap = 1 unless they were
+    /// normalised).
+    #[inline(always)]
+    fn solve_unit<const N: usize, const M: usize, const P: usize>(
+        &self,
+        unit: &[f64; N],
+        cap: f64,
+        lo: &[f64; M],
+        hi: &[f64; M],
+        a: &[f64; M],
+    ) -> Solved<M> {
+        // c = Â τ, started from the first product rather than 0 (one add fewer on the
+        // kernel's longest chain; the same value, but for the sign of a zero).
         let mut c = [0.0; M];
-        // Started from the first product rather than 0 (one add fewer on the kernel's
-        // longest chain; the same value, but for the sign of a zero).
         for (ck, row) in c.iter_mut().zip(&self.a_hat) {
             let mut acc = row[0] * unit[0];
             for j in 1..N {
@@ -446,12 +474,12 @@ impl TensionDistributor {
         let (f_min, f_max) = (self.bounds.f_min(), self.bounds.f_max());
         let (alpha_prime, t, solutions, fallback, clamp) = match self.method {
             Method::Exact => {
-                let (alpha_prime, t) = exact_kernel::<M, P>(&c, lo, hi, &self.gap, cap);
+                let (alpha_prime, t) = exact_kernel::<M, P>(&c, lo, hi, &self.gaps, cap);
                 (alpha_prime, t, u8::from(alpha_prime < cap), false, true)
             }
             Method::Paper { iterations } => {
                 let p =
-                    paper_kernel::<M, P>(&c, lo, hi, a, &self.gap, cap, f_min, f_max, iterations);
+                    paper_kernel::<M, P>(&c, lo, hi, a, &self.gaps, cap, f_min, f_max, iterations);
                 (
                     p.alpha_prime,
                     p.internal,
@@ -464,9 +492,9 @@ impl TensionDistributor {
         let mut f = [0.0; M];
         for k in 0..M {
             let v = a[k] * (alpha_prime * c[k] + t);
-            f[k] = if clamp { v.clamp(f_min, f_max) } else { v };
+            f[k] = if clamp { clamp_to(v, f_min, f_max) } else { v };
         }
-        Ok(Solved {
+        Solved {
             tensions: f,
             alpha: if cap == 1.0 {
                 alpha_prime
@@ -476,7 +504,39 @@ impl TensionDistributor {
             internal: t,
             solutions,
             fallback,
-        })
+        }
+    }
+}
+
+/// The numerators of the exact method's pair limits, stored pair by pair so that the kernel
+/// reads them as contiguous vectors: for the p-th pair (i, j), i < j, in the order
+/// (0, 1), (0, 2), …, (1, 2), …, `rising[p]` = hi_j − lo_i is the numerator when c_j > c_i
+/// and `falling[p]` = hi_i − lo_j the one when c_j < c_i (both ≥ 0 by eq. 9).
+#[derive(Debug, Clone, PartialEq)]
+struct PairGaps {
+    rising: [f64; MAX_PAIRS],
+    falling: [f64; MAX_PAIRS],
+}
+
+impl PairGaps {
+    const ZERO: Self = Self {
+        rising: [0.0; MAX_PAIRS],
+        falling: [0.0; MAX_PAIRS],
+    };
+
+    /// Derives the gaps of the first `m` tendons from their normalised bounds.
+    #[inline(always)]
+    fn store(&mut self, lo: &[f64; MAX_TENDONS], hi: &[f64; MAX_TENDONS], m: usize) {
+        let mut p = 0;
+        for i in 0..m {
+            for j in i + 1..m {
+                // Never below 0 (eq. 9 makes them ≥ 0 but for rounding): a limit is then ≥ 0
+                // and α* needs no clamp at 0.
+                self.rising[p] = larger(hi[j] - lo[i], 0.0);
+                self.falling[p] = larger(hi[i] - lo[j], 0.0);
+                p += 1;
+            }
+        }
     }
 }
 
@@ -499,6 +559,13 @@ fn least_internal<const M: usize>(c: &[f64; M], lo: &[f64; M], alpha: f64) -> f6
         t[k] = lo[k] - alpha * c[k];
     }
     tree_max(t)
+}
+
+/// `v.clamp(lo, hi)`'s value (its tests in its order), without its check that lo ≤ hi.
+#[inline(always)]
+fn clamp_to(v: f64, lo: f64, hi: f64) -> f64 {
+    let v = if v < lo { lo } else { v };
+    if v > hi { hi } else { v }
 }
 
 /// The larger of `a` and `b`, for values that are never NaN: one `maxsd` (`f64::max` also
@@ -546,20 +613,21 @@ fn tree_reduce<const P: usize>(mut v: [f64; P], pick: impl Fn(f64, f64) -> f64) 
 /// (hi_h − lo_l) / (c_h − c_l)) and t = max_i (lo_i − α* c_i), over the P = M (M − 1) / 2
 /// pairs.
 ///
-/// `gap[l][h] = hi_h − lo_l` is precomputed with the bounds (≥ 0 by eq. 9). Each unordered
-/// pair {i, j} gives one limit, for whichever of its two orderings has c_h > c_l: with
-/// d = c_j − c_i it is gap_ij / |d| for d > 0 and gap_ji / |d| for d < 0 (the numerator picked
-/// by a select, one division and no multiplication; the other ordering's ratio is ≤ 0 and
-/// constrains nothing). So the loop has no data-dependent branch: P selects and divisions,
-/// then the minimum of the limits (and of the bounds' fit test, and t) as balanced trees.
-/// Every value reduced is a number (a pair with c_j = c_i, whose 0 / 0 could be NaN, gives
-/// `cap`), so the trees need no NaN handling.
+/// The numerators are precomputed with the bounds, pair by pair ([`PairGaps`], ≥ 0). Each
+/// unordered pair {i, j} gives one limit, for whichever of its two orderings has c_h > c_l:
+/// with d = c_j − c_i it is `rising` / |d| for d > 0 and `falling` / |d| for d < 0 (the
+/// numerator picked by a select, one division and no multiplication; the other ordering's
+/// ratio is ≤ 0 and constrains nothing). A pair with d = 0 constrains nothing (its g / 0
+/// would be +∞ or NaN) and gives `cap`. So the loop has no data-dependent branch: P selects
+/// of values (`select_unpredictable`: LLVM otherwise selects the address and loads through
+/// it, a longer chain) and divisions, then the minimum of the limits (and of the bounds' fit
+/// test, and t) as balanced trees of numbers, all ≥ 0 since the gaps are.
 #[inline(always)]
 fn exact_kernel<const M: usize, const P: usize>(
     c: &[f64; M],
     lo: &[f64; M],
     hi: &[f64; M],
-    gap: &[[f64; MAX_TENDONS]; MAX_TENDONS],
+    gaps: &PairGaps,
     cap: f64,
 ) -> (f64, f64) {
     const { assert!(P == M * (M - 1) / 2) };
@@ -574,19 +642,27 @@ fn exact_kernel<const M: usize, const P: usize>(
     if low <= tree_min(high) {
         return (cap, low);
     }
-    let mut limits = [cap; P];
+    let (Some(rising), Some(falling)) = (
+        gaps.rising.first_chunk::<P>(),
+        gaps.falling.first_chunk::<P>(),
+    ) else {
+        return (cap, low); // P ≤ MAX_PAIRS: never taken
+    };
+    let mut dc = [0.0; P];
     let mut p = 0;
     for i in 0..M {
         for j in i + 1..M {
-            let dc = c[j] - c[i];
-            let g = if dc > 0.0 { gap[i][j] } else { gap[j][i] };
-            let limit = g / dc.abs();
-            // dc = 0 constrains nothing (and would give 0 / 0 when a gap is 0).
-            limits[p] = if dc != 0.0 { limit } else { cap };
+            dc[p] = c[j] - c[i];
             p += 1;
         }
     }
-    let alpha = larger(smaller(tree_min(limits), cap), 0.0);
+    let mut limits = [0.0; P];
+    for p in 0..P {
+        let g = select_unpredictable(dc[p] > 0.0, rising[p], falling[p]);
+        let limit = g / dc[p].abs();
+        limits[p] = if dc[p] != 0.0 { limit } else { cap };
+    }
+    let alpha = smaller(tree_min(limits), cap);
     (alpha, least_internal(c, lo, alpha))
 }
 
@@ -608,7 +684,7 @@ fn paper_kernel<const M: usize, const P: usize>(
     lo: &[f64; M],
     hi: &[f64; M],
     a: &[f64; M],
-    gap: &[[f64; MAX_TENDONS]; MAX_TENDONS],
+    gaps: &PairGaps,
     cap: f64,
     f_min: f64,
     f_max: f64,
@@ -648,7 +724,7 @@ fn paper_kernel<const M: usize, const P: usize>(
         let dc = c[h] - c[l];
         let alpha_prime = (hi[h] - lo[l]) / dc;
         if !(dc > 0.0 && alpha_prime > 0.0 && alpha_prime <= cap) {
-            let (alpha_prime, internal) = exact_kernel::<M, P>(c, lo, hi, gap, cap);
+            let (alpha_prime, internal) = exact_kernel::<M, P>(c, lo, hi, gaps, cap);
             return PaperOutcome {
                 alpha_prime,
                 internal,
