@@ -214,10 +214,10 @@ impl Log {
                 Ok(v)
             };
             let t = value(t_col)?;
-            if let Some(&previous) = log.t.last() {
-                if !(t > previous) {
-                    return Err(LogError::TimeNotIncreasing { row, t, previous });
-                }
+            if let Some(&previous) = log.t.last()
+                && !(t > previous)
+            {
+                return Err(LogError::TimeNotIncreasing { row, t, previous });
             }
             log.t.push(t);
             log.q

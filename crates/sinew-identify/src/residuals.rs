@@ -36,15 +36,15 @@ pub fn excursion_residuals(
     }
     let (n, m) = (f.joints().len(), f.tendons().len());
     check_shape(f, log)?;
-    if let Some(id) = id {
-        if id.tendons.len() != m || id.joints.len() != n {
-            return Err(IdentifyError::Shape {
-                finger: finger.to_string(),
-                what: "tendons of the identification",
-                found: id.tendons.len(),
-                expected: m,
-            });
-        }
+    if let Some(id) = id
+        && (id.tendons.len() != m || id.joints.len() != n)
+    {
+        return Err(IdentifyError::Shape {
+            finger: finger.to_string(),
+            what: "tendons of the identification",
+            found: id.tendons.len(),
+            expected: m,
+        });
     }
     let gauge = options
         .tension_gauge

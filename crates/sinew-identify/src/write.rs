@@ -101,10 +101,10 @@ pub fn write_hand(
         .ok_or_else(no_finger)?;
     for (k, t) in id.tendons.iter().enumerate() {
         for (i, e) in t.radii.iter().enumerate() {
-            if let (Some(e), Some(Some(range))) = (e, ranges.get(k).and_then(|r| r.get(i))) {
-                if e.determined {
-                    edits.push((range.clone(), format_value(e.value)));
-                }
+            if let (Some(e), Some(Some(range))) = (e, ranges.get(k).and_then(|r| r.get(i)))
+                && e.determined
+            {
+                edits.push((range.clone(), format_value(e.value)));
             }
         }
     }

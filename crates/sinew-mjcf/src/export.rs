@@ -689,10 +689,10 @@ impl<'h> Model<'h> {
                 x.comment(&note);
             }
             self.write_inertial(x, l, report);
-            if let Some(ji) = self.parent[l] {
-                if self.exported[ji] {
-                    write_joint(x, &robot.joints[ji], options, report);
-                }
+            if let Some(ji) = self.parent[l]
+                && self.exported[ji]
+            {
+                write_joint(x, &robot.joints[ji], options, report);
             }
             write_geoms(x, robot, link, options, report);
             self.write_sites(x, l, report);

@@ -351,14 +351,14 @@ impl ExportOptions {
                 );
             }
         }
-        if let Solref::Given(s) = self.solref {
-            if s.iter().any(|x| !(*x > 0.0) || !x.is_finite()) {
-                return bad(
-                    "solref",
-                    format!("{s:?}"),
-                    "a time constant > 0 s and a damping ratio > 0, both finite",
-                );
-            }
+        if let Solref::Given(s) = self.solref
+            && s.iter().any(|x| !(*x > 0.0) || !x.is_finite())
+        {
+            return bad(
+                "solref",
+                format!("{s:?}"),
+                "a time constant > 0 s and a damping ratio > 0, both finite",
+            );
         }
         Ok(())
     }

@@ -506,10 +506,10 @@ pub fn vector(py: Python<'_>, v: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<
 
 /// [`vector`], or one number as a vector of one (broadcast to every joint by the caller).
 pub fn scalar_or_vector(py: Python<'_>, v: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
-    if let Ok(x) = v.extract::<f64>() {
-        if !v.is_instance_of::<pyo3::types::PyString>() {
-            return Ok(vec![x]);
-        }
+    if let Ok(x) = v.extract::<f64>()
+        && !v.is_instance_of::<pyo3::types::PyString>()
+    {
+        return Ok(vec![x]);
     }
     vector(py, v, what)
 }

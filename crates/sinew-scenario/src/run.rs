@@ -273,15 +273,13 @@ pub fn apply_inputs(
             let f_min = (fs.f_min_steps.iter().rev())
                 .find(|(ts, _)| t >= *ts)
                 .map_or(fs.bounds.f_min(), |&(_, f)| f);
-            if let Some(c) = cl.controller_mut().finger_mut(fi) {
-                if c.distributor().bounds().f_min() != f_min {
-                    let bounds =
-                        sinew_core::TensionBounds::new(f_min, fs.bounds.f_max()).map_err(|e| {
-                            loop_error(label, sinew_control::ControlError::from(e).into())
-                        })?;
-                    c.set_bounds(bounds)
-                        .map_err(|e| loop_error(label, e.into()))?;
-                }
+            if let Some(c) = cl.controller_mut().finger_mut(fi)
+                && c.distributor().bounds().f_min() != f_min
+            {
+                let bounds = sinew_core::TensionBounds::new(f_min, fs.bounds.f_max())
+                    .map_err(|e| loop_error(label, sinew_control::ControlError::from(e).into()))?;
+                c.set_bounds(bounds)
+                    .map_err(|e| loop_error(label, e.into()))?;
             }
         }
         external[..n].fill(0.0);

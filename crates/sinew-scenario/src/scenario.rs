@@ -964,13 +964,13 @@ impl Ctx<'_> {
         let bandwidth = drives
             .bandwidth_hz
             .unwrap_or(sinew_sim::actuator::DEFAULT_BANDWIDTH / (2.0 * std::f64::consts::PI));
-        if let Some(i) = drives.integral_hz {
-            if i >= 2.0 * bandwidth {
-                return Err(self.err(
+        if let Some(i) = drives.integral_hz
+            && i >= 2.0 * bandwidth
+        {
+            return Err(self.err(
                     "plant.actuator_integral_hz",
                     format!("must be below twice the loop bandwidth ({bandwidth} Hz) for a stable drive (got {i} Hz)"),
                 ));
-            }
         }
         Ok((sensors, drives))
     }
@@ -1039,13 +1039,13 @@ impl Ctx<'_> {
             let skey = key(&format!("f_min_steps_n[{i}]"));
             let t = self.non_negative(&skey, t)?;
             let f = self.non_negative(&skey, f)?;
-            if let Some(&(previous, _)) = f_min_steps.last() {
-                if !(t > previous) {
-                    return Err(self.err(
-                        skey,
-                        format!("time {t} s does not come after the step before ({previous} s)"),
-                    ));
-                }
+            if let Some(&(previous, _)) = f_min_steps.last()
+                && !(t > previous)
+            {
+                return Err(self.err(
+                    skey,
+                    format!("time {t} s does not come after the step before ({previous} s)"),
+                ));
             }
             let step =
                 TensionBounds::new(f, f_max).map_err(|e| self.err(skey.clone(), e.to_string()))?;

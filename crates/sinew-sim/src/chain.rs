@@ -282,14 +282,14 @@ impl FingerChain {
                     ));
                 }
             }
-            if let Some((lo, hi)) = b.limits {
-                if !(lo < hi) || !lo.is_finite() || !hi.is_finite() {
-                    return Err(bad(
-                        format!("lower limit of joint `{}` (upper {hi})", b.joint),
-                        lo,
-                        "finite and below the upper limit",
-                    ));
-                }
+            if let Some((lo, hi)) = b.limits
+                && (!(lo < hi) || !lo.is_finite() || !hi.is_finite())
+            {
+                return Err(bad(
+                    format!("lower limit of joint `{}` (upper {hi})", b.joint),
+                    lo,
+                    "finite and below the upper limit",
+                ));
             }
             let a = b.axis.into_inner();
             let k = Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0);
