@@ -18,6 +18,7 @@ use sinew_core::{
 };
 
 use crate::arrays::{out1, with_slice};
+use crate::batch_arrays::{Batch, BatchArrays};
 use crate::errors::{model_error, num, raise};
 use crate::hand::{FingerData, PyFinger};
 
@@ -179,13 +180,6 @@ pub fn method(py: Python<'_>, name: &str, iterations: i64) -> PyResult<Method> {
         Err(e) => Err(model_error(py, format!("method={name:?}: {e}"))),
     }
 }
-
-/// What `distribute_batch` returns: tensions (N, n+1), α (N,), t (N,).
-type Batch<'py> = (
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-);
 
 /// The batch loop: rows in tasks of [`ROWS_PER_TASK`] over the cores (or a pool of
 /// `threads`), `TensionDistributor::distribute_rows` per task (with postures per row: one
@@ -355,6 +349,8 @@ pub struct PyDistributor {
     /// At the finger's reference posture.
     dist: TensionDistributor,
     finger: Arc<FingerData>,
+    /// The last fresh batch's arrays, for the next one.
+    arrays: BatchArrays,
 }
 
 impl PyDistributor {
@@ -449,6 +445,7 @@ impl PyDistributor {
         Ok(Self {
             dist,
             finger: Arc::clone(d),
+            arrays: BatchArrays::default(),
         })
     }
 
@@ -571,15 +568,12 @@ impl PyDistributor {
             // A finger with constant arms ignores the postures (after checking them).
             BatchPostures::PerRow(qs) => (&self.dist, Some((&*self.finger, qs.as_slice()))),
         };
-        // Fresh results are numpy's own zeroed arrays (calloc: the pages are mapped as the
+        // Fresh results are the last fresh batch's arrays when the caller has dropped them
+        // (`batch_arrays`), else numpy's own zeroed arrays (calloc: the pages are mapped as the
         // worker threads first write them, and numpy advises huge pages for large arrays, so a
         // fresh batch faults in 2 MB pages instead of 4 kB ones), filled in place as `out=` is.
         let (f, a, t) = match &out {
-            None => (
-                PyArray2::<f64>::zeros(py, [rows, m], false),
-                PyArray1::<f64>::zeros(py, rows, false),
-                PyArray1::<f64>::zeros(py, rows, false),
-            ),
+            None => self.arrays.take(py, rows, m),
             Some(o) => {
                 let (f, a, t) = out_arrays(o)?;
                 let shape_ok = f.shape() == [rows, m] && a.shape() == [rows] && t.shape() == [rows];
@@ -622,7 +616,18 @@ impl PyDistributor {
                 run_batch(py, dist, per_row, input, fs, as_, ts, threads),
             )?;
         }
-        Ok((f, a, t))
+        let batch = (f, a, t);
+        if out.is_none() {
+            self.arrays.keep(&batch);
+        }
+        Ok(batch)
+    }
+
+    /// Frees the arrays this distributor keeps from its last fresh `distribute_batch` (for
+    /// reuse by the next batch of the same shape once you have dropped them; see
+    /// `docs/python.md`). Their memory is returned once you drop your references too.
+    fn release_batch_arrays(&self) {
+        self.arrays.release();
     }
 
     fn __repr__(&self) -> String {

@@ -9,6 +9,7 @@
 use pyo3::prelude::*;
 
 mod arrays;
+mod batch_arrays;
 mod capability;
 mod closed_loop;
 mod control;

@@ -580,3 +580,62 @@ def test_distribute_batch_into_preallocated_arrays(repo):
     with pytest.raises(sinew.DistributionError) as info:
         d.distribute_batch(taus, out=out)
     assert info.value.row == 500
+
+
+def test_a_fresh_batch_reuses_the_last_ones_arrays_only_when_nobody_holds_them(repo):
+    """A fresh batch writes into the arrays of the distributor's last fresh batch once the
+    caller has dropped them (kept alive by the distributor until then), with every entry
+    overwritten; arrays still held, or seen through a view, are never written;
+    release_batch_arrays() lets them go."""
+    import gc
+    import weakref
+
+    finger = sinew.Hand.load(repo / "hands/robonaut2/hand.urdf")["index"]
+    d = sinew.Distributor(finger)
+    rng = np.random.default_rng(11)
+    x = rng.uniform(-2.0, 2.0, (500, finger.n))
+    y = rng.uniform(-2.0, 2.0, (500, finger.n))
+    expected_x = [r.copy() for r in d.distribute_batch(x, out=tuple(
+        np.empty(s) for s in [(500, finger.n + 1), 500, 500]))]
+    expected_y = [r.copy() for r in d.distribute_batch(y, out=tuple(
+        np.empty(s) for s in [(500, finger.n + 1), 500, 500]))]
+
+    first = d.distribute_batch(x)
+    alive = [weakref.ref(r) for r in first]
+    del first
+    gc.collect()
+    assert all(w() is not None for w in alive), "the distributor keeps its last arrays"
+    second = d.distribute_batch(y)
+    assert all(s is w() for s, w in zip(second, alive)), "dropped arrays are reused"
+    for s, e in zip(second, expected_y):
+        np.testing.assert_array_equal(s, e)
+
+    # Held: a new batch gets new arrays and leaves these alone.
+    third = d.distribute_batch(x)
+    assert all(t is not s for t, s in zip(third, second))
+    for s, e in zip(second, expected_y):
+        np.testing.assert_array_equal(s, e)
+    for t, e in zip(third, expected_x):
+        np.testing.assert_array_equal(t, e)
+
+    # A view of one of them keeps all three from being reused.
+    view = third[0][:10]
+    del third
+    fourth = d.distribute_batch(y)
+    np.testing.assert_array_equal(view, expected_x[0][:10])
+    for f, e in zip(fourth, expected_y):
+        np.testing.assert_array_equal(f, e)
+
+    # Another shape gets new arrays.
+    kept = [weakref.ref(r) for r in fourth]
+    del fourth
+    fifth = d.distribute_batch(x[:100])
+    assert all(f is not w() for f, w in zip(fifth, kept))
+    np.testing.assert_array_equal(fifth[0], expected_x[0][:100])
+
+    # release_batch_arrays() drops the distributor's reference.
+    kept = [weakref.ref(r) for r in fifth]
+    del fifth
+    d.release_batch_arrays()
+    gc.collect()
+    assert all(w() is None for w in kept)

@@ -272,10 +272,16 @@ class Distributor:
         core, else ``ArgumentError`` naming ``threads``). Runs in chunks of some milliseconds,
         checking for signals between them: Ctrl-C raises ``KeyboardInterrupt``. ``out``: three
         preallocated C-contiguous float64 arrays of those shapes to write into (and return),
-        which saves allocating and faulting in fresh result memory on every call. ``q``: one
-        posture (n,) for every row, or one per row (N, n), rad; default the reference posture.
-        Raises ``DistributionError`` naming the first bad row, or ``ModelError`` (with
-        ``.row`` for a per-row q) for a posture that fails."""
+        which saves allocating and faulting in fresh result memory on every call. Without
+        ``out``, the distributor keeps the arrays it returns and writes the next batch of the
+        same shape into them once you have dropped every reference to all three (views
+        included), so repeated batches do not fault in new pages either; arrays you still hold
+        are never written. ``q``: one posture (n,) for every row, or one per row (N, n), rad;
+        default the reference posture. Raises ``DistributionError`` naming the first bad row,
+        or ``ModelError`` (with ``.row`` for a per-row q) for a posture that fails."""
+    def release_batch_arrays(self) -> None:
+        """Lets go of the arrays kept from the last ``distribute_batch`` without ``out`` (their
+        memory is freed once you drop yours too)."""
 
 class Fault:
     """Why a tick produced a holding command instead of the law's (bad sensor data or
