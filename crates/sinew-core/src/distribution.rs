@@ -595,6 +595,29 @@ fn tree_min<const P: usize>(v: [f64; P]) -> f64 {
     tree_reduce(v, smaller)
 }
 
+/// The smallest of `v`'s entries and `extra` (never NaN), as one balanced tree over the
+/// P + 1 values: one level fewer than [`tree_min`] followed by a comparison with `extra`
+/// whenever P + 1 is not a power of two beyond P's.
+#[inline(always)]
+fn tree_min_with<const P: usize>(mut v: [f64; P], extra: f64) -> f64 {
+    // The first level over w = v ++ [extra] (length P + 1): w_i against w_(P − i).
+    let half = P.div_ceil(2);
+    v[0] = smaller(v[0], extra);
+    for i in 1..half {
+        v[i] = smaller(v[i], v[P - i]);
+    }
+    // Left: v[..half], and w_half = v[half] when P + 1 is odd (P even).
+    let mut len = (P + 1).div_ceil(2);
+    while len > 1 {
+        let half = len / 2;
+        for i in 0..half {
+            v[i] = smaller(v[i], v[len - 1 - i]);
+        }
+        len -= half;
+    }
+    v[0]
+}
+
 /// `v` reduced by `pick` as a balanced tree (the first half against the mirrored second).
 #[inline(always)]
 fn tree_reduce<const P: usize>(mut v: [f64; P], pick: impl Fn(f64, f64) -> f64) -> f64 {
@@ -662,7 +685,7 @@ fn exact_kernel<const M: usize, const P: usize>(
         let limit = g / dc[p].abs();
         limits[p] = if dc[p] != 0.0 { limit } else { cap };
     }
-    let alpha = smaller(tree_min(limits), cap);
+    let alpha = tree_min_with(limits, cap);
     (alpha, least_internal(c, lo, alpha))
 }
 
@@ -776,4 +799,37 @@ fn extremes<const M: usize>(f: &[f64; M]) -> (usize, usize, f64, f64) {
         f_h = if higher { v } else { f_h };
     }
     (l, h, f_l, f_h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tree_min_with;
+
+    /// Every value, `extra` included, is seen: with the smallest placed at each position in
+    /// turn, the tree returns it, for each pair count of n = 1..8 joints.
+    fn check<const P: usize>() {
+        for at in 0..=P {
+            let mut v = [0.0; P];
+            for (i, x) in v.iter_mut().enumerate() {
+                *x = 10.0 + i as f64;
+            }
+            let extra = if at == P { -1.0 } else { 50.0 };
+            if at < P {
+                v[at] = -1.0;
+            }
+            assert_eq!(tree_min_with(v, extra), -1.0, "P = {P}, smallest at {at}");
+        }
+    }
+
+    #[test]
+    fn tree_min_with_sees_every_value() {
+        check::<1>();
+        check::<3>();
+        check::<6>();
+        check::<10>();
+        check::<15>();
+        check::<21>();
+        check::<28>();
+        check::<36>();
+    }
 }
