@@ -16,7 +16,9 @@
 
 Targets (reported with ``met`` flags, not enforced): batch ≥ 30× the numpy reference and
 within 1.2× of ``sinew sweep`` per point, both into fresh arrays and with ``out=``; per call
-< 2 µs. The ratios are printed to stderr as they are measured, each from one run.
+< 2 µs. "Fresh" is a call without ``out=`` after the previous result was dropped: the
+distributor then writes into those arrays again; the first such call of a shape pays for new
+result pages, and its time is reported as ``first_s``. The ratios are printed to stderr as they are measured, each from one run.
 
 Usage: ``python bench/bench.py [--quick] [--repeat K] [--sinew PATH] [--no-sweep]``
 (``--quick``: 51 points per joint instead of 151). Progress goes to stderr.
@@ -87,6 +89,9 @@ def throughput(times, points: int) -> dict:
     best = min(wall)
     return {
         "best_s": best,
+        # The first run: for fresh arrays the one that faults in new result pages (later runs
+        # reuse the arrays the previous one returned, once dropped).
+        "first_s": wall[0],
         "median_s": statistics.median(wall),
         "runs": len(times),
         "points_per_second": points / best,
@@ -198,7 +203,10 @@ def main() -> int:
         d.distribute_batch(taus[: min(n_points, 100_000)], threads=args.threads)  # warm-up
         (f, alpha, t), times = timed(lambda: d.distribute_batch(taus, threads=args.threads), args.repeat)
         batch = throughput(times, n_points)
-        log(f"{name}: distribute_batch {batch['ns_per_point']:.2f} ns/point")
+        log(
+            f"{name}: distribute_batch {batch['ns_per_point']:.2f} ns/point "
+            f"(first run {1e9 * batch['first_s'] / n_points:.2f}: new result pages)"
+        )
         # The same into preallocated arrays (out=), as repeated sweeps would run: no fresh
         # 0.1 GB of result pages to fault in per call.
         buffers = (np.empty_like(f), np.empty_like(alpha), np.empty_like(t))
