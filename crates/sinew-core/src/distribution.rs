@@ -607,21 +607,22 @@ fn tree_min_with<const P: usize>(mut v: [f64; P], extra: f64) -> f64 {
         v[i] = smaller(v[i], v[P - i]);
     }
     // Left: v[..half], and w_half = v[half] when P + 1 is odd (P even).
-    let mut len = (P + 1).div_ceil(2);
-    while len > 1 {
-        let half = len / 2;
-        for i in 0..half {
-            v[i] = smaller(v[i], v[len - 1 - i]);
-        }
-        len -= half;
-    }
-    v[0]
+    reduce_prefix(v, (P + 1).div_ceil(2), smaller)
 }
 
 /// `v` reduced by `pick` as a balanced tree (the first half against the mirrored second).
 #[inline(always)]
-fn tree_reduce<const P: usize>(mut v: [f64; P], pick: impl Fn(f64, f64) -> f64) -> f64 {
-    let mut len = P;
+fn tree_reduce<const P: usize>(v: [f64; P], pick: impl Fn(f64, f64) -> f64) -> f64 {
+    reduce_prefix(v, P, pick)
+}
+
+/// `v[..len]` reduced by `pick` as a balanced tree (see [`tree_reduce`]).
+#[inline(always)]
+fn reduce_prefix<const P: usize>(
+    mut v: [f64; P],
+    mut len: usize,
+    pick: impl Fn(f64, f64) -> f64,
+) -> f64 {
     while len > 1 {
         let half = len / 2;
         for i in 0..half {
