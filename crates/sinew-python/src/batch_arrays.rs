@@ -7,7 +7,7 @@
 //! reference count is then 1, the cache's own, so no view, memoryview or buffer export of
 //! them is alive), the next fresh batch of the same shape writes into them instead of new
 //! zeroed arrays. Held arrays are never touched: a batch whose cached arrays are still
-//! referenced anywhere gets new ones. The memory stays with the `Distributor` until the next
+//! referenced anywhere gets new ones (a weak reference does not count: it is not a hold). The memory stays with the `Distributor` until the next
 //! batch, `release_batch_arrays()`, or the `Distributor`'s end.
 
 use std::sync::Mutex;
