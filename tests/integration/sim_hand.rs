@@ -331,6 +331,67 @@ fn paired_fingers_step_bit_identically_to_each_finger_alone() {
     assert!(paired_somewhere);
 }
 
+/// An error of one finger of a pair (here a non-finite command) is that finger's, as if the
+/// fingers stepped one after the other: the first finger's leaves both unstepped, the
+/// second's leaves the first stepped (bit for bit as alone) and the second as it was.
+#[test]
+fn an_error_of_a_paired_finger_is_its_own() {
+    let h = hand("robonaut2/hand.urdf");
+    let model = HandModel::from_hand(&h, &PlantOptions::default()).unwrap();
+    let starts: Vec<sinew_sim::FingerStart> = h
+        .fingers()
+        .iter()
+        .map(|f| sinew_sim::FingerStart::at(vec![0.2; f.joints().len()], f.bounds()))
+        .collect();
+    let base = HandSim::from_model(model, &starts).unwrap();
+    assert_eq!(base.paired_fingers().collect::<Vec<_>>(), vec![[0, 1]]);
+    let good: Vec<[f64; sinew_core::MAX_TENDONS]> = base
+        .fingers()
+        .iter()
+        .map(|f| {
+            let mut c = f.state().x;
+            c[0] += 0.003;
+            c
+        })
+        .collect();
+    for bad in [0, 1] {
+        let mut sim = base.clone();
+        let mut alone = base.fingers()[0].clone();
+        // A few good steps first, so that the states differ from the start.
+        for _ in 0..20 {
+            sim.step(&good).unwrap();
+            let m = alone.model().tendons();
+            alone.step(sim.dt(), &good[0][..m]).unwrap();
+        }
+        let before: Vec<sinew_sim::FingerState> =
+            sim.fingers().iter().map(|f| *f.state()).collect();
+        let mut cmds = good.clone();
+        cmds[bad][1] = f64::NAN;
+        let err = sim.step(&cmds).unwrap_err();
+        assert_eq!(err.finger, bad, "the failing finger is named");
+        assert!(matches!(err.error, SimError::NonFinite { .. }), "{err}");
+        assert_eq!(*sim.fingers()[1].state(), before[1], "finger 1 not stepped");
+        if bad == 0 {
+            assert_eq!(*sim.fingers()[0].state(), before[0], "finger 0 not stepped");
+        } else {
+            let m = alone.model().tendons();
+            alone.step(sim.dt(), &good[0][..m]).unwrap();
+            let bits = |s: &sinew_sim::FingerState| {
+                s.q.iter()
+                    .chain(&s.qd)
+                    .chain(&s.x)
+                    .chain(&s.xd)
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<u64>>()
+            };
+            assert_ne!(*sim.fingers()[0].state(), before[0], "finger 0 stepped");
+            assert_eq!(bits(sim.fingers()[0].state()), bits(alone.state()));
+        }
+        // The hand goes on from there with good commands.
+        sim.step(&good).unwrap();
+    }
+}
+
 #[test]
 fn a_paired_finger_replaced_by_another_shape_steps_alone() {
     let h = hand("robonaut2/hand.urdf");

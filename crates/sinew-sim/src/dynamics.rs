@@ -642,37 +642,83 @@ fn planar_rotation<T: Lane>(
 /// strict lower triangle, D the diagonal; `b` becomes x). A pivot D_j ≤ 0 (the Cholesky
 /// pivot L_jj²) is [`SimError::SingularMass`]. No allocation.
 pub fn cholesky_solve(a: &mut JointMatrix, n: usize, b: &mut JointVector) -> Result<(), SimError> {
-    // One fully unrolled body per size: the loops below have constant bounds.
-    match n {
-        0 => Ok(()),
-        1 => ldlt_solve::<1>(a, b),
-        2 => ldlt_solve::<2>(a, b),
-        3 => ldlt_solve::<3>(a, b),
-        4 => ldlt_solve::<4>(a, b),
-        5 => ldlt_solve::<5>(a, b),
-        6 => ldlt_solve::<6>(a, b),
-        7 => ldlt_solve::<7>(a, b),
-        _ => ldlt_solve::<MAX_ACTUATED>(a, b),
+    pivot_result(ldlt_solve_n(a, n, b)[0])
+}
+
+/// [`cholesky_solve`] for two systems at once, one per lane of [`F64x2`] (the same
+/// arithmetic per lane: each lane's solution has the bits of the scalar solve); per lane, the
+/// first failed pivot ([`pivot_result`] makes it the error). A lane whose pivot fails does not
+/// disturb the other.
+#[inline]
+pub(crate) fn cholesky_solve_lanes(
+    a: &mut [[F64x2; MAX_ACTUATED]; MAX_ACTUATED],
+    n: usize,
+    b: &mut [F64x2; MAX_ACTUATED],
+) -> PivotFailures {
+    ldlt_solve_n(a, n, b)
+}
+
+/// Per lane, the first pivot D_j ≤ 0 of an L D Lᵀ factorisation and its value (`None`: the
+/// lane's matrix is positive definite); only the first [`Lane::LANES`] entries are used.
+pub(crate) type PivotFailures = [Option<(usize, f64)>; 2];
+
+/// A lane's failed pivot as [`SimError::SingularMass`].
+#[inline]
+pub(crate) fn pivot_result(failed: Option<(usize, f64)>) -> Result<(), SimError> {
+    match failed {
+        None => Ok(()),
+        Some((pivot, value)) => Err(SimError::SingularMass { pivot, value }),
     }
 }
 
-/// [`cholesky_solve`] for the leading `N` × `N` block.
+/// The L D Lᵀ solve of [`cholesky_solve`], generic over the scalar (`f64`, or two systems in
+/// the lanes of [`F64x2`]).
 #[inline]
-fn ldlt_solve<const N: usize>(a: &mut JointMatrix, b: &mut JointVector) -> Result<(), SimError> {
+fn ldlt_solve_n<T: Lane>(
+    a: &mut [[T; MAX_ACTUATED]; MAX_ACTUATED],
+    n: usize,
+    b: &mut [T; MAX_ACTUATED],
+) -> PivotFailures {
+    // One fully unrolled body per size: the loops below have constant bounds.
+    match n {
+        0 => [None; 2],
+        1 => ldlt_solve::<T, 1>(a, b),
+        2 => ldlt_solve::<T, 2>(a, b),
+        3 => ldlt_solve::<T, 3>(a, b),
+        4 => ldlt_solve::<T, 4>(a, b),
+        5 => ldlt_solve::<T, 5>(a, b),
+        6 => ldlt_solve::<T, 6>(a, b),
+        7 => ldlt_solve::<T, 7>(a, b),
+        _ => ldlt_solve::<T, MAX_ACTUATED>(a, b),
+    }
+}
+
+/// [`ldlt_solve_n`] for the leading `N` × `N` block. A failed pivot is recorded for its lane
+/// and the factorisation goes on (that lane's result is then unused; no panic, whatever the
+/// values).
+#[inline]
+fn ldlt_solve<T: Lane, const N: usize>(
+    a: &mut [[T; MAX_ACTUATED]; MAX_ACTUATED],
+    b: &mut [T; MAX_ACTUATED],
+) -> PivotFailures {
+    let mut failed: PivotFailures = [None; 2];
     // Reciprocal pivots: one division per column.
-    let mut inv = [0.0; N];
+    let mut inv = [T::zero(); N];
     // Row j of L times D, for the updates of the rows below.
-    let mut ld = [0.0; N];
+    let mut ld = [T::zero(); N];
     for j in 0..N {
         let mut d = a[j][j];
         for k in 0..j {
             ld[k] = a[j][k] * a[k][k];
             d -= ld[k] * a[j][k];
         }
-        if !(d > 0.0) {
-            return Err(SimError::SingularMass { pivot: j, value: d });
+        for (lane, f) in failed.iter_mut().enumerate().take(T::LANES) {
+            let v = d.lane(lane);
+            if !(v > 0.0) && f.is_none() {
+                *f = Some((j, v));
+            }
         }
-        let r = 1.0 / d;
+        let r = T::one() / d;
         a[j][j] = d;
         inv[j] = r;
         for i in (j + 1)..N {
@@ -697,5 +743,5 @@ fn ldlt_solve<const N: usize>(a: &mut JointMatrix, b: &mut JointVector) -> Resul
         }
         b[i] = s;
     }
-    Ok(())
+    failed
 }

@@ -48,7 +48,8 @@ use crate::conduit::{ConduitParams, ConduitStepper};
 use crate::contact::{HardStop, StopParams, StopSide};
 use crate::dynamics::{JointMatrix, JointVector, Kinematics, cholesky_solve};
 use crate::integrator::{IMPLICIT_THETA, Integrator};
-use crate::lanes::F64x2;
+use crate::joint_update::{JointInputs, semi_implicit_joints, semi_implicit_system};
+use crate::lanes::{F64x2, Lane};
 use crate::step_bound::{self, BoundInputs, StepBound};
 use crate::tendon::{TendonParams, tension_lanes};
 
@@ -692,24 +693,21 @@ impl FingerSim {
     /// q_full of the current state.
     #[inline]
     fn step_with(&mut self, dt: f64, x_d: &[f64], prepared: bool) -> Result<(), SimError> {
+        self.begin(dt, x_d)?;
+        // The step reads the current state and writes the other buffer, which becomes the
+        // state only if the step succeeds.
+        self.advance(dt, x_d, prepared)?;
+        self.commit(dt);
+        Ok(())
+    }
+
+    /// The checks before a step: the step size (a new one derives its constants) and the
+    /// commanded actuator positions.
+    #[inline(always)]
+    fn begin(&mut self, dt: f64, x_d: &[f64]) -> Result<(), SimError> {
         // `drive_dt` is the last step that passed the check: repeated steps skip it.
         if dt != self.drive_dt {
-            self.model.check_step(dt)?;
-            for (k, p) in self.model.actuators.iter().enumerate() {
-                self.drive_inv[0][k] = 1.0 / (p.mass + dt * (p.viscous + p.kd()));
-                self.drive_inv[1][k] = 1.0 / (p.mass + dt * p.viscous);
-            }
-            let chain = &self.model.chain;
-            for (j, w) in self
-                .slope_weight
-                .iter_mut()
-                .enumerate()
-                .take(chain.bodies())
-            {
-                let (_, g) = chain.master_of(j);
-                *w = dt * g * g;
-            }
-            self.drive_dt = dt;
+            self.new_step_size(dt)?;
         }
         let m = self.model.m;
         check_values(
@@ -717,13 +715,38 @@ impl FingerSim {
             m,
             "commanded actuator positions",
             "commanded actuator position",
-        )?;
-        // The step reads the current state and writes the other buffer, which becomes the
-        // state only if the step succeeds.
-        self.advance(dt, x_d, prepared)?;
+        )
+    }
+
+    /// A step size other than the last one's: checked against the bound, and the constants
+    /// that depend on it derived.
+    #[cold]
+    #[inline(never)]
+    fn new_step_size(&mut self, dt: f64) -> Result<(), SimError> {
+        self.model.check_step(dt)?;
+        for (k, p) in self.model.actuators.iter().enumerate() {
+            self.drive_inv[0][k] = 1.0 / (p.mass + dt * (p.viscous + p.kd()));
+            self.drive_inv[1][k] = 1.0 / (p.mass + dt * p.viscous);
+        }
+        let chain = &self.model.chain;
+        for (j, w) in self
+            .slope_weight
+            .iter_mut()
+            .enumerate()
+            .take(chain.bodies())
+        {
+            let (_, g) = chain.master_of(j);
+            *w = dt * g * g;
+        }
+        self.drive_dt = dt;
+        Ok(())
+    }
+
+    /// A step that succeeded: the buffer it wrote becomes the state.
+    #[inline]
+    fn commit(&mut self, dt: f64) {
         self.cur = (self.cur + 1) & 1;
         self.time += dt;
-        Ok(())
     }
 
     /// The body of [`FingerSim::step`]: reads the current state `s`, writes the used entries
@@ -731,6 +754,78 @@ impl FingerSim {
     /// the dynamics scratch already.
     #[inline]
     fn advance(&mut self, dt: f64, x_d: &[f64], prepared: bool) -> Result<(), SimError> {
+        if !prepared {
+            let n = self.model.n.min(MAX_ACTUATED);
+            let chain = &self.model.chain;
+            let s = &self.states[self.cur & 1];
+            self.kin.update(chain, &s.q[..n], &s.qd[..n]);
+            self.kin.mass_matrix(chain, &mut self.mass);
+            self.kin.bias(chain, &self.gravity, &mut self.bias);
+        }
+        let mut forces = Forces::new();
+        self.forces(dt, x_d, &mut forces);
+        if self.model.integrator == Integrator::Implicit {
+            return self.implicit(dt, x_d, &forces);
+        }
+        // Joint dynamics: (M + dt D) q̈ = τ − h, then the semi-implicit update.
+        let mut inputs = JointInputs::new();
+        self.joint_inputs(&forces, &mut inputs);
+        let n = self.model.n.min(MAX_ACTUATED);
+        let mut rhs: JointVector = [0.0; MAX_ACTUATED];
+        semi_implicit_system(
+            &self.model.chain,
+            &mut self.mass,
+            &self.bias,
+            &inputs,
+            &mut rhs,
+        );
+        cholesky_solve(&mut self.mass, n, &mut rhs)?;
+        let s = &self.states[self.cur & 1];
+        let (mut q1, mut qd1) = ([0.0; MAX_ACTUATED], [0.0; MAX_ACTUATED]);
+        semi_implicit_joints(n, dt, &s.q, &s.qd, &rhs, &mut q1, &mut qd1);
+        self.finish(dt, x_d, &q1, &qd1, 0)
+    }
+
+    /// A step of a finger paired in a hand whose M(q), h(q, q̇) and q_full the hand computed
+    /// ([`dynamics_scratch`](Self::dynamics_scratch)'s q_full), up to its joint update: the
+    /// checks, the tendons, conduits, stops, damping and friction, and what they give the
+    /// joint update (semi-implicit only; the hand solves the pair's joints in lanes and ends
+    /// the step with [`finish_paired`](Self::finish_paired)).
+    /// The finger's inputs go to `inputs`.
+    pub(crate) fn start_paired(
+        &mut self,
+        dt: f64,
+        x_d: &[f64],
+        inputs: &mut JointInputs,
+    ) -> Result<(), SimError> {
+        self.begin(dt, x_d)?;
+        let mut forces = Forces::new();
+        self.forces(dt, x_d, &mut forces);
+        self.joint_inputs(&forces, inputs);
+        Ok(())
+    }
+
+    /// The end of a paired step begun by [`start_paired`](Self::start_paired): the new joint
+    /// angles and rates of the semi-implicit update (lane `lane` of `q1`, `qd1`), then the
+    /// drives; on success the new state is the state.
+    pub(crate) fn finish_paired(
+        &mut self,
+        dt: f64,
+        x_d: &[f64],
+        q1: &[F64x2; MAX_ACTUATED],
+        qd1: &[F64x2; MAX_ACTUATED],
+        lane: usize,
+    ) -> Result<(), SimError> {
+        self.finish(dt, x_d, q1, qd1, lane)?;
+        self.commit(dt);
+        Ok(())
+    }
+
+    /// The start-of-step evaluation (module docs, "Per step", steps 1–4): excursions,
+    /// conduits, tensions and their outputs, joint torques, and per body the stop, damping
+    /// and friction torques with their slopes; writes the conduit states of the next buffer.
+    #[inline(always)]
+    fn forces(&mut self, dt: f64, x_d: &[f64], forces: &mut Forces) {
         let md = &self.model;
         // The bounds, made visibly ≤ the array sizes, let the compiler drop the index checks.
         let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
@@ -742,16 +837,17 @@ impl FingerSim {
             (s1, s0)
         };
         let out = &mut self.out;
-        if !prepared {
-            self.kin.update(chain, &s.q[..n], &s.qd[..n]);
-            self.kin.mass_matrix(chain, &mut self.mass);
-            self.kin.bias(chain, &self.gravity, &mut self.bias);
-        }
 
         // Tendons and conduits: excursions e, their rates ė = Rᵀ q̇, and the moment arms R
         // of the torques below (constant, or R(q) of a guided finger: one branch per step).
         let mut e: TendonVector = [0.0; MAX_TENDONS];
-        let mut ed: TendonVector = [0.0; MAX_TENDONS];
+        let Forces {
+            ed,
+            rho,
+            stiff,
+            slope,
+            tau_extra,
+        } = forces;
         let radii = match md.routing.as_deref() {
             None => {
                 // Two tendons at a time, one per lane of an F64x2 (lane-wise IEEE operations
@@ -765,7 +861,7 @@ impl FingerSim {
                         edk += r * F64x2::splat(s.qd[i]);
                     }
                     ek.store(&mut e, k);
-                    edk.store(&mut ed, k);
+                    edk.store(ed, k);
                     k += 2;
                 }
                 if k < m {
@@ -789,13 +885,12 @@ impl FingerSim {
             }
         };
         // Conduit ratios ρ_k = f_a / f_f (for the implicit step's Jacobian).
-        let mut rho: TendonVector = [1.0; MAX_TENDONS];
         // Two tendons at a time (one per lane of an F64x2, bit-identical), the odd one last.
         let mut k = 0;
         while k + 1 < m {
             let ld = |a: &[f64]| F64x2::load(a, k);
             let (stiffness, damping) = &md.tendon_pairs[k / 2];
-            let (x, xd, ek, edk) = (ld(&s.x), ld(&s.xd), ld(&e), ld(&ed));
+            let (x, xd, ek, edk) = (ld(&s.x), ld(&s.xd), ld(&e), ld(ed));
             // The conduits per lane (their exponentials are scalar calls either way).
             let v = (F64x2::splat(0.5) * (xd + edk)).lanes();
             let (mut z0, mut z1) = (s.z[k], s.z[k + 1]);
@@ -805,7 +900,7 @@ impl FingerSim {
             );
             (next.z[k], next.z[k + 1]) = (z0, z1);
             let ff = tension_lanes(*stiffness, *damping, x - ek, xd - edk);
-            ratio.store(&mut rho, k);
+            ratio.store(rho, k);
             ff.store(&mut out.tension_finger, k);
             (ratio * ff).store(&mut out.tension_actuator, k);
             ld(x_d).store(&mut out.command, k);
@@ -824,18 +919,12 @@ impl FingerSim {
         }
         let w = &md.internal_row;
         out.internal_tension = (0..m).map(|k| w[k] * out.tension_finger[k]).sum();
-        let mut rhs: JointVector = [0.0; MAX_ACTUATED];
         for i in 0..n {
-            let t: f64 = (0..m).map(|k| radii[i][k] * out.tension_finger[k]).sum();
-            out.joint_torque[i] = t;
-            rhs[i] = t;
+            out.joint_torque[i] = (0..m).map(|k| radii[i][k] * out.tension_finger[k]).sum();
         }
 
         // Joint-level torques per body, their implicit damping slopes and (for the implicit
         // step) their stop stiffnesses.
-        let mut tau_body = [0.0; MAX_BODIES];
-        let mut slope = [0.0; MAX_BODIES];
-        let mut stiff = [0.0; MAX_BODIES];
         let qf = self.kin.q_full();
         // A 1:1 mimic joint repeats its master's rate: reuse tanh(q̇ / ω_f).
         let mut last_tanh = (f64::NAN, 0.0);
@@ -887,70 +976,117 @@ impl FingerSim {
                 t -= b.friction * th;
                 c += md.friction_slope[j] * (1.0 - th * th);
             }
-            tau_body[j] = t;
+            // Projected on the actuated joints as it goes (G's entries in body order, as
+            // `FingerChain::project` sums them).
+            tau_extra[master] += g * t;
             slope[j] = c;
             stiff[j] = kj;
         }
-        let mut tau_extra: JointVector = [0.0; MAX_ACTUATED];
-        chain.project(&tau_body, &mut tau_extra);
+    }
 
+    /// What the semi-implicit joint update needs of `forces`, into `inputs`.
+    #[inline]
+    fn joint_inputs(&self, forces: &Forces, inputs: &mut JointInputs) {
+        for i in 0..self.model.n.min(MAX_ACTUATED) {
+            inputs.tendon[i] = self.out.joint_torque[i];
+            inputs.other[i] = forces.tau_extra[i] + self.external[i];
+        }
+        for j in 0..self.model.chain.bodies().min(MAX_BODIES) {
+            inputs.diag[j] = self.slope_weight[j] * forces.slope[j];
+        }
+    }
+
+    /// The rest of an [`Integrator::Implicit`] step after [`forces`](Self::forces).
+    #[inline]
+    fn implicit(&mut self, dt: f64, x_d: &[f64], forces: &Forces) -> Result<(), SimError> {
+        let md = &self.model;
+        let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
+        let [s0, s1] = &mut self.states;
+        let (s, next): (&FingerState, &mut FingerState) = if self.cur & 1 == 0 {
+            (s0, s1)
+        } else {
+            (s1, s0)
+        };
+        let out = &mut self.out;
+        let radii = match md.routing.as_deref() {
+            None => &md.radii,
+            Some(_) => &self.routing_eval.radii,
+        };
         let a = &mut self.mass;
         let h = &self.bias;
-        if md.integrator == Integrator::Implicit {
-            // A guided finger's geometric stiffness K_g = −Σ_k f_k ∂R_·k/∂q (symmetric: R is
-            // the Jacobian of the excursions), by forward differences of R(q).
-            let mut geo: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
-            let guided = if let Some(r) = md.routing.as_deref() {
-                let probe = &mut self.routing_probe;
-                for l in 0..n {
-                    let mut qp = s.q;
-                    qp[l] += GEOMETRIC_DIFF_STEP;
-                    r.evaluate(&qp[..n], probe);
-                    for i in 0..n {
-                        let mut g = 0.0;
-                        for k in 0..m {
-                            g -= out.tension_finger[k] * (probe.radii[i][k] - radii[i][k]);
-                        }
-                        geo[i][l] = g * (1.0 / GEOMETRIC_DIFF_STEP);
-                    }
-                }
+        let Forces {
+            ed,
+            rho,
+            stiff,
+            slope,
+            tau_extra,
+        } = forces;
+        // A guided finger's geometric stiffness K_g = −Σ_k f_k ∂R_·k/∂q (symmetric: R is
+        // the Jacobian of the excursions), by forward differences of R(q).
+        let mut geo: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
+        let guided = if let Some(r) = md.routing.as_deref() {
+            let probe = &mut self.routing_probe;
+            for l in 0..n {
+                let mut qp = s.q;
+                qp[l] += GEOMETRIC_DIFF_STEP;
+                r.evaluate(&qp[..n], probe);
                 for i in 0..n {
-                    for l in 0..i {
-                        let v = 0.5 * (geo[i][l] + geo[l][i]);
-                        geo[i][l] = v;
-                        geo[l][i] = v;
+                    let mut g = 0.0;
+                    for k in 0..m {
+                        g -= out.tension_finger[k] * (probe.radii[i][k] - radii[i][k]);
                     }
+                    geo[i][l] = g * (1.0 / GEOMETRIC_DIFF_STEP);
                 }
-                true
-            } else {
-                false
-            };
-            let tendons = Linearised {
-                geometric: guided.then_some(&geo),
-                ed: &ed,
-                rho: &rho,
-                stiff: &stiff,
-                slope: &slope,
-                radii,
-                tau_extra: &tau_extra,
-                bias: h,
-            };
-            implicit_tail(md, dt, x_d, s, next, out, a, &self.external, &tendons)?;
-            return check_finite_used(next, n, m);
-        }
+            }
+            for i in 0..n {
+                for l in 0..i {
+                    let v = 0.5 * (geo[i][l] + geo[l][i]);
+                    geo[i][l] = v;
+                    geo[l][i] = v;
+                }
+            }
+            true
+        } else {
+            false
+        };
+        let tendons = Linearised {
+            geometric: guided.then_some(&geo),
+            ed,
+            rho,
+            stiff,
+            slope,
+            radii,
+            tau_extra,
+            bias: h,
+        };
+        implicit_tail(md, dt, x_d, s, next, out, a, &self.external, &tendons)?;
+        check_finite_used(next, n, m)
+    }
 
-        // Joint dynamics: (M + dt D) q̈ = τ − h.
-        for j in 0..chain.bodies() {
-            let (mj, _) = chain.master_of(j);
-            a[mj][mj] += self.slope_weight[j] * slope[j];
-        }
+    /// The end of a semi-implicit step: the joints' new angles and rates (lane `lane` of `q1`,
+    /// `qd1`; generic over the lane type) into the next buffer, then the drives; the next
+    /// state's finiteness checked.
+    #[inline]
+    fn finish<T: Lane>(
+        &mut self,
+        dt: f64,
+        x_d: &[f64],
+        q1: &[T; MAX_ACTUATED],
+        qd1: &[T; MAX_ACTUATED],
+        lane: usize,
+    ) -> Result<(), SimError> {
+        let md = &self.model;
+        let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
+        let [s0, s1] = &mut self.states;
+        let (s, next): (&FingerState, &mut FingerState) = if self.cur & 1 == 0 {
+            (s0, s1)
+        } else {
+            (s1, s0)
+        };
+        let out = &mut self.out;
         for i in 0..n {
-            rhs[i] += tau_extra[i] + self.external[i] - h[i];
-        }
-        cholesky_solve(a, n, &mut rhs)?;
-        for i in 0..n {
-            next.qd[i] = s.qd[i] + dt * rhs[i];
-            next.q[i] = s.q[i] + dt * next.qd[i];
+            next.q[i] = q1[i].lane(lane);
+            next.qd[i] = qd1[i].lane(lane);
         }
 
         // Drives, two at a time (one per lane of an F64x2, bit-identical), the odd one last.
@@ -991,6 +1127,34 @@ impl FingerSim {
         }
 
         check_finite_used(next, n, m)
+    }
+}
+
+/// The start-of-step evaluation of [`FingerSim::forces`] that the joint update uses.
+struct Forces {
+    /// Excursion rates ė, m/s.
+    ed: TendonVector,
+    /// Conduit ratios ρ = f_a / f_f.
+    rho: TendonVector,
+    /// Stop stiffness per body, N·m/rad.
+    stiff: [f64; MAX_BODIES],
+    /// Damping slope per body (joint damping, friction, stop damping), N·m·s/rad.
+    slope: [f64; MAX_BODIES],
+    /// Stop, damping and friction torques projected on the actuated joints, N·m.
+    tau_extra: JointVector,
+}
+
+impl Forces {
+    /// Before [`FingerSim::forces`]: zeros, and ratios of 1.
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            ed: [0.0; MAX_TENDONS],
+            rho: [1.0; MAX_TENDONS],
+            stiff: [0.0; MAX_BODIES],
+            slope: [0.0; MAX_BODIES],
+            tau_extra: [0.0; MAX_ACTUATED],
+        }
     }
 }
 

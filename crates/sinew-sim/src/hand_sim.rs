@@ -9,9 +9,11 @@ use sinew_core::{RoutingEval, TendonMap, TensionBounds};
 
 use crate::SimError;
 use crate::chain::{MAX_ACTUATED, MAX_BODIES};
-use crate::dynamics::{ChainLanes, Frames};
+use crate::dynamics::{ChainLanes, Frames, cholesky_solve_lanes, pivot_result};
 use crate::finger_sim::{FingerModel, FingerSim, TendonVector};
 use crate::hand_model::HandModel;
+use crate::integrator::Integrator;
+use crate::joint_update::{JointInputs, semi_implicit_joints, semi_implicit_system};
 use crate::lanes::F64x2;
 
 /// A failure of one finger of a hand: building it or stepping it.
@@ -111,9 +113,13 @@ pub fn default_pretension(bounds: TensionBounds) -> f64 {
 /// Fingers whose chains have the same shape (the same bodies, joints, mimic couplings and
 /// per body the same code path: principal axis, identity origin rotation, diagonal inertia)
 /// are paired once at construction: each step, the kinematics, M(q) and h(q, q̇) of a pair
-/// are computed together, one finger per lane of an SSE2 register ([`F64x2`]), and each
-/// finger finishes its own step. Lane-wise arithmetic is the scalar arithmetic, so a paired
-/// finger's trajectory is bit-identical to the finger stepped alone ([`FingerSim::step`]).
+/// are computed together, one finger per lane of an SSE2 register ([`F64x2`]); each finger
+/// evaluates its own tendons, conduits, stops and friction; with the semi-implicit step (the
+/// default) the joint update — (M + h D) q̈ = τ − h, its L D Lᵀ solve and the integration —
+/// runs in lanes again, and each finger finishes with its own drives (the implicit step
+/// finishes each finger alone from the shared M and h). Lane-wise arithmetic is the scalar
+/// arithmetic, so a paired finger's trajectory is bit-identical to the finger stepped alone
+/// ([`FingerSim::step`]).
 #[derive(Debug, Clone)]
 pub struct HandSim {
     names: Vec<String>,
@@ -143,8 +149,16 @@ struct Pair {
     chain_ids: [u64; 2],
     lanes: ChainLanes<F64x2>,
     frames: Frames<F64x2>,
-    /// Scratch for the pair's M(q) (leading n × n block).
+    /// Scratch for the pair's M(q) (leading n × n block; M + h D and its factor in the
+    /// semi-implicit step).
     mass: [[F64x2; MAX_ACTUATED]; MAX_ACTUATED],
+    /// The pair's h(q, q̇).
+    bias: [F64x2; MAX_ACTUATED],
+    /// The pair's q and q̇ (first n entries).
+    q: [F64x2; MAX_ACTUATED],
+    qd: [F64x2; MAX_ACTUATED],
+    /// Scratch for what each finger's own step gives the joint update.
+    inputs: [JointInputs; 2],
 }
 
 impl Pair {
@@ -157,13 +171,13 @@ impl Pair {
             .all(|(&f, &id)| fingers.get(f).is_some_and(|f| f.model().chain().id() == id))
     }
 
-    /// M(q), h(q, q̇) and q_full of both fingers at their current states, into their
-    /// dynamics scratch (no allocation).
-    fn prepare(&mut self, fingers: &mut [FingerSim]) {
+    /// M(q), h(q, q̇) and q_full of both fingers at their current states, in lanes (the
+    /// pair's scratch, with q and q̇), q_full copied into each finger's scratch (no
+    /// allocation).
+    fn dynamics(&mut self, fingers: &mut [FingerSim]) {
         let [ia, ib] = self.fingers;
         let n = self.lanes.joints().min(MAX_ACTUATED);
-        let mut q = [F64x2::splat(0.0); MAX_ACTUATED];
-        let mut qd = [F64x2::splat(0.0); MAX_ACTUATED];
+        let (q, qd) = (&mut self.q, &mut self.qd);
         let (sa, sb) = (fingers[ia].state(), fingers[ib].state());
         for i in 0..n {
             q[i] = F64x2::new(sa.q[i], sb.q[i]);
@@ -172,26 +186,43 @@ impl Pair {
         let (ga, gb) = (*fingers[ia].gravity(), *fingers[ib].gravity());
         let gravity = ga.zip_map(&gb, F64x2::new);
         self.frames.update(&self.lanes, &q[..n], &qd[..n]);
-        let m = &mut self.mass;
-        self.frames.mass_matrix(&self.lanes, m);
-        let mut h = [F64x2::splat(0.0); MAX_ACTUATED];
-        self.frames.bias(&self.lanes, &gravity, &mut h);
+        self.frames.mass_matrix(&self.lanes, &mut self.mass);
+        self.frames.bias(&self.lanes, &gravity, &mut self.bias);
         let nb = self.lanes.bodies().min(MAX_BODIES);
         let q_full = self.frames.q_full_lanes();
         for (lane, f) in [ia, ib].into_iter().enumerate() {
-            let (mass, bias, kin) = fingers[f].dynamics_scratch();
-            for i in 0..n {
-                for l in 0..n {
-                    mass[i][l] = m[i][l].lanes()[lane];
-                }
-                bias[i] = h[i].lanes()[lane];
-            }
+            let (_, _, kin) = fingers[f].dynamics_scratch();
             let qf = kin.q_full_mut();
             for j in 0..nb {
                 qf[j] = q_full[j].lanes()[lane];
             }
             kin.set_bodies(nb);
         }
+    }
+
+    /// [`dynamics`](Self::dynamics), and M(q) and h(q, q̇) copied out of the lanes into each
+    /// finger's scratch, for [`FingerSim::step_prepared`] (the implicit step).
+    fn prepare(&mut self, fingers: &mut [FingerSim]) {
+        self.dynamics(fingers);
+        let n = self.lanes.joints().min(MAX_ACTUATED);
+        let (m, h) = (&self.mass, &self.bias);
+        for (lane, f) in self.fingers.into_iter().enumerate() {
+            let (mass, bias, _) = fingers[f].dynamics_scratch();
+            for i in 0..n {
+                for l in 0..n {
+                    mass[i][l] = m[i][l].lanes()[lane];
+                }
+                bias[i] = h[i].lanes()[lane];
+            }
+        }
+    }
+
+    /// Both fingers take the semi-implicit step: their joint update can run in lanes.
+    #[inline]
+    fn semi_implicit(&self, fingers: &[FingerSim]) -> bool {
+        self.fingers
+            .iter()
+            .all(|&f| fingers[f].model().integrator() == Integrator::SemiImplicit)
     }
 }
 
@@ -219,6 +250,10 @@ fn pairing(fingers: &[FingerSim]) -> (Vec<Role>, Vec<Pair>) {
                     lanes,
                     frames: Frames::new(),
                     mass: [[F64x2::splat(0.0); MAX_ACTUATED]; MAX_ACTUATED],
+                    bias: [F64x2::splat(0.0); MAX_ACTUATED],
+                    q: [F64x2::splat(0.0); MAX_ACTUATED],
+                    qd: [F64x2::splat(0.0); MAX_ACTUATED],
+                    inputs: [JointInputs::new(); 2],
                 });
                 break;
             }
@@ -340,6 +375,12 @@ impl HandSim {
 
     /// Advances every finger by one physics step with its commanded actuator positions
     /// (`commands[i]`, first n + 1 entries used). No allocation but on the error path.
+    ///
+    /// # Errors
+    /// The first failing finger's, with the fingers before it stepped and it and the ones
+    /// after it keeping their states (a pair's fingers are stepped together, at its first
+    /// finger's turn; the second finger of a pair whose first fails may have its outputs
+    /// describe the attempted step).
     pub fn step(&mut self, commands: &[TendonVector]) -> Result<(), HandSimError> {
         if commands.len() != self.fingers.len() {
             return Err(HandSimError::new(
@@ -357,12 +398,24 @@ impl HandSim {
                 Some(&Role::First(p)) => {
                     let pair = &mut self.pairs[p];
                     let current = pair.current(&self.fingers);
+                    if current && pair.semi_implicit(&self.fingers) {
+                        self.step_pair(p, commands)?;
+                        continue;
+                    }
                     if current {
                         pair.prepare(&mut self.fingers);
                     }
                     current
                 }
-                Some(&Role::Second(p)) => self.pairs[p].current(&self.fingers),
+                Some(&Role::Second(p)) => {
+                    let pair = &self.pairs[p];
+                    let current = pair.current(&self.fingers);
+                    if current && pair.semi_implicit(&self.fingers) {
+                        // Stepped with its first finger.
+                        continue;
+                    }
+                    current
+                }
                 _ => false,
             };
             let f = &mut self.fingers[i];
@@ -378,5 +431,47 @@ impl HandSim {
         }
         self.steps += 1;
         Ok(())
+    }
+
+    /// One semi-implicit step of pair `p` (both fingers current and semi-implicit): the
+    /// dynamics in lanes, each finger's tendons, stops and friction alone, the joint update
+    /// ((M + h D) q̈ = τ − h, its L D Lᵀ solve and the integration) in lanes again, then each
+    /// finger's drives. Errors as the fingers stepped one after the other would give them:
+    /// the first finger's, else the second's (the first has then stepped).
+    fn step_pair(&mut self, p: usize, commands: &[TendonVector]) -> Result<(), HandSimError> {
+        let dt = self.dt;
+        let pair = &mut self.pairs[p];
+        let [ia, ib] = pair.fingers;
+        let fingers = &mut self.fingers;
+        let names = &self.names;
+        let error = |i: usize, e| HandSimError::new(i, &names[i], e);
+        pair.dynamics(fingers);
+        let ca = &commands[ia][..fingers[ia].model().tendons()];
+        let cb = &commands[ib][..fingers[ib].model().tendons()];
+        let inputs = &mut pair.inputs;
+        fingers[ia]
+            .start_paired(dt, ca, &mut inputs[0])
+            .map_err(|e| error(ia, e))?;
+        // A second finger that fails its checks leaves its inputs as they were (finite values
+        // of an earlier step or zeros: solved and discarded).
+        let started_b = fingers[ib].start_paired(dt, cb, &mut inputs[1]);
+        let chain = fingers[ia].model().chain();
+        let n = chain.joints().min(MAX_ACTUATED);
+        let mut rhs = [F64x2::splat(0.0); MAX_ACTUATED];
+        semi_implicit_system(chain, &mut pair.mass, &pair.bias, inputs, &mut rhs);
+        let [failed_a, failed_b] = cholesky_solve_lanes(&mut pair.mass, n, &mut rhs);
+        pivot_result(failed_a).map_err(|e| error(ia, e))?;
+        let mut q1 = [F64x2::splat(0.0); MAX_ACTUATED];
+        let mut qd1 = [F64x2::splat(0.0); MAX_ACTUATED];
+        let (q, qd) = (&pair.q, &pair.qd);
+        semi_implicit_joints(n, F64x2::splat(dt), q, qd, &rhs, &mut q1, &mut qd1);
+        fingers[ia]
+            .finish_paired(dt, ca, &q1, &qd1, 0)
+            .map_err(|e| error(ia, e))?;
+        started_b.map_err(|e| error(ib, e))?;
+        pivot_result(failed_b).map_err(|e| error(ib, e))?;
+        fingers[ib]
+            .finish_paired(dt, cb, &q1, &qd1, 1)
+            .map_err(|e| error(ib, e))
     }
 }

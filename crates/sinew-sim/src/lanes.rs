@@ -1,14 +1,14 @@
 //! The scalar of the rigid-body dynamics: `f64` for one finger, [`F64x2`] for two fingers of
 //! the same shape in the two lanes of one SSE2 register.
 //!
-//! Lane-wise IEEE addition, subtraction, multiplication and negation give, in each lane,
+//! Lane-wise IEEE addition, subtraction, multiplication, division and negation give, in each lane,
 //! exactly the bits of the scalar operation, and the dynamics (`crate::dynamics`) runs the
 //! same generic code for both scalars; so two fingers computed together are bit-identical to
 //! each computed alone, with half the arithmetic instructions. The sines and cosines are
 //! computed per lane with `f64::sin_cos`.
 
 use core::fmt;
-use core::ops::{Add, AddAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 use nalgebra::{ClosedAddAssign, ClosedMulAssign, ClosedSubAssign, Scalar};
 use num_traits::{One, Zero};
@@ -23,7 +23,14 @@ pub(crate) trait Lane:
     + ClosedSubAssign
     + ClosedMulAssign
     + Neg<Output = Self>
+    + Div<Output = Self>
 {
+    /// The number of lanes (1 for `f64`).
+    const LANES: usize;
+
+    /// Lane `i` (`i < LANES`).
+    fn lane(self, i: usize) -> f64;
+
     /// The sine and cosine of `self`, per lane; a lane whose angle equals the one in `prev`
     /// (a 1:1 mimic joint repeating its master) takes its value from `prev_sc` instead, as the
     /// scalar kinematics always did.
@@ -34,6 +41,13 @@ pub(crate) trait Lane:
 }
 
 impl Lane for f64 {
+    const LANES: usize = 1;
+
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        self
+    }
+
     #[inline(always)]
     fn sin_cos_reusing(self, prev: Self, prev_sc: (Self, Self)) -> (Self, Self) {
         if self == prev {
@@ -130,6 +144,14 @@ impl Mul for F64x2 {
     }
 }
 
+impl Div for F64x2 {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        Self([self.0[0] / o.0[0], self.0[1] / o.0[1]])
+    }
+}
+
 impl Neg for F64x2 {
     type Output = Self;
     #[inline(always)]
@@ -179,6 +201,13 @@ impl One for F64x2 {
 }
 
 impl Lane for F64x2 {
+    const LANES: usize = 2;
+
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.0[i & 1]
+    }
+
     #[inline(always)]
     fn sin_cos_reusing(self, prev: Self, prev_sc: (Self, Self)) -> (Self, Self) {
         let ([a, b], [pa, pb]) = (self.lanes(), prev.lanes());
@@ -319,6 +348,7 @@ mod tests {
                 assert_eq!(bits(va - vb), [(a - b).to_bits(), (b - a).to_bits()]);
                 assert_eq!(bits(va * vb), [(a * b).to_bits(), (b * a).to_bits()]);
                 assert_eq!(bits(-va), [(-a).to_bits(), (-b).to_bits()]);
+                assert_eq!(bits(va / vb), [(a / b).to_bits(), (b / a).to_bits()]);
             }
         }
         assert_eq!(F64x2::new(1.0, 2.0).lanes(), [1.0, 2.0]);

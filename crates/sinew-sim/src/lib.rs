@@ -58,6 +58,7 @@ pub mod fixtures;
 pub mod hand_model;
 pub mod hand_sim;
 pub mod integrator;
+mod joint_update;
 mod lanes;
 pub mod rng;
 pub mod sensors;
