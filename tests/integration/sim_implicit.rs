@@ -258,29 +258,32 @@ fn a_bad_command_is_a_typed_error_and_leaves_the_state() {
 
 /// The default (semi-implicit) physics is today's to the bit: 5000 steps of the reference
 /// hand's index finger from rest with two drives commanded off their hold, against the
-/// state and tensions recorded from the code before the implicit integrator was added
-/// (q, q̇, x, z, f_a as `f64::to_bits`).
+/// state and tensions recorded (q, q̇, x, z, f_a as `f64::to_bits`) from the code before the
+/// implicit integrator was added, and re-recorded once since: when the kinematics' sin/cos
+/// became sinew-sim's own polynomial (`sincos`, within 1 ulp of the C library's), which
+/// moved these values by rounding only (at most 7 · 10⁻¹³ relative; a joint rate near rest,
+/// 7 · 10⁻⁷ rad/s, by 2 · 10⁻¹⁶ rad/s).
 #[test]
 fn the_default_physics_is_unchanged_to_the_bit() {
     const RECORDED: [u64; 18] = [
-        4589398292107109329,
-        4594091962962153646,
-        13788098399126579880,
-        13783715241834065596,
-        13772834925723946065,
-        4514947076953622865,
+        4589398292107109327,
+        4594091962962153645,
+        13788098399126579881,
+        13783715241834060563,
+        13772834925723945946,
+        4514947076951832967,
         4569732600893465376,
         4564185815146002410,
-        4566194336813044574,
+        4566194336813044572,
         4566194205243010034,
-        13768362246087683203,
-        4540157705340299187,
-        13767547649932154925,
-        4544581142482059385,
-        4629945648302705135,
-        4630978587086309575,
-        4626223916398264701,
-        4634520762760758124,
+        13768362246087683230,
+        4540157705340299207,
+        13767547649932154893,
+        4544581142482059337,
+        4629945648302705130,
+        4630978587086309578,
+        4626223916398264707,
+        4634520762760758114,
     ];
     let mut sim = reference_hand_at_rest(&PlantOptions::default());
     let nf = sim.fingers().len();

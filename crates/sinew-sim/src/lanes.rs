@@ -5,7 +5,7 @@
 //! exactly the bits of the scalar operation, and the dynamics (`crate::dynamics`) runs the
 //! same generic code for both scalars; so two fingers computed together are bit-identical to
 //! each computed alone, with half the arithmetic instructions. The sines and cosines are
-//! computed per lane with `f64::sin_cos`.
+//! the same polynomial for both ([`crate::sincos`]), two angles at once in an `F64x2`.
 
 use core::fmt;
 use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -31,9 +31,19 @@ pub(crate) trait Lane:
     /// Lane `i` (`i < LANES`).
     fn lane(self, i: usize) -> f64;
 
-    /// The sine and cosine of `self`, per lane; a lane whose angle equals the one in `prev`
-    /// (a 1:1 mimic joint repeating its master) takes its value from `prev_sc` instead, as the
-    /// scalar kinematics always did.
+    /// `v` in every lane.
+    fn from_f64(v: f64) -> Self;
+
+    /// Lanes `a` and `b` (`f64`: `a`).
+    fn from_lanes(a: f64, b: f64) -> Self;
+
+    /// The quadrant step of [`crate::sincos`], per lane: with q the two lowest bits of
+    /// `t`'s representation (k mod 4), (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s) for
+    /// q = 0, 1, 2, 3 (a swap and sign flips: bit operations).
+    fn quadrant(t: Self, s: Self, c: Self) -> (Self, Self);
+
+    /// The sine and cosine of `self`, per lane ([`crate::sincos`]); angles equal to the ones
+    /// in `prev` (a 1:1 mimic joint repeating its master) take `prev_sc` instead.
     fn sin_cos_reusing(self, prev: Self, prev_sc: (Self, Self)) -> (Self, Self);
 
     /// A lane with NaN in every entry (no angle equals it).
@@ -49,11 +59,27 @@ impl Lane for f64 {
     }
 
     #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+
+    #[inline(always)]
+    fn from_lanes(a: f64, _: f64) -> Self {
+        a
+    }
+
+    #[inline(always)]
+    fn quadrant(t: Self, s: Self, c: Self) -> (Self, Self) {
+        let (s, c) = quadrant_bits(t.to_bits(), s.to_bits(), c.to_bits());
+        (f64::from_bits(s), f64::from_bits(c))
+    }
+
+    #[inline(always)]
     fn sin_cos_reusing(self, prev: Self, prev_sc: (Self, Self)) -> (Self, Self) {
         if self == prev {
             prev_sc
         } else {
-            self.sin_cos()
+            crate::sincos::sin_cos(self)
         }
     }
 
@@ -61,6 +87,15 @@ impl Lane for f64 {
     fn nan() -> Self {
         f64::NAN
     }
+}
+
+/// [`Lane::quadrant`] on the representations: q = t mod 4 selects the swap (q odd) and the
+/// sign flips (sin negated for q = 2, 3; cos for q = 1, 2), without branches.
+#[inline(always)]
+fn quadrant_bits(t: u64, s: u64, c: u64) -> (u64, u64) {
+    let swap = (t & 1).wrapping_neg();
+    let (s1, c1) = ((s & !swap) | (c & swap), (c & !swap) | (s & swap));
+    (s1 ^ ((t & 2) << 62), c1 ^ (((t + 1) & 2) << 62))
 }
 
 /// Two `f64` lanes, 16-byte aligned: LLVM keeps them in one SSE2 register (baseline on
@@ -209,12 +244,37 @@ impl Lane for F64x2 {
     }
 
     #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        F64x2::splat(v)
+    }
+
+    #[inline(always)]
+    fn from_lanes(a: f64, b: f64) -> Self {
+        F64x2::new(a, b)
+    }
+
+    #[inline(always)]
+    fn quadrant(t: Self, s: Self, c: Self) -> (Self, Self) {
+        // The same bit operations on both lanes, written lane-wise for packed integer code.
+        let bits = |v: Self| v.0.map(f64::to_bits);
+        let (t, s, c) = (bits(t), bits(s), bits(c));
+        let r0 = quadrant_bits(t[0], s[0], c[0]);
+        let r1 = quadrant_bits(t[1], s[1], c[1]);
+        (
+            Self([f64::from_bits(r0.0), f64::from_bits(r1.0)]),
+            Self([f64::from_bits(r0.1), f64::from_bits(r1.1)]),
+        )
+    }
+
+    #[inline(always)]
     fn sin_cos_reusing(self, prev: Self, prev_sc: (Self, Self)) -> (Self, Self) {
-        let ([a, b], [pa, pb]) = (self.lanes(), prev.lanes());
-        let ([sa0, sb0], [ca0, cb0]) = (prev_sc.0.lanes(), prev_sc.1.lanes());
-        let (sa, ca) = a.sin_cos_reusing(pa, (sa0, ca0));
-        let (sb, cb) = b.sin_cos_reusing(pb, (sb0, cb0));
-        (F64x2::new(sa, sb), F64x2::new(ca, cb))
+        // Both lanes at once (each lane's value depends on its angle only, so reusing one
+        // lane and computing the other would give the same bits).
+        if self.lanes() == prev.lanes() {
+            prev_sc
+        } else {
+            crate::sincos::sin_cos(self)
+        }
     }
 
     #[inline(always)]

@@ -62,6 +62,7 @@ mod joint_update;
 mod lanes;
 pub mod rng;
 pub mod sensors;
+mod sincos;
 pub mod step_bound;
 pub mod tendon;
 
