@@ -22,6 +22,7 @@
 //! conduit off: f_a = f_f exactly.
 
 use crate::SimError;
+use crate::lanes::{F64x2, Select};
 
 /// Assumed sliding friction coefficient of tendon on conduit (not in the paper).
 pub const DEFAULT_COULOMB: f64 = 0.08;
@@ -179,20 +180,22 @@ impl ConduitParams {
 }
 
 /// The constants of [`ConduitParams::step`] derived once (no division on the hot path but the
-/// state update's own).
+/// state update's own), in the lane type `T` (`f64`, or two conduits in the lanes of
+/// [`F64x2`], [`ConduitStepper::pair`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ConduitStepper {
-    active: bool,
+pub(crate) struct ConduitStepper<T = f64> {
+    /// 1 for a conduit with friction, 0 without.
+    active: T,
     /// μ_c, or μ_s when μ_c = 0 (pure stiction: the state is scaled by μ_s instead).
-    mu_c: f64,
+    mu_c: T,
     /// μ_s − μ_c, the Stribeck drop (0: none).
-    drop: f64,
+    drop: T,
     /// 1 / v_s.
-    inv_stribeck: f64,
+    inv_stribeck: T,
     /// μ_c / s₀: the state update's decay per metre slid, divided by g.
-    mu_c_per_s0: f64,
+    mu_c_per_s0: T,
     /// μ_c Θ / s₀: μ_eff Θ = this · z.
-    exponent_per_z: f64,
+    exponent_per_z: T,
 }
 
 impl ConduitStepper {
@@ -203,7 +206,7 @@ impl ConduitStepper {
             p.static_friction
         };
         Self {
-            active: p.is_active(),
+            active: if p.is_active() { 1.0 } else { 0.0 },
             mu_c,
             drop: if p.static_friction > p.coulomb {
                 p.static_friction - p.coulomb
@@ -219,26 +222,98 @@ impl ConduitStepper {
     /// See [`ConduitParams::step`].
     #[inline]
     pub(crate) fn step(&self, z: &mut f64, v: f64, dt: f64) -> f64 {
-        if !self.active {
-            *z = 0.0;
-            return 1.0;
+        let (z1, ratio) = self.step_lanes(*z, v, dt);
+        *z = z1;
+        ratio
+    }
+}
+
+impl ConduitStepper<F64x2> {
+    /// The conduits `a` (first lane) and `b` (second lane).
+    pub(crate) fn pair(a: &ConduitStepper, b: &ConduitStepper) -> Self {
+        Self {
+            active: F64x2::new(a.active, b.active),
+            mu_c: F64x2::new(a.mu_c, b.mu_c),
+            drop: F64x2::new(a.drop, b.drop),
+            inv_stribeck: F64x2::new(a.inv_stribeck, b.inv_stribeck),
+            mu_c_per_s0: F64x2::new(a.mu_c_per_s0, b.mu_c_per_s0),
+            exponent_per_z: F64x2::new(a.exponent_per_z, b.exponent_per_z),
         }
+    }
+}
+
+impl<T: Select> ConduitStepper<T> {
+    /// [`ConduitParams::step`] generic over the lane type: the new state z and the ratio
+    /// f_a / f_f, the branches as selects (per lane exactly the scalar result; the
+    /// exponentials are the C library's, one call per lane, and only where some lane needs
+    /// them).
+    #[inline(always)]
+    pub(crate) fn step_lanes(&self, z: T, v: T, dt: T) -> (T, T) {
+        let zero = T::zero();
         let mut g = self.mu_c;
-        if self.drop > 0.0 {
-            let r = v * self.inv_stribeck;
-            let r2 = r * r;
-            // e^{−r²} underflows to exactly 0 beyond r² ≈ 745.1: skip the call there.
-            if r2 < 746.0 {
-                g += self.drop * (-r2).exp();
-            }
+        let r = v * self.inv_stribeck;
+        let r2 = r * r;
+        // e^{−r²} is exactly 0 beyond r² ≈ 745.1 (and so is the term without a drop): the
+        // exponential only where some lane needs it.
+        let needed = T::and_masks(self.drop.gt_lanes(zero), r2.lt_lanes(T::from_f64(746.0)));
+        if T::any(needed) {
+            g += T::select(needed, self.drop * (-r2).exp_lanes(), zero);
         }
         // z ← (z + h v) / (1 + h |v| / z_ss) with z_ss = s₀ g / μ_c, written with one division
         // on the dependency chain: (z + h v) g / (g + h |v| μ_c / s₀).
-        *z = if g > 0.0 {
-            (*z + dt * v) * g / (g + dt * v.abs() * self.mu_c_per_s0)
-        } else {
-            *z + dt * v
+        let slid = z + dt * v;
+        let z1 = T::select(
+            g.gt_lanes(zero),
+            slid * g / (g + dt * v.abs_lanes() * self.mu_c_per_s0),
+            slid,
+        );
+        let active = self.active.gt_lanes(zero);
+        let z1 = T::select(active, z1, zero);
+        let ratio = T::select(active, (self.exponent_per_z * z1).exp_lanes(), T::one());
+        (z1, ratio)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two conduits in the lanes of an F64x2 step exactly as each alone (f64), with other
+    /// parameters per lane (one frictionless), at rest, creeping and sliding fast (past the
+    /// Stribeck exponential's underflow).
+    #[test]
+    fn paired_conduits_step_as_each_alone_bit_for_bit() {
+        let params = [
+            ConduitParams::default(),
+            ConduitParams::from_optional(Some(0.07), Some(0.4)),
+            ConduitParams::frictionless(),
+        ];
+        let mut rng = crate::Rng::new(7);
+        let sample = |rng: &mut crate::Rng| {
+            let z = (rng.uniform() - 0.5) * 1e-4;
+            let v = if rng.uniform() < 0.2 {
+                0.0
+            } else {
+                (rng.uniform() - 0.5) * 10f64.powf(rng.uniform() * 7.0 - 5.0)
+            };
+            (z, v)
         };
-        (self.exponent_per_z * *z).exp()
+        for a in &params {
+            for b in &params {
+                let (sa, sb) = (ConduitStepper::new(a), ConduitStepper::new(b));
+                let pair = ConduitStepper::pair(&sa, &sb);
+                for _ in 0..20_000 {
+                    let ((za, va), (zb, vb)) = (sample(&mut rng), sample(&mut rng));
+                    let dt = 1e-4;
+                    let (z2, r2) =
+                        pair.step_lanes(F64x2::new(za, zb), F64x2::new(va, vb), F64x2::splat(dt));
+                    let (z_a, r_a) = sa.step_lanes(za, va, dt);
+                    let (z_b, r_b) = sb.step_lanes(zb, vb, dt);
+                    let bits = |v: F64x2| v.lanes().map(f64::to_bits);
+                    assert_eq!(bits(z2), [z_a.to_bits(), z_b.to_bits()], "{a:?} {b:?}");
+                    assert_eq!(bits(r2), [r_a.to_bits(), r_b.to_bits()], "{a:?} {b:?}");
+                }
+            }
+        }
     }
 }

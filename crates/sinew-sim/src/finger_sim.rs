@@ -125,6 +125,8 @@ pub struct FingerModel {
     conduits: [ConduitParams; MAX_TENDONS],
     /// The conduits' step constants, derived once.
     conduit_steppers: [ConduitStepper; MAX_TENDONS],
+    /// The same for tendons 2p and 2p + 1 in the lanes of pair p.
+    conduit_pairs: [ConduitStepper<F64x2>; MAX_TENDONS / 2],
     /// The stiffness and damping of tendons 2p and 2p + 1 in the lanes of pair p (the step
     /// evaluates two tendons at a time).
     tendon_pairs: [(F64x2, F64x2); MAX_TENDONS / 2],
@@ -287,6 +289,10 @@ impl FingerModel {
             internal_row,
             tendons,
             conduit_steppers: conduits.map(|c| ConduitStepper::new(&c)),
+            conduit_pairs: std::array::from_fn(|p| {
+                let (a, b) = (&conduits[2 * p], &conduits[2 * p + 1]);
+                ConduitStepper::pair(&ConduitStepper::new(a), &ConduitStepper::new(b))
+            }),
             tendon_pairs: std::array::from_fn(|p| {
                 let (a, b) = (&tendons[2 * p], &tendons[2 * p + 1]);
                 (
@@ -891,14 +897,9 @@ impl FingerSim {
             let ld = |a: &[f64]| F64x2::load(a, k);
             let (stiffness, damping) = &md.tendon_pairs[k / 2];
             let (x, xd, ek, edk) = (ld(&s.x), ld(&s.xd), ld(&e), ld(ed));
-            // The conduits per lane (their exponentials are scalar calls either way).
-            let v = (F64x2::splat(0.5) * (xd + edk)).lanes();
-            let (mut z0, mut z1) = (s.z[k], s.z[k + 1]);
-            let ratio = F64x2::new(
-                md.conduit_steppers[k].step(&mut z0, v[0], dt),
-                md.conduit_steppers[k + 1].step(&mut z1, v[1], dt),
-            );
-            (next.z[k], next.z[k + 1]) = (z0, z1);
+            let v = F64x2::splat(0.5) * (xd + edk);
+            let (z1, ratio) = md.conduit_pairs[k / 2].step_lanes(ld(&s.z), v, F64x2::splat(dt));
+            z1.store(&mut next.z, k);
             let ff = tension_lanes(*stiffness, *damping, x - ek, xd - edk);
             ratio.store(rho, k);
             ff.store(&mut out.tension_finger, k);

@@ -292,6 +292,8 @@ pub(crate) trait Select: Lane {
     type Mask: Copy;
     /// Both masks, per lane.
     fn and_masks(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// Some lane of the mask is set.
+    fn any(m: Self::Mask) -> bool;
     /// `self > o` per lane.
     fn gt_lanes(self, o: Self) -> Self::Mask;
     /// `self < o` per lane.
@@ -302,6 +304,10 @@ pub(crate) trait Select: Lane {
     fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
     /// `f64::min` per lane.
     fn min_lanes(self, o: Self) -> Self;
+    /// `f64::abs` per lane.
+    fn abs_lanes(self) -> Self;
+    /// `f64::exp` per lane (the C library's, one call per lane).
+    fn exp_lanes(self) -> Self;
     /// `f64::max` per lane.
     fn max_lanes(self, o: Self) -> Self;
     /// `f64::clamp` per lane (`lo ≤ hi`).
@@ -313,6 +319,10 @@ impl Select for f64 {
     #[inline(always)]
     fn and_masks(a: bool, b: bool) -> bool {
         a && b
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
     }
     #[inline(always)]
     fn gt_lanes(self, o: Self) -> bool {
@@ -335,6 +345,14 @@ impl Select for f64 {
         self.min(o)
     }
     #[inline(always)]
+    fn abs_lanes(self) -> Self {
+        self.abs()
+    }
+    #[inline(always)]
+    fn exp_lanes(self) -> Self {
+        self.exp()
+    }
+    #[inline(always)]
     fn max_lanes(self, o: Self) -> Self {
         self.max(o)
     }
@@ -349,6 +367,10 @@ impl Select for F64x2 {
     #[inline(always)]
     fn and_masks(a: [bool; 2], b: [bool; 2]) -> [bool; 2] {
         [a[0] && b[0], a[1] && b[1]]
+    }
+    #[inline(always)]
+    fn any(m: [bool; 2]) -> bool {
+        m[0] | m[1]
     }
     #[inline(always)]
     fn gt_lanes(self, o: Self) -> [bool; 2] {
@@ -372,6 +394,14 @@ impl Select for F64x2 {
     #[inline(always)]
     fn min_lanes(self, o: Self) -> Self {
         Self([self.0[0].min(o.0[0]), self.0[1].min(o.0[1])])
+    }
+    #[inline(always)]
+    fn abs_lanes(self) -> Self {
+        Self([self.0[0].abs(), self.0[1].abs()])
+    }
+    #[inline(always)]
+    fn exp_lanes(self) -> Self {
+        Self([self.0[0].exp(), self.0[1].exp()])
     }
     #[inline(always)]
     fn max_lanes(self, o: Self) -> Self {
@@ -426,6 +456,8 @@ mod tests {
                     bits(va.clamp_lanes(lo, hi)),
                     [a.clamp(-1.0, 1.0).to_bits(), b.clamp(-1.0, 1.0).to_bits()]
                 );
+                assert_eq!(bits(va.abs_lanes()), [a.abs().to_bits(), b.abs().to_bits()]);
+                assert_eq!(bits(va.exp_lanes()), [a.exp().to_bits(), b.exp().to_bits()]);
                 assert_eq!(
                     bits(va.min_lanes(vb)),
                     [a.min(b).to_bits(), b.min(a).to_bits()]
