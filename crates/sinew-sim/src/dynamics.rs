@@ -195,7 +195,7 @@ pub(crate) struct Frames<T: Scalar> {
     nb: usize,
     q_full: [T; MAX_BODIES],
     qd_full: [T; MAX_BODIES],
-    /// Orientation of each body frame.
+    /// Orientation of each body frame (kept by the one-finger frames only, `T = f64`).
     rot: [Matrix3<T>; MAX_BODIES],
     /// Joint point (body frame origin).
     pos: [Vector3<T>; MAX_BODIES],
@@ -446,7 +446,11 @@ impl<T: Lane> Frames<T> {
                     (r_joint * rot_q, r_joint * f.axis)
                 }
             };
-            self.rot[i] = r;
+            // Only the one-finger frames keep their rotations (`Kinematics::rotation`);
+            // nothing reads a pair's.
+            if T::LANES == 1 {
+                self.rot[i] = r;
+            }
             self.pos[i] = p;
             self.axis[i] = z;
             self.axis_moment[i] = z.cross(&p);
