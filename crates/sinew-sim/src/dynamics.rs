@@ -538,30 +538,50 @@ impl<T: Lane> Frames<T> {
     /// The RNEA's outward pass with q̈_full = 0: each body's wrench about the base origin.
     fn rnea_forward(&mut self, chain: &ChainLanes<T>, gravity: &Vector3<T>) {
         let nb = self.nb.min(MAX_BODIES);
-        let mut w_prev = Vector3::zeros();
+        if nb == 0 {
+            return;
+        }
+        // Body 0 moves off the fixed base, whose ω and α vanish: its joint point accelerates
+        // with −g, ω = z q̇ and α = 0 (the general step's zero terms left out).
+        let mut w_prev = self.axis[0] * self.qd_full[0];
         let mut al_prev = Vector3::zeros();
         let mut a_prev = -gravity;
-        let mut p_prev = Vector3::zeros();
-        for (i, b) in chain.bodies.iter().enumerate().take(nb) {
+        let mut p_prev = self.pos[0];
+        self.rnea_wrench(chain, 0, &w_prev, &al_prev, &a_prev);
+        for i in 1..nb {
             let p = self.pos[i];
             let d = p - p_prev;
             let a_p = a_prev + al_prev.cross(&d) + w_prev.cross(&w_prev.cross(&d));
             let wz = self.axis[i] * self.qd_full[i];
             let w = w_prev + wz;
             let al = al_prev + w_prev.cross(&wz);
-            let c = self.com[i];
-            let rc = c - p;
-            let a_c = a_p + al.cross(&rc) + w.cross(&w.cross(&rc));
-            let force = a_c * b.mass;
-            let moment = self.inertia[i].mul(&al) + w.cross(&self.inertia[i].mul(&w));
-            // Body wrench about the base origin.
-            self.wrench_force[i] = force;
-            self.wrench_moment[i] = moment + c.cross(&force);
+            self.rnea_wrench(chain, i, &w, &al, &a_p);
             w_prev = w;
             al_prev = al;
             a_prev = a_p;
             p_prev = p;
         }
+    }
+
+    /// The wrench of body `i` about the base origin, from its angular velocity `w`, angular
+    /// acceleration `al` and its joint point's acceleration `a_p` (the outward pass).
+    #[inline(always)]
+    fn rnea_wrench(
+        &mut self,
+        chain: &ChainLanes<T>,
+        i: usize,
+        w: &Vector3<T>,
+        al: &Vector3<T>,
+        a_p: &Vector3<T>,
+    ) {
+        let b = &chain.bodies[i];
+        let c = self.com[i];
+        let rc = c - self.pos[i];
+        let a_c = a_p + al.cross(&rc) + w.cross(&w.cross(&rc));
+        let force = a_c * b.mass;
+        let moment = self.inertia[i].mul(al) + w.cross(&self.inertia[i].mul(w));
+        self.wrench_force[i] = force;
+        self.wrench_moment[i] = moment + c.cross(&force);
     }
 
     /// One body of the RNEA's inward pass, from the tip: `sums` becomes the wrench (F, N) of
