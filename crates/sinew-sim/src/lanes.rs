@@ -70,8 +70,14 @@ impl Lane for f64 {
 
     #[inline(always)]
     fn quadrant(t: Self, s: Self, c: Self) -> (Self, Self) {
-        let (s, c) = quadrant_bits(t.to_bits(), s.to_bits(), c.to_bits());
-        (f64::from_bits(s), f64::from_bits(c))
+        // The same values as `quadrant_bits` (a negation is the sign flip), by a branch: a
+        // joint mostly stays in its quadrant, and the scalar step is latency-bound.
+        match t.to_bits() & 3 {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        }
     }
 
     #[inline(always)]
