@@ -39,7 +39,8 @@ pub(crate) trait Lane:
 
     /// The quadrant step of [`crate::sincos`], per lane: with q the two lowest bits of
     /// `t`'s representation (k mod 4), (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s) for
-    /// q = 0, 1, 2, 3 (a swap and sign flips: bit operations).
+    /// q = 0, 1, 2, 3 (a swap and sign flips: a branch for `f64`, bit operations on both
+    /// lanes at once for [`F64x2`]; the same values).
     fn quadrant(t: Self, s: Self, c: Self) -> (Self, Self);
 
     /// The sine and cosine of `self`, per lane ([`crate::sincos`]); angles equal to the ones
