@@ -1,14 +1,14 @@
 //! The scalar of the rigid-body dynamics: `f64` for one finger, [`F64x2`] for two fingers of
 //! the same shape in the two lanes of one SSE2 register.
 //!
-//! Lane-wise IEEE addition, subtraction, multiplication and negation give, in each lane,
+//! Lane-wise IEEE addition, subtraction, multiplication, division and negation give, in each lane,
 //! exactly the bits of the scalar operation, and the dynamics (`crate::dynamics`) runs the
 //! same generic code for both scalars; so two fingers computed together are bit-identical to
 //! each computed alone, with half the arithmetic instructions. The sines and cosines are
-//! computed per lane with `f64::sin_cos`.
+//! the same polynomial for both ([`crate::sincos`]), two angles at once in an `F64x2`.
 
 use core::fmt;
-use core::ops::{Add, AddAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 use nalgebra::{ClosedAddAssign, ClosedMulAssign, ClosedSubAssign, Scalar};
 use num_traits::{One, Zero};
@@ -23,10 +23,28 @@ pub(crate) trait Lane:
     + ClosedSubAssign
     + ClosedMulAssign
     + Neg<Output = Self>
+    + Div<Output = Self>
 {
-    /// The sine and cosine of `self`, per lane; a lane whose angle equals the one in `prev`
-    /// (a 1:1 mimic joint repeating its master) takes its value from `prev_sc` instead, as the
-    /// scalar kinematics always did.
+    /// The number of lanes (1 for `f64`).
+    const LANES: usize;
+
+    /// Lane `i` (`i < LANES`).
+    fn lane(self, i: usize) -> f64;
+
+    /// `v` in every lane.
+    fn from_f64(v: f64) -> Self;
+
+    /// Lanes `a` and `b` (`f64`: `a`).
+    fn from_lanes(a: f64, b: f64) -> Self;
+
+    /// The quadrant step of [`crate::sincos`], per lane: with q the two lowest bits of
+    /// `t`'s representation (k mod 4), (sin, cos) = (s, c), (c, −s), (−s, −c), (−c, s) for
+    /// q = 0, 1, 2, 3 (a swap and sign flips: a branch for `f64`, bit operations on both
+    /// lanes at once for [`F64x2`]; the same values).
+    fn quadrant(t: Self, s: Self, c: Self) -> (Self, Self);
+
+    /// The sine and cosine of `self`, per lane ([`crate::sincos`]); angles equal to the ones
+    /// in `prev` (a 1:1 mimic joint repeating its master) take `prev_sc` instead.
     fn sin_cos_reusing(self, prev: Self, prev_sc: (Self, Self)) -> (Self, Self);
 
     /// A lane with NaN in every entry (no angle equals it).
@@ -34,12 +52,41 @@ pub(crate) trait Lane:
 }
 
 impl Lane for f64 {
+    const LANES: usize = 1;
+
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        self
+    }
+
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+
+    #[inline(always)]
+    fn from_lanes(a: f64, _: f64) -> Self {
+        a
+    }
+
+    #[inline(always)]
+    fn quadrant(t: Self, s: Self, c: Self) -> (Self, Self) {
+        // The same values as `quadrant_bits` (a negation is the sign flip), by a branch: a
+        // joint mostly stays in its quadrant, and the scalar step is latency-bound.
+        match t.to_bits() & 3 {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        }
+    }
+
     #[inline(always)]
     fn sin_cos_reusing(self, prev: Self, prev_sc: (Self, Self)) -> (Self, Self) {
         if self == prev {
             prev_sc
         } else {
-            self.sin_cos()
+            crate::sincos::sin_cos(self)
         }
     }
 
@@ -47,6 +94,15 @@ impl Lane for f64 {
     fn nan() -> Self {
         f64::NAN
     }
+}
+
+/// [`Lane::quadrant`] on the representations: q = t mod 4 selects the swap (q odd) and the
+/// sign flips (sin negated for q = 2, 3; cos for q = 1, 2), without branches.
+#[inline(always)]
+fn quadrant_bits(t: u64, s: u64, c: u64) -> (u64, u64) {
+    let swap = (t & 1).wrapping_neg();
+    let (s1, c1) = ((s & !swap) | (c & swap), (c & !swap) | (s & swap));
+    (s1 ^ ((t & 2) << 62), c1 ^ (((t + 1) & 2) << 62))
 }
 
 /// Two `f64` lanes, 16-byte aligned: LLVM keeps them in one SSE2 register (baseline on
@@ -130,6 +186,14 @@ impl Mul for F64x2 {
     }
 }
 
+impl Div for F64x2 {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        Self([self.0[0] / o.0[0], self.0[1] / o.0[1]])
+    }
+}
+
 impl Neg for F64x2 {
     type Output = Self;
     #[inline(always)]
@@ -179,13 +243,45 @@ impl One for F64x2 {
 }
 
 impl Lane for F64x2 {
+    const LANES: usize = 2;
+
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.0[i & 1]
+    }
+
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        F64x2::splat(v)
+    }
+
+    #[inline(always)]
+    fn from_lanes(a: f64, b: f64) -> Self {
+        F64x2::new(a, b)
+    }
+
+    #[inline(always)]
+    fn quadrant(t: Self, s: Self, c: Self) -> (Self, Self) {
+        // The same bit operations on both lanes, written lane-wise for packed integer code.
+        let bits = |v: Self| v.0.map(f64::to_bits);
+        let (t, s, c) = (bits(t), bits(s), bits(c));
+        let r0 = quadrant_bits(t[0], s[0], c[0]);
+        let r1 = quadrant_bits(t[1], s[1], c[1]);
+        (
+            Self([f64::from_bits(r0.0), f64::from_bits(r1.0)]),
+            Self([f64::from_bits(r0.1), f64::from_bits(r1.1)]),
+        )
+    }
+
     #[inline(always)]
     fn sin_cos_reusing(self, prev: Self, prev_sc: (Self, Self)) -> (Self, Self) {
-        let ([a, b], [pa, pb]) = (self.lanes(), prev.lanes());
-        let ([sa0, sb0], [ca0, cb0]) = (prev_sc.0.lanes(), prev_sc.1.lanes());
-        let (sa, ca) = a.sin_cos_reusing(pa, (sa0, ca0));
-        let (sb, cb) = b.sin_cos_reusing(pb, (sb0, cb0));
-        (F64x2::new(sa, sb), F64x2::new(ca, cb))
+        // Both lanes at once (each lane's value depends on its angle only, so reusing one
+        // lane and computing the other would give the same bits).
+        if self.lanes() == prev.lanes() {
+            prev_sc
+        } else {
+            crate::sincos::sin_cos(self)
+        }
     }
 
     #[inline(always)]
@@ -203,6 +299,8 @@ pub(crate) trait Select: Lane {
     type Mask: Copy;
     /// Both masks, per lane.
     fn and_masks(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// Some lane of the mask is set.
+    fn any(m: Self::Mask) -> bool;
     /// `self > o` per lane.
     fn gt_lanes(self, o: Self) -> Self::Mask;
     /// `self < o` per lane.
@@ -213,6 +311,10 @@ pub(crate) trait Select: Lane {
     fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
     /// `f64::min` per lane.
     fn min_lanes(self, o: Self) -> Self;
+    /// `f64::abs` per lane.
+    fn abs_lanes(self) -> Self;
+    /// `f64::exp` per lane (the C library's, one call per lane).
+    fn exp_lanes(self) -> Self;
     /// `f64::max` per lane.
     fn max_lanes(self, o: Self) -> Self;
     /// `f64::clamp` per lane (`lo ≤ hi`).
@@ -224,6 +326,10 @@ impl Select for f64 {
     #[inline(always)]
     fn and_masks(a: bool, b: bool) -> bool {
         a && b
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
     }
     #[inline(always)]
     fn gt_lanes(self, o: Self) -> bool {
@@ -246,6 +352,14 @@ impl Select for f64 {
         self.min(o)
     }
     #[inline(always)]
+    fn abs_lanes(self) -> Self {
+        self.abs()
+    }
+    #[inline(always)]
+    fn exp_lanes(self) -> Self {
+        self.exp()
+    }
+    #[inline(always)]
     fn max_lanes(self, o: Self) -> Self {
         self.max(o)
     }
@@ -260,6 +374,10 @@ impl Select for F64x2 {
     #[inline(always)]
     fn and_masks(a: [bool; 2], b: [bool; 2]) -> [bool; 2] {
         [a[0] && b[0], a[1] && b[1]]
+    }
+    #[inline(always)]
+    fn any(m: [bool; 2]) -> bool {
+        m[0] | m[1]
     }
     #[inline(always)]
     fn gt_lanes(self, o: Self) -> [bool; 2] {
@@ -283,6 +401,14 @@ impl Select for F64x2 {
     #[inline(always)]
     fn min_lanes(self, o: Self) -> Self {
         Self([self.0[0].min(o.0[0]), self.0[1].min(o.0[1])])
+    }
+    #[inline(always)]
+    fn abs_lanes(self) -> Self {
+        Self([self.0[0].abs(), self.0[1].abs()])
+    }
+    #[inline(always)]
+    fn exp_lanes(self) -> Self {
+        Self([self.0[0].exp(), self.0[1].exp()])
     }
     #[inline(always)]
     fn max_lanes(self, o: Self) -> Self {
@@ -319,6 +445,7 @@ mod tests {
                 assert_eq!(bits(va - vb), [(a - b).to_bits(), (b - a).to_bits()]);
                 assert_eq!(bits(va * vb), [(a * b).to_bits(), (b * a).to_bits()]);
                 assert_eq!(bits(-va), [(-a).to_bits(), (-b).to_bits()]);
+                assert_eq!(bits(va / vb), [(a / b).to_bits(), (b / a).to_bits()]);
             }
         }
         assert_eq!(F64x2::new(1.0, 2.0).lanes(), [1.0, 2.0]);
@@ -336,6 +463,8 @@ mod tests {
                     bits(va.clamp_lanes(lo, hi)),
                     [a.clamp(-1.0, 1.0).to_bits(), b.clamp(-1.0, 1.0).to_bits()]
                 );
+                assert_eq!(bits(va.abs_lanes()), [a.abs().to_bits(), b.abs().to_bits()]);
+                assert_eq!(bits(va.exp_lanes()), [a.exp().to_bits(), b.exp().to_bits()]);
                 assert_eq!(
                     bits(va.min_lanes(vb)),
                     [a.min(b).to_bits(), b.min(a).to_bits()]

@@ -58,9 +58,11 @@ pub mod fixtures;
 pub mod hand_model;
 pub mod hand_sim;
 pub mod integrator;
+mod joint_update;
 mod lanes;
 pub mod rng;
 pub mod sensors;
+mod sincos;
 pub mod step_bound;
 pub mod tendon;
 
