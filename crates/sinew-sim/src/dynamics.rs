@@ -717,6 +717,19 @@ fn ldlt_solve_n<T: Lane>(
     }
 }
 
+/// Records, for each lane of `d` (column `j`'s pivot) that is not positive and has no failure
+/// yet, the column and the value.
+#[cold]
+#[inline(never)]
+fn record_pivot_failures<T: Lane>(failed: &mut PivotFailures, j: usize, d: T) {
+    for (lane, f) in failed.iter_mut().enumerate().take(T::LANES) {
+        let v = d.lane(lane);
+        if !(v > 0.0) && f.is_none() {
+            *f = Some((j, v));
+        }
+    }
+}
+
 /// [`ldlt_solve_n`] for the leading `N` × `N` block. A failed pivot is recorded for its lane
 /// and the factorisation goes on (that lane's result is then unused; no panic, whatever the
 /// values).
@@ -736,11 +749,14 @@ fn ldlt_solve<T: Lane, const N: usize>(
             ld[k] = a[j][k] * a[k][k];
             d -= ld[k] * a[j][k];
         }
-        for (lane, f) in failed.iter_mut().enumerate().take(T::LANES) {
-            let v = d.lane(lane);
-            if !(v > 0.0) && f.is_none() {
-                *f = Some((j, v));
-            }
+        // One test for the usual case (every lane's pivot positive); the lanes are looked
+        // at one by one only when one is not.
+        let mut positive = true;
+        for lane in 0..T::LANES {
+            positive &= d.lane(lane) > 0.0;
+        }
+        if !positive {
+            record_pivot_failures(&mut failed, j, d);
         }
         let r = T::one() / d;
         a[j][j] = d;
@@ -768,4 +784,53 @@ fn ldlt_solve<T: Lane, const N: usize>(
         b[i] = s;
     }
     failed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 3 × 3 system per lane: lane 0 positive definite, lane 1 with the pivots of columns 1
+    /// and 2 not positive. Lane 0's solution is the scalar solve's, bit for bit; lane 1
+    /// reports its first failed pivot (column 1), not the later one.
+    #[test]
+    fn a_failed_pivot_is_its_lanes_own_and_the_first_one() {
+        let good = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 2.0]];
+        // D_1 = 1 − 2·2 / 1 = −3 and D_2 also fails.
+        let bad = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, -1.0]];
+        let rhs = [[1.0, 2.0, 3.0], [0.5, -1.0, 2.0]];
+        let mut a = [[F64x2::splat(0.0); MAX_ACTUATED]; MAX_ACTUATED];
+        let mut b = [F64x2::splat(0.0); MAX_ACTUATED];
+        for i in 0..3 {
+            for j in 0..3 {
+                a[i][j] = F64x2::new(good[i][j], bad[i][j]);
+            }
+            b[i] = F64x2::new(rhs[0][i], rhs[1][i]);
+        }
+        let failed = cholesky_solve_lanes(&mut a, 3, &mut b);
+        assert_eq!(failed[0], None);
+        assert_eq!(failed[1], Some((1, -3.0)));
+        assert!(pivot_result(failed[1]).is_err());
+
+        let mut s: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
+        let mut x = [0.0; MAX_ACTUATED];
+        for i in 0..3 {
+            s[i][..3].copy_from_slice(&good[i]);
+            x[i] = rhs[0][i];
+        }
+        cholesky_solve(&mut s, 3, &mut x).unwrap();
+        for i in 0..3 {
+            assert_eq!(b[i].lanes()[0].to_bits(), x[i].to_bits(), "row {i}");
+        }
+        // The scalar solve of the bad matrix fails at column 1 too.
+        let mut s: JointMatrix = [[0.0; MAX_ACTUATED]; MAX_ACTUATED];
+        for i in 0..3 {
+            s[i][..3].copy_from_slice(&bad[i]);
+        }
+        let mut y = [1.0; MAX_ACTUATED];
+        assert!(matches!(
+            cholesky_solve(&mut s, 3, &mut y),
+            Err(SimError::SingularMass { pivot: 1, value }) if value == -3.0
+        ));
+    }
 }
