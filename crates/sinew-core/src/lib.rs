@@ -46,6 +46,7 @@ mod capability_survey;
 mod closed_form;
 mod distribution;
 mod error;
+pub mod fdlibm;
 mod fixed_vector;
 pub mod fixtures;
 #[cfg(feature = "std")]

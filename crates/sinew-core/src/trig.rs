@@ -8,24 +8,13 @@
 
 // fdlibm's coefficients as published (more digits than an f64 holds; the compiler rounds).
 #![allow(clippy::excessive_precision)]
+
+use crate::fdlibm::{C1, C2, C3, C4, C5, C6, ROUNDER, S1, S2, S3, S4, S5, S6};
+
 const PIO2_HI: f64 = 1.570_796_326_734_125_614_17e0; // first 33 bits of π/2
 const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11; // π/2 − PIO2_HI
 const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
 const LARGE: f64 = 1e5;
-
-const S1: f64 = -1.666_666_666_666_663_243_48e-1;
-const S2: f64 = 8.333_333_333_322_489_461_24e-3;
-const S3: f64 = -1.984_126_982_985_794_931_34e-4;
-const S4: f64 = 2.755_731_370_707_006_767_89e-6;
-const S5: f64 = -2.505_076_025_340_686_341_95e-8;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
-
-const C1: f64 = 4.166_666_666_666_660_190_37e-2;
-const C2: f64 = -1.388_888_888_887_410_957_49e-3;
-const C3: f64 = 2.480_158_728_947_672_941_78e-5;
-const C4: f64 = -2.755_731_435_139_066_330_35e-7;
-const C5: f64 = 2.087_572_321_298_174_827_90e-9;
-const C6: f64 = -1.135_964_755_778_819_482_65e-11;
 
 #[inline(always)]
 fn kernel_sin(x: f64) -> f64 {
@@ -52,10 +41,6 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     sin_cos_lanes(&[x], &mut s, &mut c);
     (s[0], c[0])
 }
-
-/// 1.5 · 2⁵²: adding it to |y| < 2⁵¹ rounds y to an integer (to nearest, ties to even) that
-/// sits in the low bits of the sum's mantissa, in two's complement.
-const ROUNDER: f64 = 6_755_399_441_055_744.0;
 
 /// sin and cos of every `x[j]` into `s[j]`, `c[j]` (the three slices as long as `x`), as
 /// [`sin_cos`] computes them but without a branch per angle, so that the compiler runs

@@ -836,12 +836,7 @@ impl FingerSim {
         // The bounds, made visibly ≤ the array sizes, let the compiler drop the index checks.
         let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
         let chain = &md.chain;
-        let [s0, s1] = &mut self.states;
-        let (s, next): (&FingerState, &mut FingerState) = if self.cur & 1 == 0 {
-            (s0, s1)
-        } else {
-            (s1, s0)
-        };
+        let (s, next) = current_and_next(&mut self.states, self.cur);
         let out = &mut self.out;
 
         // Tendons and conduits: excursions e, their rates ė = Rᵀ q̇, and the moment arms R
@@ -1002,12 +997,7 @@ impl FingerSim {
     fn implicit(&mut self, dt: f64, x_d: &[f64], forces: &Forces) -> Result<(), SimError> {
         let md = &self.model;
         let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
-        let [s0, s1] = &mut self.states;
-        let (s, next): (&FingerState, &mut FingerState) = if self.cur & 1 == 0 {
-            (s0, s1)
-        } else {
-            (s1, s0)
-        };
+        let (s, next) = current_and_next(&mut self.states, self.cur);
         let out = &mut self.out;
         let radii = match md.routing.as_deref() {
             None => &md.radii,
@@ -1078,12 +1068,7 @@ impl FingerSim {
     ) -> Result<(), SimError> {
         let md = &self.model;
         let (n, m) = (md.n.min(MAX_ACTUATED), md.m.min(MAX_TENDONS));
-        let [s0, s1] = &mut self.states;
-        let (s, next): (&FingerState, &mut FingerState) = if self.cur & 1 == 0 {
-            (s0, s1)
-        } else {
-            (s1, s0)
-        };
+        let (s, next) = current_and_next(&mut self.states, self.cur);
         let out = &mut self.out;
         for i in 0..n {
             next.q[i] = q1[i].lane(lane);
@@ -1157,6 +1142,14 @@ impl Forces {
             tau_extra: [0.0; MAX_ACTUATED],
         }
     }
+}
+
+/// The double-buffered state's current buffer (read) and the next one (written), for the
+/// step counter `cur`.
+#[inline(always)]
+fn current_and_next(states: &mut [FingerState; 2], cur: usize) -> (&FingerState, &mut FingerState) {
+    let [s0, s1] = states;
+    if cur & 1 == 0 { (s0, s1) } else { (s1, s0) }
 }
 
 /// Angle step of the implicit step's forward differences of R(q), rad.

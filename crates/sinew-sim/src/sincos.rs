@@ -23,6 +23,8 @@
 // parse to the intended doubles).
 #![allow(clippy::excessive_precision)]
 
+use sinew_core::fdlibm::{C1, C2, C3, C4, C5, C6, ROUNDER, S1, S2, S3, S4, S5, S6};
+
 use crate::lanes::Lane;
 
 /// |x| up to which the polynomial path is taken (k < 2²⁰ is needed; far inside it).
@@ -35,24 +37,6 @@ const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
 const P1: f64 = 1.57079632673412561417e+00;
 const P2: f64 = 6.07710050630396597660e-11;
 const P3: f64 = 2.02226624879595063154e-21;
-/// 1.5 · 2⁵²: adding and subtracting it rounds to the nearest integer (|v| < 2⁵¹), and the
-/// low bits of the sum are that integer's (k mod 4 in its two lowest bits).
-const ROUNDER: f64 = 6_755_399_441_055_744.0;
-
-/// fdlibm `__kernel_sin`: sin r = r + r³ (S1 + z S2 + … + z⁵ S6), z = r².
-const S1: f64 = -1.66666666666666324348e-01;
-const S2: f64 = 8.33333333332248946124e-03;
-const S3: f64 = -1.98412698298579493134e-04;
-const S4: f64 = 2.75573137070700676789e-06;
-const S5: f64 = -2.50507602534068634195e-08;
-const S6: f64 = 1.58969099521155010221e-10;
-/// fdlibm `__kernel_cos`: cos r = 1 − z/2 + z² (C1 + z C2 + … + z⁵ C6).
-const C1: f64 = 4.16666666666666019037e-02;
-const C2: f64 = -1.38888888888741095749e-03;
-const C3: f64 = 2.48015872894767294178e-05;
-const C4: f64 = -2.75573143513906633035e-07;
-const C5: f64 = 2.08757232129817482790e-09;
-const C6: f64 = -1.13596475577881948265e-11;
 
 /// (sin x, cos x) per lane (module docs: the method and its accuracy). Each lane's result
 /// depends only on that lane's angle.
