@@ -407,14 +407,16 @@ fn a_site_on_a_fixed_link_is_fitted_in_its_own_frame() {
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig::with_cases(crate::support::cases(6)))]
 
-    /// Any seed and size of perturbation up to 1 mm: the observable coordinates within
-    /// 0.3 mm and 5 standard errors.
+    /// Any seed and size of perturbation up to 1 mm: every observable coordinate within 5
+    /// standard errors, the well-determined ones (standard error ≤ 0.1 mm) within 0.3 mm. (A
+    /// weakly determined coordinate may be off by more: seed 819028 has one 0.32 mm off with
+    /// a standard error of 0.17 mm, 2.4 standard errors; it is kept in the regressions file.)
     #[test]
     fn random_perturbations_are_recovered(seed in 10u64..1_000_000, size in 0.1e-3..1e-3f64) {
         let run = recovery(&guided_text(), seed, 0.0, size);
         proptest::prop_assume!(run.is_some());
         let run = run.unwrap();
-        proptest::prop_assert!(run.worst < 0.3e-3, "{}", run.worst);
+        proptest::prop_assert!(run.worst_determined < 0.3e-3, "{}", run.worst_determined);
         proptest::prop_assert!(run.worst_z < 5.0, "{}", run.worst_z);
     }
 }
