@@ -49,20 +49,17 @@ impl BatchArrays {
         let cached = self.last.lock().unwrap_or_else(|e| e.into_inner()).take();
         if let Some((f, a, t)) = cached {
             let (f, a, t) = (f.into_bound(py), a.into_bound(py), t.into_bound(py));
-            // Our local is the only reference: nobody else can see what we write.
-            let unshared = unshared(py, &[f.as_any(), a.as_any(), t.as_any()]);
             let fits = f.shape() == [rows, m] && a.shape() == [rows] && t.shape() == [rows];
-            let usable = [
-                f.is_c_contiguous(),
-                a.is_c_contiguous(),
-                t.is_c_contiguous(),
-            ]
-            .iter()
-            .all(|&c| c)
+            // The caller may have made one read-only or reshaped it in place before dropping
+            // it.
+            let usable = f.is_c_contiguous()
+                && a.is_c_contiguous()
+                && t.is_c_contiguous()
                 && f.try_readwrite().is_ok()
                 && a.try_readwrite().is_ok()
                 && t.try_readwrite().is_ok();
-            if unshared && fits && usable {
+            // Our local is the only reference: nobody else can see what we write.
+            if fits && usable && unshared(py, &[f.as_any(), a.as_any(), t.as_any()]) {
                 return (f, a, t);
             }
         }
